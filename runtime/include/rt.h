@@ -1,0 +1,138 @@
+/* rt.h - the reactc runtime: how a controller and a backend meet in the period loop. */
+#ifndef REACTC_RT_H
+#define REACTC_RT_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Errors: every rt_ function returns 0 or one of these (negative). */
+#define RT_OK 0
+#define RT_ERR_USAGE (-1)   /* bad flag, bad --set, unreadable file */
+#define RT_ERR_BIND (-2)    /* a channel the backend does not have */
+#define RT_ERR_INPUT (-3)   /* malformed input (replay row, scenario line) */
+#define RT_END (-4)         /* the backend has no more input or time */
+
+/* Process exit codes of a controller binary (DESIGN.md). */
+#define RT_EXIT_HALT_OK 0
+#define RT_EXIT_HALT_ERROR 1
+#define RT_EXIT_USAGE 2
+#define RT_EXIT_FAULT 3
+#define RT_EXIT_END 4
+
+/* Kind of a channel value; all values travel as double (bool as 0/1). */
+typedef enum rt_kind { RT_BOOL = 0, RT_INT = 1, RT_REAL = 2 } rt_kind_t;
+
+/* What one controller step returned. */
+typedef enum rt_status {
+    RT_RUNNING = 0,
+    RT_HALT_OK = 1,
+    RT_HALT_ERROR = 2,
+    RT_FAULT = 3
+} rt_status_t;
+
+/* A receptor: `name` is the spec's name, `channel` the backend channel (trace column). */
+typedef struct rt_receptor_desc {
+    const char *name;
+    const char *channel;
+    rt_kind_t kind;
+} rt_receptor_desc_t;
+
+/* An effector: scalar when n_components == 0, else components named e.g. "x" "y". */
+typedef struct rt_effector_desc {
+    const char *name;
+    const char *channel;
+    size_t n_components;
+    const char *const *components;
+} rt_effector_desc_t;
+
+/* A trace column computed by the controller (a virtual reading). */
+typedef struct rt_column_desc {
+    const char *name;
+    rt_kind_t kind;
+} rt_column_desc_t;
+
+/* A run-time parameter, settable with --set NAME=VALUE. */
+typedef struct rt_param_desc {
+    const char *name;
+    rt_kind_t kind;
+    double default_value;
+} rt_param_desc_t;
+
+/* What the controller says about the period it just ran (one trace row). */
+typedef struct rt_step_info {
+    const char *task;      /* current task name */
+    const char *subspace;  /* subspace classified, "fault", or "" without a partition */
+    const char *reaction;  /* reaction that executed a step, or "" */
+    long step;             /* 1-based step index executed, 0 if none */
+    const char *message;   /* halt error message, or NULL */
+} rt_step_info_t;
+
+/* A controller as the runtime sees it. Slots: receptors in declaration order;
+ * outputs are the effector components flattened in declaration order. */
+typedef struct rt_controller {
+    const char *name;
+    double period;  /* seconds */
+    size_t n_receptors;
+    const rt_receptor_desc_t *receptors;
+    size_t n_virtuals;
+    const rt_column_desc_t *virtuals;
+    size_t n_effectors;
+    const rt_effector_desc_t *effectors;
+    size_t n_outputs;
+    size_t n_params;
+    const rt_param_desc_t *params;
+    /* Reset the controller state given the backend's initial effector values. */
+    void (*reset)(void *state, const double *initial_outputs);
+    /* Set parameter `index` (after reset); 0 or RT_ERR_USAGE. */
+    int (*set_param)(void *state, size_t index, double value);
+    /* Run one period: inputs[n_receptors] -> outputs[n_outputs], virtuals[n_virtuals]. */
+    rt_status_t (*step)(void *state, const double *inputs, double *outputs,
+                        double *virtuals, rt_step_info_t *info);
+} rt_controller_t;
+
+/* Options the runtime hands a backend when opening it. */
+typedef struct rt_options {
+    const char *scenario;  /* --scenario F or NULL */
+    const char *input;     /* --input F or NULL */
+    double period;         /* controller period, seconds */
+} rt_options_t;
+
+/* A backend: one file implements one of these. `impl` is the backend's opaque handle.
+ * Every function returns 0 or a negative RT_ERR_*, writing a one-line reason to err. */
+typedef struct rt_backend_ops {
+    const char *name;  /* value of --backend */
+    int (*open)(void **impl, const rt_options_t *opt, char *err, size_t errlen);
+    /* A --set KEY=VALUE the controller did not claim; RT_ERR_USAGE if unknown. */
+    int (*set)(void *impl, const char *key, const char *value, char *err, size_t errlen);
+    /* Bind receptor channel to input slot. RT_ERR_BIND if the backend lacks it. */
+    int (*bind_receptor)(void *impl, const char *channel, rt_kind_t kind, size_t slot,
+                         char *err, size_t errlen);
+    /* Bind effector channel (n components, names or NULL if scalar) to output slots from first_slot. */
+    int (*bind_effector)(void *impl, const char *channel, size_t n_components,
+                         const char *const *components, size_t first_slot, char *err,
+                         size_t errlen);
+    /* All bound: fill initial_outputs (the world's initial effector values). */
+    int (*start)(void *impl, double *initial_outputs, char *err, size_t errlen);
+    /* Fill inputs for period `cycle` (time t); RT_END when there is no more input/time. */
+    int (*read)(void *impl, long cycle, double t, double *inputs, char *err, size_t errlen);
+    /* Apply the outputs the controller sent in period `cycle`. */
+    int (*write)(void *impl, long cycle, double t, const double *outputs, char *err,
+                 size_t errlen);
+    /* Write the --report JSON (may be NULL: no report for this backend). */
+    int (*report)(void *impl, FILE *f, rt_status_t status, int ran_out, long cycles);
+    void (*close)(void *impl);
+} rt_backend_ops_t;
+
+/* Run a controller binary: parse argv, open the chosen backend, bind, loop, trace,
+ * report; returns the process exit code (RT_EXIT_*). `state` is caller-owned storage. */
+int rt_main(const rt_controller_t *ctl, void *state, const rt_backend_ops_t *const *backends,
+            size_t n_backends, int argc, char **argv);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
