@@ -1,0 +1,61 @@
+# The reactc runtime: libreactc_rt.a (C99 core + replay) and libreactc_sim.a (C++17 + Eigen).
+#   make -C runtime [BUILD=dir] [EIGEN_INC=dir] [SAN=1]
+# Sources are read from this directory only; everything written goes to $(BUILD), so an
+# installed read-only copy builds fine with BUILD pointing elsewhere.
+# Controllers link as: cc main.o ctl.o -L$(BUILD) -lreactc_rt [-lreactc_sim -lstdc++] -lm
+
+HERE := $(patsubst %/,%,$(dir $(abspath $(lastword $(MAKEFILE_LIST)))))
+
+ifeq ($(SAN),1)
+BUILD ?= build-san
+SANFLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -g
+else
+BUILD ?= build
+SANFLAGS :=
+endif
+
+CC ?= cc
+CXX ?= g++
+AR ?= ar
+EIGEN_INC ?=
+
+CFLAGS_RT := -std=c99 -O2 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror \
+             $(SANFLAGS) -I$(HERE)/include
+CXXFLAGS_SIM := -std=c++17 -O2 -Wall -Wextra -Wpedantic -Werror $(SANFLAGS) \
+                $(if $(EIGEN_INC),-isystem $(EIGEN_INC)) -I$(HERE)/include
+DEPFLAGS = -MMD -MP -MF $(@:.o=.d)
+
+RT_SRC := $(sort $(wildcard $(HERE)/src/*.c $(HERE)/replay/*.c))
+SIM_SRC := $(sort $(wildcard $(HERE)/sim/*.cpp))
+RT_OBJ := $(patsubst $(HERE)/%.c,$(BUILD)/%.o,$(RT_SRC))
+SIM_OBJ := $(patsubst $(HERE)/%.cpp,$(BUILD)/%.o,$(SIM_SRC))
+
+.PHONY: all rt sim clean
+.DELETE_ON_ERROR:
+
+all: rt sim
+rt: $(BUILD)/libreactc_rt.a
+sim: $(BUILD)/libreactc_sim.a
+
+# `ar rcs` of no objects is a valid empty archive, so -lreactc_sim links before sim/ exists.
+# The archive is rebuilt from scratch so that a deleted source leaves no stale member.
+$(BUILD)/libreactc_rt.a: $(RT_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+
+$(BUILD)/libreactc_sim.a: $(SIM_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+
+$(BUILD)/%.o: $(HERE)/%.c
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_RT) $(DEPFLAGS) -c $< -o $@
+
+$(BUILD)/%.o: $(HERE)/%.cpp
+	@mkdir -p $(@D)
+	$(CXX) $(CXXFLAGS_SIM) $(DEPFLAGS) -c $< -o $@
+
+clean:
+	rm -rf $(BUILD)
+
+-include $(RT_OBJ:.o=.d) $(SIM_OBJ:.o=.d)

@@ -1,0 +1,36 @@
+/* rt_args.h - the controller binary's command line (DESIGN.md "Controller binary"). */
+#ifndef REACTC_RT_ARGS_H
+#define REACTC_RT_ARGS_H
+
+#include "rt.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* The parsed command line; strings point into argv (NULL when not given). */
+typedef struct rt_args {
+    const char *backend;
+    const char *scenario;
+    const char *input;
+    const char *trace;
+    const char *report;
+    size_t n_sets;
+    const char **sets; /* every --set NAME=VALUE in order, each known to contain '=' */
+    int help;
+} rt_args_t;
+
+/* Parse argv (both "--flag value" and "--flag=value"); 0 or RT_ERR_USAGE with err set. */
+int rt_args_parse(rt_args_t *args, int argc, char **argv, char *err, size_t errlen);
+
+/* Release what rt_args_parse allocated; safe on a zeroed args. */
+void rt_args_free(rt_args_t *args);
+
+/* Print --help for controller `name` with the backends it was linked with. */
+void rt_args_usage(FILE *f, const rt_controller_t *ctl, const rt_backend_ops_t *const *backends,
+                   size_t n_backends);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,27 @@
+/* rt_report.h - the --report JSON when the backend writes none, and JSON helpers for those that do. */
+#ifndef REACTC_RT_REPORT_H
+#define REACTC_RT_REPORT_H
+
+#include "rt.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* The run's outcome word: halted_ok, halted_error, fault or input_end (ran_out). */
+const char *rt_report_outcome(rt_status_t status, int ran_out);
+
+/* The halt word: ok, error, fault, or none (still running when the run stopped). */
+const char *rt_report_halt(rt_status_t status);
+
+/* Write s as a JSON string literal (quoted, escaped), or null when s is NULL. */
+void rt_report_json_string(FILE *f, const char *s);
+
+/* Write {"outcome", "halt", "cycles", "message"} and a newline to f. */
+void rt_report_write_generic(FILE *f, rt_status_t status, int ran_out, long cycles,
+                             const char *message);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,29 @@
+/* rt_value.h - channel values as text: the trace's number format and --set parsing. */
+#ifndef REACTC_RT_VALUE_H
+#define REACTC_RT_VALUE_H
+
+#include "rt.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Longest text rt_value_format writes, with its terminating NUL ("%.17g" needs 25). */
+#define RT_VALUE_TEXT_MAX 32
+
+/* Write v as the trace does: "%.17g", with NaN as "nan" and infinities as "inf"/"-inf". */
+void rt_value_format_real(char buf[RT_VALUE_TEXT_MAX], double v);
+
+/* Write v by kind: bool 0/1, int as a decimal integer (truncated), real as above. */
+void rt_value_format(char buf[RT_VALUE_TEXT_MAX], rt_kind_t kind, double v);
+
+/* Parse text as a value of kind (bool true/false/0/1, int decimal, real finite); 0 or RT_ERR_USAGE. */
+int rt_value_parse(rt_kind_t kind, const char *text, double *out);
+
+/* The kind's name as the language spells it ("bool", "int", "real"). */
+const char *rt_kind_name(rt_kind_t kind);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

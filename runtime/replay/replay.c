@@ -1,0 +1,297 @@
+/* replay.c - the replay backend: receptor readings from a trace CSV, one row per period. */
+#include "rt_replay.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Input slot `slot` reads column `column` of every row. */
+typedef struct binding {
+    size_t slot;
+    size_t column;
+} binding_t;
+
+typedef struct replay {
+    FILE *f;
+    const char *path;
+    char *line;       /* RT_REPLAY_LINE_MAX + 2 bytes, reused for every row */
+    long line_no;     /* of the line in `line` */
+    long blank_line;  /* first blank line seen, 0 if none: fine only at the end */
+    char *header;     /* the header line, split into `names` */
+    char **names;
+    char **fields;    /* one row split in place; n_columns entries */
+    size_t n_columns;
+    binding_t *bindings;
+    size_t n_bindings;
+    size_t n_outputs;
+} replay_t;
+
+/* Split line at commas in place; returns the field count, storing at most max of them. */
+static size_t split(char *line, char **fields, size_t max)
+{
+    size_t n = 0;
+    char *p = line;
+    for (;;) {
+        char *comma = strchr(p, ',');
+        if (n < max)
+            fields[n] = p;
+        n++;
+        if (comma == NULL)
+            return n;
+        *comma = '\0';
+        p = comma + 1;
+    }
+}
+
+static size_t count_fields(const char *line)
+{
+    size_t n = 1;
+    for (; *line != '\0'; line++)
+        if (*line == ',')
+            n++;
+    return n;
+}
+
+/* Read the next line without its "\n" or "\r\n"; 1 read, 0 end of file, or RT_ERR_INPUT. */
+static int next_line(replay_t *r, char *err, size_t errlen)
+{
+    size_t len;
+    if (fgets(r->line, RT_REPLAY_LINE_MAX + 2, r->f) == NULL) {
+        if (ferror(r->f)) {
+            snprintf(err, errlen, "%s:%ld: read error", r->path, r->line_no + 1);
+            return RT_ERR_INPUT;
+        }
+        return 0;
+    }
+    r->line_no++;
+    len = strlen(r->line);
+    if (len > 0 && r->line[len - 1] == '\n')
+        r->line[--len] = '\0';
+    else if (!feof(r->f)) {
+        snprintf(err, errlen, "%s:%ld: line longer than %d bytes", r->path, r->line_no,
+                 RT_REPLAY_LINE_MAX);
+        return RT_ERR_INPUT;
+    }
+    if (len > 0 && r->line[len - 1] == '\r')
+        r->line[--len] = '\0';
+    return 1;
+}
+
+static void replay_close(void *impl)
+{
+    replay_t *r = impl;
+    if (r == NULL)
+        return;
+    if (r->f != NULL)
+        fclose(r->f);
+    free(r->line);
+    free(r->header);
+    free(r->names);
+    free(r->fields);
+    free(r->bindings);
+    free(r);
+}
+
+static int find_column(const replay_t *r, const char *name, size_t *column)
+{
+    size_t i;
+    for (i = 0; i < r->n_columns; i++)
+        if (strcmp(r->names[i], name) == 0) {
+            *column = i;
+            return 1;
+        }
+    return 0;
+}
+
+/* Read and split the header; it must name a `t` column to look like a trace. */
+static int read_header(replay_t *r, char *err, size_t errlen)
+{
+    size_t len, t_column;
+    int rc = next_line(r, err, errlen);
+    if (rc < 0)
+        return rc;
+    if (rc == 0 || r->line[0] == '\0') {
+        snprintf(err, errlen, "%s:1: no header line; expected a trace CSV", r->path);
+        return RT_ERR_INPUT;
+    }
+    len = strlen(r->line) + 1;
+    r->header = malloc(len);
+    if (r->header == NULL)
+        return RT_ERR_INPUT;
+    memcpy(r->header, r->line, len);
+    r->n_columns = count_fields(r->header);
+    r->names = malloc(r->n_columns * sizeof *r->names);
+    r->fields = malloc(r->n_columns * sizeof *r->fields);
+    if (r->names == NULL || r->fields == NULL)
+        return RT_ERR_INPUT;
+    split(r->header, r->names, r->n_columns);
+    if (!find_column(r, "t", &t_column)) {
+        snprintf(err, errlen, "%s:1: the header has no 't' column; expected a trace CSV",
+                 r->path);
+        return RT_ERR_INPUT;
+    }
+    return RT_OK;
+}
+
+static int replay_open(void **impl, const rt_options_t *opt, char *err, size_t errlen)
+{
+    replay_t *r;
+    int rc;
+    *impl = NULL;
+    if (opt->input == NULL) {
+        snprintf(err, errlen, "replay needs --input F, a trace CSV to read receptors from");
+        return RT_ERR_USAGE;
+    }
+    r = calloc(1, sizeof *r);
+    if (r == NULL || (r->line = malloc(RT_REPLAY_LINE_MAX + 2)) == NULL) {
+        replay_close(r);
+        snprintf(err, errlen, "out of memory");
+        return RT_ERR_USAGE;
+    }
+    r->path = opt->input;
+    r->f = fopen(opt->input, "r");
+    if (r->f == NULL) {
+        snprintf(err, errlen, "cannot read '%s': %s", opt->input, strerror(errno));
+        replay_close(r);
+        return RT_ERR_USAGE;
+    }
+    rc = read_header(r, err, errlen);
+    if (rc < 0) {
+        replay_close(r);
+        return rc;
+    }
+    *impl = r;
+    return RT_OK;
+}
+
+static int replay_set(void *impl, const char *key, const char *value, char *err, size_t errlen)
+{
+    (void)impl;
+    (void)value;
+    snprintf(err, errlen, "replay has no settings (got '%s')", key);
+    return RT_ERR_USAGE;
+}
+
+static int replay_bind_receptor(void *impl, const char *channel, rt_kind_t kind, size_t slot,
+                                char *err, size_t errlen)
+{
+    replay_t *r = impl;
+    binding_t *grown;
+    size_t column;
+    (void)kind; /* every column is read as a double; the trace wrote it as one */
+    if (!find_column(r, channel, &column)) {
+        snprintf(err, errlen, "replay input %s has no column '%s'", r->path, channel);
+        return RT_ERR_BIND;
+    }
+    grown = realloc(r->bindings, (r->n_bindings + 1) * sizeof *grown);
+    if (grown == NULL) {
+        snprintf(err, errlen, "out of memory");
+        return RT_ERR_BIND;
+    }
+    r->bindings = grown;
+    r->bindings[r->n_bindings].slot = slot;
+    r->bindings[r->n_bindings].column = column;
+    r->n_bindings++;
+    return RT_OK;
+}
+
+/* Outputs go nowhere; only their count matters, for the initial values. */
+static int replay_bind_effector(void *impl, const char *channel, size_t n_components,
+                                const char *const *components, size_t first_slot, char *err,
+                                size_t errlen)
+{
+    replay_t *r = impl;
+    size_t end = first_slot + (n_components == 0 ? 1 : n_components);
+    (void)channel;
+    (void)components;
+    (void)err;
+    (void)errlen;
+    if (end > r->n_outputs)
+        r->n_outputs = end;
+    return RT_OK;
+}
+
+static int replay_start(void *impl, double *initial_outputs, char *err, size_t errlen)
+{
+    replay_t *r = impl;
+    size_t i;
+    (void)err;
+    (void)errlen;
+    for (i = 0; i < r->n_outputs; i++)
+        initial_outputs[i] = 0.0;
+    return RT_OK;
+}
+
+/* The next non-blank line; a blank one is only allowed where nothing but blanks follow. */
+static int next_row(replay_t *r, char *err, size_t errlen)
+{
+    for (;;) {
+        int rc = next_line(r, err, errlen);
+        if (rc <= 0)
+            return rc == 0 ? RT_END : rc;
+        if (r->line[0] == '\0') {
+            if (r->blank_line == 0)
+                r->blank_line = r->line_no;
+            continue;
+        }
+        if (r->blank_line != 0) {
+            snprintf(err, errlen, "%s:%ld: blank line inside the trace", r->path, r->blank_line);
+            return RT_ERR_INPUT;
+        }
+        return RT_OK;
+    }
+}
+
+static int parse_bound(replay_t *r, double *inputs, char *err, size_t errlen)
+{
+    size_t i;
+    for (i = 0; i < r->n_bindings; i++) {
+        const char *text = r->fields[r->bindings[i].column];
+        char *end = NULL;
+        double x = strtod(text, &end);
+        if (end == text || *end != '\0') {
+            snprintf(err, errlen, "%s:%ld: column '%s': '%s' is not a number", r->path,
+                     r->line_no, r->names[r->bindings[i].column], text);
+            return RT_ERR_INPUT;
+        }
+        inputs[r->bindings[i].slot] = x;
+    }
+    return RT_OK;
+}
+
+/* One row per period, whatever its `t` says: the runtime keeps time. */
+static int replay_read(void *impl, long cycle, double t, double *inputs, char *err,
+                       size_t errlen)
+{
+    replay_t *r = impl;
+    size_t n;
+    int rc = next_row(r, err, errlen);
+    (void)cycle;
+    (void)t;
+    if (rc != RT_OK)
+        return rc;
+    n = split(r->line, r->fields, r->n_columns);
+    if (n != r->n_columns) {
+        snprintf(err, errlen, "%s:%ld: row has %lu fields, the header has %lu", r->path,
+                 r->line_no, (unsigned long)n, (unsigned long)r->n_columns);
+        return RT_ERR_INPUT;
+    }
+    return parse_bound(r, inputs, err, errlen);
+}
+
+static int replay_write(void *impl, long cycle, double t, const double *outputs, char *err,
+                        size_t errlen)
+{
+    (void)impl;
+    (void)cycle;
+    (void)t;
+    (void)outputs;
+    (void)err;
+    (void)errlen;
+    return RT_OK;
+}
+
+const rt_backend_ops_t rt_backend_replay = {
+    "replay",     replay_open,  replay_set,   replay_bind_receptor, replay_bind_effector,
+    replay_start, replay_read,  replay_write, NULL,                 replay_close,
+};

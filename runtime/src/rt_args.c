@@ -1,0 +1,142 @@
+/* rt_args.c - the controller binary's command line (DESIGN.md "Controller binary"). */
+#include "rt_args.h"
+
+#include "rt_value.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+/* The flag named by `flag` (without "--", possibly followed by "=value"), or NULL. */
+static const char **flag_slot(rt_args_t *args, const char *flag, size_t len)
+{
+    static const char *const names[] = {"backend", "scenario", "input", "trace", "report"};
+    const char **slots[5];
+    size_t i;
+    slots[0] = &args->backend;
+    slots[1] = &args->scenario;
+    slots[2] = &args->input;
+    slots[3] = &args->trace;
+    slots[4] = &args->report;
+    for (i = 0; i < 5; i++)
+        if (strlen(names[i]) == len && strncmp(names[i], flag, len) == 0)
+            return slots[i];
+    return NULL;
+}
+
+/* The value of the flag at argv[*i]: after '=' or the next argument (consumed). */
+static const char *flag_value(int argc, char **argv, int *i, const char *eq, char *err,
+                              size_t errlen)
+{
+    const char *value = eq != NULL ? eq + 1 : (*i + 1 < argc ? argv[++*i] : NULL);
+    if (value == NULL || value[0] == '\0') {
+        int len = eq != NULL ? (int)(eq - argv[*i]) : (int)strlen(argv[*i]);
+        snprintf(err, errlen, "missing value for %.*s", len, argv[*i]);
+        return NULL;
+    }
+    return value;
+}
+
+static int add_set(rt_args_t *args, const char *value, char *err, size_t errlen)
+{
+    const char *eq = strchr(value, '=');
+    if (eq == NULL || eq == value) {
+        snprintf(err, errlen, "bad --set '%s': expected NAME=VALUE", value);
+        return RT_ERR_USAGE;
+    }
+    args->sets[args->n_sets++] = value;
+    return RT_OK;
+}
+
+/* One "--..." argument at argv[*i]. */
+static int parse_flag(rt_args_t *args, int argc, char **argv, int *i, char *err, size_t errlen)
+{
+    const char *arg = argv[*i];
+    const char *eq = strchr(arg, '=');
+    size_t len = eq != NULL ? (size_t)(eq - arg) - 2 : strlen(arg) - 2;
+    const char **slot = flag_slot(args, arg + 2, len);
+    const char *value;
+    if (len == 4 && strncmp(arg + 2, "help", 4) == 0 && eq == NULL) {
+        args->help = 1;
+        return RT_OK;
+    }
+    if (slot == NULL && !(len == 3 && strncmp(arg + 2, "set", 3) == 0)) {
+        snprintf(err, errlen, "unknown option '%.*s' (see --help)", (int)(len + 2), arg);
+        return RT_ERR_USAGE;
+    }
+    value = flag_value(argc, argv, i, eq, err, errlen);
+    if (value == NULL)
+        return RT_ERR_USAGE;
+    if (slot == NULL)
+        return add_set(args, value, err, errlen);
+    *slot = value;
+    return RT_OK;
+}
+
+int rt_args_parse(rt_args_t *args, int argc, char **argv, char *err, size_t errlen)
+{
+    int i;
+    memset(args, 0, sizeof *args);
+    args->sets = malloc(sizeof *args->sets * (size_t)(argc > 0 ? argc : 1));
+    if (args->sets == NULL) {
+        snprintf(err, errlen, "out of memory");
+        return RT_ERR_USAGE;
+    }
+    for (i = 1; i < argc; i++) {
+        const char *arg = argv[i];
+        if (strcmp(arg, "-h") == 0) {
+            args->help = 1;
+        } else if (strncmp(arg, "--", 2) == 0 && arg[2] != '\0') {
+            if (parse_flag(args, argc, argv, &i, err, errlen) != RT_OK)
+                return RT_ERR_USAGE;
+        } else {
+            snprintf(err, errlen, "unexpected argument '%s' (see --help)", arg);
+            return RT_ERR_USAGE;
+        }
+    }
+    return RT_OK;
+}
+
+void rt_args_free(rt_args_t *args)
+{
+    free(args->sets);
+    args->sets = NULL;
+    args->n_sets = 0;
+}
+
+static void usage_params(FILE *f, const rt_controller_t *ctl)
+{
+    char text[RT_VALUE_TEXT_MAX];
+    size_t i;
+    if (ctl->n_params == 0)
+        return;
+    fputs("\nparams (--set NAME=VALUE):\n", f);
+    for (i = 0; i < ctl->n_params; i++) {
+        const rt_param_desc_t *p = &ctl->params[i];
+        rt_value_format(text, p->kind, p->default_value);
+        fprintf(f, "  %-20s %-4s default %s\n", p->name, rt_kind_name(p->kind), text);
+    }
+}
+
+void rt_args_usage(FILE *f, const rt_controller_t *ctl, const rt_backend_ops_t *const *backends,
+                   size_t n_backends)
+{
+    size_t i;
+    fprintf(f, "usage: %s [--backend NAME] [--scenario F] [--input F] [--trace F]\n", ctl->name);
+    fprintf(f, "       %*s [--report F] [--set NAME=VALUE]... [--help]\n\n", (int)strlen(ctl->name),
+            "");
+    fputs("backends:", f);
+    for (i = 0; i < n_backends; i++)
+        fprintf(f, " %s%s", backends[i]->name, i == 0 ? " (default)" : "");
+    fputs("\n\noptions:\n"
+          "  --backend NAME    the world to run against\n"
+          "  --scenario F      scenario file (sim backend)\n"
+          "  --input F         trace CSV to replay (replay backend)\n"
+          "  --trace F         write one CSV row per period to F\n"
+          "  --report F        write a JSON summary of the run to F\n"
+          "  --set NAME=VALUE  set a param, or a backend setting (e.g. a scenario key)\n"
+          "  --help            print this and exit\n"
+          "\nexit status: 0 halt ok, 1 halt error, 2 usage or binding error, 3 fault,\n"
+          "4 ran out of input or time\n",
+          f);
+    usage_params(f, ctl);
+}

@@ -1,0 +1,383 @@
+/* rt_main.c - a controller binary's life: arguments, backend, binding, the period loop, outputs. */
+#include "rt.h"
+
+#include "rt_args.h"
+#include "rt_file.h"
+#include "rt_report.h"
+#include "rt_trace.h"
+#include "rt_value.h"
+
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define ERR_LEN 1024
+#define CONTINUE (-1) /* prepare() succeeded: go on to the loop (exit codes are >= 0) */
+
+/* Everything one run owns; all of it is allocated before the first period. */
+typedef struct run {
+    const rt_controller_t *ctl;
+    void *state;
+    const rt_backend_ops_t *const *backends;
+    size_t n_backends;
+    const rt_backend_ops_t *be;
+    void *impl;
+    int opened;
+    rt_args_t args;
+    double *inputs, *outputs, *virtuals, *initial;
+    double *param_values;
+    unsigned char *param_given;
+    rt_trace_t trace;
+    int tracing;
+    rt_afile_t report;
+    int reporting;
+    long cycles;
+    rt_status_t status;
+    int ran_out;
+    rt_step_info_t last;
+    char err[ERR_LEN];
+} run_t;
+
+/* Print "<ctl>: error: ..." and give the usage exit code, so callers can `return fail(...)`. */
+static int fail(const run_t *r, const char *fmt, ...)
+{
+    va_list ap;
+    fprintf(stderr, "%s: error: ", r->ctl->name);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+    return RT_EXIT_USAGE;
+}
+
+static int choose_backend(run_t *r)
+{
+    size_t i;
+    if (r->n_backends == 0)
+        return fail(r, "no backend was linked into this controller");
+    if (r->args.backend == NULL) {
+        r->be = r->backends[0];
+        return CONTINUE;
+    }
+    for (i = 0; i < r->n_backends; i++)
+        if (strcmp(r->backends[i]->name, r->args.backend) == 0) {
+            r->be = r->backends[i];
+            return CONTINUE;
+        }
+    fprintf(stderr, "%s: error: unknown backend '%s' (available:", r->ctl->name, r->args.backend);
+    for (i = 0; i < r->n_backends; i++)
+        fprintf(stderr, " %s", r->backends[i]->name);
+    fputs(")\n", stderr);
+    return RT_EXIT_USAGE;
+}
+
+/* Output slots of effector e: its components, or one for a scalar. */
+static size_t effector_slots(const rt_effector_desc_t *e)
+{
+    return e->n_components == 0 ? 1 : e->n_components;
+}
+
+/* A generated controller cannot get this wrong; a hand-written one can. */
+static int check_controller(const run_t *r)
+{
+    size_t i, slots = 0;
+    for (i = 0; i < r->ctl->n_effectors; i++)
+        slots += effector_slots(&r->ctl->effectors[i]);
+    if (slots != r->ctl->n_outputs)
+        return fail(r, "controller describes %lu effector components but %lu outputs",
+                    (unsigned long)slots, (unsigned long)r->ctl->n_outputs);
+    if (!(r->ctl->period > 0))
+        return fail(r, "controller period must be positive");
+    if (r->ctl->n_params > 0 && r->ctl->set_param == NULL)
+        return fail(r, "controller has params but no set_param");
+    return CONTINUE;
+}
+
+static double *new_array(size_t n)
+{
+    return calloc(n > 0 ? n : 1, sizeof(double));
+}
+
+static int allocate(run_t *r)
+{
+    const rt_controller_t *c = r->ctl;
+    r->inputs = new_array(c->n_receptors);
+    r->outputs = new_array(c->n_outputs);
+    r->initial = new_array(c->n_outputs);
+    r->virtuals = new_array(c->n_virtuals);
+    r->param_values = new_array(c->n_params);
+    r->param_given = calloc(c->n_params > 0 ? c->n_params : 1, 1);
+    if (!r->inputs || !r->outputs || !r->initial || !r->virtuals || !r->param_values ||
+        !r->param_given)
+        return fail(r, "out of memory");
+    return CONTINUE;
+}
+
+static int open_backend(run_t *r)
+{
+    rt_options_t opt;
+    opt.scenario = r->args.scenario;
+    opt.input = r->args.input;
+    opt.period = r->ctl->period;
+    r->err[0] = '\0';
+    if (r->be->open(&r->impl, &opt, r->err, sizeof r->err) < 0)
+        return fail(r, "cannot open backend '%s': %s", r->be->name, r->err);
+    r->opened = 1;
+    return CONTINUE;
+}
+
+static long find_param(const rt_controller_t *c, const char *name, size_t len)
+{
+    size_t i;
+    for (i = 0; i < c->n_params; i++)
+        if (strlen(c->params[i].name) == len && strncmp(c->params[i].name, name, len) == 0)
+            return (long)i;
+    return -1;
+}
+
+static int apply_set(run_t *r, const char *set)
+{
+    const char *eq = strchr(set, '=');
+    size_t len = (size_t)(eq - set);
+    long p = find_param(r->ctl, set, len);
+    char key[256];
+    if (p >= 0) {
+        const rt_param_desc_t *d = &r->ctl->params[p];
+        if (rt_value_parse(d->kind, eq + 1, &r->param_values[p]) < 0)
+            return fail(r, "bad --set %s: param '%s' is %s, '%s' is not %s", set, d->name,
+                        rt_kind_name(d->kind), eq + 1,
+                        d->kind == RT_BOOL  ? "true, false, 0 or 1"
+                        : d->kind == RT_INT ? "an integer"
+                                            : "a finite number");
+        r->param_given[p] = 1;
+        return CONTINUE;
+    }
+    if (len >= sizeof key)
+        return fail(r, "bad --set %s: name too long", set);
+    memcpy(key, set, len);
+    key[len] = '\0';
+    r->err[0] = '\0';
+    if (r->be->set == NULL || r->be->set(r->impl, key, eq + 1, r->err, sizeof r->err) < 0)
+        return fail(r, "bad --set %s: '%s' is not a param of %s nor a setting of backend '%s'%s%s",
+                    set, key, r->ctl->name, r->be->name, r->err[0] ? ": " : "", r->err);
+    return CONTINUE;
+}
+
+static int apply_sets(run_t *r)
+{
+    size_t i;
+    for (i = 0; i < r->args.n_sets; i++) {
+        int code = apply_set(r, r->args.sets[i]);
+        if (code != CONTINUE)
+            return code;
+    }
+    return CONTINUE;
+}
+
+static int bind_all(run_t *r)
+{
+    const rt_controller_t *c = r->ctl;
+    size_t i, slot = 0;
+    for (i = 0; i < c->n_receptors; i++) {
+        const rt_receptor_desc_t *d = &c->receptors[i];
+        r->err[0] = '\0';
+        if (r->be->bind_receptor(r->impl, d->channel, d->kind, i, r->err, sizeof r->err) < 0)
+            return fail(r, "receptor '%s': cannot bind channel '%s' on backend '%s': %s",
+                        d->name, d->channel, r->be->name, r->err);
+    }
+    for (i = 0; i < c->n_effectors; i++) {
+        const rt_effector_desc_t *e = &c->effectors[i];
+        r->err[0] = '\0';
+        if (r->be->bind_effector(r->impl, e->channel, e->n_components, e->components, slot,
+                                 r->err, sizeof r->err) < 0)
+            return fail(r, "effector '%s': cannot bind channel '%s' on backend '%s': %s",
+                        e->name, e->channel, r->be->name, r->err);
+        slot += effector_slots(e);
+    }
+    return CONTINUE;
+}
+
+/* Start the world, reset the controller to it, then override params from --set. */
+static int start(run_t *r)
+{
+    size_t i;
+    r->err[0] = '\0';
+    if (r->be->start(r->impl, r->initial, r->err, sizeof r->err) < 0)
+        return fail(r, "backend '%s' cannot start: %s", r->be->name, r->err);
+    r->ctl->reset(r->state, r->initial);
+    for (i = 0; i < r->ctl->n_params; i++)
+        if (r->param_given[i] && r->ctl->set_param(r->state, i, r->param_values[i]) < 0)
+            return fail(r, "bad --set: %s rejects the value of param '%s'", r->ctl->name,
+                        r->ctl->params[i].name);
+    return CONTINUE;
+}
+
+/* Both output files are created before the loop, so a bad path costs no run. */
+static int open_outputs(run_t *r)
+{
+    if (r->args.trace != NULL) {
+        if (rt_trace_open(&r->trace, r->args.trace, r->ctl, r->err, sizeof r->err) < 0)
+            return fail(r, "trace: %s", r->err);
+        r->tracing = 1;
+    }
+    if (r->args.report != NULL) {
+        if (rt_afile_open(&r->report, r->args.report, r->err, sizeof r->err) < 0)
+            return fail(r, "report: %s", r->err);
+        r->reporting = 1;
+    }
+    return CONTINUE;
+}
+
+/* Everything up to the first period; CONTINUE or the exit code to stop with. */
+static int prepare(run_t *r, int argc, char **argv)
+{
+    int code;
+    if (rt_args_parse(&r->args, argc, argv, r->err, sizeof r->err) < 0)
+        return fail(r, "%s", r->err);
+    if (r->args.help) {
+        rt_args_usage(stdout, r->ctl, r->backends, r->n_backends);
+        return RT_EXIT_HALT_OK;
+    }
+    if ((code = choose_backend(r)) != CONTINUE || (code = check_controller(r)) != CONTINUE ||
+        (code = allocate(r)) != CONTINUE || (code = open_backend(r)) != CONTINUE ||
+        (code = apply_sets(r)) != CONTINUE || (code = bind_all(r)) != CONTINUE ||
+        (code = start(r)) != CONTINUE || (code = open_outputs(r)) != CONTINUE)
+        return code;
+    return CONTINUE;
+}
+
+/* One period; 1 to go on, 0 when the run is over, or -RT_EXIT_USAGE after a backend error. */
+static int period(run_t *r, long cycle)
+{
+    const rt_controller_t *c = r->ctl;
+    double t = (double)cycle * c->period; /* computed, never accumulated: no drift */
+    int rc = r->be->read(r->impl, cycle, t, r->inputs, r->err, sizeof r->err);
+    if (rc == RT_END) {
+        r->ran_out = 1;
+        return 0;
+    }
+    if (rc < 0)
+        return -fail(r, "%s", r->err);
+    r->last.task = "";
+    r->last.subspace = "";
+    r->last.reaction = "";
+    r->last.step = 0;
+    r->last.message = NULL;
+    r->status = c->step(r->state, r->inputs, r->outputs, r->virtuals, &r->last);
+    r->cycles = cycle + 1;
+    rc = r->be->write(r->impl, cycle, t, r->outputs, r->err, sizeof r->err);
+    if (rc < 0 && rc != RT_END)
+        return -fail(r, "%s", r->err);
+    if (r->tracing)
+        rt_trace_row(&r->trace, t, &r->last, r->inputs, r->virtuals, r->outputs);
+    if (r->status != RT_RUNNING)
+        return 0;
+    if (rc == RT_END) /* the backend's time is up after applying this period's outputs */
+        r->ran_out = 1;
+    return rc == RT_END ? 0 : 1;
+}
+
+static int exit_code(const run_t *r)
+{
+    if (r->ran_out)
+        return RT_EXIT_END;
+    switch (r->status) {
+    case RT_HALT_OK:
+        return RT_EXIT_HALT_OK;
+    case RT_HALT_ERROR:
+        return RT_EXIT_HALT_ERROR;
+    case RT_FAULT:
+        return RT_EXIT_FAULT;
+    case RT_RUNNING:
+    default:
+        return RT_EXIT_END;
+    }
+}
+
+static int write_report(run_t *r)
+{
+    FILE *f = r->report.f;
+    if (r->be->report != NULL) {
+        if (r->be->report(r->impl, f, r->status, r->ran_out, r->cycles) < 0)
+            return fail(r, "report: backend '%s' could not write it", r->be->name);
+    } else {
+        rt_report_write_generic(f, r->status, r->ran_out, r->cycles, r->last.message);
+    }
+    r->reporting = 0;
+    if (rt_afile_commit(&r->report, r->err, sizeof r->err) < 0)
+        return fail(r, "report: %s", r->err);
+    return CONTINUE;
+}
+
+static void summarize(const run_t *r)
+{
+    const char *name = r->ctl->name;
+    const char *what = r->ran_out                  ? "ran out of input"
+                       : r->status == RT_HALT_OK    ? "halt ok"
+                       : r->status == RT_HALT_ERROR ? "halt error"
+                                                    : "fault";
+    if (!r->ran_out && r->status == RT_HALT_ERROR)
+        fprintf(stderr, "%s: halt error: %s\n", name,
+                r->last.message != NULL ? r->last.message : "(no message)");
+    else if (!r->ran_out && r->status == RT_FAULT && r->last.message != NULL)
+        fprintf(stderr, "%s: fault: %s\n", name, r->last.message);
+    fprintf(stderr, "%s: %s after %ld period%s (%g s)\n", name, what, r->cycles,
+            r->cycles == 1 ? "" : "s", (double)r->cycles * r->ctl->period);
+}
+
+/* The period loop and what follows it; returns the exit code. */
+static int run_loop(run_t *r)
+{
+    long cycle;
+    int code, more = 1;
+    r->status = RT_RUNNING;
+    for (cycle = 0; more == 1; cycle++)
+        more = period(r, cycle);
+    if (more < 0)
+        return -more;
+    if (r->tracing) {
+        r->tracing = 0;
+        if (rt_trace_commit(&r->trace, r->err, sizeof r->err) < 0)
+            return fail(r, "trace: %s", r->err);
+    }
+    if (r->reporting && (code = write_report(r)) != CONTINUE)
+        return code;
+    summarize(r);
+    return exit_code(r);
+}
+
+/* Whatever the run got to, leave no temp files and no open backend behind. */
+static void teardown(run_t *r)
+{
+    if (r->tracing)
+        rt_trace_abort(&r->trace);
+    if (r->reporting)
+        rt_afile_abort(&r->report);
+    if (r->opened)
+        r->be->close(r->impl);
+    free(r->inputs);
+    free(r->outputs);
+    free(r->initial);
+    free(r->virtuals);
+    free(r->param_values);
+    free(r->param_given);
+    rt_args_free(&r->args);
+}
+
+int rt_main(const rt_controller_t *ctl, void *state, const rt_backend_ops_t *const *backends,
+            size_t n_backends, int argc, char **argv)
+{
+    run_t r;
+    int code;
+    memset(&r, 0, sizeof r);
+    r.ctl = ctl;
+    r.state = state;
+    r.backends = backends;
+    r.n_backends = n_backends;
+    code = prepare(&r, argc, argv);
+    if (code == CONTINUE)
+        code = run_loop(&r);
+    teardown(&r);
+    fflush(stdout);
+    return code;
+}

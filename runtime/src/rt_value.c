@@ -1,0 +1,123 @@
+/* rt_value.c - channel values as text: the trace's number format and --set parsing. */
+#include "rt_value.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* glibc prints "-nan" for a negative NaN; the trace (and the Python reference) want "nan". */
+static int format_special(char buf[RT_VALUE_TEXT_MAX], double v)
+{
+    if (isnan(v)) {
+        strcpy(buf, "nan");
+        return 1;
+    }
+    if (isinf(v)) {
+        strcpy(buf, v > 0 ? "inf" : "-inf");
+        return 1;
+    }
+    return 0;
+}
+
+void rt_value_format_real(char buf[RT_VALUE_TEXT_MAX], double v)
+{
+    if (!format_special(buf, v))
+        snprintf(buf, RT_VALUE_TEXT_MAX, "%.17g", v);
+}
+
+/* "%.0f" of an already truncated value is exact at any magnitude, like Python's str(int(v));
+ * adding 0.0 turns -0.0 into 0 so that no "-0" appears. */
+static void format_int(char buf[RT_VALUE_TEXT_MAX], double v)
+{
+    double whole = trunc(v) + 0.0;
+    if (fabs(whole) < 1e18)
+        snprintf(buf, RT_VALUE_TEXT_MAX, "%.0f", whole);
+    else
+        snprintf(buf, RT_VALUE_TEXT_MAX, "%.17g", whole);  /* no int channel gets here */
+}
+
+void rt_value_format(char buf[RT_VALUE_TEXT_MAX], rt_kind_t kind, double v)
+{
+    if (format_special(buf, v))
+        return;
+    switch (kind) {
+    case RT_BOOL:
+        strcpy(buf, v != 0.0 ? "1" : "0");
+        break;
+    case RT_INT:
+        format_int(buf, v);
+        break;
+    case RT_REAL:
+    default:
+        snprintf(buf, RT_VALUE_TEXT_MAX, "%.17g", v);
+        break;
+    }
+}
+
+static int parse_bool(const char *text, double *out)
+{
+    if (strcmp(text, "true") == 0 || strcmp(text, "1") == 0) {
+        *out = 1.0;
+        return RT_OK;
+    }
+    if (strcmp(text, "false") == 0 || strcmp(text, "0") == 0) {
+        *out = 0.0;
+        return RT_OK;
+    }
+    return RT_ERR_USAGE;
+}
+
+static int parse_int(const char *text, double *out)
+{
+    char *end = NULL;
+    long long n;
+    errno = 0;
+    n = strtoll(text, &end, 10);
+    if (end == text || *end != '\0' || errno == ERANGE)
+        return RT_ERR_USAGE;
+    *out = (double)n;
+    return RT_OK;
+}
+
+static int parse_real(const char *text, double *out)
+{
+    char *end = NULL;
+    double x;
+    errno = 0;
+    x = strtod(text, &end);
+    if (end == text || *end != '\0' || errno == ERANGE || !isfinite(x))
+        return RT_ERR_USAGE;
+    *out = x;
+    return RT_OK;
+}
+
+int rt_value_parse(rt_kind_t kind, const char *text, double *out)
+{
+    /* strtod and strtoll skip leading blanks; a value with blanks is a typo, not a number. */
+    if (text[0] == '\0' || text[0] == ' ' || text[0] == '\t')
+        return RT_ERR_USAGE;
+    switch (kind) {
+    case RT_BOOL:
+        return parse_bool(text, out);
+    case RT_INT:
+        return parse_int(text, out);
+    case RT_REAL:
+    default:
+        return parse_real(text, out);
+    }
+}
+
+const char *rt_kind_name(rt_kind_t kind)
+{
+    switch (kind) {
+    case RT_BOOL:
+        return "bool";
+    case RT_INT:
+        return "int";
+    case RT_REAL:
+    default:
+        return "real";
+    }
+}

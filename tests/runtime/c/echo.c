@@ -1,0 +1,103 @@
+/* echo.c - a hand-written test controller: echoes two receptors to a scalar and a 3-component
+ * effector, halts ok after `limit` periods, halts error when CMD is 1, faults on a NaN speed. */
+#include "clock.h"
+#include "rt.h"
+#include "rt_replay.h"
+
+#include <math.h>
+#include <stdio.h>
+
+typedef struct echo_state {
+    long limit;
+    double gain;
+    int invert;
+    long count;
+    double arm[3];
+    char message[64];
+} echo_state_t;
+
+static const rt_receptor_desc_t receptors[] = {{"speed", "SPD", RT_REAL}, {"cmd", "CMD", RT_INT}};
+static const rt_column_desc_t virtuals[] = {{"fast", RT_BOOL}, {"count", RT_INT}, {"ratio", RT_REAL}};
+static const char *const arm_components[] = {"x", "y", "z"};
+static const rt_effector_desc_t effectors[] = {{"belt", "conveyor", 0, NULL},
+                                               {"arm", "ARM", 3, arm_components}};
+static const rt_param_desc_t params[] = {
+    {"limit", RT_INT, 5}, {"gain", RT_REAL, 1.0}, {"invert", RT_BOOL, 0}};
+
+static void echo_reset(void *state, const double *initial)
+{
+    echo_state_t *s = state;
+    s->limit = 5;
+    s->gain = 1.0;
+    s->invert = 0;
+    s->count = 0;
+    s->arm[0] = initial[1];
+    s->arm[1] = initial[2];
+    s->arm[2] = initial[3];
+    s->message[0] = '\0';
+}
+
+static int echo_set_param(void *state, size_t index, double value)
+{
+    echo_state_t *s = state;
+    if (index == 0) {
+        if (value < 1)
+            return RT_ERR_USAGE; /* a controller may reject a well-formed value */
+        s->limit = (long)value;
+    } else if (index == 1) {
+        s->gain = value;
+    } else {
+        s->invert = value != 0.0;
+    }
+    return RT_OK;
+}
+
+static void put_outputs(const echo_state_t *s, double speed, double *out)
+{
+    out[0] = (s->invert ? -1.0 : 1.0) * s->gain * speed;
+    out[1] = s->arm[0];
+    out[2] = s->arm[1];
+    out[3] = s->arm[2];
+}
+
+static rt_status_t echo_step(void *state, const double *in, double *out, double *v,
+                             rt_step_info_t *info)
+{
+    echo_state_t *s = state;
+    double speed = in[0];
+    int fast = speed > 1.0;
+    s->count++;
+    v[0] = fast;
+    v[1] = (double)s->count;
+    v[2] = speed / 2.0;
+    info->task = "run";
+    if (isnan(speed)) {
+        info->subspace = "fault";
+        return RT_FAULT;
+    }
+    s->arm[0] += 0.5 * speed;
+    s->arm[1] = in[1];
+    s->arm[2] = -speed;
+    put_outputs(s, speed, out);
+    info->subspace = fast ? "V1" : "V0";
+    info->reaction = fast ? "B1" : "";
+    info->step = fast ? s->count : 0;
+    if (in[1] == 1.0) {
+        snprintf(s->message, sizeof s->message, "CMD asked to stop in period %ld", s->count);
+        info->message = s->message;
+        return RT_HALT_ERROR;
+    }
+    return s->count >= s->limit ? RT_HALT_OK : RT_RUNNING;
+}
+
+static const rt_controller_t echo = {
+    "echo",       0.25,     2, receptors,      3,        virtuals, 2, effectors, 4,
+    3,            params,   echo_reset,        echo_set_param,     echo_step,
+};
+
+int main(int argc, char **argv)
+{
+    static const rt_backend_ops_t *const backends[] = {&rt_backend_replay, &test_backend_clock};
+    echo_state_t state;
+    return rt_main(&echo, &state, backends, 2, argc, argv);
+}
