@@ -1,0 +1,21 @@
+"""The checker: names, types, reactions and partitions, each a pass returning diagnostics."""
+
+from __future__ import annotations
+
+from .. import ast as A
+from ..diagnostics import Diagnostics
+from .model import Model
+from .names import check_names
+from .partition import check_partitions
+from .reactions import check_reactions
+from .types import check_types
+
+
+def check(spec: A.Spec, diags: Diagnostics) -> Model | None:
+    """Run the passes in order, stopping after the first one that found errors."""
+    model = Model(spec)
+    for phase in (check_names, check_types, check_reactions, check_partitions):
+        phase(model, diags)
+        if diags.has_errors:
+            return None
+    return model

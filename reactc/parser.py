@@ -1,0 +1,355 @@
+"""Parse spec text into the AST: Lark LALR over grammar/react.lark, errors as diagnostics."""
+
+from __future__ import annotations
+
+from functools import cache
+from typing import Iterator
+
+import lark
+from lark import Token, Transformer, v_args
+
+from . import ast as A
+from .diagnostics import Diagnostics, Note
+from .resources import grammar_path
+from .source import Source, Span
+
+# Tokens after which a newline may end a statement; after any other, it continues the line.
+_ENDS = {"NAME", "NUMBER", "STRING", "RPAR", "RBRACE", "RSQB", "TRUE", "FALSE", "CONTINUE"}
+# Tokens that, starting a line, continue the previous one.
+_CONTINUES = {"RBRACE", "LBRACE", "AND", "OR", "THEN", "ELSE", "PLUS", "MINUS", "STAR",
+              "SLASH", "PERCENT", "CMP", "DOT", "_DOTDOT", "_ARROW"}
+_OPEN = {"LPAR", "LSQB"}
+_CLOSE = {"RPAR", "RSQB"}
+
+
+class _Separators:
+    """Post-lexer: one _SEP between statements, none where a line obviously goes on."""
+
+    always_accept = ()
+
+    def process(self, stream: Iterator[Token]) -> Iterator[Token]:
+        prev: Token | None = None
+        pending: Token | None = None
+        depth = 0
+        for tok in stream:
+            if tok.type == "_SEP":
+                if depth == 0 and prev is not None and prev.type in _ENDS and pending is None:
+                    pending = tok
+                elif tok.value == ";" and depth == 0 and pending is None and prev is not None:
+                    pending = tok  # an explicit ';' is kept where it is; the parser judges it
+                continue
+            if pending is not None:
+                if tok.type not in _CONTINUES:
+                    yield pending
+                pending = None
+            if tok.type in _OPEN:
+                depth += 1
+            elif tok.type in _CLOSE and depth > 0:
+                depth -= 1
+            yield tok
+            prev = tok
+
+
+@cache
+def _lark() -> lark.Lark:
+    return lark.Lark(grammar_path().read_text(), parser="lalr", lexer="basic",
+                     propagate_positions=True, postlex=_Separators(), maybe_placeholders=True)
+
+
+def _tok_span(t: Token) -> Span:
+    return Span(t.line, t.column, t.end_line, t.end_column)
+
+
+def _meta_span(meta) -> Span:
+    if getattr(meta, "empty", True):
+        return Span(1, 1, 1, 1)
+    return Span(meta.line, meta.column, meta.end_line, meta.end_column)
+
+
+def _ident(t: Token) -> A.Ident:
+    return A.Ident(_tok_span(t), str(t))
+
+
+def _number(t: Token) -> A.Number:
+    text = str(t)
+    low = text.lower()
+    if low.startswith("0b"):
+        value: int | float = int(text[2:], 2)
+    elif low.startswith("0x"):
+        value = int(text[2:], 16)
+    elif any(c in low for c in ".e"):
+        value = float(text)
+    else:
+        value = int(text)
+    return A.Number(_tok_span(t), value, text)
+
+
+def _unquote(t: Token) -> str:
+    body = str(t)[1:-1]
+    out, i = [], 0
+    while i < len(body):
+        if body[i] == "\\" and i + 1 < len(body):
+            nxt = body[i + 1]
+            out.append({"n": "\n", "t": "\t"}.get(nxt, nxt))
+            i += 2
+        else:
+            out.append(body[i])
+            i += 1
+    return "".join(out)
+
+
+class _BadSyntax(Exception):
+    def __init__(self, span: Span, message: str):
+        self.span, self.message = span, message
+
+
+@v_args(meta=True)
+class _ToAst(Transformer):
+    """Tree to AST. Grammar rule names are the method names."""
+
+    # --- expressions
+    def number(self, meta, c):
+        return _number(c[0])
+
+    def true(self, meta, c):
+        return A.BoolLit(_meta_span(meta), True)
+
+    def false(self, meta, c):
+        return A.BoolLit(_meta_span(meta), False)
+
+    def name(self, meta, c):
+        return A.Name(_tok_span(c[0]), str(c[0]))
+
+    def field(self, meta, c):
+        return A.Field(_meta_span(meta), str(c[0]), str(c[1]))
+
+    def call(self, meta, c):
+        args = tuple(a for a in c[1:] if a is not None)
+        return A.Call(_meta_span(meta), str(c[0]), args)
+
+    def neg(self, meta, c):
+        return A.Unary(_meta_span(meta), "-", c[0])
+
+    def not_op(self, meta, c):
+        return A.Unary(_meta_span(meta), "not", c[0])
+
+    def _bin(op):  # noqa: N805 - a method factory
+        def make(self, meta, c):
+            return A.Binary(_meta_span(meta), op, c[0], c[1])
+        return make
+
+    add, sub, mul, div, mod = _bin("+"), _bin("-"), _bin("*"), _bin("/"), _bin("%")
+    and_op, or_op = _bin("and"), _bin("or")
+
+    def compare(self, meta, c):
+        return A.Binary(_meta_span(meta), str(c[1]), c[0], c[2])
+
+    def if_expr(self, meta, c):
+        return A.IfExpr(_meta_span(meta), c[0], c[1], c[2])
+
+    # --- declarations
+    def header(self, meta, c):
+        return _ident(c[0])
+
+    def _eq(self, tok: Token) -> None:
+        if str(tok) != "=":
+            raise _BadSyntax(_tok_span(tok), f"expected '=' here, not '{tok}'")
+
+    def period(self, meta, c):
+        return A.Period(_meta_span(meta), c[0], _ident(c[1]))
+
+    def const(self, meta, c):
+        self._eq(c[1])
+        return A.Const(_meta_span(meta), _ident(c[0]), c[2])
+
+    def param(self, meta, c):
+        self._eq(c[2])
+        return A.Param(_meta_span(meta), _ident(c[0]), c[1], c[3])
+
+    def components(self, meta, c):
+        return tuple(_ident(t) for t in c if t is not None)
+
+    def effector(self, meta, c):
+        channel = _unquote(c[2]) if c[2] is not None else None
+        return A.Effector(_meta_span(meta), _ident(c[0]), c[1] or (), channel)
+
+    def receptor(self, meta, c):
+        channel = _unquote(c[2]) if c[2] is not None else None
+        return A.Receptor(_meta_span(meta), _ident(c[0]), c[1], channel)
+
+    def memory(self, meta, c):
+        self._eq(c[2])
+        return A.Memory(_meta_span(meta), _ident(c[0]), c[1], c[3])
+
+    def virtual(self, meta, c):
+        self._eq(c[2])
+        return A.Virtual(_meta_span(meta), _ident(c[0]), c[1], c[3])
+
+    def on(self, meta, c):
+        return A.On(_meta_span(meta), c[0], c[1])
+
+    def type(self, meta, c):
+        lo, hi = c[1] if c[1] is not None else (None, None)
+        return A.TypeRef(_meta_span(meta), str(c[0]), lo, hi)
+
+    def range(self, meta, c):
+        return (c[0], c[1])
+
+    # --- statements
+    def block(self, meta, c):
+        return tuple(s for s in c if s is not None)
+
+    def lvalue(self, meta, c):
+        return (_ident(c[0]), _ident(c[1]) if c[1] is not None else None)
+
+    def stmt(self, meta, c):
+        (target, component), op, expr = c
+        return A.Assign(_meta_span(meta), target, component, str(op), expr)
+
+    # --- tasks
+    def halt(self, meta, c):
+        word = str(c[0])
+        if word not in ("ok", "error"):
+            raise _BadSyntax(_tok_span(c[0]), f"expected 'ok' or 'error' after 'halt', not '{word}'")
+        message = _unquote(c[1]) if c[1] is not None else None
+        if word == "ok" and message is not None:
+            raise _BadSyntax(_tok_span(c[1]), "'halt ok' takes no message; use 'halt error \"...\"'")
+        return A.Halt(_meta_span(meta), word, message)
+
+    def then_task(self, meta, c):
+        return A.Then(_meta_span(meta), task=_ident(c[0]))
+
+    def then_halt(self, meta, c):
+        return A.Then(_meta_span(meta), halt=c[0])
+
+    def continue_target(self, meta, c):
+        return A.Target(_meta_span(meta))
+
+    def reaction_target(self, meta, c):
+        return A.Target(_meta_span(meta), reaction=_ident(c[0]))
+
+    def halt_target(self, meta, c):
+        return A.Target(_meta_span(meta), halt=c[0])
+
+    def subspace(self, meta, c):
+        return A.Subspace(_meta_span(meta), _ident(c[0]), c[1], c[2])
+
+    def otherwise(self, meta, c):
+        return A.Subspace(_meta_span(meta), _ident(c[0]), None, c[1], is_otherwise=True)
+
+    def fault_rule(self, meta, c):
+        return A.Subspace(_meta_span(meta), None, None, c[0], is_fault=True)
+
+    def partition(self, meta, c):
+        return A.Partition(_meta_span(meta), tuple(r for r in c if r is not None))
+
+    def step(self, meta, c):
+        return A.StepItem(_meta_span(meta), "step", c[0] is not None, c[1])
+
+    def steps(self, meta, c):
+        var = _ident(c[2]) if c[2] is not None else None
+        return A.StepItem(_meta_span(meta), "steps", c[0] is not None, c[3], count=c[1], var=var)
+
+    def repeat(self, meta, c):
+        return A.StepItem(_meta_span(meta), "repeat", c[0] is not None, c[1])
+
+    def reaction(self, meta, c):
+        is_main = c[0] is not None
+        items = tuple(i for i in c[2:-1] if i is not None)
+        return A.Reaction(_meta_span(meta), _ident(c[1]), is_main, items, c[-1])
+
+    def task(self, meta, c):
+        body = [i for i in c[2:-1] if i is not None]
+        parts = tuple(i for i in body if isinstance(i, A.Partition))
+        reactions = tuple(i for i in body if isinstance(i, A.Reaction))
+        return A.Task(_meta_span(meta), _ident(c[0]), c[1], parts, reactions, c[-1])
+
+    def start(self, meta, c):
+        decls = tuple(d for d in c[1:] if d is not None)
+        by = lambda cls: tuple(d for d in decls if isinstance(d, cls))  # noqa: E731
+        return A.Spec(_meta_span(meta), c[0], by(A.Period), by(A.Const), by(A.Param),
+                      by(A.Effector), by(A.Receptor), by(A.Memory), by(A.Virtual),
+                      by(A.On), by(A.Task), decls)
+
+
+# ---- syntax errors in words a user knows ------------------------------------------
+
+_WORDS = {"NAME": "a name", "NUMBER": "a number", "STRING": "a string", "_SEP": "end of statement",
+          "$END": "end of file", "ASSIGN": "'=', '+=' or '-='", "CMP": "a comparison",
+          "MAIN": "'main'", "ATOMIC": "'atomic'", "_FROM": "'from'", "_UNTIL": "'until'",
+          "_AS": "'as'", "_DOTDOT": "'..'", "_ARROW": "'->'"}
+
+
+def _describe(term: str) -> str:
+    if term in _WORDS:
+        return _WORDS[term]
+    for t in _lark().terminals:
+        if t.name == term and isinstance(t.pattern, lark.lexer.PatternStr):
+            return f"'{t.pattern.value}'"
+    return term.lower()
+
+
+def _found(tok: Token) -> str:
+    if tok.type == "$END":
+        return "end of file"
+    if tok.type == "_SEP":
+        return "end of line" if tok.value != ";" else "';'"
+    text = str(tok)
+    return f"'{text[:20]}'"
+
+
+def _expected_list(expected: set[str]) -> str:
+    words = sorted({_describe(t) for t in expected if not t.startswith("__IGNORE")})
+    if len(words) > 8:
+        return "one of " + ", ".join(words[:8]) + ", ..."
+    if len(words) == 1:
+        return words[0]
+    return ", ".join(words[:-1]) + " or " + words[-1]
+
+
+def parse(source: Source, diags: Diagnostics) -> A.Spec | None:
+    """Parse a spec; on a syntax error, add it to diags and return None."""
+    text = source.text
+    if "\x00" in text:
+        line = text[: text.index("\x00")].count("\n") + 1
+        diags.error(Span(line, 1, line, 2), "this file contains NUL bytes; is it a .react spec?")
+        return None
+    if not text.strip():
+        diags.error(Span(1, 1, 1, 1), "empty spec: expected 'controller NAME' on the first line")
+        return None
+    try:
+        tree = _lark().parse(text)
+        return _ToAst().transform(tree)
+    except lark.exceptions.UnexpectedToken as e:
+        tok = e.token
+        if tok.type == "$END":
+            last = text.rstrip().count("\n") + 1
+            col = len(text.rstrip().split("\n")[-1]) + 1
+            span = Span(last, col, last, col + 1)
+        else:
+            span = _tok_span(tok)
+        diags.error(span, f"unexpected {_found(tok)}; expected {_expected_list(e.expected)}")
+    except lark.exceptions.UnexpectedCharacters as e:
+        ch = text[e.pos_in_stream] if e.pos_in_stream < len(text) else "?"
+        shown = repr(ch)[1:-1]
+        span = Span(e.line, e.column, e.line, e.column + 1)
+        if ch == '"':
+            diags.error(span, "unterminated string")
+        else:
+            diags.error(span, f"unexpected character '{shown}'")
+    except lark.exceptions.UnexpectedEOF as e:
+        diags.error(Span(1, 1, 1, 1), f"unexpected end of file; expected {_expected_list(set(e.expected))}")
+    except lark.exceptions.VisitError as e:
+        inner = e.orig_exc
+        if isinstance(inner, _BadSyntax):
+            diags.error(inner.span, inner.message)
+        elif isinstance(inner, RecursionError):
+            diags.error(Span(1, 1, 1, 1), "the spec is nested too deeply to compile")
+        else:
+            raise
+    except RecursionError:
+        diags.error(Span(1, 1, 1, 1), "the spec is nested too deeply to compile")
+    return None
+
+
+_ = Note  # re-exported for callers that build notes next to parse errors
