@@ -33,7 +33,15 @@ SIM_OBJ := $(patsubst $(HERE)/%.cpp,$(BUILD)/%.o,$(SIM_SRC))
 .PHONY: all rt sim clean
 .DELETE_ON_ERROR:
 
+# Without Eigen (EIGEN_INC empty) the C runtime must still build: the sim is attempted and a
+# failure is only a warning, so replay-only controllers and their tests keep working.
+ifeq ($(strip $(EIGEN_INC))$(if $(SIM_SRC),,none),)
+all: rt
+	@$(MAKE) --no-print-directory sim || echo "warning: libreactc_sim.a not built:" \
+	  "EIGEN_INC is empty (install cmeel-eigen or a system Eigen)" >&2
+else
 all: rt sim
+endif
 rt: $(BUILD)/libreactc_rt.a
 sim: $(BUILD)/libreactc_sim.a
 

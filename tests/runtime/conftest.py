@@ -13,10 +13,11 @@ STRICT_C = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion",
             "-Werror"]
 
 
-def build_echo(root: Path, lib_dir: Path, out: Path, extra: list[str] = ()) -> Path:
+def build_echo(root: Path, lib_dir: Path, out: Path, extra: list[str] = (),
+               compiler: str = "cc") -> Path:
     """Compile tests/runtime/c (echo controller + clock backend) and link it with lib_dir."""
     sources = [str(HERE / "c" / "echo.c"), str(HERE / "c" / "clock.c")]
-    cmd = ["cc", *STRICT_C, *extra, f"-I{root / 'runtime' / 'include'}", *sources,
+    cmd = [compiler, *STRICT_C, *extra, f"-I{root / 'runtime' / 'include'}", *sources,
            f"-L{lib_dir}", "-lreactc_rt", "-lm", "-o", str(out)]
     done = subprocess.run(cmd, capture_output=True, text=True)
     if done.returncode != 0:

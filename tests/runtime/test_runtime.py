@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import os
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -301,6 +303,65 @@ def test_unwritable_trace_is_a_usage_error(echo_bin: Path, tmp_path: Path) -> No
     done = run(echo_bin, "--input", str(good), "--trace", str(target))
     assert done.returncode == 2
     assert done.stderr == f"echo: error: trace: cannot write '{target}': No such file or directory\n"
+
+
+# --- the Makefile -----------------------------------------------------------------------
+
+def make(runtime: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(["make", "-s", "-j2", "-C", str(runtime), *args],
+                          capture_output=True, text=True)
+
+
+def tree(root: Path) -> dict[str, float]:
+    return {str(p.relative_to(root)): p.stat().st_mtime for p in root.rglob("*")}
+
+
+def test_makefile_builds_out_of_tree_and_incrementally(repo_root: Path, tmp_path: Path) -> None:
+    copy = tmp_path / "installed" / "runtime"
+    shutil.copytree(repo_root / "runtime", copy,
+                    ignore=shutil.ignore_patterns("build", "build-san"))
+    before = tree(copy)
+    out = tmp_path / "out"
+    done = make(copy, f"BUILD={out}", "rt")
+    assert done.returncode == 0, done.stderr
+    assert tree(copy) == before  # nothing written beside the sources
+    assert (out / "libreactc_rt.a").is_file()
+    members = subprocess.run(["ar", "t", str(out / "libreactc_rt.a")], capture_output=True,
+                             text=True).stdout.split()
+    assert {"rt_main.o", "rt_trace.o", "replay.o"} <= set(members)
+    assert make(copy, f"BUILD={out}", "-q", "rt").returncode == 0  # up to date
+    os.utime(copy / "include" / "rt.h")
+    assert make(copy, f"BUILD={out}", "-q", "rt").returncode == 1  # header change is seen
+
+
+@pytest.mark.skipif(shutil.which("clang") is None, reason="clang is not installed")
+def test_runtime_is_warning_free_under_clang(repo_root: Path, tmp_path: Path,
+                                            echo_builder) -> None:
+    done = make(repo_root / "runtime", "CC=clang", f"BUILD={tmp_path / 'b'}", "rt")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert done.stderr == ""
+    binary = echo_builder(repo_root, tmp_path / "b", tmp_path / "echo-clang", compiler="clang")
+    trace_done, trace = replay(binary, tmp_path, ["0,0.5,0", "0,2,0", "0,inf,0", "0,-inf,0",
+                                                  "0,0.1,0"])
+    assert trace_done.returncode == 0
+    assert trace == EXPECTED_TRACE
+
+
+# --- no heap in the period loop --------------------------------------------------------
+
+def test_period_loop_never_allocates(repo_root: Path, runtime_build: Path, tmp_path: Path,
+                                     echo_builder) -> None:
+    wrap = ["-DECHO_COUNT_HEAP", "-Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc"]
+    binary = echo_builder(repo_root, runtime_build, tmp_path / "echo-heap", wrap)
+    rows = [f"{i / 4},{i % 3},0" for i in range(2000)]
+    done, trace = replay(binary, tmp_path, rows, "--set", "limit=5000",
+                         "--report", str(tmp_path / "r.json"))
+    assert done.returncode == 4
+    assert len(trace.splitlines()) == 2001
+    counts = done.stderr.splitlines()[-1]
+    before = int(counts.split()[2])
+    assert before > 5  # the wrapper does see the runtime's start-up allocations
+    assert counts == f"heap calls: {before} before the loop, 0 in it"
 
 
 # --- sanitizers -------------------------------------------------------------------------

@@ -24,6 +24,41 @@ static const rt_effector_desc_t effectors[] = {{"belt", "conveyor", 0, NULL},
 static const rt_param_desc_t params[] = {
     {"limit", RT_INT, 5}, {"gain", RT_REAL, 1.0}, {"invert", RT_BOOL, 0}};
 
+#ifdef ECHO_COUNT_HEAP
+/* Linked with -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc: counts the runtime's heap calls
+ * before and after the first step, to prove that the period loop never allocates. */
+void *__real_malloc(size_t n);
+void *__real_calloc(size_t n, size_t size);
+void *__real_realloc(void *p, size_t n);
+void *__wrap_malloc(size_t n);
+void *__wrap_calloc(size_t n, size_t size);
+void *__wrap_realloc(void *p, size_t n);
+
+static int in_loop;
+static long heap_calls[2];
+
+void *__wrap_malloc(size_t n)
+{
+    heap_calls[in_loop]++;
+    return __real_malloc(n);
+}
+
+void *__wrap_calloc(size_t n, size_t size)
+{
+    heap_calls[in_loop]++;
+    return __real_calloc(n, size);
+}
+
+void *__wrap_realloc(void *p, size_t n)
+{
+    heap_calls[in_loop]++;
+    return __real_realloc(p, n);
+}
+#define ENTER_LOOP() (in_loop = 1)
+#else
+#define ENTER_LOOP() ((void)0)
+#endif
+
 static void echo_reset(void *state, const double *initial)
 {
     echo_state_t *s = state;
@@ -66,6 +101,7 @@ static rt_status_t echo_step(void *state, const double *in, double *out, double 
     echo_state_t *s = state;
     double speed = in[0];
     int fast = speed > 1.0;
+    ENTER_LOOP();
     s->count++;
     v[0] = fast;
     v[1] = (double)s->count;
@@ -99,5 +135,9 @@ int main(int argc, char **argv)
 {
     static const rt_backend_ops_t *const backends[] = {&rt_backend_replay, &test_backend_clock};
     echo_state_t state;
-    return rt_main(&echo, &state, backends, 2, argc, argv);
+    int code = rt_main(&echo, &state, backends, 2, argc, argv);
+#ifdef ECHO_COUNT_HEAP
+    fprintf(stderr, "heap calls: %ld before the loop, %ld in it\n", heap_calls[0], heap_calls[1]);
+#endif
+    return code;
 }
