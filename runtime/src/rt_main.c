@@ -78,7 +78,7 @@ static size_t effector_slots(const rt_effector_desc_t *e)
 }
 
 /* A generated controller cannot get this wrong; a hand-written one can. */
-static int check_controller(const run_t *r)
+static int check_controller(run_t *r)
 {
     size_t i, slots = 0;
     for (i = 0; i < r->ctl->n_effectors; i++)
@@ -228,23 +228,32 @@ static int open_outputs(run_t *r)
     return CONTINUE;
 }
 
+/* The start-up stages in DESIGN order; each returns CONTINUE or the exit code to stop with. */
+static int (*const stages[])(run_t *) = {
+    choose_backend, check_controller, allocate, open_backend,
+    apply_sets,     bind_all,         start,    open_outputs,
+};
+
 /* Everything up to the first period; CONTINUE or the exit code to stop with. */
 static int prepare(run_t *r, int argc, char **argv)
 {
-    int code;
+    size_t i;
     if (rt_args_parse(&r->args, argc, argv, r->err, sizeof r->err) < 0)
         return fail(r, "%s", r->err);
     if (r->args.help) {
         rt_args_usage(stdout, r->ctl, r->backends, r->n_backends);
         return RT_EXIT_HALT_OK;
     }
-    if ((code = choose_backend(r)) != CONTINUE || (code = check_controller(r)) != CONTINUE ||
-        (code = allocate(r)) != CONTINUE || (code = open_backend(r)) != CONTINUE ||
-        (code = apply_sets(r)) != CONTINUE || (code = bind_all(r)) != CONTINUE ||
-        (code = start(r)) != CONTINUE || (code = open_outputs(r)) != CONTINUE)
-        return code;
+    for (i = 0; i < sizeof stages / sizeof stages[0]; i++) {
+        int code = stages[i](r);
+        if (code != CONTINUE)
+            return code;
+    }
     return CONTINUE;
 }
+
+/* The step info a controller that fills in nothing reports. */
+static const rt_step_info_t no_step = {"", "", "", 0, NULL};
 
 /* One period; 1 to go on, 0 when the run is over, or -RT_EXIT_USAGE after a backend error. */
 static int period(run_t *r, long cycle)
@@ -258,11 +267,7 @@ static int period(run_t *r, long cycle)
     }
     if (rc < 0)
         return -fail(r, "%s", r->err);
-    r->last.task = "";
-    r->last.subspace = "";
-    r->last.reaction = "";
-    r->last.step = 0;
-    r->last.message = NULL;
+    r->last = no_step;
     r->status = c->step(r->state, r->inputs, r->outputs, r->virtuals, &r->last);
     r->cycles = cycle + 1;
     rc = r->be->write(r->impl, cycle, t, r->outputs, r->err, sizeof r->err);
@@ -312,7 +317,7 @@ static int write_report(run_t *r)
 static void summarize(const run_t *r)
 {
     const char *name = r->ctl->name;
-    const char *what = r->ran_out                  ? "ran out of input"
+    const char *what = r->ran_out                  ? "ran out of input or time"
                        : r->status == RT_HALT_OK    ? "halt ok"
                        : r->status == RT_HALT_ERROR ? "halt error"
                                                     : "fault";
@@ -325,7 +330,8 @@ static void summarize(const run_t *r)
             r->cycles == 1 ? "" : "s", (double)r->cycles * r->ctl->period);
 }
 
-/* The period loop and what follows it; returns the exit code. */
+/* The period loop and what follows it; returns the exit code. An input error mid-run is an
+ * exit 2 like any other, so it too leaves the --trace and --report files as they were. */
 static int run_loop(run_t *r)
 {
     long cycle;

@@ -93,7 +93,7 @@ def test_ran_out_of_input_exit_4(echo_bin: Path, tmp_path: Path) -> None:
     done, trace = replay(echo_bin, tmp_path, ["0,0,0"] * 3, "--set", "limit=100",
                          "--report", str(report))
     assert done.returncode == 4
-    assert done.stderr == "echo: ran out of input after 3 periods (0.75 s)\n"
+    assert done.stderr == "echo: ran out of input or time after 3 periods (0.75 s)\n"
     assert [r.split(",")[0] for r in trace.splitlines()[1:]] == ["0", "0.25", "0.5"]
     assert json.loads(report.read_text()) == {
         "outcome": "input_end", "halt": "none", "cycles": 3, "message": None}
