@@ -1,0 +1,44 @@
+# The paper's handwritten controller, linked with the runtime, the sim and replay backends.
+#   make -C examples/conveyor handwritten [EIGEN_INC=dir] [SAN=1]
+# builds build/handwritten (SAN=1: build/san/handwritten, against runtime/build-san).
+
+RUNTIME := ../../runtime
+PYTHON ?= python3
+CC ?= cc
+
+# Eigen: given, else the cmeel-eigen wheel of an importable cmeel, else a system Eigen.
+EIGEN_INC ?= $(shell $(PYTHON) -c "import cmeel, pathlib; \
+p = pathlib.Path(cmeel.__file__).resolve().parent.parent / 'cmeel.prefix/include/eigen3'; \
+print(p if (p / 'Eigen/Core').is_file() else '')" 2>/dev/null)
+ifeq ($(strip $(EIGEN_INC)),)
+EIGEN_INC := $(firstword $(wildcard /usr/include/eigen3 /usr/local/include/eigen3))
+endif
+
+ifeq ($(SAN),1)
+OUT := build/san
+RT_BUILD := $(RUNTIME)/build-san
+SANFLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -g
+else
+OUT := build
+RT_BUILD := $(RUNTIME)/build
+SANFLAGS :=
+endif
+
+CFLAGS := -std=c99 -O2 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror $(SANFLAGS) \
+          -I$(RUNTIME)/include
+LDLIBS := -L$(RT_BUILD) -lreactc_rt -lreactc_sim -lstdc++ -lm
+
+.PHONY: handwritten runtime clean
+
+handwritten: runtime
+	@$(MAKE) --no-print-directory $(OUT)/handwritten
+
+runtime:
+	$(MAKE) -C $(RUNTIME) EIGEN_INC="$(EIGEN_INC)" SAN=$(SAN)
+
+$(OUT)/handwritten: handwritten.c $(RT_BUILD)/libreactc_rt.a $(RT_BUILD)/libreactc_sim.a
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) handwritten.c -o $@ $(LDLIBS)
+
+clean:
+	rm -rf build

@@ -1,0 +1,283 @@
+// backend.cpp - the world as an rt_backend_ops_t: channels, scenario, period I/O, report.
+#include "rt_sim.h"
+
+#include "rng.hpp"
+#include "scenario.hpp"
+#include "world.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <new>
+#include <string>
+#include <vector>
+
+namespace reactc_sim {
+
+namespace {
+
+enum Sensor { kG1, kG2, kG3, kG4, kSensors };
+const char* const kSensorNames[kSensors] = {"G1", "G2", "G3", "G4"};
+
+// Command slots: conveyor, robot x y z a b c, gripper.
+const int kConveyorSlot = 0, kRobotSlot = 1, kGripperSlot = 1 + kRobotAxes, kCommandSlots = 8;
+const char* const kRobotComponents[kRobotAxes] = {"x", "y", "z", "a", "b", "c"};
+
+struct ReceptorBinding {
+    std::size_t slot;  // controller input slot
+    Sensor sensor;
+};
+
+struct EffectorBinding {
+    std::size_t slot;  // controller output slot
+    int command;       // index into the command slots above
+};
+
+struct SimBackend {
+    Scenario scenario;
+    double period;
+    std::vector<ReceptorBinding> receptors;
+    std::vector<EffectorBinding> effectors;
+    std::unique_ptr<World> world;
+    Rng rng;
+    double command[kCommandSlots];
+    long max_cycles;
+};
+
+int fail(char* err, std::size_t errlen, int code, const std::string& why)
+{
+    if (errlen > 0)
+        std::snprintf(err, errlen, "%s", why.c_str());
+    return code;
+}
+
+SimBackend* backend(void* impl)
+{
+    return static_cast<SimBackend*>(impl);
+}
+
+Command to_command(const double* slots)
+{
+    Command c;
+    c.conveyor = slots[kConveyorSlot];
+    for (int i = 0; i < kRobotAxes; i++)
+        c.robot[i] = slots[kRobotSlot + i];
+    c.gripper = slots[kGripperSlot];
+    return c;
+}
+
+int sim_open(void** impl, const rt_options_t* opt, char* err, std::size_t errlen)
+{
+    *impl = nullptr;
+    try {
+        std::unique_ptr<SimBackend> b(new SimBackend());
+        b->scenario = default_scenario();
+        b->period = opt->period;
+        b->max_cycles = 0;
+        std::string why;
+        if (opt->scenario != nullptr && !load_scenario(b->scenario, opt->scenario, why))
+            return fail(err, errlen, RT_ERR_INPUT, why);
+        *impl = b.release();
+        return RT_OK;
+    } catch (const std::bad_alloc&) {
+        return fail(err, errlen, RT_ERR_USAGE, "out of memory");
+    }
+}
+
+int sim_set(void* impl, const char* key, const char* value, char* err, std::size_t errlen)
+{
+    std::string why;
+    bool unknown = false;
+    if (!set_param(backend(impl)->scenario, key, value, why, unknown))
+        return fail(err, errlen, RT_ERR_USAGE, why);
+    return RT_OK;
+}
+
+int sim_bind_receptor(void* impl, const char* channel, rt_kind_t, std::size_t slot, char* err,
+                      std::size_t errlen)
+{
+    for (int s = 0; s < kSensors; s++)
+        if (std::strcmp(channel, kSensorNames[s]) == 0) {
+            backend(impl)->receptors.push_back(ReceptorBinding{slot, static_cast<Sensor>(s)});
+            return RT_OK;
+        }
+    return fail(err, errlen, RT_ERR_BIND,
+                std::string("the sim has no receptor channel '") + channel +
+                    "' (available: G1 G2 G3 G4)");
+}
+
+int bind_robot(SimBackend* b, std::size_t n, const char* const* components,
+               std::size_t first_slot, char* err, std::size_t errlen)
+{
+    if (n == 0)
+        return fail(err, errlen, RT_ERR_BIND,
+                    "effector channel 'robot' has components x y z a b c; bind it with them");
+    for (std::size_t k = 0; k < n; k++) {
+        int found = -1;
+        for (int i = 0; i < kRobotAxes; i++)
+            if (std::strcmp(components[k], kRobotComponents[i]) == 0)
+                found = i;
+        if (found < 0)
+            return fail(err, errlen, RT_ERR_BIND,
+                        std::string("effector channel 'robot' has no component '") +
+                            components[k] + "' (available: x y z a b c)");
+        b->effectors.push_back(EffectorBinding{first_slot + k, kRobotSlot + found});
+    }
+    return RT_OK;
+}
+
+int sim_bind_effector(void* impl, const char* channel, std::size_t n,
+                      const char* const* components, std::size_t first_slot, char* err,
+                      std::size_t errlen)
+{
+    SimBackend* b = backend(impl);
+    if (std::strcmp(channel, "robot") == 0)
+        return bind_robot(b, n, components, first_slot, err, errlen);
+    const bool conveyor = std::strcmp(channel, "conveyor") == 0;
+    if (!conveyor && std::strcmp(channel, "gripper") != 0)
+        return fail(err, errlen, RT_ERR_BIND,
+                    std::string("the sim has no effector channel '") + channel +
+                        "' (available: conveyor robot gripper)");
+    if (n != 0)
+        return fail(err, errlen, RT_ERR_BIND,
+                    std::string("effector channel '") + channel + "' is a scalar (no components)");
+    b->effectors.push_back(EffectorBinding{first_slot, conveyor ? kConveyorSlot : kGripperSlot});
+    return RT_OK;
+}
+
+int sim_start(void* impl, double* initial_outputs, char* err, std::size_t errlen)
+{
+    SimBackend* b = backend(impl);
+    try {
+        b->world.reset(new World(b->scenario, b->period));
+    } catch (const std::bad_alloc&) {
+        return fail(err, errlen, RT_ERR_USAGE, "out of memory");
+    }
+    b->rng = Rng(static_cast<std::uint64_t>(b->scenario.seed));
+    b->max_cycles = static_cast<long>(std::ceil(b->scenario.max_time / b->period - 1e-9));
+    const Command& init = b->world->initial_command();
+    b->command[kConveyorSlot] = init.conveyor;
+    for (int i = 0; i < kRobotAxes; i++)
+        b->command[kRobotSlot + i] = init.robot[i];
+    b->command[kGripperSlot] = init.gripper;
+    for (const EffectorBinding& e : b->effectors)
+        initial_outputs[e.slot] = b->command[e.command];
+    return RT_OK;
+}
+
+// Noise in a fixed order (G1 dropout, G1 flip, G2 ..., G3 flip, G4 flip): a seed fixes it.
+int sim_read(void* impl, long cycle, double, double* inputs, char*, std::size_t)
+{
+    SimBackend* b = backend(impl);
+    if (cycle >= b->max_cycles)
+        return RT_END;
+    const SensorTruth& truth = b->world->truth();
+    const Scenario& s = b->scenario;
+    bool reading[kSensors] = {truth.g1, truth.g2, truth.g3, truth.g4};
+    for (int i = kG1; i <= kG2; i++) {
+        if (reading[i] && b->rng.chance(s.beam_dropout))
+            reading[i] = false;
+        if (b->rng.chance(s.beam_noise))
+            reading[i] = !reading[i];
+    }
+    for (int i = kG3; i <= kG4; i++)
+        if (b->rng.chance(s.sensor_noise))
+            reading[i] = !reading[i];
+    for (const ReceptorBinding& r : b->receptors)
+        inputs[r.slot] = reading[r.sensor] ? 1.0 : 0.0;
+    return RT_OK;
+}
+
+int sim_write(void* impl, long cycle, double t, const double* outputs, char*, std::size_t)
+{
+    SimBackend* b = backend(impl);
+    for (const EffectorBinding& e : b->effectors)
+        b->command[e.command] = outputs[e.slot];
+    b->world->advance(to_command(b->command), cycle, t);
+    return RT_OK;
+}
+
+const char* halt_name(rt_status_t status, int ran_out)
+{
+    if (ran_out)
+        return "none";
+    switch (status) {
+    case RT_HALT_OK:
+        return "ok";
+    case RT_HALT_ERROR:
+        return "error";
+    case RT_FAULT:
+        return "fault";
+    case RT_RUNNING:
+    default:
+        return "none";
+    }
+}
+
+const char* outcome_name(const World& w, const char* halt)
+{
+    if (w.impact())
+        return "impact";
+    if (std::strcmp(halt, "error") == 0)
+        return "halted_error";
+    if (std::strcmp(halt, "fault") == 0)
+        return "fault";
+    if (std::strcmp(halt, "ok") != 0)
+        return "timeout";
+    return w.grasped() ? "grasped" : "missed";
+}
+
+int sim_report(void* impl, FILE* f, rt_status_t status, int ran_out, long cycles)
+{
+    SimBackend* b = backend(impl);
+    if (!b->world)
+        return RT_ERR_USAGE;
+    World& w = *b->world;
+    const char* halt = halt_name(status, ran_out);
+    long settled = 0;
+    if (std::strcmp(halt, "none") != 0 && b->scenario.settle != 0)
+        settled = w.settle(1.0);
+    const Eigen::Vector3d tip = w.gripper_pose().translation();
+    const Cylinder& first = w.cylinder(0);
+    std::fprintf(f, "{\n  \"backend\": \"sim\",\n  \"outcome\": \"%s\",\n", outcome_name(w, halt));
+    std::fprintf(f, "  \"impact\": %s,\n  \"grasped\": %s,\n  \"halt\": \"%s\",\n",
+                 w.impact() ? "true" : "false", w.grasped() ? "true" : "false", halt);
+    std::fprintf(f, "  \"cycles\": %ld,\n", cycles);
+    if (w.impact())
+        std::fprintf(f, "  \"impact_time\": %.17g,\n  \"impact_cycle\": %ld,\n", w.impact_time(),
+                     w.impact_cycle());
+    else
+        std::fprintf(f, "  \"impact_time\": null,\n  \"impact_cycle\": null,\n");
+    std::fprintf(f, "  \"settle_periods\": %ld,\n", settled);
+    std::fprintf(f, "  \"final\": {\"belt\": %.17g, \"gripper\": [%.17g, %.17g, %.17g], "
+                    "\"opening\": %.17g, \"cylinder\": [%.17g, %.17g, %.17g], \"held\": %s},\n",
+                 w.belt_position(), tip.x(), tip.y(), tip.z(), w.opening(), first.base.x(),
+                 first.base.y(), first.base.z(), first.held ? "true" : "false");
+    std::fprintf(f, "  \"scenario\": {");
+    write_scenario_json(f, b->scenario, "    ");
+    std::fprintf(f, "  }\n}\n");
+    return std::ferror(f) ? RT_ERR_USAGE : RT_OK;
+}
+
+void sim_close(void* impl)
+{
+    delete backend(impl);
+}
+
+}  // namespace
+
+}  // namespace reactc_sim
+
+extern "C" const rt_backend_ops_t rt_backend_sim = {
+    "sim",
+    reactc_sim::sim_open,
+    reactc_sim::sim_set,
+    reactc_sim::sim_bind_receptor,
+    reactc_sim::sim_bind_effector,
+    reactc_sim::sim_start,
+    reactc_sim::sim_read,
+    reactc_sim::sim_write,
+    reactc_sim::sim_report,
+    reactc_sim::sim_close,
+};

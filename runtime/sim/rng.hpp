@@ -1,0 +1,34 @@
+// rng.hpp - the world's seeded random source (splitmix64), so noise is reproducible.
+#ifndef REACTC_SIM_RNG_HPP
+#define REACTC_SIM_RNG_HPP
+
+#include <cstdint>
+
+namespace reactc_sim {
+
+// One stream for the whole run: draws happen in a fixed order, so a seed fixes the trace.
+class Rng {
+public:
+    explicit Rng(std::uint64_t seed = 0) : state_(seed) {}
+
+    std::uint64_t next()
+    {
+        std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return z ^ (z >> 31);
+    }
+
+    // Uniform in [0, 1) with 53 random bits.
+    double uniform() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
+
+    // True with probability p; draws nothing when p is 0, so noise-free runs cost nothing.
+    bool chance(double p) { return p > 0.0 && uniform() < p; }
+
+private:
+    std::uint64_t state_;
+};
+
+}  // namespace reactc_sim
+
+#endif

@@ -1,0 +1,70 @@
+// scenario.hpp - the world's parameters: one table of keys, a TOML-subset reader, --set.
+#ifndef REACTC_SIM_SCENARIO_HPP
+#define REACTC_SIM_SCENARIO_HPP
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace reactc_sim {
+
+constexpr int kMaxCylinders = 4;
+
+struct CylinderSpec {
+    double diameter;
+    double height;
+    double x0;  // center x at belt position 0 [m]
+    double y;   // lateral center [m]
+};
+
+// Every parameter of a run; the table in scenario.cpp gives each one's key and default.
+struct Scenario {
+    std::string name;
+    double seed, max_time, settle;
+    double x_g1, l, theta, beam_height, beam_noise, beam_dropout;
+    double slip, ripple, ripple_freq;
+    double cylinder_count;
+    CylinderSpec cylinders[kMaxCylinders];
+    double gripper_init, max_opening, finger_length, sensor_range, sensor_noise;
+    double grasp_tolerance, grasp_lift;
+    double init_x, init_y, init_z, init_a, init_b, init_c;
+    double vmax, amax;
+    double calib_dx, calib_dy, calib_dz, calib_yaw;
+};
+
+enum class ParamKind { Real, Int, Bool, String };
+
+// One documented key. Exactly one of `field` (global) or `cylinder_field` (with
+// `cylinder` its index) locates the value; String keys use neither.
+struct ParamSpec {
+    std::string key;
+    ParamKind kind;
+    double default_value;
+    double min, max;  // inclusive range a value must lie in
+    const char* unit;
+    const char* meaning;
+    double Scenario::*field;
+    int cylinder;
+    double CylinderSpec::*cylinder_field;
+};
+
+// The keys in documentation order.
+const std::vector<ParamSpec>& param_table();
+
+// A scenario with every key at its default.
+Scenario default_scenario();
+
+// Set `key` from its text (a TOML value: quoted string, number, true/false); on failure
+// returns false with a reason in `err`. `unknown` is set when the key does not exist.
+bool set_param(Scenario& s, const std::string& key, const std::string& text, std::string& err,
+               bool& unknown);
+
+// Read a scenario file of `key = value` lines over s; errors are "file:line: reason".
+bool load_scenario(Scenario& s, const char* path, std::string& err);
+
+// Write `"key": value` pairs of every parameter, one per line, comma separated.
+void write_scenario_json(std::FILE* f, const Scenario& s, const char* indent);
+
+}  // namespace reactc_sim
+
+#endif

@@ -1,0 +1,257 @@
+// world.cpp - ground-truth physics of the conveyor world, one period at a time.
+#include "world.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace reactc_sim {
+
+namespace {
+
+const double kPi = 3.14159265358979323846;
+
+// Follow `target` as fast as the limits allow, braking in time so as not to overshoot.
+// A target the axis can reach this period is reached exactly: steady tracking has no lag.
+void follow(Axis& axis, double target, double dt, double vmax, double amax)
+{
+    const double error = target - axis.position;
+    if (error == 0.0 && axis.velocity == 0.0)
+        return;
+    const double wanted = error / dt;
+    const double braking = std::max(std::sqrt(2.0 * amax * std::abs(error)), amax * dt);
+    const double limit = std::min(vmax, braking);
+    double v = std::clamp(wanted, -limit, limit);
+    v = std::clamp(v, axis.velocity - amax * dt, axis.velocity + amax * dt);
+    axis.position = v == wanted ? target : axis.position + v * dt;
+    axis.velocity = v;
+}
+
+Eigen::Vector2d plane(const Eigen::Vector3d& p)
+{
+    return Eigen::Vector2d(p.x(), p.y());
+}
+
+}  // namespace
+
+World::World(const Scenario& s, double period)
+    : scenario_(s), period_(period), belt_(0), time_(0), opening_(0), previous_opening_(0),
+      n_cylinders_(static_cast<int>(s.cylinder_count)), impact_(false), impact_cycle_(-1),
+      impact_time_(0)
+{
+    initial_.conveyor = 0;
+    const double init[kRobotAxes] = {s.init_x, s.init_y, s.init_z, s.init_a, s.init_b, s.init_c};
+    for (int i = 0; i < kRobotAxes; i++) {
+        initial_.robot[i] = init[i];
+        axes_[i] = Axis{init[i], 0.0};
+    }
+    initial_.gripper = s.gripper_init;
+    last_ = initial_;
+    opening_ = previous_opening_ = std::clamp(s.gripper_init, 0.0, s.max_opening);
+
+    calib_ = Eigen::Translation3d(s.calib_dx, s.calib_dy, s.calib_dz) *
+             Eigen::AngleAxisd(s.calib_yaw, Eigen::Vector3d::UnitZ());
+    rotation_.setIdentity();
+    rotation_abc_[0] = rotation_abc_[1] = rotation_abc_[2] = 0;
+    pose_.setIdentity();
+    update_pose();
+
+    g1_ = Beam{Eigen::Vector2d(s.x_g1, 0), Eigen::Vector2d(0, 1)};
+    g2_ = Beam{Eigen::Vector2d(s.x_g1 + s.l, 0),
+               Eigen::Vector2d(std::cos(s.theta), std::sin(s.theta))};
+
+    for (int k = 0; k < n_cylinders_; k++) {
+        const CylinderSpec& spec = s.cylinders[k];
+        Cylinder& c = cylinders_[k];
+        c.radius = spec.diameter / 2;
+        c.height = spec.height;
+        c.x0 = spec.x0;
+        c.y = spec.y;
+        c.base = Eigen::Vector3d(spec.x0, spec.y, 0);
+        c.held = false;
+        c.base_in_gripper.setZero();
+        c.held_at_z = 0;
+        c.lifted = false;
+    }
+    sense();
+}
+
+void World::advance(const Command& c, long cycle, double t)
+{
+    move_belt(c.conveyor, t);
+    move_robot(c);
+    previous_opening_ = opening_;
+    opening_ = std::clamp(c.gripper, 0.0, scenario_.max_opening);
+    update_pose();
+    for (int k = 0; k < n_cylinders_; k++)
+        update_cylinder(cylinders_[k], cycle, t);
+    last_ = c;
+    time_ = t + period_;
+    sense();
+}
+
+long World::settle(double seconds)
+{
+    const long most = static_cast<long>(std::ceil(seconds / period_));
+    long n = 0;
+    for (; n < most; n++) {
+        bool at_rest = true;
+        for (int i = 0; i < kRobotAxes; i++)
+            at_rest = at_rest && axes_[i].position == last_.robot[i] && axes_[i].velocity == 0.0;
+        if (at_rest)
+            break;
+        const Command same = last_;
+        advance(same, -1, time_);
+    }
+    return n;
+}
+
+bool World::grasped() const
+{
+    for (int k = 0; k < n_cylinders_; k++)
+        if (cylinders_[k].held && cylinders_[k].lifted)
+            return true;
+    return false;
+}
+
+// The belt moves by the commanded increment, less slip, modulated by the ripple.
+void World::move_belt(double conveyor, double t)
+{
+    const double increment = conveyor - last_.conveyor;
+    if (increment == 0.0)
+        return;
+    double factor = 1.0 - scenario_.slip;
+    if (scenario_.ripple != 0.0)
+        factor *= 1.0 + scenario_.ripple * std::sin(2.0 * kPi * scenario_.ripple_freq * t);
+    belt_ += increment * factor;
+}
+
+void World::move_robot(const Command& c)
+{
+    for (int i = 0; i < kRobotAxes; i++)
+        follow(axes_[i], c.robot[i], period_, scenario_.vmax, scenario_.amax);
+}
+
+// True pose = calibration error * commanded pose (Z-Y-X Euler angles a b c).
+void World::update_pose()
+{
+    const double a = axes_[3].position, b = axes_[4].position, c = axes_[5].position;
+    if (a != rotation_abc_[0] || b != rotation_abc_[1] || c != rotation_abc_[2]) {
+        rotation_ = (Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()) *
+                     Eigen::AngleAxisd(b, Eigen::Vector3d::UnitY()) *
+                     Eigen::AngleAxisd(c, Eigen::Vector3d::UnitX()))
+                        .toRotationMatrix();
+        rotation_abc_[0] = a;
+        rotation_abc_[1] = b;
+        rotation_abc_[2] = c;
+    }
+    const Eigen::Vector3d believed(axes_[0].position, axes_[1].position, axes_[2].position);
+    pose_.linear() = calib_.linear() * rotation_;
+    pose_.translation() = calib_ * believed;
+}
+
+// Fingers are bars parallel to the gripper's Y axis at x = -+opening/2 (rear, front);
+// robot.y is the tips' y, the bars reach back by finger_length, the sensors look ahead.
+Fingers World::fingers() const
+{
+    const double half = opening_ / 2, back = -scenario_.finger_length;
+    const double ahead = scenario_.sensor_range;
+    const Eigen::Vector3d rear_tip = pose_ * Eigen::Vector3d(-half, 0, 0);
+    const Eigen::Vector3d front_tip = pose_ * Eigen::Vector3d(half, 0, 0);
+    const Eigen::Vector3d rear_root = pose_ * Eigen::Vector3d(-half, back, 0);
+    const Eigen::Vector3d front_root = pose_ * Eigen::Vector3d(half, back, 0);
+    const Eigen::Vector3d rear_end = pose_ * Eigen::Vector3d(-half, ahead, 0);
+    const Eigen::Vector3d front_end = pose_ * Eigen::Vector3d(half, ahead, 0);
+    Fingers f;
+    f.tip_z = std::min(rear_tip.z(), front_tip.z());
+    f.rear_bar = Segment{plane(rear_tip), plane(rear_root)};
+    f.front_bar = Segment{plane(front_tip), plane(front_root)};
+    f.rear_sight = Segment{plane(rear_tip), plane(rear_end)};
+    f.front_sight = Segment{plane(front_tip), plane(front_end)};
+    return f;
+}
+
+// Cheap rejection: no part of the gripper can reach the cylinder's footprint.
+bool World::near_gripper(const Cylinder& cyl) const
+{
+    const double reach = cyl.radius + opening_ / 2 +
+                         std::max(scenario_.finger_length, scenario_.sensor_range) + 1e-3;
+    const Eigen::Vector2d gap = plane(cyl.base) - plane(pose_.translation());
+    return gap.squaredNorm() < reach * reach;
+}
+
+// Jaws commanded to at most diameter + tolerance, the center between the fingers
+// (as they stood before closing) and within their length, the tips below the top.
+bool World::embraces(const Cylinder& cyl, const Fingers& f) const
+{
+    if (opening_ > 2 * cyl.radius + scenario_.grasp_tolerance)
+        return false;
+    if (!(f.tip_z < cyl.base.z() + cyl.height && f.tip_z >= cyl.base.z() - 1e-9))
+        return false;
+    const Eigen::Vector3d at_tips(cyl.base.x(), cyl.base.y(), pose_.translation().z());
+    const Eigen::Vector3d local = pose_.inverse() * at_tips;
+    return std::abs(local.x()) < previous_opening_ / 2 && local.y() <= 0 &&
+           local.y() >= -scenario_.finger_length;
+}
+
+void World::update_cylinder(Cylinder& cyl, long cycle, double t)
+{
+    if (cyl.held)
+        cyl.base = pose_ * cyl.base_in_gripper;
+    else
+        cyl.base = Eigen::Vector3d(cyl.x0 + belt_, cyl.y, 0);
+    if (cyl.held && opening_ > 2 * cyl.radius + scenario_.grasp_tolerance) {
+        cyl.held = cyl.lifted = false;  // released: it drops back onto the belt
+        cyl.x0 = cyl.base.x() - belt_;
+        cyl.y = cyl.base.y();
+        cyl.base.z() = 0;
+    }
+    if (cyl.held) {
+        if (pose_.translation().z() - cyl.held_at_z >= scenario_.grasp_lift / 2)
+            cyl.lifted = true;
+        return;
+    }
+    if (!near_gripper(cyl))
+        return;
+    const Fingers f = fingers();
+    if (embraces(cyl, f)) {
+        cyl.held = true;
+        cyl.base_in_gripper = pose_.inverse() * cyl.base;
+        cyl.held_at_z = pose_.translation().z();
+        return;
+    }
+    const Disk disk{plane(cyl.base), cyl.radius};
+    const bool below_top = f.tip_z < cyl.base.z() + cyl.height;
+    if (!impact_ && below_top &&
+        (segment_cuts_disk(f.rear_bar, disk) || segment_cuts_disk(f.front_bar, disk))) {
+        impact_ = true;
+        impact_cycle_ = cycle;
+        impact_time_ = t;
+    }
+}
+
+void World::sense()
+{
+    truth_ = SensorTruth{false, false, false, false};
+    bool fingers_known = false;
+    Fingers f{};
+    for (int k = 0; k < n_cylinders_; k++) {
+        const Cylinder& cyl = cylinders_[k];
+        const Disk disk{plane(cyl.base), cyl.radius};
+        if (cyl.base.z() < scenario_.beam_height) {
+            truth_.g1 = truth_.g1 || beam_cuts_disk(g1_, disk);
+            truth_.g2 = truth_.g2 || beam_cuts_disk(g2_, disk);
+        }
+        if (!near_gripper(cyl))
+            continue;
+        if (!fingers_known) {
+            f = fingers();
+            fingers_known = true;
+        }
+        if (!(f.tip_z < cyl.base.z() + cyl.height && f.tip_z >= cyl.base.z()))
+            continue;
+        truth_.g3 = truth_.g3 || segment_cuts_disk(f.rear_sight, disk);
+        truth_.g4 = truth_.g4 || segment_cuts_disk(f.front_sight, disk);
+    }
+}
+
+}  // namespace reactc_sim

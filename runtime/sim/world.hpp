@@ -1,0 +1,106 @@
+// world.hpp - the conveyor/robot world: belt, cylinders, IR barriers, gripper, outcomes.
+#ifndef REACTC_SIM_WORLD_HPP
+#define REACTC_SIM_WORLD_HPP
+
+#include "geometry.hpp"
+#include "scenario.hpp"
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+
+namespace reactc_sim {
+
+constexpr int kRobotAxes = 6;  // x y z a b c
+
+// The effector values the controller sent in one period (absolute, not increments).
+struct Command {
+    double conveyor;
+    double robot[kRobotAxes];  // pose in the conveyor frame the controller believes in
+    double gripper;            // jaw opening
+};
+
+// One robot axis: where it is and how fast it moves.
+struct Axis {
+    double position;
+    double velocity;
+};
+
+// A cylinder standing on the belt, or held by the gripper.
+struct Cylinder {
+    double radius, height;
+    double x0, y;          // on the belt: center x = x0 + belt position, lateral y
+    Eigen::Vector3d base;  // center of its bottom face, conveyor frame (ground truth)
+    bool held;             // the jaws closed around it
+    Eigen::Vector3d base_in_gripper;  // while held: `base` in the gripper frame
+    double held_at_z;                 // gripper height when the jaws closed
+    bool lifted;                      // held and raised by half the lift threshold
+};
+
+// What the four real sensors would read this period, before noise.
+struct SensorTruth {
+    bool g1, g2, g3, g4;
+};
+
+// The finger tips and bars of the gripper, projected on the belt plane.
+struct Fingers {
+    double tip_z;                  // height of the finger tips (their lower ends)
+    Segment rear_bar, front_bar;   // tip back to the finger root
+    Segment rear_sight, front_sight;  // tip forward by the sensor range
+};
+
+class World {
+public:
+    World(const Scenario& s, double period);
+
+    // The effector values the world starts with (the controller's initial outputs).
+    const Command& initial_command() const { return initial_; }
+
+    // Apply period `cycle`'s command (sent at time t) and advance the world by one period.
+    void advance(const Command& c, long cycle, double t);
+
+    // After a halt: keep the last command until the robot has stopped, at most `seconds`.
+    long settle(double seconds);
+
+    const SensorTruth& truth() const { return truth_; }
+    bool impact() const { return impact_; }
+    long impact_cycle() const { return impact_cycle_; }
+    double impact_time() const { return impact_time_; }
+    bool grasped() const;
+    double belt_position() const { return belt_; }
+    double opening() const { return opening_; }
+    const Eigen::Isometry3d& gripper_pose() const { return pose_; }
+    int cylinder_count() const { return n_cylinders_; }
+    const Cylinder& cylinder(int k) const { return cylinders_[k]; }
+
+private:
+    void move_belt(double conveyor, double t);
+    void move_robot(const Command& c);
+    void update_pose();
+    Fingers fingers() const;
+    bool near_gripper(const Cylinder& cyl) const;
+    bool embraces(const Cylinder& cyl, const Fingers& f) const;
+    void update_cylinder(Cylinder& cyl, long cycle, double t);
+    void sense();
+
+    Scenario scenario_;
+    double period_;
+    Command initial_, last_;
+    double belt_, time_;
+    Axis axes_[kRobotAxes];
+    double opening_, previous_opening_;
+    Eigen::Isometry3d calib_;
+    Eigen::Matrix3d rotation_;  // of the commanded a b c, cached
+    double rotation_abc_[3];
+    Eigen::Isometry3d pose_;  // true gripper pose in the conveyor frame
+    Beam g1_, g2_;
+    int n_cylinders_;
+    Cylinder cylinders_[kMaxCylinders];
+    SensorTruth truth_;
+    bool impact_;
+    long impact_cycle_;
+    double impact_time_;
+};
+
+}  // namespace reactc_sim
+
+#endif
