@@ -1,0 +1,81 @@
+"""Simulator speed: periods per second of the handwritten controller + the conveyor world.
+
+    python3 bench/sim_speed.py [--runs 5] [--periods 10000000] [--trace-periods 500000]
+
+One core (the process pins itself to CPU 0). The world is the nominal scenario with the
+cylinder placed where it never arrives (cylinder.x0 = -1e9), so the controller stays in
+task `measure` and every period runs: sim read, controller step, sim write (belt, robot
+axes, cylinder/barrier geometry). Trace off and trace on (to a temporary file) are each
+the median of --runs runs; wall time of the whole process, start-up included.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+CONVEYOR = ROOT / "examples" / "conveyor"
+EXE = CONVEYOR / "build" / "handwritten"
+NOMINAL = CONVEYOR / "scenarios" / "nominal.toml"
+PERIOD = 0.002
+TARGET = 5e6
+
+
+def build() -> None:
+    sys.path.insert(0, str(ROOT))
+    from reactc.resources import eigen_include
+
+    subprocess.run(["make", "-s", "-C", str(CONVEYOR), "handwritten",
+                    f"EIGEN_INC={eigen_include() or ''}"], check=True)
+
+
+def one_run(periods: int, trace: Path | None) -> float:
+    """Seconds of wall time for one run of `periods` periods."""
+    cmd = [str(EXE), "--backend", "sim", "--scenario", str(NOMINAL),
+           "--set", f"sim.max_time={periods * PERIOD!r}", "--set", "cylinder.x0=-1e9"]
+    if trace is not None:
+        cmd += ["--trace", str(trace)]
+    start = time.perf_counter()
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    elapsed = time.perf_counter() - start
+    if done.returncode != 4 or f"after {periods} periods" not in done.stderr:
+        sys.exit(f"unexpected run: exit {done.returncode}: {done.stderr.strip()}")
+    if trace is not None:
+        trace.unlink()
+    return elapsed
+
+
+def median_rate(periods: int, runs: int, trace: Path | None) -> float:
+    return periods / statistics.median(one_run(periods, trace) for _ in range(runs))
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--periods", type=int, default=10_000_000)
+    ap.add_argument("--trace-periods", type=int, default=500_000)
+    args = ap.parse_args()
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+    build()
+    off = median_rate(args.periods, args.runs, None)
+    with tempfile.TemporaryDirectory() as tmp:
+        on = median_rate(args.trace_periods, args.runs, Path(tmp) / "trace.csv")
+    print(f"trace off: {off / 1e6:8.2f} M periods/s  ({args.periods} periods, "
+          f"median of {args.runs})")
+    print(f"trace on:  {on / 1e6:8.2f} M periods/s  ({args.trace_periods} periods, "
+          f"median of {args.runs})")
+    print(f"trace off / trace on: {off / on:.1f}x")
+    print(f"target >= {TARGET / 1e6:g} M periods/s trace off: {'met' if off >= TARGET else 'MISSED'}")
+    return 0 if off >= TARGET else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
