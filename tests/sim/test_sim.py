@@ -357,3 +357,29 @@ def test_scenarios_under_asan_ubsan(runtime_build: Path, tmp_path: Path) -> None
         run = run_controller(exe, tmp_path, scenario=scenario, tag=scenario)
         assert "runtime error" not in run.stderr and "Sanitizer" not in run.stderr, run.stderr
         assert (run.code, run.report["outcome"]) == (code, outcome)
+
+
+# --- robot limits and several cylinders ---------------------------------------------
+
+def test_robot_follows_under_speed_and_acceleration_limits(sim_probe: Path,
+                                                           tmp_path: Path) -> None:
+    amax = 50.0
+    x0 = 1.0
+    sets = (*FAR, f"robot.init.x={x0}", "sim.settle=false", f"robot.amax={amax}")
+    # 10 periods after a 0.1 m step: still accelerating at amax, v_k = k amax dt
+    rep = run_probe(sim_probe, tmp_path, "10 0 1.1 -0.5 0.1 0 0 0 0.06\n", *sets).report
+    assert rep["final"]["gripper"][0] - x0 == pytest.approx(amax * DT * DT * 55, rel=1e-9)
+    # given time, it arrives exactly and does not overshoot on the way
+    rep = run_probe(sim_probe, tmp_path, "200 0 1.1 -0.5 0.1 0 0 0 0.06\n", *sets).report
+    assert rep["final"]["gripper"][0] == 1.1
+
+
+def test_several_cylinders_block_g1_in_turn(sim_probe: Path, tmp_path: Path) -> None:
+    probe = run_probe(sim_probe, tmp_path, f"4000 {STEP} {FAR_POSE}\n", *FAR,
+                      "cylinder.count=2", "cylinder.x0=0.1", "cylinder2.x0=-0.2",
+                      "cylinder2.diameter=0.03")
+    g1 = [int(r[2]) for r in probe.readings]
+    rises = [i for i in range(1, len(g1)) if g1[i] and not g1[i - 1]]
+    assert len(rises) == 2
+    # leading edges 0.1 + 0.02 and -0.2 + 0.015 are 0.305 m apart
+    assert rises[1] - rises[0] == pytest.approx(0.305 / STEP, abs=1)
