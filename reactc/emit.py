@@ -1,0 +1,99 @@
+"""Emission: render the IR through the Jinja2 templates into the files of a controller."""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import re
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import jinja2
+
+from . import ir
+from .resources import eigen_include, runtime_dir, templates_dir
+
+_KINDS = {"bool": "RT_BOOL", "int": "RT_INT", "real": "RT_REAL"}
+_HELPER = re.compile(r"\b(rc_[a-z_]+)\(")
+
+
+@dataclass(frozen=True)
+class Column:
+    """One effector output slot: its C access path in the outputs struct."""
+
+    name: str
+    c: str
+
+
+def _env() -> jinja2.Environment:
+    return jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(templates_dir())),
+        undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
+        keep_trailing_newline=True, autoescape=False)
+
+
+def _restore_lines(text: str, filename: str) -> str:
+    """After spec code, point #line back at the generated file itself."""
+    out = []
+    for n, line in enumerate(text.split("\n"), start=1):
+        out.append(f'#line {n + 1} "{filename}"' if line == "#line RC_HERE" else line)
+    return "\n".join(out)
+
+
+def c_helpers(node: object, found: set[str] | None = None) -> set[str]:
+    """The rc_ helper functions that the IR's C text calls, so only those are emitted."""
+    found = set() if found is None else found
+    if isinstance(node, str):
+        found.update(_HELPER.findall(node))
+    elif isinstance(node, (list, tuple)):
+        for x in node:
+            c_helpers(x, found)
+    elif dataclasses.is_dataclass(node):
+        for f in dataclasses.fields(node):
+            c_helpers(getattr(node, f.name), found)
+    return found
+
+
+def output_columns(c: ir.Controller) -> list[Column]:
+    cols = []
+    for e in c.effectors:
+        if e.components:
+            cols += [Column(f"{e.name}.{x.name}", f"{e.field}.{x.field}") for x in e.components]
+        else:
+            cols.append(Column(e.name, e.field))
+    return cols
+
+
+def render(c: ir.Controller, runtime_build: str | None = None) -> dict[str, str]:
+    """Every file of the controller, by file name, as text. Pure and reproducible."""
+    env = _env()
+    rt = runtime_dir()
+    ctx = dict(c=c, kinds=_KINDS, helpers=c_helpers(c), outputs=output_columns(c), runtime_dir=str(rt),
+               runtime_build=runtime_build or str(rt / "build"), eigen_inc=str(eigen_include() or ""))
+    files = {}
+    for template, name in (("controller.h", f"{c.prefix}.h"), ("controller.c", f"{c.prefix}.c"),
+                           ("main.c", "main.c"), ("Makefile", "Makefile")):
+        text = env.get_template(template).render(file=name, **ctx)
+        files[name] = _restore_lines(text, name) if c.line_directives else text
+    return files
+
+
+def write_atomically(files: dict[str, str], out_dir: Path) -> None:
+    """Write every file or none: all are staged in a sibling directory, then renamed in."""
+    out_dir = Path(out_dir)
+    parent = out_dir.resolve().parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        stage = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=parent))
+    except OSError as e:
+        raise OSError(f"cannot write to {parent}: {e.strerror or e}") from None
+    try:
+        for name, text in files.items():
+            (stage / name).write_text(text)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        for name in files:
+            os.replace(stage / name, out_dir / name)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)

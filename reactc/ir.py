@@ -1,0 +1,243 @@
+"""The IR: a flat, fully decided description of a controller that templates render
+without thinking and the interpreter executes. Every expression carries its C text and
+its Python text, printed from the same typed AST node."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class Expr:
+    c: str  # C99 expression text, reading state through `s`
+    py: str  # Python expression text over the interpreter's namespaces
+    src: str = ""  # the spec's own text, for comments
+
+
+@dataclass(frozen=True)
+class Place:
+    """A named value in the state: kind is receptor memory param effector virtual."""
+
+    kind: str
+    name: str  # spec name ("robot.x" for a component)
+    c: str  # C lvalue, e.g. s->e.robot.x
+    ctype: str  # bool int64_t double
+    ty: str  # bool int real
+
+
+@dataclass(frozen=True)
+class Receptor:
+    name: str
+    field: str  # mangled C field
+    channel: str
+    ty: str  # bool int real
+    ctype: str
+    lo: str | None  # C literal bounds, or None
+    hi: str | None
+    lo_value: float | None
+    hi_value: float | None
+    edges: bool  # rise()/fall() read its previous value
+    line: int
+    read_c: str = ""  # C expression converting in->field to its type, flagging a fault
+    channel_c: str = '""'  # the channel as a C string literal
+
+
+@dataclass(frozen=True)
+class Component:
+    name: str
+    field: str
+
+
+@dataclass(frozen=True)
+class Effector:
+    name: str
+    field: str
+    channel: str
+    components: tuple[Component, ...]  # empty: scalar
+    line: int
+    channel_c: str = '""'
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        if not self.components:
+            return (self.name,)
+        return tuple(f"{self.name}.{c.name}" for c in self.components)
+
+
+@dataclass(frozen=True)
+class Value:
+    """A param, memory or virtual: a typed field of the state."""
+
+    name: str
+    field: str
+    ty: str
+    ctype: str
+    init: str  # C literal (param default, memory initial value); "" for virtuals
+    init_value: int | float | bool | None
+    line: int
+    expr: Expr | None = None  # virtuals
+    lo: str | None = None  # declared range of a virtual, C literals
+    hi: str | None = None
+    lo_value: float | None = None
+    hi_value: float | None = None
+    default_c: str = "0.0"  # params: the default as a C double
+
+
+@dataclass(frozen=True)
+class Const:
+    name: str
+    macro: str
+    c: str
+    value: int | float | bool
+    line: int
+
+
+@dataclass(frozen=True)
+class Assign:
+    place: Place
+    op: str  # = += -=
+    expr: Expr
+    c: str  # the whole C statement
+    line: int
+    src: str
+
+
+@dataclass(frozen=True)
+class Handler:
+    event: Expr
+    body: tuple[Assign, ...]
+    line: int
+
+
+@dataclass(frozen=True)
+class Step:
+    """One item of a reaction: a single step, a group of `count` steps, or repeat."""
+
+    index: int
+    kind: str  # step steps repeat
+    atomic: bool
+    body: tuple[Assign, ...]
+    count: Expr | None  # steps only
+    count_const: int | None  # when the count is known at compile time
+    var: str | None  # C name of the group variable (1-based)
+    var_py: str | None
+    line: int
+    label: str  # e.g. "steps i_T - 2 as i"
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What follows: kind task | halt_ok | halt_error | halt_fault; for a task its id."""
+
+    kind: str
+    task: int = -1
+    message: str | None = None
+    c_message: str = "NULL"
+
+
+@dataclass(frozen=True)
+class Reaction:
+    id: int  # global across the controller
+    name: str
+    func: str  # C function name
+    task: int
+    is_main: bool
+    steps: tuple[Step, ...]
+    then: Outcome | None  # after its last step (corrective: a halt, or None)
+    line: int
+
+
+@dataclass(frozen=True)
+class Subspace:
+    id: int  # index within the task's partition
+    name: str
+    enum: str  # C enumerator
+    pred: Expr | None  # None for otherwise
+    target: str  # continue | reaction | halt
+    reaction: int = -1
+    halt: Outcome | None = None
+    line: int = 0
+    src: str = ""
+    empty: bool = False
+
+
+@dataclass(frozen=True)
+class SwitchCase:
+    values: tuple[int, ...]
+    subspace: int
+
+
+@dataclass(frozen=True)
+class TreeNode:
+    """Binary decision over one real reading: `c_test` true -> low side, else high side."""
+
+    c_test: str = ""
+    low: "TreeNode | None" = None
+    high: "TreeNode | None" = None
+    subspace: int = -1  # a leaf when >= 0
+
+
+@dataclass(frozen=True)
+class Classifier:
+    kind: str  # switch | tree | chain
+    c_value: str = ""  # switch: the int expression switched on
+    cases: tuple[SwitchCase, ...] = ()
+    tree: TreeNode | None = None
+    chain: tuple[int, ...] = ()  # subspace ids tested in order (last one is the else)
+
+
+@dataclass(frozen=True)
+class Partition:
+    subspaces: tuple[Subspace, ...]
+    classifier: Classifier
+    fault: Subspace | None  # the `fault -> ...` rule; None: halt with status fault
+    checks: tuple[Expr, ...]  # virtuals the partition names: NaN or out of range is a fault
+    line: int
+
+
+@dataclass(frozen=True)
+class Task:
+    id: int
+    name: str
+    enum: str
+    until: Expr | None
+    partition: Partition | None
+    main: int  # reaction id
+    reactions: tuple[int, ...]
+    next: Outcome  # what follows the task
+    line: int
+
+
+@dataclass
+class Controller:
+    name: str  # the spec's controller name
+    prefix: str  # C identifier prefix (== name, mangled)
+    upper: str
+    source_file: str  # for #line
+    source_name: str  # basename, for banners
+    period: float
+    period_c: str
+    version: str
+    consts: list[Const] = field(default_factory=list)
+    params: list[Value] = field(default_factory=list)
+    receptors: list[Receptor] = field(default_factory=list)
+    effectors: list[Effector] = field(default_factory=list)
+    memories: list[Value] = field(default_factory=list)
+    virtuals: list[Value] = field(default_factory=list)  # in evaluation order
+    virtual_columns: list[Value] = field(default_factory=list)  # in declaration order
+    handlers: list[Handler] = field(default_factory=list)
+    tasks: list[Task] = field(default_factory=list)
+    reactions: list[Reaction] = field(default_factory=list)
+    line_directives: bool = True
+
+    @property
+    def effector_columns(self) -> list[str]:
+        return [c for e in self.effectors for c in e.columns]
+
+    @property
+    def has_partition(self) -> bool:
+        return any(t.partition is not None for t in self.tasks)
+
+    @property
+    def edge_receptors(self) -> list[Receptor]:
+        return [r for r in self.receptors if r.edges]

@@ -1,0 +1,621 @@
+"""Lowering: a pure function from the checked spec to the IR. Names are mangled,
+constants folded, expressions printed as C and as Python, step tables flattened and
+each partition's classification decided (switch, decision tree or comparison chain)."""
+
+from __future__ import annotations
+
+import bisect
+import math
+import os
+from pathlib import Path
+
+from . import __version__
+from . import ast as A
+from . import ir
+from .checks.consteval import evaluate
+from .checks.model import Model, Ty
+from .checks.pyexpr import RUNTIME, PyExpr
+from .checks.walk import names_in, subexprs
+
+C_RESERVED = frozenset("""
+auto break case char const continue default do double else enum extern float for goto if
+inline int long register restrict return short signed sizeof static struct switch typedef
+union unsigned void volatile while _Bool _Complex _Imaginary bool true false NULL errno
+assert EOF FILE stdin stdout stderr NAN INFINITY HUGE_VAL M_PI isnan isinf main s in out
+""".split())
+
+SWITCH_LIMIT = 4096  # largest finite domain classified by a switch on its values
+
+
+def mangle(name: str) -> str:
+    """A spec name as a C identifier: reserved words and names ending in '_' get a '_' added
+    (injective: unchanged names never end in '_')."""
+    if name in C_RESERVED or name.endswith("_") or name.startswith("_"):
+        return name + "_"
+    return name
+
+
+def c_string(text: str) -> str:
+    """A C string literal for any text: escapes quotes, backslashes, controls, non-ASCII,
+    and splits trigraph-looking sequences."""
+    out = []
+    for ch in text:
+        o = ord(ch)
+        if ch in '"\\':
+            out.append("\\" + ch)
+        elif ch == "?":
+            out.append("\\?")
+        elif 32 <= o < 127:
+            out.append(ch)
+        else:
+            out.extend(f"\\{b:03o}" for b in ch.encode("utf-8"))
+    return '"' + "".join(out) + '"'
+
+
+def c_comment(text: str) -> str:
+    """Spec text made safe inside a /* */ comment on one line."""
+    flat = " ".join(text.split())
+    return flat.replace("*/", "* /").replace("/*", "/ *").replace("\\", "\\ ")[:160]
+
+
+def c_real(v: float) -> str:
+    if math.isnan(v):
+        return "NAN"
+    if math.isinf(v):
+        return "HUGE_VAL" if v > 0 else "(-HUGE_VAL)"
+    text = repr(float(v))
+    return text if any(c in text for c in ".en") else text + ".0"
+
+
+def c_int(v: int) -> str:
+    if -(2**31) < v < 2**31:
+        return str(v)
+    return f"INT64_C({v})"
+
+
+def c_literal(v: int | float | bool, kind: str) -> str:
+    if kind == "bool":
+        return "true" if v else "false"
+    if kind == "int":
+        return c_int(int(v))
+    return c_real(float(v))
+
+
+def strip_parens(c: str) -> str:
+    """Drop one pair of parentheses that encloses the whole expression."""
+    if not (c.startswith("(") and c.endswith(")")):
+        return c
+    depth = 0
+    for i, ch in enumerate(c):
+        depth += ch == "("
+        depth -= ch == ")"
+        if depth == 0 and i < len(c) - 1:
+            return c
+    return c[1:-1]
+
+
+CTYPE = {"bool": "bool", "int": "int64_t", "real": "double"}
+
+
+class _Names:
+    """How each spec name reads in C and in the interpreter's Python."""
+
+    def __init__(self, model: Model):
+        self.m = model
+
+    def place(self, name: str, component: str | None = None) -> ir.Place:
+        sym = self.m.symbols[name]
+        f = mangle(name)
+        if sym.kind == "effector":
+            if component is not None:
+                return ir.Place("effector", f"{name}.{component}", f"s->e.{f}.{mangle(component)}",
+                                "double", "real")
+            return ir.Place("effector", name, f"s->e.{f}", "double", "real")
+        ty = sym.ty.kind  # type: ignore[union-attr]
+        space = {"receptor": "r", "memory": "m", "param": "p", "virtual": "v"}[sym.kind]
+        return ir.Place(sym.kind, name, f"s->{space}.{f}", CTYPE[ty], ty)
+
+    @staticmethod
+    def py_key(place: ir.Place) -> str:
+        space = {"receptor": "R", "memory": "M", "param": "P", "virtual": "V", "effector": "E"}[place.kind]
+        return f"{space}[{place.name!r}]"
+
+
+class _CExpr:
+    """Typed AST expression -> C99 text that compiles cleanly under -Wconversion."""
+
+    def __init__(self, model: Model, names: _Names, local: dict[str, str]):
+        self.m, self.names, self.local = model, names, local
+
+    def kind(self, e: A.Expr) -> str:
+        return self.m.types[e].kind
+
+    def as_real(self, e: A.Expr) -> str:
+        if isinstance(e, A.Number) and self.kind(e) == "int":
+            return c_real(float(e.value))  # 2 -> 2.0 rather than (double)2
+        s = self.expr(e)
+        return f"(double){s}" if self.kind(e) == "int" else s
+
+    def as_kind(self, e: A.Expr, kind: str) -> str:
+        return self.as_real(e) if kind == "real" else self.expr(e)
+
+    def expr(self, e: A.Expr) -> str:
+        if isinstance(e, A.Number):
+            return c_literal(e.value, self.kind(e))
+        if isinstance(e, A.BoolLit):
+            return "true" if e.value else "false"
+        if isinstance(e, A.Name):
+            if e.name in self.local:
+                return self.local[e.name]
+            if e.name == "time":
+                return "s->now"
+            if e.name == "dt":
+                return "RC_DT"
+            sym = self.m.symbols[e.name]
+            if sym.kind == "const":
+                return f"K_{mangle(e.name)}"
+            return self.names.place(e.name).c
+        if isinstance(e, A.Field):
+            return self.names.place(e.base, e.component).c
+        if isinstance(e, A.Unary):
+            if e.op == "not":
+                return f"(!{self.expr(e.operand)})"
+            return f"(-{self.expr(e.operand)})"
+        if isinstance(e, A.IfExpr):
+            k = self.kind(e)
+            return f"({self.expr(e.cond)} ? {self.as_kind(e.then, k)} : {self.as_kind(e.other, k)})"
+        if isinstance(e, A.Binary):
+            return self._binary(e)
+        if isinstance(e, A.Call):
+            return self._call(e)
+        raise AssertionError(f"no C for {type(e).__name__}")
+
+    def _binary(self, e: A.Binary) -> str:
+        op = e.op
+        if op in ("and", "or"):
+            cop = "&&" if op == "and" else "||"
+            return f"({self.expr(e.left)} {cop} {self.expr(e.right)})"
+        lk, rk = self.kind(e.left), self.kind(e.right)
+        k = "int" if lk == rk == "int" else ("bool" if lk == "bool" else "real")
+        a, b = self.as_kind(e.left, k), self.as_kind(e.right, k)
+        if op in ("==", "!=", "<", "<=", ">", ">="):
+            return f"({a} {op} {b})"
+        if op in ("/", "%") and k == "int":
+            if self._safe_divisor(e.right):
+                return f"({a} {op} {b})"
+            return f"rc_i{'div' if op == '/' else 'mod'}(s, {a}, {b})"
+        if op == "%":
+            return f"fmod({a}, {b})"
+        return f"({a} {op} {b})"
+
+    def _safe_divisor(self, e: A.Expr) -> bool:
+        if any(isinstance(n, A.Field) or self.m.symbols.get(n.name) is None
+               or self.m.symbols[n.name].kind != "const" for n in names_in(e)):
+            return False
+        try:
+            v = evaluate(e, lambda n: self.m.const_values[n])
+        except Exception:  # noqa: BLE001 - any failure: keep the checked division
+            return False
+        return v not in (0, -1)
+
+    def _call(self, e: A.Call) -> str:
+        f, args = e.func, e.args
+        if f == "bits":
+            n = len(args)
+            parts = [f"((int64_t){self.expr(a)} << {n - 1 - i})" if i < n - 1 else f"(int64_t){self.expr(a)}"
+                     for i, a in enumerate(args)]
+            return "(" + " | ".join(parts) + ")"
+        if f in ("rise", "fall"):
+            r = mangle(args[0].name)  # type: ignore[attr-defined]
+            cur, prev = f"s->r.{r}", f"s->prev.{r}"
+            return f"({cur} && !{prev})" if f == "rise" else f"({prev} && !{cur})"
+        k = self.kind(e)
+        conv = [strip_parens(self.as_kind(a, k)) for a in args]
+        pre = "rc_i" if k == "int" else "rc_f"
+        if f == "abs":
+            return f"rc_iabs({conv[0]})" if k == "int" else f"fabs({conv[0]})"
+        if f in ("min", "max"):
+            out = conv[0]
+            for a in conv[1:]:
+                out = f"{pre}{f}({out}, {a})"
+            return out
+        if f == "clamp":
+            return f"{pre}min({pre}max({conv[0]}, {conv[1]}), {conv[2]})"
+        if f == "atan2":
+            return f"atan2({strip_parens(self.as_real(args[0]))}, {strip_parens(self.as_real(args[1]))})"
+        return f"{f}({strip_parens(self.as_real(args[0]))})"
+
+
+def _span_text(source: str, span) -> str:
+    lines = source.split("\n")
+    if span.line == span.end_line:
+        return lines[span.line - 1][span.col - 1: span.end_col - 1]
+    first = lines[span.line - 1][span.col - 1:]
+    return first + " ..."
+
+
+class _Lowerer:
+    def __init__(self, model: Model, source_path: str, source_text: str, line_directives: bool):
+        self.m = model
+        self.text = source_text
+        self.names = _Names(model)
+        spec = model.spec
+        prefix = mangle(spec.name)
+        self.out = ir.Controller(
+            name=spec.name, prefix=prefix, upper=prefix.upper(),
+            source_file=c_string(source_path)[1:-1], source_name=os.path.basename(source_path),
+            period=model.period_seconds, period_c=c_real(model.period_seconds),
+            version=__version__, line_directives=line_directives)
+        self.reaction_ids: dict[tuple[str, str], int] = {}
+
+    # ---- expressions ------------------------------------------------------------
+    def src(self, node: A.Node) -> str:
+        return _span_text(self.text, node.span)
+
+    def expr(self, e: A.Expr, local: dict[str, tuple[str, str]] | None = None) -> ir.Expr:
+        local = local or {}
+        c = _CExpr(self.m, self.names, {k: v[0] for k, v in local.items()}).expr(e)
+
+        def py_name(x: A.Expr) -> str:
+            if isinstance(x, A.Call):  # rise / fall
+                n = x.args[0].name  # type: ignore[attr-defined]
+                cur, prev = f"R[{n!r}]", f"PREV[{n!r}]"
+                return f"({cur} and not {prev})" if x.func == "rise" else f"({prev} and not {cur})"
+            if isinstance(x, A.Field):
+                return f"E[{x.base + '.' + x.component!r}]"
+            assert isinstance(x, A.Name)
+            if x.name in local:
+                return local[x.name][1]
+            if x.name == "time":
+                return "T"
+            if x.name == "dt":
+                return "DT"
+            sym = self.m.symbols[x.name]
+            if sym.kind == "const":
+                return repr(self.m.const_values[x.name])
+            return _Names.py_key(self.names.place(x.name))
+
+        py = PyExpr(self.m, py_name).expr(e)
+        return ir.Expr(c, py, c_comment(self.src(e)))
+
+    def assign(self, st: A.Assign, local: dict[str, tuple[str, str]] | None = None) -> ir.Assign:
+        place = self.names.place(st.target.name, st.component.name if st.component else None)
+        value = self.expr(st.expr, local)
+        rhs = value.c
+        if place.ty == "real" and self.m.types[st.expr].kind == "int":
+            rhs = f"(double){rhs}"
+            value = ir.Expr(rhs, f"float({value.py})", value.src)
+        return ir.Assign(place, st.op, value, f"{place.c} {st.op} {strip_parens(rhs)};", st.span.line,
+                         c_comment(self.src(st)))
+
+    # ---- declarations -----------------------------------------------------------
+    def declarations(self) -> None:
+        m, out, spec = self.m, self.out, self.m.spec
+        for c in spec.consts:
+            v = m.const_values[c.name]
+            kind = "bool" if isinstance(v, bool) else ("int" if isinstance(v, int) else "real")
+            out.consts.append(ir.Const(c.name, f"K_{mangle(c.name)}", c_literal(v, kind), v, c.span.line))
+        for p in spec.params:
+            ty = m.symbols[p.name].ty.kind  # type: ignore[union-attr]
+            v = m.param_defaults[p.name]
+            out.params.append(ir.Value(p.name, mangle(p.name), ty, CTYPE[ty], c_literal(v, ty), v, p.span.line,
+                                       default_c=c_real(float(v))))
+        edge = {x.args[0].name for x in self._all_exprs() if isinstance(x, A.Call)  # type: ignore[attr-defined]
+                and x.func in ("rise", "fall")}
+        for r in spec.receptors:
+            ty: Ty = m.symbols[r.name].ty  # type: ignore[assignment]
+            lo = c_literal(ty.lo, ty.kind) if ty.lo is not None else None
+            hi = c_literal(ty.hi, ty.kind) if ty.hi is not None else None
+            field = mangle(r.name)
+            lo_v = float(ty.lo) if ty.lo is not None else None
+            hi_v = float(ty.hi) if ty.hi is not None else None
+            if ty.kind == "bool":
+                read = f"rc_read_bool(in->{field}, &fault)"
+            else:
+                big = "9.0e18" if ty.kind == "int" else "HUGE_VAL"
+                lo_c = c_real(lo_v) if lo_v is not None else "-" + big
+                hi_c = c_real(hi_v) if hi_v is not None else big
+                read = f"rc_read_{ty.kind}(in->{field}, {lo_c}, {hi_c}, &fault)"
+            out.receptors.append(ir.Receptor(
+                r.name, field, r.channel or r.name, ty.kind, CTYPE[ty.kind], lo, hi, lo_v, hi_v,
+                r.name in edge, r.span.line, read, c_string(r.channel or r.name)))
+        for e in spec.effectors:
+            comps = tuple(ir.Component(c.name, mangle(c.name)) for c in e.components)
+            out.effectors.append(ir.Effector(e.name, mangle(e.name), e.channel or e.name, comps, e.span.line,
+                                             c_string(e.channel or e.name)))
+        for mem in spec.memories:
+            ty = m.symbols[mem.name].ty  # type: ignore[assignment]
+            v = evaluate(mem.init, lambda n: m.const_values[n])
+            if ty.kind == "real":
+                v = float(v)
+            out.memories.append(ir.Value(mem.name, mangle(mem.name), ty.kind, CTYPE[ty.kind],
+                                         c_literal(v, ty.kind), v, mem.span.line))
+        by_name = {}
+        for v in m.virtual_order:
+            ty = m.symbols[v.name].ty  # type: ignore[assignment]
+            e = self.expr(v.expr)
+            if ty.kind == "real" and m.types[v.expr].kind == "int":
+                e = ir.Expr(f"(double){e.c}", f"float({e.py})", e.src)
+            lo = c_literal(ty.lo, ty.kind) if ty.lo is not None else None
+            hi = c_literal(ty.hi, ty.kind) if ty.hi is not None else None
+            val = ir.Value(v.name, mangle(v.name), ty.kind, CTYPE[ty.kind], "", None, v.span.line, e, lo, hi,
+                           float(ty.lo) if ty.lo is not None else None,
+                           float(ty.hi) if ty.hi is not None else None)
+            out.virtuals.append(val)
+            by_name[v.name] = val
+        out.virtual_columns = [by_name[v.name] for v in spec.virtuals]
+        for h in spec.handlers:
+            out.handlers.append(ir.Handler(self.expr(h.event), tuple(self.assign(s) for s in h.body),
+                                           h.span.line))
+
+    def _all_exprs(self):
+        spec = self.m.spec
+        roots: list[A.Expr] = [v.expr for v in spec.virtuals] + [h.event for h in spec.handlers]
+        roots += [s.expr for h in spec.handlers for s in h.body]
+        for t in spec.tasks:
+            if t.until is not None:
+                roots.append(t.until)
+            for p in t.partitions:
+                roots += [r.pred for r in p.rules if r.pred is not None]
+            for r in t.reactions:
+                for item in r.items:
+                    roots += [s.expr for s in item.body]
+        for root in roots:
+            yield from subexprs(root)
+
+    # ---- tasks and reactions ----------------------------------------------------------
+    def outcome(self, then: A.Then | None, fallthrough: ir.Outcome | None) -> ir.Outcome | None:
+        if then is None:
+            return fallthrough
+        if then.task is not None:
+            idx = next(i for i, t in enumerate(self.m.spec.tasks) if t.name == then.task.name)
+            return ir.Outcome("task", idx)
+        return self.halt(then.halt)  # type: ignore[arg-type]
+
+    @staticmethod
+    def halt(h: A.Halt) -> ir.Outcome:
+        kind = {"ok": "halt_ok", "error": "halt_error"}[h.kind]
+        msg = h.message if h.kind == "error" else None
+        if kind == "halt_error" and msg is None:
+            msg = "halted with an error"
+        return ir.Outcome(kind, message=msg, c_message=c_string(msg) if msg is not None else "NULL")
+
+    def tasks(self) -> None:
+        spec = self.m.spec
+        for ti, t in enumerate(spec.tasks):
+            for r in t.reactions:
+                self.reaction_ids[(t.name, r.name)] = len(self.reaction_ids)
+        for ti, t in enumerate(spec.tasks):
+            default_next = ir.Outcome("task", ti + 1) if ti + 1 < len(spec.tasks) else ir.Outcome("halt_ok")
+            main = t.main
+            assert main is not None, "checked: every task has a main reaction"
+            task_next = self.outcome(main.then, None) or self.outcome(t.then, default_next)
+            rids = []
+            for r in t.reactions:
+                rid = self.reaction_ids[(t.name, r.name)]
+                rids.append(rid)
+                then = task_next if r.is_main else self.outcome(r.then, None)
+                self.out.reactions.append(ir.Reaction(
+                    rid, r.name, f"rc_{mangle(t.name)}_{mangle(r.name)}", ti, r.is_main,
+                    tuple(self.step(i, item) for i, item in enumerate(r.items)), then, r.span.line))
+            part = self.partition(t, t.partition) if t.partition is not None else None
+            self.out.tasks.append(ir.Task(
+                ti, t.name, f"RC_TASK_{mangle(t.name).upper()}_{ti}",
+                self.expr(t.until) if t.until is not None else None, part,
+                self.reaction_ids[(t.name, main.name)], tuple(rids), task_next, t.span.line))  # type: ignore[arg-type]
+
+    def step(self, index: int, item: A.StepItem) -> ir.Step:
+        local: dict[str, tuple[str, str]] = {}
+        var = var_py = None
+        if item.var is not None:
+            var, var_py = f"l_{item.var.name}", "L"
+            local[item.var.name] = (var, "L")
+        count = count_const = None
+        if item.count is not None:
+            count = self.expr(item.count)
+            if all(self.m.symbols[n.name].kind == "const" for n in names_in(item.count)
+                   if isinstance(n, A.Name)):
+                count_const = int(evaluate(item.count, lambda n: self.m.const_values[n]))
+        head = {"step": "step", "steps": f"steps {self.src(item.count) if item.count else ''}",
+                "repeat": "repeat"}[item.kind]
+        if item.var is not None:
+            head += f" as {item.var.name}"
+        label = ("atomic " if item.atomic else "") + head
+        return ir.Step(index, item.kind, item.atomic, tuple(self.assign(s, local) for s in item.body),
+                       count, count_const, var, var_py, item.span.line, c_comment(label))
+
+    # ---- partitions ---------------------------------------------------------------
+    def partition(self, task: A.Task, part: A.Partition) -> ir.Partition:
+        subs = []
+        for i, rule in enumerate(part.subspaces):
+            name = rule.ident.name  # type: ignore[union-attr]
+            target = rule.target
+            kw = dict(id=i, name=name, enum=f"RC_SUB_{mangle(task.name).upper()}_{i}",
+                      pred=self.expr(rule.pred) if rule.pred is not None else None, line=rule.span.line,
+                      src=c_comment(self.src(rule)), empty=(task.name, name) in self.m.empty_subspaces)
+            if target.is_continue:
+                subs.append(ir.Subspace(target="continue", **kw))
+            elif target.reaction is not None:
+                subs.append(ir.Subspace(target="reaction",
+                                        reaction=self.reaction_ids[(task.name, target.reaction.name)], **kw))
+            else:
+                subs.append(ir.Subspace(target="halt", halt=self.halt(target.halt), **kw))  # type: ignore[arg-type]
+        fault = None
+        if part.fault is not None:
+            f = part.fault
+            kw = dict(id=len(subs), name="fault", enum=f"RC_SUB_{mangle(task.name).upper()}_FAULT",
+                      pred=None, line=f.span.line, src=c_comment(self.src(f)))
+            if f.target.reaction is not None:
+                fault = ir.Subspace(target="reaction",
+                                    reaction=self.reaction_ids[(task.name, f.target.reaction.name)], **kw)
+            else:
+                fault = ir.Subspace(target="halt", halt=self.halt(f.target.halt), **kw)  # type: ignore[arg-type]
+        return ir.Partition(tuple(subs), self.classifier(part, subs), fault, self.fault_checks(part),
+                            part.span.line)
+
+    def fault_checks(self, part: A.Partition) -> tuple[ir.Expr, ...]:
+        """Virtuals named by the partition: a NaN or out-of-range value is a fault."""
+        named = []
+        for rule in part.subspaces:
+            if rule.pred is None:
+                continue
+            for n in names_in(rule.pred):
+                sym = self.m.symbols.get(n.name) if isinstance(n, A.Name) else None
+                if sym is not None and sym.kind == "virtual" and n.name not in named:
+                    named.append(n.name)
+        checks = []
+        for name in named:
+            ty: Ty = self.m.symbols[name].ty  # type: ignore[assignment]
+            place = self.names.place(name)
+            key = _Names.py_key(place)
+            c_parts, py_parts = [], []
+            if ty.kind == "real":
+                c_parts.append(f"isnan({place.c})")
+                py_parts.append(f"math.isnan({key})")
+            if ty.lo is not None and not self._bits_exact(name, ty):
+                lo, hi = c_literal(ty.lo, ty.kind), c_literal(ty.hi, ty.kind)
+                c_parts.append(f"{place.c} < {lo} || {place.c} > {hi}")
+                py_parts.append(f"{key} < {ty.lo!r} or {key} > {ty.hi!r}")
+            if c_parts:
+                checks.append(ir.Expr(" || ".join(c_parts), " or ".join(py_parts), name))
+        return tuple(checks)
+
+    def _bits_exact(self, name: str, ty: Ty) -> bool:
+        """A bits() virtual with its natural range can never leave it."""
+        decl = self.m.symbols[name].decl
+        e = decl.expr  # type: ignore[attr-defined]
+        return (isinstance(e, A.Call) and e.func == "bits" and decl.type is None)  # type: ignore[attr-defined]
+
+    def classifier(self, part: A.Partition, subs: list[ir.Subspace]) -> ir.Classifier:
+        rules = list(part.subspaces)
+        preds = [r.pred for r in rules]
+        keys = {n.name for p in preds if p is not None for n in names_in(p)
+                if isinstance(n, A.Name) and self.m.symbols.get(n.name) is not None
+                and self.m.symbols[n.name].kind != "const"}
+        has_edges = any(isinstance(x, A.Call) and x.func in ("rise", "fall")
+                        for p in preds if p is not None for x in subexprs(p))
+        chain = ir.Classifier("chain", chain=self._chain_order(rules))
+        if len(keys) != 1 or has_edges:
+            return chain
+        (key,) = keys
+        ty: Ty = self.m.symbols[key].ty  # type: ignore[assignment]
+        if self.m.symbols[key].kind == "param":
+            return chain
+        fns = [self._py_fn(p, key) if p is not None else None for p in preds]
+        if ty.kind == "int" and ty.lo is not None and ty.hi - ty.lo < SWITCH_LIMIT:  # type: ignore[operator]
+            return self._switch(key, ty, fns)
+        if ty.kind == "real":
+            tree = self._tree(key, ty, preds, fns)
+            if tree is not None:
+                return ir.Classifier("tree", tree=tree)
+        return chain
+
+    @staticmethod
+    def _chain_order(rules: list[A.Subspace]) -> tuple[int, ...]:
+        order = [i for i, r in enumerate(rules) if not r.is_otherwise]
+        order += [i for i, r in enumerate(rules) if r.is_otherwise]
+        return tuple(order)
+
+    def _py_fn(self, pred: A.Expr, key: str):
+        def name(x: A.Expr) -> str:
+            assert isinstance(x, A.Name)
+            return "x" if x.name == key else repr(self.m.const_values[x.name])
+        return eval("lambda x: " + PyExpr(self.m, name).expr(pred), dict(RUNTIME))  # noqa: S307
+
+    @staticmethod
+    def _which(fns, x) -> int:
+        hits = []
+        for i, f in enumerate(fns):
+            try:
+                if f is not None and f(x):
+                    hits.append(i)
+            except (ZeroDivisionError, ValueError, OverflowError):
+                return -1
+        if hits:
+            return hits[0]
+        return next((i for i, f in enumerate(fns) if f is None), -1)
+
+    def _switch(self, key: str, ty: Ty, fns) -> ir.Classifier:
+        groups: dict[int, list[int]] = {}
+        for value in range(int(ty.lo), int(ty.hi) + 1):  # type: ignore[arg-type]
+            j = self._which(fns, value)
+            if j >= 0:
+                groups.setdefault(j, []).append(value)
+        cases = tuple(ir.SwitchCase(tuple(vs), j) for j, vs in sorted(groups.items(), key=lambda kv: kv[1][0]))
+        return ir.Classifier("switch", c_value=self.names.place(key).c, cases=cases)
+
+    def _tree(self, key: str, ty: Ty, preds, fns) -> ir.TreeNode | None:
+        """Interval classification of one real reading as a balanced decision tree."""
+        bounds: set[float] = set()
+        for p in preds:
+            if p is None:
+                continue
+            for x in subexprs(p):
+                if isinstance(x, A.Binary) and x.op in ("<", "<=", ">", ">=", "==", "!="):
+                    sides = [x.left, x.right]
+                    var = [s for s in sides if isinstance(s, A.Name) and s.name == key]
+                    other = [s for s in sides if s not in var]
+                    if len(var) != 1 or any(isinstance(n, A.Name) and self.m.symbols[n.name].kind != "const"
+                                            for n in names_in(other[0])) or any(
+                            isinstance(n, A.Field) for n in names_in(other[0])):
+                        return None
+                    bounds.add(float(evaluate(other[0], lambda n: self.m.const_values[n])))
+                elif isinstance(x, (A.Name,)) or isinstance(x, A.Binary) and x.op in ("and", "or"):
+                    continue
+                elif isinstance(x, (A.Number, A.Unary, A.BoolLit)) or (
+                        isinstance(x, A.Binary) and x.op in "+-*/"):
+                    continue
+                else:
+                    return None
+        if any(math.isnan(b) or math.isinf(b) for b in bounds):
+            return None
+        b = sorted(bounds)
+        # Elementary regions: (-inf, b0), [b0], (b0, b1), [b1], ..., (bk, inf); one sample each.
+        regions: list[tuple[str, float, int]] = []  # (kind, boundary, subspace)
+        samples = []
+        for i, v in enumerate(b):
+            left = b[i - 1] if i > 0 else None
+            low_sample = (v - 1.0 if left is None else left + (v - left) / 2)
+            if left is None or low_sample not in (left, v):
+                samples.append(("open", v, low_sample))
+            samples.append(("point", v, v))
+        samples.append(("open", math.inf, (b[-1] + 1.0) if b else 0.0))
+        for kind, v, x in samples:
+            j = self._which(fns, x)
+            regions.append((kind, v, j))
+        # Regions outside the declared domain classify as faults before; give them a neighbour.
+        filled = [j for _, _, j in regions]
+        for i in range(len(filled)):
+            if filled[i] < 0:
+                near = [filled[k] for k in range(len(filled)) if filled[k] >= 0]
+                if not near:
+                    return None
+                filled[i] = next((filled[k] for k in range(i, -1, -1) if filled[k] >= 0), near[0])
+        # Merge runs with the same subspace; each cut is `x < v` (v goes right) or `x <= v`.
+        cuts: list[tuple[str, float]] = []
+        leaves = [filled[0]]
+        for i in range(1, len(regions)):
+            if filled[i] == leaves[-1]:
+                continue
+            kind, v, _ = regions[i]
+            cuts.append(("<", v) if kind == "point" else ("<=", regions[i - 1][1]))
+            leaves.append(filled[i])
+        place = self.names.place(key).c
+
+        def build(lo: int, hi: int) -> ir.TreeNode:  # leaves[lo..hi]
+            if lo == hi:
+                return ir.TreeNode(subspace=leaves[lo])
+            mid = (lo + hi) // 2
+            op, v = cuts[mid]
+            return ir.TreeNode(c_test=f"{place} {op} {c_real(v)}", low=build(lo, mid), high=build(mid + 1, hi))
+
+        _ = bisect  # the tree is the binary search, laid out at compile time
+        return build(0, len(leaves) - 1)
+
+
+def lower(model: Model, source_path: str | Path, source_text: str, line_directives: bool = True) -> ir.Controller:
+    """The IR of a checked spec. Pure: the same model always gives the same IR."""
+    lw = _Lowerer(model, str(source_path), source_text, line_directives)
+    lw.declarations()
+    lw.tasks()
+    return lw.out

@@ -1,0 +1,536 @@
+{% extends "banner.j2" %}
+{% import "macros.j2" as m %}
+{% block body %}
+#include "{{ c.prefix }}.h"
+
+#include <math.h>
+#include <string.h>
+
+#define RC_DT {{ c.period_c }} /* the control period dt, s */
+#define RC_NONE (-1)
+#define RC_FAULT (-2)
+{% for k in c.consts %}
+#define {{ k.macro }} {{ k.c }} /* const {{ k.name }} */
+{% endfor %}
+
+enum { /* tasks */
+{% for t in c.tasks %}
+    {{ t.enum }} = {{ t.id }}{{ "," if not loop.last }} /* {{ t.name }} */
+{% endfor %}
+};
+
+enum { /* reactions */
+{% for r in c.reactions %}
+    RC_R{{ r.id }} = {{ r.id }}{{ "," if not loop.last }} /* {{ r.name }} of task {{ c.tasks[r.task].name }} */
+{% endfor %}
+};
+
+/* ---- arithmetic as the language defines it ---------------------------------------- */
+{% if "rc_fmin" in helpers %}
+static inline double rc_fmin(double a, double b) { return b < a ? b : a; }
+{% endif %}
+{% if "rc_fmax" in helpers %}
+static inline double rc_fmax(double a, double b) { return b > a ? b : a; }
+{% endif %}
+{% if "rc_imin" in helpers %}
+static inline int64_t rc_imin(int64_t a, int64_t b) { return b < a ? b : a; }
+{% endif %}
+{% if "rc_imax" in helpers %}
+static inline int64_t rc_imax(int64_t a, int64_t b) { return b > a ? b : a; }
+{% endif %}
+{% if "rc_iabs" in helpers %}
+static inline int64_t rc_iabs(int64_t a) { return a < 0 ? -a : a; }
+{% endif %}
+{% if "rc_idiv" in helpers %}
+
+/* Integer division by a run-time zero is a fault; the result is then 0. */
+static inline int64_t rc_idiv({{ c.prefix }}_state *s, int64_t a, int64_t b)
+{
+    if (b == 0 || (b == -1 && a == INT64_MIN)) {
+        s->fault = true;
+        return 0;
+    }
+    return a / b;
+}
+{% endif %}
+{% if "rc_imod" in helpers %}
+
+static inline int64_t rc_imod({{ c.prefix }}_state *s, int64_t a, int64_t b)
+{
+    if (b == 0 || (b == -1 && a == INT64_MIN)) {
+        s->fault = true;
+        return 0;
+    }
+    return a % b;
+}
+{% endif %}
+
+/* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
+{% if "rc_read_bool" in helpers %}
+
+static inline bool rc_read_bool(double x, bool *fault)
+{
+    if (x == 1.0)
+        return true;
+    if (x != 0.0)
+        *fault = true;
+    return false;
+}
+{% endif %}
+{% if "rc_read_int" in helpers %}
+
+static inline int64_t rc_read_int(double x, double lo, double hi, bool *fault)
+{
+    if (!(x >= lo && x <= hi) || x != floor(x)) {
+        *fault = true;
+        return 0;
+    }
+    return (int64_t)x;
+}
+{% endif %}
+{% if "rc_read_real" in helpers %}
+
+static inline double rc_read_real(double x, double lo, double hi, bool *fault)
+{
+    if (!(x >= lo && x <= hi))
+        *fault = true;
+    return x;
+}
+{% endif %}
+
+/* ---- reactions: one function per reaction, one case per step item ------------------ */
+{% for r in c.reactions %}
+
+/* {{ "main reaction" if r.is_main else "reaction" }} {{ r.name }} of task {{ c.tasks[r.task].name }} ({{ c.source_name }}:{{ r.line }}).
+ * Executes the step at *pos and advances it; true when the reaction has ended. */
+static bool {{ r.func }}({{ c.prefix }}_state *s, {{ c.prefix }}_position *pos)
+{
+    switch (pos->item) {
+{% for st in r.steps %}
+    case {{ st.index }}: { /* {{ st.label }} */
+{% if st.kind == "steps" %}
+{% if st.count_const is none %}
+        const int64_t count = {{ st.count.c }};
+        if (count < 1) { /* a steps count below 1 cannot run */
+            s->fault = true;
+            return false;
+        }
+{% else %}
+        const int64_t count = {{ st.count_const }};
+{% endif %}
+{% if st.var %}
+        const int64_t {{ st.var }} = (int64_t)pos->k + 1;
+{% endif %}
+{% endif %}
+{{ m.statements(c, st.body, "        ") }}{{ m.restore(c) }}{% if st.kind == "steps" %}
+        if ((int64_t)++pos->k >= count) {
+            pos->item = {{ st.index + 1 }};
+            pos->k = 0;
+        }
+{% elif st.kind == "repeat" %}
+        pos->k++;
+{% else %}
+        pos->item = {{ st.index + 1 }};
+{% endif %}
+        break;
+    }
+{% endfor %}
+    default:
+        break;
+    }
+    pos->n++;
+    return pos->item >= {{ r.steps | length }};
+}
+
+{% if c.has_partition %}
+/* Is the next step of {{ r.name }} atomic? */
+static bool {{ r.func }}_atomic(const {{ c.prefix }}_position *pos)
+{
+{% set atomic = r.steps | selectattr("atomic") | map(attribute="index") | list %}
+{% if atomic %}
+    return {% for i in atomic %}pos->item == {{ i }}{{ " || " if not loop.last }}{% endfor %};
+{% else %}
+    (void)pos;
+    return false;
+{% endif %}
+}
+{% endif %}
+{% endfor %}
+
+/* ---- what follows a task or a reaction ------------------------------------------------ */
+
+static void rc_halt({{ c.prefix }}_state *s, {{ c.prefix }}_status status, const char *message)
+{
+    s->status = (uint8_t)status;
+    s->message = message;
+}
+
+/* Task `task` starts: no reaction current, the main reaction at its first step. */
+static void rc_enter({{ c.prefix }}_state *s, int task)
+{
+    s->task = (int16_t)task;
+    s->reaction = RC_NONE;
+    memset(&s->main, 0, sizeof s->main);
+    memset(&s->corr, 0, sizeof s->corr);
+}
+
+/* The current task has ended: start its successor, or halt. */
+static void rc_task_ended({{ c.prefix }}_state *s)
+{
+    switch (s->task) {
+{% for t in c.tasks %}
+    case {{ t.enum }}:
+{% if t.next.kind == "task" %}
+        rc_enter(s, {{ c.tasks[t.next.task].enum }});
+{% elif t.next.kind == "halt_ok" %}
+        rc_halt(s, {{ c.upper }}_HALT_OK, NULL);
+{% else %}
+        rc_halt(s, {{ c.upper }}_HALT_ERROR, {{ t.next.c_message }});
+{% endif %}
+        break;
+{% endfor %}
+    default:
+        break;
+    }
+}
+
+{% if c.has_partition %}
+/* Subspace j names reaction r: it continues if it is already running, else the main
+ * reaction is suspended (its position kept) or the corrective one aborted, and a new
+ * instance of r starts at its first step. */
+static void rc_trigger({{ c.prefix }}_state *s, int r)
+{
+    if (s->reaction == r)
+        return;
+    s->reaction = (int16_t)r;
+    memset(&s->corr, 0, sizeof s->corr);
+}
+
+static bool rc_next_atomic(const {{ c.prefix }}_state *s)
+{
+    switch (s->reaction) {
+{% for r in c.reactions %}
+    case RC_R{{ r.id }}:
+        return {{ r.func }}_atomic(&s->{{ "main" if r.is_main else "corr" }});
+{% endfor %}
+    default:
+        return false;
+    }
+}
+{% endif %}
+
+/* Execute one step of the current reaction (the main one, resumed, if none is current). */
+static void rc_run({{ c.prefix }}_state *s)
+{
+    bool ended = false;
+    {{ c.prefix }}_position *pos = &s->corr;
+    if (s->reaction == RC_NONE) {
+        switch (s->task) {
+{% for t in c.tasks %}
+        case {{ t.enum }}:
+            s->reaction = RC_R{{ t.main }};
+            break;
+{% endfor %}
+        default:
+            break;
+        }
+    }
+    switch (s->reaction) {
+{% for r in c.reactions %}
+    case RC_R{{ r.id }}: /* {{ r.name }} */
+{% if r.is_main %}
+        pos = &s->main;
+{% endif %}
+        ended = {{ r.func }}(s, pos);
+        break;
+{% endfor %}
+    default:
+        return;
+    }
+    s->trace_reaction = s->reaction;
+    s->trace_step = pos->n;
+    if (!ended || s->fault)
+        return;
+    switch (s->reaction) {
+{% for r in c.reactions %}
+    case RC_R{{ r.id }}: /* {{ r.name }} has ended */
+{% if r.is_main %}
+        rc_task_ended(s);
+{% elif r.then is none %}
+        s->reaction = RC_NONE;
+{% elif r.then.kind == "halt_ok" %}
+        rc_halt(s, {{ c.upper }}_HALT_OK, NULL);
+{% else %}
+        rc_halt(s, {{ c.upper }}_HALT_ERROR, {{ r.then.c_message }});
+{% endif %}
+        break;
+{% endfor %}
+    default:
+        break;
+    }
+}
+
+/* ---- tasks: classify the readings, choose the reaction, run one step ------------------- */
+{% for t in c.tasks %}
+{% set p = t.partition %}
+{% if p %}
+
+/* The partition of task {{ t.name }} ({{ c.source_name }}:{{ p.line }}): which subspace holds. */
+static int rc_classify_{{ t.id }}({{ c.prefix }}_state *s)
+{
+{% if p.classifier.kind == "switch" %}
+    switch ({{ p.classifier.c_value }}) {
+{% for case in p.classifier.cases %}
+{% for v in case.values %}
+    case {{ v }}:
+{% endfor %}
+        return {{ case.subspace }}; /* {{ p.subspaces[case.subspace].name }} */
+{% endfor %}
+    default:
+        return RC_FAULT;
+    }
+{% elif p.classifier.kind == "tree" %}
+{{ m.tree(p.classifier.tree, "    ") }}
+{% else %}
+{% for j in p.classifier.chain %}
+{% set sub = p.subspaces[j] %}
+{% if sub.pred is not none %}
+{{ m.line(c, sub.line) }}    if ({{ sub.pred.c }})
+        return {{ j }}; /* {{ sub.name }} */
+{% endif %}
+{% endfor %}
+{{ m.restore(c) }}{% set other = p.subspaces | selectattr("pred", "none") | list %}
+{% if other %}
+    return {{ other[0].id }}; /* {{ other[0].name }}: otherwise */
+{% else %}
+    (void)s;
+    return RC_FAULT; /* unreachable: the partition is proven complete */
+{% endif %}
+{% endif %}
+}
+{% endif %}
+
+/* Task {{ t.name }} ({{ c.source_name }}:{{ t.line }}): steps 4 to 7 of one period. */
+static void rc_task_{{ t.id }}({{ c.prefix }}_state *s, bool fault)
+{
+{% if p %}
+    int j = RC_FAULT;
+{% for chk in p.checks %}
+    if ({{ chk.c }}) /* virtual {{ chk.src }} */
+        fault = true;
+{% endfor %}
+    if (!fault)
+        j = rc_classify_{{ t.id }}(s);
+    s->trace_subspace = (int16_t)j;
+    if (j == RC_FAULT) {
+{% if p.fault is none %}
+        rc_halt(s, {{ c.upper }}_FAULT, NULL); /* no fault reaction */
+        return;
+{% elif p.fault.target == "reaction" %}
+        rc_trigger(s, RC_R{{ p.fault.reaction }}); /* {{ p.fault.src }} */
+{% elif p.fault.halt.kind == "halt_ok" %}
+        rc_halt(s, {{ c.upper }}_HALT_OK, NULL); /* {{ p.fault.src }} */
+        return;
+{% else %}
+        rc_halt(s, {{ c.upper }}_HALT_ERROR, {{ p.fault.halt.c_message }}); /* {{ p.fault.src }} */
+        return;
+{% endif %}
+    } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
+        switch (j) {
+{% for sub in p.subspaces %}
+        case {{ sub.id }}: /* {{ sub.src }} */
+{% if sub.target == "continue" %}
+            break;
+{% elif sub.target == "reaction" %}
+            rc_trigger(s, RC_R{{ sub.reaction }});
+            break;
+{% elif sub.halt.kind == "halt_ok" %}
+            rc_halt(s, {{ c.upper }}_HALT_OK, NULL);
+            return;
+{% else %}
+            rc_halt(s, {{ c.upper }}_HALT_ERROR, {{ sub.halt.c_message }});
+            return;
+{% endif %}
+{% endfor %}
+        default:
+            break;
+        }
+    }
+{% else %}
+    if (fault) { /* no partition: a fault reading halts */
+        s->trace_subspace = RC_FAULT;
+        rc_halt(s, {{ c.upper }}_FAULT, NULL);
+        return;
+    }
+{% endif %}
+    rc_run(s);
+}
+{% endfor %}
+
+/* ---- the public API ------------------------------------------------------------------- */
+
+void {{ c.prefix }}_reset({{ c.prefix }}_state *s, const {{ c.prefix }}_outputs *initial)
+{
+    memset(s, 0, sizeof *s);
+{% for v in c.params %}
+    s->p.{{ v.field }} = {{ v.init }};
+{% endfor %}
+{% for v in c.memories %}
+    s->m.{{ v.field }} = {{ v.init }};
+{% endfor %}
+    s->e = *initial;
+    s->message = NULL;
+    s->status = {{ c.upper }}_RUNNING;
+    s->first = true;
+    s->trace_task = 0;
+    s->trace_subspace = RC_NONE;
+    s->trace_reaction = RC_NONE;
+    rc_enter(s, 0);
+}
+
+int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double value)
+{
+{% for v in c.params %}
+    if (strcmp(name, "{{ v.name }}") == 0) {
+{% if v.ty == "bool" %}
+        if (value != 0.0 && value != 1.0)
+            return -1;
+        s->p.{{ v.field }} = value == 1.0;
+{% elif v.ty == "int" %}
+        if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
+            return -1;
+        s->p.{{ v.field }} = (int64_t)value;
+{% else %}
+        if (isnan(value))
+            return -1;
+        s->p.{{ v.field }} = value;
+{% endif %}
+        return 0;
+    }
+{% endfor %}
+    (void)s;
+    (void)value;
+    return -1;
+}
+
+{{ c.prefix }}_status {{ c.prefix }}_step({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in,
+    {{ c.prefix }}_outputs *out)
+{
+    bool fault = false;
+    if (s->status != {{ c.upper }}_RUNNING) {
+        *out = s->e;
+        return ({{ c.prefix }}_status)s->status;
+    }
+    s->now = (double)s->cycle * RC_DT;
+    s->trace_task = s->task;
+    s->trace_subspace = RC_NONE;
+    s->trace_reaction = RC_NONE;
+    s->trace_step = 0;
+
+    /* 1. read every receptor */
+{% for r in c.receptors %}
+    s->r.{{ r.field }} = {{ r.read_c }};
+{% endfor %}
+{% if not c.receptors %}
+    (void)in;
+{% endif %}
+{% if c.edge_receptors %}
+    if (s->first) { /* no edge fires in the first period */
+{% for r in c.edge_receptors %}
+        s->prev.{{ r.field }} = s->r.{{ r.field }};
+{% endfor %}
+    }
+{% endif %}
+    s->first = false;
+
+    /* 2. the on handlers whose event fired, in source order; then the virtuals */
+{% for h in c.handlers %}
+{{ m.line(c, h.line) }}    if ({{ h.event.c }}) {
+{{ m.statements(c, h.body, "        ") }}    }
+{% endfor %}
+{% for v in c.virtuals %}
+{{ m.line(c, v.line) }}    s->v.{{ v.field }} = {{ v.expr.c }};
+{% endfor %}
+{{ m.restore(c) }}
+    /* 3. a task whose until holds ends; its successor starts now */
+    switch (s->task) {
+{% for t in c.tasks if t.until %}
+    case {{ t.enum }}:
+{{ m.line(c, t.line) }}        if ({{ t.until.c }}) {
+{{ m.restore(c) }}            rc_task_ended(s);
+            s->trace_task = s->task;
+        }
+        break;
+{% endfor %}
+    default:
+        break;
+    }
+
+    /* 4-7. classify, choose the reaction, execute one step */
+    if (s->status == {{ c.upper }}_RUNNING) {
+        switch (s->task) {
+{% for t in c.tasks %}
+        case {{ t.enum }}:
+            rc_task_{{ t.id }}(s, fault);
+            break;
+{% endfor %}
+        default:
+            break;
+        }
+    }
+    if (s->fault)
+        rc_halt(s, {{ c.upper }}_FAULT, NULL);
+{% for r in c.edge_receptors %}
+    s->prev.{{ r.field }} = s->r.{{ r.field }};
+{% endfor %}
+    s->cycle++;
+    *out = s->e;
+    return ({{ c.prefix }}_status)s->status;
+}
+
+const char *{{ c.prefix }}_task_name(int task)
+{
+    switch (task) {
+{% for t in c.tasks %}
+    case {{ t.enum }}:
+        return "{{ t.name }}";
+{% endfor %}
+    default:
+        return "";
+    }
+}
+
+const char *{{ c.prefix }}_subspace_name(int task, int subspace)
+{
+    if (subspace == RC_FAULT)
+        return "fault";
+    switch (task) {
+{% for t in c.tasks if t.partition %}
+    case {{ t.enum }}:
+        switch (subspace) {
+{% for sub in t.partition.subspaces %}
+        case {{ sub.id }}:
+            return "{{ sub.name }}";
+{% endfor %}
+        default:
+            return "";
+        }
+{% endfor %}
+    default:
+        (void)subspace;
+        return "";
+    }
+}
+
+const char *{{ c.prefix }}_reaction_name(int reaction)
+{
+    switch (reaction) {
+{% for r in c.reactions %}
+    case RC_R{{ r.id }}:
+        return "{{ r.name }}";
+{% endfor %}
+    default:
+        return "";
+    }
+}
+{% endblock %}

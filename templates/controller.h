@@ -1,0 +1,106 @@
+{% extends "banner.j2" %}
+{% import "macros.j2" as m %}
+{% block body %}
+#ifndef {{ c.upper }}_H
+#define {{ c.upper }}_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* What one call of {{ c.prefix }}_step returned. */
+typedef enum {{ c.prefix }}_status {
+    {{ c.upper }}_RUNNING = 0,
+    {{ c.upper }}_HALT_OK = 1,
+    {{ c.upper }}_HALT_ERROR = 2,
+    {{ c.upper }}_FAULT = 3
+} {{ c.prefix }}_status;
+
+/* The receptor readings of one period, as read (bool: 0 or 1). A reading that is NaN,
+ * outside its declared range, or not a bool/integer where one is declared is a fault. */
+typedef struct {{ c.prefix }}_inputs {
+{% for r in c.receptors %}
+    double {{ r.field }}; /* {{ r.name }} : {{ r.ty }}{% if r.lo %} [{{ r.lo }} .. {{ r.hi }}]{% endif %}, channel "{{ r.channel }}" */
+{% endfor %}
+{% if not c.receptors %}
+    char unused_; /* no receptors */
+{% endif %}
+} {{ c.prefix }}_inputs;
+
+/* The effectors' values (absolute, not increments). */
+typedef struct {{ c.prefix }}_outputs {
+{% for e in c.effectors %}
+{% if e.components %}
+    struct {
+{% for comp in e.components %}
+        double {{ comp.field }};
+{% endfor %}
+    } {{ e.field }}; /* channel "{{ e.channel }}" */
+{% else %}
+    double {{ e.field }}; /* channel "{{ e.channel }}" */
+{% endif %}
+{% endfor %}
+{% if not c.effectors %}
+    char unused_; /* no effectors */
+{% endif %}
+} {{ c.prefix }}_outputs;
+
+/* Where a reaction is in its sequence of steps. */
+typedef struct {{ c.prefix }}_position {
+    uint32_t n;    /* steps executed by this instance */
+    uint32_t k;    /* steps executed of the current item (a steps group or repeat) */
+    uint16_t item; /* index of the item that runs next */
+} {{ c.prefix }}_position;
+
+/* The whole controller state c (plus e and the readings): one per instance, no globals. */
+typedef struct {{ c.prefix }}_state {
+    struct { /* params, set by reset and {{ c.prefix }}_set_param */
+{{ m.struct_fields(c.params, "unused_") }}    } p;
+    struct { /* memory */
+{{ m.struct_fields(c.memories, "unused_") }}    } m;
+    {{ c.prefix }}_outputs e; /* effectors */
+    struct { /* virtual readings of this period */
+{{ m.struct_fields(c.virtual_columns, "unused_") }}    } v;
+    struct { /* receptor readings of this period */
+{{ m.struct_fields(c.receptors, "unused_") }}    } r;
+    struct { /* readings of the previous period, for rise() and fall() */
+{{ m.struct_fields(c.edge_receptors, "unused_") }}    } prev;
+    int64_t cycle;  /* periods run */
+    double now;     /* time of this period, s */
+    const char *message; /* halt error message */
+    {{ c.prefix }}_position main; /* the main reaction's position, kept while suspended */
+    {{ c.prefix }}_position corr; /* the running corrective reaction's position */
+    int16_t task;        /* current task */
+    int16_t reaction;    /* current reaction, -1 none */
+    int16_t trace_task;      /* task of this period's step */
+    int16_t trace_subspace;  /* subspace classified: -1 none, -2 fault */
+    int16_t trace_reaction;  /* reaction that executed a step, -1 none */
+    uint32_t trace_step;     /* 1-based index of the step it executed, 0 none */
+    uint8_t status;      /* a {{ c.prefix }}_status */
+    bool first;          /* the first period: no edge fires */
+    bool fault;          /* a run-time fault (division by zero, bad step count) */
+} {{ c.prefix }}_state;
+
+/* Start over: params at their defaults, memory at its initial values, the first task. */
+void {{ c.prefix }}_reset({{ c.prefix }}_state *s, const {{ c.prefix }}_outputs *initial);
+
+/* Set a param by its spec name; 0, or -1 for an unknown name or a value of the wrong kind. */
+int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double value);
+
+/* Run one control period. After a halt, returns the same status and changes nothing. */
+{{ c.prefix }}_status {{ c.prefix }}_step({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in,
+    {{ c.prefix }}_outputs *out);
+
+/* Names for traces: the task, subspace ("" none, "fault") and reaction ("" none). */
+const char *{{ c.prefix }}_task_name(int task);
+const char *{{ c.prefix }}_subspace_name(int task, int subspace);
+const char *{{ c.prefix }}_reaction_name(int reaction);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
+{% endblock %}

@@ -1,0 +1,135 @@
+{% extends "banner.j2" %}
+{% block body %}
+/* Binds the controller {{ c.name }} to a backend through the reactc runtime: receptors and
+ * effectors to channels by name, the period loop, traces and reports (see rt.h). */
+#include "{{ c.prefix }}.h"
+
+#include "rt.h"
+#include "rt_replay.h"
+#include "rt_sim.h"
+
+#include <stddef.h>
+
+static void ctl_reset(void *state, const double *initial)
+{
+    {{ c.prefix }}_outputs o;
+{% for col in outputs %}
+    o.{{ col.c }} = initial[{{ loop.index0 }}];
+{% endfor %}
+{% if not outputs %}
+    (void)initial;
+    o.unused_ = 0;
+{% endif %}
+    {{ c.prefix }}_reset(({{ c.prefix }}_state *)state, &o);
+}
+
+static int ctl_set_param(void *state, size_t index, double value)
+{
+    static const char *const names[] = {
+{% for v in c.params %}
+        "{{ v.name }}",
+{% endfor %}
+        NULL
+    };
+    if (index >= {{ c.params | length }})
+        return RT_ERR_USAGE;
+    return {{ c.prefix }}_set_param(({{ c.prefix }}_state *)state, names[index], value) == 0
+        ? RT_OK : RT_ERR_USAGE;
+}
+
+static rt_status_t ctl_step(void *state, const double *inputs, double *outputs, double *virtuals,
+                            rt_step_info_t *info)
+{
+    {{ c.prefix }}_state *s = ({{ c.prefix }}_state *)state;
+    {{ c.prefix }}_inputs in;
+    {{ c.prefix }}_outputs out;
+    {{ c.prefix }}_status status;
+{% for r in c.receptors %}
+    in.{{ r.field }} = inputs[{{ loop.index0 }}];
+{% endfor %}
+{% if not c.receptors %}
+    (void)inputs;
+    in.unused_ = 0;
+{% endif %}
+    status = {{ c.prefix }}_step(s, &in, &out);
+{% for col in outputs %}
+    outputs[{{ loop.index0 }}] = out.{{ col.c }};
+{% endfor %}
+{% if not outputs %}
+    (void)outputs;
+{% endif %}
+{% for v in c.virtual_columns %}
+    virtuals[{{ loop.index0 }}] = {{ "(double)" if v.ty != "real" }}s->v.{{ v.field }};
+{% endfor %}
+{% if not c.virtual_columns %}
+    (void)virtuals;
+{% endif %}
+    info->task = {{ c.prefix }}_task_name(s->trace_task);
+    info->subspace = {{ c.prefix }}_subspace_name(s->trace_task, s->trace_subspace);
+    info->reaction = {{ c.prefix }}_reaction_name(s->trace_reaction);
+    info->step = (long)s->trace_step;
+    info->message = s->message;
+    switch (status) {
+    case {{ c.upper }}_HALT_OK:
+        return RT_HALT_OK;
+    case {{ c.upper }}_HALT_ERROR:
+        return RT_HALT_ERROR;
+    case {{ c.upper }}_FAULT:
+        return RT_FAULT;
+    default:
+        return RT_RUNNING;
+    }
+}
+
+int main(int argc, char **argv)
+{
+    static const rt_receptor_desc_t receptors[] = {
+{% for r in c.receptors %}
+        {"{{ r.name }}", {{ r.channel_c }}, {{ kinds[r.ty] }}},
+{% endfor %}
+        {NULL, NULL, RT_REAL}
+    };
+{% for e in c.effectors if e.components %}
+    static const char *const components_{{ e.field }}[] = {
+        {% for comp in e.components %}"{{ comp.name }}", {% endfor %}NULL
+    };
+{% endfor %}
+    static const rt_effector_desc_t effectors[] = {
+{% for e in c.effectors %}
+        {"{{ e.name }}", {{ e.channel_c }}, {{ e.components | length }}, {{ ("components_" ~ e.field) if e.components else "NULL" }}},
+{% endfor %}
+        {NULL, NULL, 0, NULL}
+    };
+    static const rt_column_desc_t virtuals[] = {
+{% for v in c.virtual_columns %}
+        {"{{ v.name }}", {{ kinds[v.ty] }}},
+{% endfor %}
+        {NULL, RT_REAL}
+    };
+    static const rt_param_desc_t params[] = {
+{% for v in c.params %}
+        {"{{ v.name }}", {{ kinds[v.ty] }}, {{ v.default_c }}},
+{% endfor %}
+        {NULL, RT_REAL, 0.0}
+    };
+    static const rt_backend_ops_t *const backends[] = {&rt_backend_sim, &rt_backend_replay};
+    rt_controller_t ctl;
+    {{ c.prefix }}_state state;
+
+    ctl.name = "{{ c.name }}";
+    ctl.period = {{ c.period_c }};
+    ctl.n_receptors = {{ c.receptors | length }};
+    ctl.receptors = receptors;
+    ctl.n_virtuals = {{ c.virtual_columns | length }};
+    ctl.virtuals = virtuals;
+    ctl.n_effectors = {{ c.effectors | length }};
+    ctl.effectors = effectors;
+    ctl.n_outputs = {{ outputs | length }};
+    ctl.n_params = {{ c.params | length }};
+    ctl.params = params;
+    ctl.reset = ctl_reset;
+    ctl.set_param = ctl_set_param;
+    ctl.step = ctl_step;
+    return rt_main(&ctl, &state, backends, sizeof backends / sizeof backends[0], argc, argv);
+}
+{% endblock %}
