@@ -62,6 +62,7 @@ static const rt_param_desc_t params[N_PARAMS] = {
     {"eps", RT_REAL, 0.01},        {"delta_fast", RT_REAL, 1.1},
     {"delta_slow", RT_REAL, 0.9},  {"v_a", RT_REAL, 0.2}};
 static const char *const subspace_names[4] = {"V00", "V01", "V10", "V11"};
+static const char *const task_names[3] = {"measure", "approach", "grasp"};
 
 static double clamp(double x, double lo, double hi)
 {
@@ -197,6 +198,16 @@ static step_result_t grasp_step(conveyor_state_t *s, int v)
     }
 }
 
+/* A bool receptor reads 0 or 1; anything else (NaN included) is a fault reading. */
+static int fault_reading(const double *inputs)
+{
+    int i;
+    for (i = 0; i < N_INPUTS; i++)
+        if (!(inputs[i] == 0.0 || inputs[i] == 1.0))
+            return 1;
+    return 0;
+}
+
 /* --- the controller as the runtime sees it ------------------------------------------- */
 static void conveyor_reset(void *state, const double *initial)
 {
@@ -264,24 +275,23 @@ static rt_status_t conveyor_step(void *state, const double *inputs, double *outp
         s->b00_next = 1;
     }
 
-    /* 4-6: classify (grasp only) and run one step */
-    switch (s->task) {
-    case TASK_MEASURE:
-        info->task = "measure";
+    /* 4-6: classify and run one step; a fault is acted on in every task, and the spec
+     * has no `fault ->` reaction, so it halts with status fault */
+    info->task = task_names[s->task];
+    if (fault_reading(inputs)) {
+        info->subspace = "fault";
+        r = ran("", 0);
+        r.status = RT_FAULT;
+        r.message = "a receptor reading is not a bool";
+    } else if (s->task == TASK_MEASURE) {
         info->subspace = "";
         r = wait_step(s);
-        break;
-    case TASK_APPROACH:
-        info->task = "approach";
+    } else if (s->task == TASK_APPROACH) {
         info->subspace = "";
         r = move_step(s, x_t);
-        break;
-    case TASK_GRASP:
-    default:
-        info->task = "grasp";
+    } else {
         info->subspace = subspace_names[v];
         r = grasp_step(s, v);
-        break;
     }
 
     outputs[OUT_CONVEYOR] = s->e_C;

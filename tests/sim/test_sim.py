@@ -383,3 +383,15 @@ def test_several_cylinders_block_g1_in_turn(sim_probe: Path, tmp_path: Path) -> 
     assert len(rises) == 2
     # leading edges 0.1 + 0.02 and -0.2 + 0.015 are 0.305 m apart
     assert rises[1] - rises[0] == pytest.approx(0.305 / STEP, abs=1)
+
+
+def test_handwritten_faults_on_a_non_bool_reading(handwritten: Path, tmp_path: Path) -> None:
+    feed = tmp_path / "feed.csv"
+    feed.write_text("t,G1,G2,G3,G4\n0,0,0,0,0\n0.002,0,nan,0,0\n0.004,0,0,0,0\n")
+    trace = tmp_path / "t.csv"
+    done = subprocess.run([str(handwritten), "--backend", "replay", "--input", str(feed),
+                           "--trace", str(trace)], capture_output=True, text=True)
+    assert done.returncode == 3
+    assert "fault: a receptor reading is not a bool" in done.stderr
+    last = trace.read_text().splitlines()[-1].split(",")
+    assert last[1:5] == ["measure", "fault", "", "0"]
