@@ -153,6 +153,44 @@ def _summarise(report: str, trace: str | None) -> None:
     print(f"report: {report}")
 
 
+def _parse_sets(pairs: list[str] | None) -> dict[str, float]:
+    out = {}
+    for kv in pairs or []:
+        name, sep, value = kv.partition("=")
+        try:
+            if not sep:
+                raise ValueError
+            out[name] = {"true": 1.0, "false": 0.0}.get(value, None) if value in ("true", "false") else float(value)
+        except ValueError:
+            raise _usage_error(f"--set {kv}: expected NAME=NUMBER") from None
+    return out
+
+
+def cmd_interp(args: argparse.Namespace) -> int:
+    from . import interp
+    from .cli import front_end, report
+
+    source, diags, model = front_end(args.spec)
+    report(source, diags)
+    if model is None:
+        return EXIT_SPEC
+    controller = lower(model, args.spec, source.text)
+    params = _parse_sets(args.set)
+    out = open(args.trace, "w", newline="") if args.trace else None
+    try:
+        code = interp.run(controller, args.input, out, params)
+    except interp.InputError as e:
+        raise _usage_error(str(e)) from None
+    except (KeyError, ValueError) as e:
+        raise _usage_error(f"--set: {e}") from None
+    except OSError as e:
+        raise _usage_error(f"cannot read {args.input}: {e.strerror or e}") from None
+    finally:
+        if out is not None:
+            out.close()
+    return code
+
+
 def add_commands(sub: argparse._SubParsersAction) -> None:
     """Register the commands beyond `check`."""
     c = sub.add_parser("compile", help="write DIR/<name>.h, <name>.c, main.c and Makefile")
@@ -177,3 +215,10 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     r.add_argument("--report", metavar="F")
     r.add_argument("--set", action="append", metavar="NAME=VALUE")
     r.set_defaults(func=cmd_run)
+
+    i = sub.add_parser("interp", help="run the reference interpreter on a replay input")
+    i.add_argument("spec", metavar="SPEC")
+    i.add_argument("--input", required=True, metavar="F")
+    i.add_argument("--trace", metavar="F")
+    i.add_argument("--set", action="append", metavar="NAME=VALUE")
+    i.set_defaults(func=cmd_interp)

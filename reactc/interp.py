@@ -1,0 +1,356 @@
+"""The reference interpreter: executes the IR in Python, period by period, with the
+semantics of LANGUAGE.md ("Execution, one period"). It is the executable definition the
+generated C must agree with, trace row for trace row.
+
+It shares with the C only the lowered IR (structure and expression texts printed from the
+same typed AST); the period loop, reaction bookkeeping and classification are written
+here again from the language reference, so a differential test compares two
+implementations."""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO, Iterable, Iterator
+
+from . import ir
+from .checks.consteval import c_div, c_mod
+from .checks.pyexpr import RUNTIME
+
+RUNNING, HALT_OK, HALT_ERROR, FAULT = "running", "ok", "error", "fault"
+EXIT = {HALT_OK: 0, HALT_ERROR: 1, FAULT: 3}
+EXIT_END = 4
+_FAULT_SUB = "fault"
+
+
+def fmt_real(x: float) -> str:
+    """A real as the runtime's trace writer prints it (%.17g, nan, inf, -inf)."""
+    if math.isnan(x):
+        return "nan"
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    return "%.17g" % x
+
+
+def fmt_value(x, kind: str) -> str:
+    if kind == "bool":
+        return "1" if x else "0"
+    if kind == "int":
+        return str(int(x))
+    return fmt_real(float(x))
+
+
+@dataclass
+class Position:
+    item: int = 0
+    k: int = 0
+    n: int = 0
+
+
+class InputError(Exception):
+    """A malformed replay input: the message names the file and line."""
+
+
+class Interpreter:
+    """One controller instance. step() runs one period and returns the status."""
+
+    def __init__(self, c: ir.Controller, initial: dict[str, float] | None = None):
+        self.c = c
+        self.code: dict[str, object] = {}
+        self.reactions = {r.id: r for r in c.reactions}
+        self.ns: dict[str, object] = dict(RUNTIME)
+        self.ns.update(c_div=self._div, c_mod=self._mod, DT=c.period)
+        self.reset(initial or {})
+
+    # ---- set-up ----------------------------------------------------------------------
+    def reset(self, initial: dict[str, float]) -> None:
+        c = self.c
+        self.P = {v.name: v.init_value for v in c.params}
+        self.M = {v.name: v.init_value for v in c.memories}
+        self.E = {col: float(initial.get(col, 0.0)) for col in c.effector_columns}
+        self.V: dict[str, object] = {v.name: (False if v.ty == "bool" else 0) for v in c.virtuals}
+        self.R: dict[str, object] = {}
+        self.PREV: dict[str, object] = {}
+        self.ns.update(P=self.P, M=self.M, E=self.E, V=self.V, R=self.R, PREV=self.PREV, T=0.0, L=0)
+        self.cycle = 0
+        self.first = True
+        self.status = RUNNING
+        self.message: str | None = None
+        self.arith_fault = False
+        self.enter(0)
+        self.trace_task, self.trace_sub, self.trace_reaction, self.trace_step = 0, None, None, 0
+
+    def set_param(self, name: str, value: float) -> None:
+        v = next((p for p in self.c.params if p.name == name), None)
+        if v is None:
+            raise KeyError(name)
+        if v.ty == "bool":
+            if value not in (0.0, 1.0):
+                raise ValueError(f"param {name} is bool: 0 or 1")
+            self.P[name] = value == 1.0
+        elif v.ty == "int":
+            if value != math.floor(value):
+                raise ValueError(f"param {name} is int")
+            self.P[name] = int(value)
+        else:
+            self.P[name] = float(value)
+
+    # ---- helpers ---------------------------------------------------------------------
+    def _div(self, a: int, b: int) -> int:
+        if b == 0 or (b == -1 and a == -(2**63)):
+            self.arith_fault = True
+            return 0
+        return c_div(a, b)
+
+    def _mod(self, a: int, b: int) -> int:
+        if b == 0 or (b == -1 and a == -(2**63)):
+            self.arith_fault = True
+            return 0
+        return c_mod(a, b)
+
+    def eval(self, e: ir.Expr):
+        code = self.code.get(e.py)
+        if code is None:
+            code = self.code[e.py] = compile(e.py, "<spec expression>", "eval")
+        return eval(code, self.ns)  # noqa: S307 - text printed from the checked AST
+
+    def assign(self, a: ir.Assign) -> None:
+        space = {"memory": self.M, "effector": self.E, "param": self.P}[a.place.kind]
+        value = self.eval(a.expr)
+        if a.op == "+=":
+            value = space[a.place.name] + value
+        elif a.op == "-=":
+            value = space[a.place.name] - value
+        if a.place.ty == "real":
+            value = float(value)
+        space[a.place.name] = value
+
+    # ---- the structure ------------------------------------------------------------------
+    @property
+    def task(self) -> ir.Task:
+        return self.c.tasks[self.task_id]
+
+    def enter(self, task: int) -> None:
+        self.task_id = task
+        self.current: int | None = None
+        self.main_pos = Position()
+        self.corr_pos = Position()
+
+    def halt(self, status: str, message: str | None = None) -> None:
+        self.status, self.message = status, message
+
+    def follow(self, outcome: ir.Outcome) -> None:
+        if outcome.kind == "task":
+            self.enter(outcome.task)
+        elif outcome.kind == "halt_ok":
+            self.halt(HALT_OK)
+        else:
+            self.halt(HALT_ERROR, outcome.message)
+
+    def trigger(self, reaction: int) -> None:
+        """Start reaction (suspending the main / aborting a corrective), unless it runs."""
+        if self.current == reaction:
+            return
+        self.current = reaction
+        self.corr_pos = Position()
+
+    def next_is_atomic(self) -> bool:
+        r = self.reactions[self.current]  # type: ignore[index]
+        pos = self.main_pos if r.is_main else self.corr_pos
+        return pos.item < len(r.steps) and r.steps[pos.item].atomic
+
+    def execute(self, r: ir.Reaction, pos: Position) -> bool:
+        """One step of r at pos; True when r has executed its last step."""
+        st = r.steps[pos.item]
+        if st.kind == "steps":
+            count = st.count_const if st.count_const is not None else self.eval(st.count)  # type: ignore[arg-type]
+            if count < 1:
+                self.arith_fault = True
+                return False
+            self.ns["L"] = pos.k + 1
+        for a in st.body:
+            self.assign(a)
+        if st.kind == "steps":
+            pos.k += 1
+            if pos.k >= count:
+                pos.item, pos.k = pos.item + 1, 0
+        elif st.kind == "repeat":
+            pos.k += 1
+        else:
+            pos.item += 1
+        pos.n += 1
+        return pos.item >= len(r.steps)
+
+    def run_reaction(self) -> None:
+        if self.current is None:
+            self.current = self.task.main
+        r = self.reactions[self.current]
+        pos = self.main_pos if r.is_main else self.corr_pos
+        ended = self.execute(r, pos)
+        self.trace_reaction, self.trace_step = r.id, pos.n
+        if not ended or self.arith_fault:
+            return
+        if r.is_main:
+            self.follow(self.task.next)
+        elif r.then is None:
+            self.current = None
+        else:
+            self.follow(r.then)
+
+    def classify(self, p: ir.Partition) -> int:
+        """The one subspace whose predicate holds (otherwise: the one no other claims)."""
+        others = [s for s in p.subspaces if s.pred is None]
+        for s in p.subspaces:
+            if s.pred is not None and self.eval(s.pred):
+                return s.id
+        return others[0].id if others else -2
+
+    def task_period(self, fault: bool) -> None:
+        p = self.task.partition
+        if p is None:
+            if fault:
+                self.trace_sub = _FAULT_SUB
+                self.halt(FAULT)
+                return
+            self.run_reaction()
+            return
+        for chk in p.checks:
+            if self.eval(chk):
+                fault = True
+        j = -2 if fault else self.classify(p)
+        self.trace_sub = _FAULT_SUB if j == -2 else p.subspaces[j].name
+        if j == -2:
+            rule = p.fault
+            if rule is None:
+                self.halt(FAULT)
+                return
+            if rule.target == "reaction":
+                self.trigger(rule.reaction)
+            else:
+                self.follow(rule.halt)  # type: ignore[arg-type]
+                return
+        elif self.current is None or not self.next_is_atomic():
+            sub = p.subspaces[j]
+            if sub.target == "reaction":
+                self.trigger(sub.reaction)
+            elif sub.target == "halt":
+                self.follow(sub.halt)  # type: ignore[arg-type]
+                return
+        self.run_reaction()
+
+    # ---- one period -------------------------------------------------------------------
+    def read(self, raw: dict[str, float]) -> bool:
+        """Step 1: the readings, typed; True if any is a fault."""
+        fault = False
+        for r in self.c.receptors:
+            x = raw[r.channel]
+            if r.ty == "bool":
+                value: object = x == 1.0
+                fault |= x not in (0.0, 1.0)
+            elif r.ty == "int":
+                lo = r.lo_value if r.lo_value is not None else -9.0e18
+                hi = r.hi_value if r.hi_value is not None else 9.0e18
+                ok = lo <= x <= hi and x == math.floor(x)
+                value = int(x) if ok else 0
+                fault |= not ok
+            else:
+                lo = r.lo_value if r.lo_value is not None else -math.inf
+                hi = r.hi_value if r.hi_value is not None else math.inf
+                fault |= not (lo <= x <= hi)
+                value = x
+            self.R[r.name] = value
+        return fault
+
+    def step(self, raw: dict[str, float]) -> str:
+        if self.status != RUNNING:
+            return self.status
+        self.ns["T"] = self.cycle * self.c.period
+        self.trace_task, self.trace_sub, self.trace_reaction, self.trace_step = self.task_id, None, None, 0
+        fault = self.read(raw)
+        if self.first:
+            for r in self.c.edge_receptors:
+                self.PREV[r.name] = self.R[r.name]
+        self.first = False
+        for h in self.c.handlers:
+            if self.eval(h.event):
+                for a in h.body:
+                    self.assign(a)
+        for v in self.c.virtuals:
+            value = self.eval(v.expr)  # type: ignore[arg-type]
+            self.V[v.name] = float(value) if v.ty == "real" else value
+        if self.task.until is not None and self.eval(self.task.until):
+            self.follow(self.task.next)
+            self.trace_task = self.task_id
+        if self.status == RUNNING:
+            self.task_period(fault)
+        if self.arith_fault:
+            self.halt(FAULT)
+        for r in self.c.edge_receptors:
+            self.PREV[r.name] = self.R[r.name]
+        self.cycle += 1
+        return self.status
+
+    # ---- traces -----------------------------------------------------------------------
+    def header(self) -> list[str]:
+        c = self.c
+        return (["t", "task", "subspace", "reaction", "step"] + [r.channel for r in c.receptors]
+                + [v.name for v in c.virtual_columns] + c.effector_columns)
+
+    def row(self, t: float, raw: dict[str, float]) -> list[str]:
+        c = self.c
+        reaction = self.reactions[self.trace_reaction].name if self.trace_reaction is not None else ""
+        out = [fmt_real(t), c.tasks[self.trace_task].name, self.trace_sub or "", reaction,
+               str(self.trace_step)]
+        out += [fmt_real(raw[r.channel]) for r in c.receptors]
+        out += [fmt_value(self.V[v.name], v.ty) for v in c.virtual_columns]
+        out += [fmt_real(self.E[col]) for col in c.effector_columns]
+        return out
+
+
+def read_replay(path: str | Path, channels: Iterable[str]) -> Iterator[dict[str, float]]:
+    """Rows of a trace CSV as {channel: value}, checked as the replay backend checks them."""
+    channels = list(channels)
+    with open(path, newline="") as f:
+        reader = csv.reader(f)
+        try:
+            header = next(reader)
+        except StopIteration:
+            raise InputError(f"{path}:1: empty replay input") from None
+        if "t" not in header:
+            raise InputError(f"{path}:1: no 't' column")
+        missing = [ch for ch in channels if ch not in header]
+        if missing:
+            raise InputError(f"replay input {path} has no column '{missing[0]}'")
+        index = {ch: header.index(ch) for ch in channels}
+        for line, row in enumerate(reader, start=2):
+            if not row:
+                continue
+            if len(row) != len(header):
+                raise InputError(f"{path}:{line}: {len(row)} fields, the header has {len(header)}")
+            values = {}
+            for ch, i in index.items():
+                try:
+                    values[ch] = float(row[i])
+                except ValueError:
+                    raise InputError(f"{path}:{line}: column '{ch}': '{row[i]}' is not a number") from None
+            yield values
+
+
+def run(c: ir.Controller, input_path: str | Path, trace: IO[str] | None,
+        params: dict[str, float] | None = None) -> int:
+    """Run against a replay input, writing the trace; returns the binary's exit code."""
+    interp = Interpreter(c)
+    for name, value in (params or {}).items():
+        interp.set_param(name, value)
+    if trace is not None:
+        trace.write(",".join(interp.header()) + "\n")
+    for raw in read_replay(input_path, [r.channel for r in c.receptors]):
+        t = interp.cycle * c.period
+        status = interp.step(raw)
+        if trace is not None:
+            trace.write(",".join(interp.row(t, raw)) + "\n")
+        if status != RUNNING:
+            return EXIT[status]
+    return EXIT_END
