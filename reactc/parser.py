@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from functools import cache
 from typing import Iterator
 
@@ -300,11 +301,62 @@ def _found(tok: Token) -> str:
 
 def _expected_list(expected: set[str]) -> str:
     words = sorted({_describe(t) for t in expected if not t.startswith("__IGNORE")})
-    if len(words) > 8:
-        return "one of " + ", ".join(words[:8]) + ", ..."
+    if len(words) > 8:  # mostly operators; say first that the statement could end here
+        ends = [w for w in ("end of statement", "end of file") if w in words]
+        rest = [w for w in words if w not in ends]
+        listed = "one of " + ", ".join(rest[:8 - len(ends)]) + ", ..."
+        return " or ".join(ends) + ", or " + listed if ends else listed
     if len(words) == 1:
         return words[0]
     return ", ".join(words[:-1]) + " or " + words[-1]
+
+
+# Deeper expressions are refused with a located error: later passes recurse once per level
+# (and Python's own parser, used for partition predicates, stops at 200 parentheses).
+MAX_EXPR_DEPTH = 100
+_EXPR_RULES = {"add", "sub", "mul", "div", "mod", "neg", "not_op", "and_op", "or_op",
+               "compare", "if_expr", "call", "field"}
+
+
+def _too_deep(tree: lark.Tree) -> lark.Tree | None:
+    """The first outermost expression nested deeper than MAX_EXPR_DEPTH (no recursion)."""
+    depth: dict[int, int] = {}
+    stack: list[tuple[lark.Tree, bool]] = [(tree, False)]
+    while stack:
+        node, done = stack.pop()
+        kids = [c for c in node.children if isinstance(c, lark.Tree)]
+        if done:
+            depth[id(node)] = 1 + max((depth[id(c)] for c in kids), default=0)
+        else:
+            stack.append((node, True))
+            stack.extend((c, False) for c in kids)
+    found: list[lark.Tree] = []
+    todo = [tree]
+    while todo:
+        node = todo.pop()
+        if node.data in _EXPR_RULES and depth[id(node)] > MAX_EXPR_DEPTH:
+            found.append(node)
+            continue
+        todo.extend(c for c in node.children if isinstance(c, lark.Tree))
+    return min(found, key=lambda t: (t.meta.line, t.meta.column), default=None)
+
+
+# a line comment, a string, a closed block comment, or the '/*' of an unclosed one
+_SKIPPED = re.compile(r'//[^\n]*|"(?:\\.|[^"\\\n])*"|/\*.*?\*/|(/\*)', re.S)
+
+
+def _unclosed_comment(text: str) -> int | None:
+    """Offset of a '/*' that no '*/' closes, if there is one."""
+    for m in _SKIPPED.finditer(text):
+        if m.group(1) is not None:
+            return m.start()
+    return None
+
+
+def _span_at(text: str, offset: int, width: int = 2) -> Span:
+    line = text.count("\n", 0, offset) + 1
+    col = offset - (text.rfind("\n", 0, offset) + 1) + 1
+    return Span(line, col, line, col + width)
 
 
 def parse(source: Source, diags: Diagnostics) -> A.Spec | None:
@@ -319,26 +371,18 @@ def parse(source: Source, diags: Diagnostics) -> A.Spec | None:
         return None
     try:
         tree = _lark().parse(text)
+        deep = _too_deep(tree)
+        if deep is not None:
+            diags.error(_meta_span(deep.meta), f"this expression is nested too deeply (more than "
+                        f"{MAX_EXPR_DEPTH} levels of operators); split it with consts or virtuals")
+            return None
         return _ToAst().transform(tree)
-    except lark.exceptions.UnexpectedToken as e:
-        tok = e.token
-        if tok.type == "$END":
-            last = text.rstrip().count("\n") + 1
-            col = len(text.rstrip().split("\n")[-1]) + 1
-            span = Span(last, col, last, col + 1)
+    except lark.exceptions.UnexpectedInput as e:
+        unclosed = _unclosed_comment(text)
+        if unclosed is not None and unclosed <= e.pos_in_stream:
+            diags.error(_span_at(text, unclosed), "unterminated comment: this '/*' has no closing '*/'")
         else:
-            span = _tok_span(tok)
-        diags.error(span, f"unexpected {_found(tok)}; expected {_expected_list(e.expected)}")
-    except lark.exceptions.UnexpectedCharacters as e:
-        ch = text[e.pos_in_stream] if e.pos_in_stream < len(text) else "?"
-        shown = repr(ch)[1:-1]
-        span = Span(e.line, e.column, e.line, e.column + 1)
-        if ch == '"':
-            diags.error(span, "unterminated string")
-        else:
-            diags.error(span, f"unexpected character '{shown}'")
-    except lark.exceptions.UnexpectedEOF as e:
-        diags.error(Span(1, 1, 1, 1), f"unexpected end of file; expected {_expected_list(set(e.expected))}")
+            _syntax_error(text, e, diags)
     except lark.exceptions.VisitError as e:
         inner = e.orig_exc
         if isinstance(inner, _BadSyntax):
@@ -350,6 +394,31 @@ def parse(source: Source, diags: Diagnostics) -> A.Spec | None:
     except RecursionError:
         diags.error(Span(1, 1, 1, 1), "the spec is nested too deeply to compile")
     return None
+
+
+def _syntax_error(text: str, e: lark.exceptions.UnexpectedInput, diags: Diagnostics) -> None:
+    """A syntax error in words a user knows, at the offending token or character."""
+    if isinstance(e, lark.exceptions.UnexpectedToken):
+        tok = e.token
+        if tok.type == "$END":
+            last = text.rstrip().count("\n") + 1
+            col = len(text.rstrip().split("\n")[-1]) + 1
+            span = Span(last, col, last, col + 1)
+        else:
+            span = _tok_span(tok)
+        diags.error(span, f"unexpected {_found(tok)}; expected {_expected_list(e.expected)}")
+    elif isinstance(e, lark.exceptions.UnexpectedCharacters):
+        ch = text[e.pos_in_stream] if e.pos_in_stream < len(text) else "?"
+        shown = repr(ch)[1:-1]
+        span = Span(e.line, e.column, e.line, e.column + 1)
+        if ch == '"':
+            diags.error(span, "unterminated string")
+        elif ch == "\ufffd":  # Source.read's stand-in for an undecodable byte
+            diags.error(span, "this file is not valid UTF-8: an undecodable byte here")
+        else:
+            diags.error(span, f"unexpected character '{shown}'")
+    else:
+        diags.error(Span(1, 1, 1, 1), f"unexpected end of file; expected {_expected_list(set(e.expected))}")
 
 
 _ = Note  # re-exported for callers that build notes next to parse errors
