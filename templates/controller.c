@@ -408,6 +408,9 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
         return 0;
     }
 {% endfor %}
+{% if not c.params %}
+    (void)name;
+{% endif %}
     (void)s;
     (void)value;
     return -1;

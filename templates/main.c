@@ -25,6 +25,12 @@ static void ctl_reset(void *state, const double *initial)
 
 static int ctl_set_param(void *state, size_t index, double value)
 {
+{% if not c.params %}
+    (void)state;
+    (void)index;
+    (void)value;
+    return RT_ERR_USAGE; /* no params */
+{% else %}
     static const char *const names[] = {
 {% for v in c.params %}
         "{{ v.name }}",
@@ -35,6 +41,7 @@ static int ctl_set_param(void *state, size_t index, double value)
         return RT_ERR_USAGE;
     return {{ c.prefix }}_set_param(({{ c.prefix }}_state *)state, names[index], value) == 0
         ? RT_OK : RT_ERR_USAGE;
+{% endif %}
 }
 
 static rt_status_t ctl_step(void *state, const double *inputs, double *outputs, double *virtuals,
