@@ -31,6 +31,7 @@ tools:
 	  else echo "warning: clang not found; strict-C tests run with gcc only"; fi; }
 
 demo: runtime
+	$(VENV)/bin/reactc check examples/conveyor/conveyor.react
 	$(VENV)/bin/reactc run examples/conveyor/conveyor.react --backend sim \
 	  --scenario examples/conveyor/scenarios/nominal.toml \
 	  --trace out/nominal.csv --report out/nominal.json

@@ -116,6 +116,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .lower import mangle
 
     binary = make(out_dir, mangle(model.spec.name))
+    print(f"reactc: compiled {args.spec} and built {binary}", file=sys.stderr)
     report = args.report
     if report is None and args.backend == "sim":
         report = str(out_dir / "last-report.json")
