@@ -59,6 +59,7 @@ def _caret_line(src_line: str, span: Span) -> str:
         width = max(span.end_col - span.col, 1)
     else:
         width = max(len(src_line) - start, 1)
+    width = max(min(width, len(src_line) - start), 1)  # never past the shown line
     # keep tabs so the caret lines up under tab-indented source
     pad = "".join("\t" if ch == "\t" else " " for ch in src_line[:start])
     return pad + "^" + "~" * (width - 1)
@@ -70,9 +71,10 @@ def render(source: Source, diag: Diagnostic) -> str:
     out = [f"{source.path}:{sp.line}:{sp.col}: {diag.severity}: {diag.message}"]
     line = source.line_text(sp.line)
     if line.strip():
-        shown = line if len(line) <= 200 else line[:200] + " ..."
-        out.append("  " + shown)
-        out.append("  " + _caret_line(shown, sp))
+        shown = line if len(line) <= 200 else line[:200]
+        out.append("  " + shown + (" ..." if len(line) > 200 else ""))
+        if sp.col - 1 < len(shown):
+            out.append("  " + _caret_line(shown, sp))
     for note in diag.notes:
         if note.span is not None:
             out.append(f"{source.path}:{note.span.line}:{note.span.col}: note: {note.message}")
