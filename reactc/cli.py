@@ -45,9 +45,11 @@ def cmd_check(args: argparse.Namespace) -> int:
         if model is None:
             status = EXIT_SPEC
         elif not args.quiet:
-            n_err = len(diags.warnings)
-            print(f"{path}: ok ({len(model.spec.tasks)} tasks"
-                  f"{f', {n_err} warning' + ('s' if n_err != 1 else '') if n_err else ''})")
+            n_tasks, n_warn = len(model.spec.tasks), len(diags.warnings)
+            parts = [f"{n_tasks} task{'s' if n_tasks != 1 else ''}"]
+            if n_warn:
+                parts.append(f"{n_warn} warning{'s' if n_warn != 1 else ''}")
+            print(f"{path}: ok ({', '.join(parts)})")
     return status
 
 

@@ -324,9 +324,13 @@ def read_replay(path: str | Path, channels: Iterable[str]) -> Iterator[dict[str,
         if missing:
             raise InputError(f"replay input {path} has no column '{missing[0]}'")
         index = {ch: header.index(ch) for ch in channels}
+        blank = 0
         for line, row in enumerate(reader, start=2):
             if not row:
+                blank = blank or line
                 continue
+            if blank:
+                raise InputError(f"{path}:{blank}: blank line (allowed only at the end)")
             if len(row) != len(header):
                 raise InputError(f"{path}:{line}: {len(row)} fields, the header has {len(header)}")
             values = {}
