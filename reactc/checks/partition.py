@@ -313,6 +313,23 @@ class _Z3:
                 out[key] = Fraction(val.as_fraction())
         return out
 
+    def satisfiable_each(self, conds: list) -> list[bool]:
+        """Which conditions can hold in the domain: one incremental solver for all of them
+        (a fresh solver per condition costs ~1 ms each, most of the time at 1000 subspaces)."""
+        s = self.z3.Solver()
+        s.set("timeout", 20000)
+        s.add(*self.domain)
+        out = []
+        for c in conds:
+            s.push()
+            s.add(c)
+            res = s.check()
+            s.pop()
+            if res == self.z3.unknown:
+                raise _Unprovable(self.m.spec, "the solver could not decide this partition in 20 s")
+            out.append(res == self.z3.sat)
+        return out
+
     def solve(self, *constraints) -> dict[str, object] | None:
         s = self.z3.Solver()
         s.set("timeout", 20000)
@@ -352,7 +369,7 @@ def _check_partition(model: Model, task: A.Task, part: A.Partition, diags: Diagn
             values_gap = zs.solve(zs.z3.Not(zs.z3.Or(*conds))) if conds else {}
             if values_gap == {} and not readings:
                 values_gap = None
-            non_empty = [zs.solve(c) is not None for c in conds]
+            non_empty = zs.satisfiable_each(conds)
     except _Unprovable as e:
         diags.error(e.node.span, e.message)
         return
