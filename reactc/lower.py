@@ -7,6 +7,7 @@ from __future__ import annotations
 import bisect
 import math
 import os
+import re
 from pathlib import Path
 
 from . import __version__
@@ -22,7 +23,14 @@ auto break case char const continue default do double else enum extern float for
 inline int long register restrict return short signed sizeof static struct switch typedef
 union unsigned void volatile while _Bool _Complex _Imaginary bool true false NULL errno
 assert EOF FILE stdin stdout stderr NAN INFINITY HUGE_VAL M_PI isnan isinf main s in out
+rt rc linux unix BUFSIZ FILENAME_MAX FOPEN_MAX L_tmpnam SEEK_CUR SEEK_END SEEK_SET TMP_MAX
+HUGE_VALF HUGE_VALL MATH_ERRNO MATH_ERREXCEPT math_errhandling SIZE_MAX PTRDIFF_MIN
+PTRDIFF_MAX SIG_ATOMIC_MIN SIG_ATOMIC_MAX WCHAR_MIN WCHAR_MAX WINT_MIN WINT_MAX
 """.split())
+# Object-like macros that a spec name must not meet, since names become struct members:
+# the generator's own (K_ consts, RC_ and RT_ symbols, the <NAME>_H header guard) and
+# those of <stdint.h> and <math.h> (INT64_MIN, UINTPTR_MAX, FP_NAN, M_SQRT2, ...).
+_MACRO_LIKE = re.compile(r"(K|RC|RT|FP|M)_\w*|\w*_H|U?INT(MAX|PTR|_LEAST\d+|_FAST\d+|\d+)_(MIN|MAX|C)")
 
 SWITCH_LIMIT = 4096  # largest finite domain classified by a switch on its values
 
@@ -30,7 +38,8 @@ SWITCH_LIMIT = 4096  # largest finite domain classified by a switch on its value
 def mangle(name: str) -> str:
     """A spec name as a C identifier: reserved words and names ending in '_' get a '_' added
     (injective: unchanged names never end in '_')."""
-    if name in C_RESERVED or name.endswith("_") or name.startswith("_"):
+    if (name in C_RESERVED or name.endswith("_") or name.startswith("_")
+            or _MACRO_LIKE.fullmatch(name)):
         return name + "_"
     return name
 
@@ -396,7 +405,7 @@ class _Lowerer:
                 rids.append(rid)
                 then = task_next if r.is_main else self.outcome(r.then, None)
                 self.out.reactions.append(ir.Reaction(
-                    rid, r.name, f"rc_{mangle(t.name)}_{mangle(r.name)}", ti, r.is_main,
+                    rid, r.name, f"rc_r{rid}_{mangle(r.name)}", ti, r.is_main,
                     tuple(self.step(i, item) for i, item in enumerate(r.items)), then, r.span.line))
             part = self.partition(t, t.partition) if t.partition is not None else None
             self.out.tasks.append(ir.Task(

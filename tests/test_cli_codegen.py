@@ -1,0 +1,160 @@
+"""CLI contracts of compile / build / run (DESIGN.md): atomic writes, --no-line, the exit
+codes 0/1/2 with their messages, `build` naming its binary, and a missing backend channel
+failing at start-up with exit 2."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+CONVEYOR = ROOT / "examples" / "conveyor" / "conveyor.react"
+NOMINAL = ROOT / "examples" / "conveyor" / "scenarios" / "nominal.toml"
+
+BROKEN = """controller broken
+period 1 ms
+effector out
+receptor a : bool
+task t {
+  partition {
+    yes: a -> continue
+  }
+  main reaction r { step { out = undefined_name } }
+}
+"""
+
+PROBE = """controller probe
+period 2 ms
+param w = 0.05
+effector conveyor
+receptor x : real from "nosuch"
+task t {
+  main reaction r { steps 10 { conveyor += w * dt + x * 0 } }
+}
+"""
+
+
+def reactc(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "reactc", *args], capture_output=True, text=True,
+                          cwd=cwd, timeout=300)
+
+
+def snapshot(d: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(d)): p.read_bytes() for p in sorted(d.rglob("*")) if p.is_file()}
+
+
+def test_compile_writes_the_four_files(tmp_path: Path) -> None:
+    done = reactc("compile", str(CONVEYOR), "-o", str(tmp_path / "out"))
+    assert (done.returncode, done.stdout, done.stderr) == (0, "", "")
+    assert sorted(snapshot(tmp_path / "out")) == ["Makefile", "conveyor_grasp.c", "conveyor_grasp.h", "main.c"]
+
+
+def test_compile_with_errors_leaves_an_existing_dir_as_it_was(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    assert reactc("compile", str(CONVEYOR), "-o", str(out)).returncode == 0
+    (out / "notes.txt").write_text("mine\n")
+    before = snapshot(out)
+    spec = tmp_path / "broken.react"
+    spec.write_text(BROKEN)
+    done = reactc("compile", str(spec), "-o", str(out))
+    assert done.returncode == 1
+    assert f"{spec}:9:34: error: " in done.stderr and "undefined_name" in done.stderr
+    assert "Traceback" not in done.stderr
+    assert snapshot(out) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["broken.react", "out"]  # no staging left
+
+
+def test_compile_with_errors_creates_no_dir(tmp_path: Path) -> None:
+    spec = tmp_path / "broken.react"
+    spec.write_text(BROKEN)
+    done = reactc("compile", str(spec), "-o", str(tmp_path / "new" / "out"))
+    assert done.returncode == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["broken.react"]
+
+
+def test_no_line(tmp_path: Path) -> None:
+    assert reactc("compile", str(CONVEYOR), "-o", str(tmp_path / "a")).returncode == 0
+    assert reactc("compile", str(CONVEYOR), "-o", str(tmp_path / "b"), "--no-line").returncode == 0
+    with_line, without = snapshot(tmp_path / "a"), snapshot(tmp_path / "b")
+    assert b"#line" in with_line["conveyor_grasp.c"]
+    for name, data in without.items():
+        assert b"#line" not in data, name
+    # the same code otherwise: dropping the directive lines of the first gives the second
+    stripped = b"\n".join(x for x in with_line["conveyor_grasp.c"].split(b"\n") if not x.startswith(b"#line "))
+    assert stripped == without["conveyor_grasp.c"]
+
+
+@pytest.mark.parametrize("args,message", [
+    (["compile", "spec-that-does-not-exist.react", "-o", "OUT"],
+     "reactc: error: cannot read spec-that-does-not-exist.react: No such file or directory"),
+    (["compile", ".", "-o", "OUT"], "reactc: error: cannot read .: Is a directory"),
+    (["compile", str(CONVEYOR)], "the following arguments are required: -o/--output"),
+    (["compile"], "the following arguments are required: SPEC"),
+    (["compile", str(CONVEYOR), "-o", "OUT", "--bogus"], "unrecognized arguments: --bogus"),
+    (["frobnicate"], "invalid choice: 'frobnicate'"),
+    (["build", "spec-that-does-not-exist.react", "-o", "OUT"], "cannot read spec-that-does-not-exist.react"),
+    (["run", "spec-that-does-not-exist.react"], "cannot read spec-that-does-not-exist.react"),
+])
+def test_usage_errors_exit_2(args: list[str], message: str, tmp_path: Path) -> None:
+    done = reactc(*args, cwd=tmp_path)
+    assert done.returncode == 2, done.stdout + done.stderr
+    assert message in done.stderr
+    assert "Traceback" not in done.stderr
+    assert not (tmp_path / "OUT").exists()
+
+
+def test_output_dir_that_is_a_file_exits_2_and_keeps_the_file(tmp_path: Path) -> None:
+    target = tmp_path / "out"
+    target.write_text("precious\n")
+    done = reactc("compile", str(CONVEYOR), "-o", str(target))
+    assert done.returncode == 2 and done.stderr.startswith("reactc: error: ")
+    assert "Traceback" not in done.stderr
+    assert target.read_text() == "precious\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_spec_errors_exit_1_for_build(tmp_path: Path) -> None:
+    spec = tmp_path / "broken.react"
+    spec.write_text(BROKEN)
+    done = reactc("build", str(spec), "-o", str(tmp_path / "out"))
+    assert done.returncode == 1 and "undefined_name" in done.stderr
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.fixture(scope="module")
+def probe(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    where = tmp_path_factory.mktemp("probe")
+    spec = where / "probe.react"
+    spec.write_text(PROBE)
+    done = reactc("build", str(spec), "-o", str(where / "out"))
+    assert done.returncode == 0, done.stderr
+    binary = where / "out" / "probe"
+    assert done.stdout == f"built {binary}\n"
+    return binary
+
+
+def test_build_prints_the_binary(probe: Path) -> None:
+    assert probe.is_file() and os.access(probe, os.X_OK)
+
+
+def test_missing_channel_fails_at_startup(probe: Path, tmp_path: Path) -> None:
+    trace = tmp_path / "t.csv"
+    done = subprocess.run([str(probe), "--backend", "sim", "--scenario", str(NOMINAL), "--trace", str(trace)],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2
+    assert "'nosuch'" in done.stderr and "receptor 'x'" in done.stderr
+    assert done.stderr.count("\n") <= 2  # one clear line, not a cascade
+
+
+def test_missing_channel_via_run(runtime_build: Path, tmp_path: Path) -> None:
+    spec = tmp_path / "probe.react"
+    spec.write_text(PROBE)
+    env = dict(os.environ, REACTC_CACHE=str(tmp_path / "cache"))
+    done = subprocess.run([sys.executable, "-m", "reactc", "run", str(spec), "--scenario", str(NOMINAL)],
+                          capture_output=True, text=True, env=env, timeout=300)
+    assert done.returncode == 2
+    assert "cannot bind channel 'nosuch'" in done.stderr
