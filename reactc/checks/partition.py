@@ -17,6 +17,7 @@ from .. import ast as A
 from ..diagnostics import Diagnostics, Note
 from .model import Model, Ty
 from .pyexpr import RUNTIME, PyExpr
+from . import intervals as iv
 from .walk import subexprs
 
 ENUMERATION_LIMIT = 1 << 16      # readings
@@ -352,7 +353,10 @@ def _check_partition(model: Model, task: A.Task, part: A.Partition, diags: Diagn
         readings = _readings(model, preds)  # type: ignore[arg-type]
         finite = all(r.finite for r in readings.values())
         size = math.prod(r.size for r in readings.values()) if finite else 0
-        if finite and size <= ENUMERATION_LIMIT and size * max(len(subs), 1) <= ENUMERATION_WORK:
+        solved = _by_intervals(model, readings, preds)  # type: ignore[arg-type]
+        if solved is not None:
+            overlaps, values_gap, non_empty = solved
+        elif finite and size <= ENUMERATION_LIMIT and size * max(len(subs), 1) <= ENUMERATION_WORK:
             en = _Enumerator(model, readings)
             overlaps, gap, hit = en.run(subs)
             non_empty = [hit.get(i, False) for i in range(len(subs))]
@@ -393,6 +397,33 @@ def _check_partition(model: Model, task: A.Task, part: A.Partition, diags: Diagn
         diags.warning(otherwise.span, f"'otherwise' subspace {_label(otherwise)} is empty: "
                       "the other subspaces already cover every reading")
         model.empty_subspaces.add((task.name, _label(otherwise)))
+
+
+def _by_intervals(model: Model, readings: dict[str, Reading], preds: list[A.Expr]):
+    """One real reading compared with constants: decide by interval sweeps, or None."""
+    if len(readings) != 1:
+        return None
+    (key, r), = readings.items()
+    if r.ty.kind != "real" or r.previous:
+        return None
+    lookup = lambda n: model.const_values[n]  # noqa: E731 - names other than key are consts
+    try:
+        sets = [iv.pred_set(p, key, lookup) for p in preds]
+    except (iv.NotIntervals, KeyError):
+        return None
+    domain = iv.REAL_LINE if r.ty.lo is None else [iv.Piece(float(r.ty.lo), False, float(r.ty.hi), False)]
+    sets = [iv.intersect(s, domain) for s in sets]
+    overlaps = {}
+    hit = iv.first_overlap(sets)
+    if hit is not None:
+        i, j, x = hit
+        overlaps[(i, j)] = {key: Fraction(x)}
+    covered: iv.Set = []
+    for s in sets:
+        covered = iv.union(covered, s)
+    gaps = iv.complement(covered, domain)
+    values_gap = {key: Fraction(gaps[0].point())} if gaps else None
+    return overlaps, values_gap, [bool(s) for s in sets]
 
 
 def _holds(zs: _Z3, cond, witness: dict[str, object]) -> bool:
