@@ -120,6 +120,9 @@ static bool {{ r.func }}({{ c.prefix }}_state *s, {{ c.prefix }}_position *pos)
 {% endif %}
 {% if st.var %}
         const int64_t {{ st.var }} = (int64_t)pos->k + 1;
+{% if st.var not in st.body | map(attribute="expr.c") | join(" ") %}
+        (void){{ st.var }}; /* not used by the body */
+{% endif %}
 {% endif %}
 {% endif %}
 {{ m.statements(c, st.body, "        ") }}{{ m.restore(c) }}{% if st.kind == "steps" %}
