@@ -198,6 +198,16 @@ static void rc_task_ended({{ c.prefix }}_state *s)
 }
 
 {% if c.has_partition %}
+{% set uses = namespace(trigger=false) %}
+{% for t in c.tasks if t.partition %}
+{% for sub in t.partition.subspaces if sub.target == "reaction" %}
+{% set uses.trigger = true %}
+{% endfor %}
+{% if t.partition.fault is not none and t.partition.fault.target == "reaction" %}
+{% set uses.trigger = true %}
+{% endif %}
+{% endfor %}
+{% if uses.trigger %}
 /* Subspace j names reaction r: it continues if it is already running, else the main
  * reaction is suspended (its position kept) or the corrective one aborted, and a new
  * instance of r starts at its first step. */
@@ -209,6 +219,7 @@ static void rc_trigger({{ c.prefix }}_state *s, int r)
     memset(&s->corr, 0, sizeof s->corr);
 }
 
+{% endif %}
 static bool rc_next_atomic(const {{ c.prefix }}_state *s)
 {
     switch (s->reaction) {
