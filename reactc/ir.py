@@ -132,7 +132,7 @@ class Outcome:
     kind: str
     task: int = -1
     message: str | None = None
-    c_message: str = "NULL"
+    code: int = 0  # halt_error: index of the message in Controller.messages (1-based)
 
 
 @dataclass(frozen=True)
@@ -229,6 +229,10 @@ class Controller:
     tasks: list[Task] = field(default_factory=list)
     reactions: list[Reaction] = field(default_factory=list)
     line_directives: bool = True
+    messages: list[str] = field(default_factory=list)  # halt error messages, C literals
+    index_ctype: str = "int8_t"  # holds task, reaction and subspace ids, -1 and -2
+    item_ctype: str = "uint8_t"  # holds a reaction's step item index
+    k_ctype: str = "uint16_t"  # holds a count within a steps group
 
     @property
     def effector_columns(self) -> list[str]:

@@ -157,7 +157,7 @@ class _CExpr:
             if e.name in self.local:
                 return self.local[e.name]
             if e.name == "time":
-                return "s->now"
+                return "rc_now(s)"
             if e.name == "dt":
                 return "RC_DT"
             sym = self.m.symbols[e.name]
@@ -381,13 +381,15 @@ class _Lowerer:
             return ir.Outcome("task", idx)
         return self.halt(then.halt)  # type: ignore[arg-type]
 
-    @staticmethod
-    def halt(h: A.Halt) -> ir.Outcome:
+    def halt(self, h: A.Halt) -> ir.Outcome:
         kind = {"ok": "halt_ok", "error": "halt_error"}[h.kind]
-        msg = h.message if h.kind == "error" else None
-        if kind == "halt_error" and msg is None:
-            msg = "halted with an error"
-        return ir.Outcome(kind, message=msg, c_message=c_string(msg) if msg is not None else "NULL")
+        if kind == "halt_ok":
+            return ir.Outcome(kind)
+        msg = h.message if h.message is not None else "halted with an error"
+        literal = c_string(msg)
+        if literal not in self.out.messages:
+            self.out.messages.append(literal)
+        return ir.Outcome(kind, message=msg, code=self.out.messages.index(literal) + 1)
 
     def tasks(self) -> None:
         spec = self.m.spec
@@ -622,9 +624,20 @@ class _Lowerer:
         return build(0, len(leaves) - 1)
 
 
+def _small_types(c: ir.Controller) -> None:
+    """The narrowest C types for the state's indices and counters (state size matters)."""
+    most_subspaces = max((len(t.partition.subspaces) for t in c.tasks if t.partition), default=0)
+    biggest = max(len(c.tasks), len(c.reactions), most_subspaces + 1)
+    c.index_ctype = "int8_t" if biggest < 127 else "int16_t"
+    c.item_ctype = "uint8_t" if max(len(r.steps) for r in c.reactions) < 255 else "uint16_t"
+    counts = [st.count_const for r in c.reactions for st in r.steps if st.kind == "steps"]
+    c.k_ctype = "uint16_t" if all(n is not None and n <= 65535 for n in counts) else "uint32_t"
+
+
 def lower(model: Model, source_path: str | Path, source_text: str, line_directives: bool = True) -> ir.Controller:
     """The IR of a checked spec. Pure: the same model always gives the same IR."""
     lw = _Lowerer(model, str(source_path), source_text, line_directives)
     lw.declarations()
     lw.tasks()
+    _small_types(lw.out)
     return lw.out

@@ -26,6 +26,11 @@ enum { /* reactions */
 };
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
+{% if "rc_now" in helpers %}
+
+/* time: seconds since the start, computed (never accumulated) from the period count. */
+static inline double rc_now(const {{ c.prefix }}_state *s) { return (double)s->cycle * RC_DT; }
+{% endif %}
 {% if "rc_fmin" in helpers %}
 static inline double rc_fmin(double a, double b) { return b < a ? b : a; }
 {% endif %}
@@ -131,7 +136,6 @@ static bool {{ r.func }}({{ c.prefix }}_state *s, {{ c.prefix }}_position *pos)
             pos->k = 0;
         }
 {% elif st.kind == "repeat" %}
-        pos->k++;
 {% else %}
         pos->item = {{ st.index + 1 }};
 {% endif %}
@@ -162,16 +166,17 @@ static bool {{ r.func }}_atomic(const {{ c.prefix }}_position *pos)
 
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
-static void rc_halt({{ c.prefix }}_state *s, {{ c.prefix }}_status status, const char *message)
+/* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
+static void rc_halt({{ c.prefix }}_state *s, {{ c.prefix }}_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->message = message;
+    s->halt = (uint8_t)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
 static void rc_enter({{ c.prefix }}_state *s, int task)
 {
-    s->task = (int16_t)task;
+    s->task = ({{ c.index_ctype }})task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -186,9 +191,9 @@ static void rc_task_ended({{ c.prefix }}_state *s)
 {% if t.next.kind == "task" %}
         rc_enter(s, {{ c.tasks[t.next.task].enum }});
 {% elif t.next.kind == "halt_ok" %}
-        rc_halt(s, {{ c.upper }}_HALT_OK, NULL);
+        rc_halt(s, {{ c.upper }}_HALT_OK, 0);
 {% else %}
-        rc_halt(s, {{ c.upper }}_HALT_ERROR, {{ t.next.c_message }});
+        rc_halt(s, {{ c.upper }}_HALT_ERROR, {{ t.next.code }});
 {% endif %}
         break;
 {% endfor %}
@@ -215,7 +220,7 @@ static void rc_trigger({{ c.prefix }}_state *s, int r)
 {
     if (s->reaction == r)
         return;
-    s->reaction = (int16_t)r;
+    s->reaction = ({{ c.index_ctype }})r;
     memset(&s->corr, 0, sizeof s->corr);
 }
 
@@ -273,9 +278,9 @@ static void rc_run({{ c.prefix }}_state *s)
 {% elif r.then is none %}
         s->reaction = RC_NONE;
 {% elif r.then.kind == "halt_ok" %}
-        rc_halt(s, {{ c.upper }}_HALT_OK, NULL);
+        rc_halt(s, {{ c.upper }}_HALT_OK, 0);
 {% else %}
-        rc_halt(s, {{ c.upper }}_HALT_ERROR, {{ r.then.c_message }});
+        rc_halt(s, {{ c.upper }}_HALT_ERROR, {{ r.then.code }});
 {% endif %}
         break;
 {% endfor %}
@@ -304,7 +309,7 @@ static int rc_classify_{{ t.id }}({{ c.prefix }}_state *s)
         return RC_FAULT;
     }
 {% elif p.classifier.kind == "tree" %}
-{{ m.tree(p.classifier.tree, "    ") }}
+{{ m.tree(p.classifier.tree, "    ", p.subspaces) }}
 {% else %}
 {% for j in p.classifier.chain %}
 {% set sub = p.subspaces[j] %}
@@ -335,18 +340,18 @@ static void rc_task_{{ t.id }}({{ c.prefix }}_state *s, bool fault)
 {% endfor %}
     if (!fault)
         j = rc_classify_{{ t.id }}(s);
-    s->trace_subspace = (int16_t)j;
+    s->trace_subspace = ({{ c.index_ctype }})j;
     if (j == RC_FAULT) {
 {% if p.fault is none %}
-        rc_halt(s, {{ c.upper }}_FAULT, NULL); /* no fault reaction */
+        rc_halt(s, {{ c.upper }}_FAULT, 0); /* no fault reaction */
         return;
 {% elif p.fault.target == "reaction" %}
         rc_trigger(s, RC_R{{ p.fault.reaction }}); /* {{ p.fault.src }} */
 {% elif p.fault.halt.kind == "halt_ok" %}
-        rc_halt(s, {{ c.upper }}_HALT_OK, NULL); /* {{ p.fault.src }} */
+        rc_halt(s, {{ c.upper }}_HALT_OK, 0); /* {{ p.fault.src }} */
         return;
 {% else %}
-        rc_halt(s, {{ c.upper }}_HALT_ERROR, {{ p.fault.halt.c_message }}); /* {{ p.fault.src }} */
+        rc_halt(s, {{ c.upper }}_HALT_ERROR, {{ p.fault.halt.code }}); /* {{ p.fault.src }} */
         return;
 {% endif %}
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
@@ -359,10 +364,10 @@ static void rc_task_{{ t.id }}({{ c.prefix }}_state *s, bool fault)
             rc_trigger(s, RC_R{{ sub.reaction }});
             break;
 {% elif sub.halt.kind == "halt_ok" %}
-            rc_halt(s, {{ c.upper }}_HALT_OK, NULL);
+            rc_halt(s, {{ c.upper }}_HALT_OK, 0);
             return;
 {% else %}
-            rc_halt(s, {{ c.upper }}_HALT_ERROR, {{ sub.halt.c_message }});
+            rc_halt(s, {{ c.upper }}_HALT_ERROR, {{ sub.halt.code }});
             return;
 {% endif %}
 {% endfor %}
@@ -373,7 +378,7 @@ static void rc_task_{{ t.id }}({{ c.prefix }}_state *s, bool fault)
 {% else %}
     if (fault) { /* no partition: a fault reading halts */
         s->trace_subspace = RC_FAULT;
-        rc_halt(s, {{ c.upper }}_FAULT, NULL);
+        rc_halt(s, {{ c.upper }}_FAULT, 0);
         return;
     }
 {% endif %}
@@ -393,9 +398,7 @@ void {{ c.prefix }}_reset({{ c.prefix }}_state *s, const {{ c.prefix }}_outputs 
     s->m.{{ v.field }} = {{ v.init }};
 {% endfor %}
     s->e = *initial;
-    s->message = NULL;
     s->status = {{ c.upper }}_RUNNING;
-    s->first = true;
     s->trace_task = 0;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -438,7 +441,6 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
         *out = s->e;
         return ({{ c.prefix }}_status)s->status;
     }
-    s->now = (double)s->cycle * RC_DT;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -452,13 +454,12 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
     (void)in;
 {% endif %}
 {% if c.edge_receptors %}
-    if (s->first) { /* no edge fires in the first period */
+    if (s->cycle == 0) { /* no edge fires in the first period */
 {% for r in c.edge_receptors %}
         s->prev.{{ r.field }} = s->r.{{ r.field }};
 {% endfor %}
     }
 {% endif %}
-    s->first = false;
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 {% for h in c.handlers %}
@@ -496,13 +497,25 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
         }
     }
     if (s->fault)
-        rc_halt(s, {{ c.upper }}_FAULT, NULL);
+        rc_halt(s, {{ c.upper }}_FAULT, 0);
 {% for r in c.edge_receptors %}
     s->prev.{{ r.field }} = s->r.{{ r.field }};
 {% endfor %}
     s->cycle++;
     *out = s->e;
     return ({{ c.prefix }}_status)s->status;
+}
+
+const char *{{ c.prefix }}_message(const {{ c.prefix }}_state *s)
+{
+    switch (s->halt) {
+{% for msg in c.messages %}
+    case {{ loop.index }}:
+        return {{ msg }};
+{% endfor %}
+    default:
+        return NULL;
+    }
 }
 
 const char *{{ c.prefix }}_task_name(int task)

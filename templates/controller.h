@@ -51,8 +51,8 @@ typedef struct {{ c.prefix }}_outputs {
 /* Where a reaction is in its sequence of steps. */
 typedef struct {{ c.prefix }}_position {
     uint32_t n;    /* steps executed by this instance */
-    uint32_t k;    /* steps executed of the current item (a steps group or repeat) */
-    uint16_t item; /* index of the item that runs next */
+    {{ c.k_ctype }} k;    /* steps executed of the current steps group */
+    {{ c.item_ctype }} item; /* index of the item that runs next */
 } {{ c.prefix }}_position;
 
 /* The whole controller state c (plus e and the readings): one per instance, no globals. */
@@ -64,24 +64,22 @@ typedef struct {{ c.prefix }}_state {
     {{ c.prefix }}_outputs e; /* effectors */
     struct { /* virtual readings of this period */
 {{ m.struct_fields(c.virtual_columns, "unused_") }}    } v;
+    int64_t cycle;  /* periods run; time = cycle * dt */
+    {{ c.prefix }}_position main; /* the main reaction's position, kept while suspended */
+    {{ c.prefix }}_position corr; /* the running corrective reaction's position */
+    uint32_t trace_step; /* 1-based index of the step executed this period, 0 none */
+    {{ c.index_ctype }} task;           /* current task */
+    {{ c.index_ctype }} reaction;       /* current reaction, -1 none */
+    {{ c.index_ctype }} trace_task;     /* task of this period's step */
+    {{ c.index_ctype }} trace_subspace; /* subspace classified: -1 none, -2 fault */
+    {{ c.index_ctype }} trace_reaction; /* reaction that executed a step, -1 none */
+    uint8_t status;  /* a {{ c.prefix }}_status */
+    uint8_t halt;    /* which halt error message, 0 none */
+    bool fault;      /* a run-time fault (division by zero, bad step count) */
     struct { /* receptor readings of this period */
 {{ m.struct_fields(c.receptors, "unused_") }}    } r;
     struct { /* readings of the previous period, for rise() and fall() */
 {{ m.struct_fields(c.edge_receptors, "unused_") }}    } prev;
-    int64_t cycle;  /* periods run */
-    double now;     /* time of this period, s */
-    const char *message; /* halt error message */
-    {{ c.prefix }}_position main; /* the main reaction's position, kept while suspended */
-    {{ c.prefix }}_position corr; /* the running corrective reaction's position */
-    int16_t task;        /* current task */
-    int16_t reaction;    /* current reaction, -1 none */
-    int16_t trace_task;      /* task of this period's step */
-    int16_t trace_subspace;  /* subspace classified: -1 none, -2 fault */
-    int16_t trace_reaction;  /* reaction that executed a step, -1 none */
-    uint32_t trace_step;     /* 1-based index of the step it executed, 0 none */
-    uint8_t status;      /* a {{ c.prefix }}_status */
-    bool first;          /* the first period: no edge fires */
-    bool fault;          /* a run-time fault (division by zero, bad step count) */
 } {{ c.prefix }}_state;
 
 /* Start over: params at their defaults, memory at its initial values, the first task. */
@@ -93,6 +91,9 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
 /* Run one control period. After a halt, returns the same status and changes nothing. */
 {{ c.prefix }}_status {{ c.prefix }}_step({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in,
     {{ c.prefix }}_outputs *out);
+
+/* The message of a halt error, or NULL. */
+const char *{{ c.prefix }}_message(const {{ c.prefix }}_state *s);
 
 /* Names for traces: the task, subspace ("" none, "fault") and reaction ("" none). */
 const char *{{ c.prefix }}_task_name(int task);

@@ -75,7 +75,7 @@ static rt_status_t ctl_step(void *state, const double *inputs, double *outputs, 
     info->subspace = {{ c.prefix }}_subspace_name(s->trace_task, s->trace_subspace);
     info->reaction = {{ c.prefix }}_reaction_name(s->trace_reaction);
     info->step = (long)s->trace_step;
-    info->message = s->message;
+    info->message = {{ c.prefix }}_message(s);
     switch (status) {
     case {{ c.upper }}_HALT_OK:
         return RT_HALT_OK;

@@ -93,7 +93,8 @@ def test_cases_cover_the_three_classifiers() -> None:
     assert re.search(r"if \(s->r\.dist < 1\.0\) \{\n        if \(s->r\.dist < 0\.25\) \{", tree)
     chain = _golden_c("mixed_chain")
     assert "return 2; /* burn: otherwise */" in chain
-    assert 'rc_halt(s, GUARD_HALT_ERROR, "thermometer failed");' in chain
+    assert "rc_halt(s, GUARD_HALT_ERROR, 1);" in chain
+    assert 'case 1:\n        return "thermometer failed";' in chain
 
 
 def test_line_directives_name_the_spec_as_given() -> None:

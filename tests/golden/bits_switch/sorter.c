@@ -159,16 +159,17 @@ static bool rc_r3_stop_atomic(const sorter_position *pos)
 
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
-static void rc_halt(sorter_state *s, sorter_status status, const char *message)
+/* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
+static void rc_halt(sorter_state *s, sorter_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->message = message;
+    s->halt = (uint8_t)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
 static void rc_enter(sorter_state *s, int task)
 {
-    s->task = (int16_t)task;
+    s->task = (int8_t)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -179,7 +180,7 @@ static void rc_task_ended(sorter_state *s)
 {
     switch (s->task) {
     case RC_TASK_SORT_0:
-        rc_halt(s, SORTER_HALT_OK, NULL);
+        rc_halt(s, SORTER_HALT_OK, 0);
         break;
     default:
         break;
@@ -193,7 +194,7 @@ static void rc_trigger(sorter_state *s, int r)
 {
     if (s->reaction == r)
         return;
-    s->reaction = (int16_t)r;
+    s->reaction = (int8_t)r;
     memset(&s->corr, 0, sizeof s->corr);
 }
 
@@ -259,7 +260,7 @@ static void rc_run(sorter_state *s)
         s->reaction = RC_NONE;
         break;
     case RC_R3: /* stop has ended */
-        rc_halt(s, SORTER_HALT_ERROR, "jammed");
+        rc_halt(s, SORTER_HALT_ERROR, 1);
         break;
     default:
         break;
@@ -295,9 +296,9 @@ static void rc_task_0(sorter_state *s, bool fault)
     int j = RC_FAULT;
     if (!fault)
         j = rc_classify_0(s);
-    s->trace_subspace = (int16_t)j;
+    s->trace_subspace = (int8_t)j;
     if (j == RC_FAULT) {
-        rc_halt(s, SORTER_FAULT, NULL); /* no fault reaction */
+        rc_halt(s, SORTER_FAULT, 0); /* no fault reaction */
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
@@ -326,9 +327,7 @@ void sorter_reset(sorter_state *s, const sorter_outputs *initial)
     memset(s, 0, sizeof *s);
     s->p.speed = 0.2;
     s->e = *initial;
-    s->message = NULL;
     s->status = SORTER_RUNNING;
-    s->first = true;
     s->trace_task = 0;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -356,7 +355,6 @@ sorter_status sorter_step(sorter_state *s, const sorter_inputs *in,
         *out = s->e;
         return (sorter_status)s->status;
     }
-    s->now = (double)s->cycle * RC_DT;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -366,12 +364,11 @@ sorter_status sorter_step(sorter_state *s, const sorter_inputs *in,
     s->r.a = rc_read_bool(in->a, &fault);
     s->r.b = rc_read_bool(in->b, &fault);
     s->r.c = rc_read_bool(in->c, &fault);
-    s->first = false;
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.v = (((int64_t)s->r.a << 2) | ((int64_t)s->r.b << 1) | (int64_t)s->r.c);
-#line 375 "sorter.c"
+#line 372 "sorter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -390,10 +387,20 @@ sorter_status sorter_step(sorter_state *s, const sorter_inputs *in,
         }
     }
     if (s->fault)
-        rc_halt(s, SORTER_FAULT, NULL);
+        rc_halt(s, SORTER_FAULT, 0);
     s->cycle++;
     *out = s->e;
     return (sorter_status)s->status;
+}
+
+const char *sorter_message(const sorter_state *s)
+{
+    switch (s->halt) {
+    case 1:
+        return "jammed";
+    default:
+        return NULL;
+    }
 }
 
 const char *sorter_task_name(int task)

@@ -27,6 +27,9 @@ enum { /* reactions */
 };
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
+
+/* time: seconds since the start, computed (never accumulated) from the period count. */
+static inline double rc_now(const conveyor_grasp_state *s) { return (double)s->cycle * RC_DT; }
 static inline double rc_fmin(double a, double b) { return b < a ? b : a; }
 static inline double rc_fmax(double a, double b) { return b > a ? b : a; }
 
@@ -51,8 +54,7 @@ static bool rc_r0_wait(conveyor_grasp_state *s, conveyor_grasp_position *pos)
     case 0: { /* repeat */
 #line 54 "spec.react"
         s->e.conveyor += s->p.w * RC_DT;
-#line 55 "conveyor_grasp.c"
-        pos->k++;
+#line 58 "conveyor_grasp.c"
         break;
     }
     default:
@@ -85,8 +87,7 @@ static bool rc_r1_move(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.z += rc_fmin(rc_fmax(s->p.h_g - s->e.robot.z, (-s->p.v_a) * RC_DT), s->p.v_a * RC_DT);
 #line 69 "spec.react"
         s->e.gripper = s->m.d + s->p.eps;
-#line 89 "conveyor_grasp.c"
-        pos->k++;
+#line 91 "conveyor_grasp.c"
         break;
     }
     default:
@@ -116,7 +117,7 @@ static bool rc_r2_B00(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.x += s->p.w * RC_DT;
 #line 88 "spec.react"
         s->e.robot.y += s->m.d / (double)(K_i_T - 2);
-#line 120 "conveyor_grasp.c"
+#line 121 "conveyor_grasp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -130,14 +131,14 @@ static bool rc_r2_B00(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.x += s->p.w * RC_DT;
 #line 93 "spec.react"
         s->e.gripper = s->m.d;
-#line 134 "conveyor_grasp.c"
+#line 135 "conveyor_grasp.c"
         pos->item = 2;
         break;
     }
     case 2: { /* atomic step */
 #line 95 "spec.react"
         s->e.robot.z += s->p.h_l;
-#line 141 "conveyor_grasp.c"
+#line 142 "conveyor_grasp.c"
         pos->item = 3;
         break;
     }
@@ -164,7 +165,7 @@ static bool rc_r3_B01(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.conveyor += s->p.w * RC_DT;
 #line 99 "spec.react"
         s->e.robot.x += (s->p.delta_fast * s->p.w) * RC_DT;
-#line 168 "conveyor_grasp.c"
+#line 169 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -192,7 +193,7 @@ static bool rc_r4_B10(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.conveyor += s->p.w * RC_DT;
 #line 101 "spec.react"
         s->e.robot.x += (s->p.delta_slow * s->p.w) * RC_DT;
-#line 196 "conveyor_grasp.c"
+#line 197 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -218,7 +219,7 @@ static bool rc_r5_B11(conveyor_grasp_state *s, conveyor_grasp_position *pos)
     case 0: { /* step */
 #line 103 "spec.react"
         s->e.robot.z += s->p.h_l;
-#line 222 "conveyor_grasp.c"
+#line 223 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -238,16 +239,17 @@ static bool rc_r5_B11_atomic(const conveyor_grasp_position *pos)
 
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
-static void rc_halt(conveyor_grasp_state *s, conveyor_grasp_status status, const char *message)
+/* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
+static void rc_halt(conveyor_grasp_state *s, conveyor_grasp_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->message = message;
+    s->halt = (uint8_t)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
 static void rc_enter(conveyor_grasp_state *s, int task)
 {
-    s->task = (int16_t)task;
+    s->task = (int8_t)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -264,7 +266,7 @@ static void rc_task_ended(conveyor_grasp_state *s)
         rc_enter(s, RC_TASK_GRASP_2);
         break;
     case RC_TASK_GRASP_2:
-        rc_halt(s, CONVEYOR_GRASP_HALT_OK, NULL);
+        rc_halt(s, CONVEYOR_GRASP_HALT_OK, 0);
         break;
     default:
         break;
@@ -278,7 +280,7 @@ static void rc_trigger(conveyor_grasp_state *s, int r)
 {
     if (s->reaction == r)
         return;
-    s->reaction = (int16_t)r;
+    s->reaction = (int8_t)r;
     memset(&s->corr, 0, sizeof s->corr);
 }
 
@@ -368,7 +370,7 @@ static void rc_run(conveyor_grasp_state *s)
         s->reaction = RC_NONE;
         break;
     case RC_R5: /* B11 has ended */
-        rc_halt(s, CONVEYOR_GRASP_HALT_ERROR, "object too large");
+        rc_halt(s, CONVEYOR_GRASP_HALT_ERROR, 1);
         break;
     default:
         break;
@@ -382,7 +384,7 @@ static void rc_task_0(conveyor_grasp_state *s, bool fault)
 {
     if (fault) { /* no partition: a fault reading halts */
         s->trace_subspace = RC_FAULT;
-        rc_halt(s, CONVEYOR_GRASP_FAULT, NULL);
+        rc_halt(s, CONVEYOR_GRASP_FAULT, 0);
         return;
     }
     rc_run(s);
@@ -393,7 +395,7 @@ static void rc_task_1(conveyor_grasp_state *s, bool fault)
 {
     if (fault) { /* no partition: a fault reading halts */
         s->trace_subspace = RC_FAULT;
-        rc_halt(s, CONVEYOR_GRASP_FAULT, NULL);
+        rc_halt(s, CONVEYOR_GRASP_FAULT, 0);
         return;
     }
     rc_run(s);
@@ -422,9 +424,9 @@ static void rc_task_2(conveyor_grasp_state *s, bool fault)
     int j = RC_FAULT;
     if (!fault)
         j = rc_classify_2(s);
-    s->trace_subspace = (int16_t)j;
+    s->trace_subspace = (int8_t)j;
     if (j == RC_FAULT) {
-        rc_halt(s, CONVEYOR_GRASP_FAULT, NULL); /* no fault reaction */
+        rc_halt(s, CONVEYOR_GRASP_FAULT, 0); /* no fault reaction */
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
@@ -468,9 +470,7 @@ void conveyor_grasp_reset(conveyor_grasp_state *s, const conveyor_grasp_outputs 
     s->m.d = 0.0;
     s->m.y = 0.0;
     s->e = *initial;
-    s->message = NULL;
     s->status = CONVEYOR_GRASP_RUNNING;
-    s->first = true;
     s->trace_task = 0;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -552,7 +552,6 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
         *out = s->e;
         return (conveyor_grasp_status)s->status;
     }
-    s->now = (double)s->cycle * RC_DT;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -563,49 +562,48 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
     s->r.G2 = rc_read_bool(in->G2, &fault);
     s->r.G3 = rc_read_bool(in->G3, &fault);
     s->r.G4 = rc_read_bool(in->G4, &fault);
-    if (s->first) { /* no edge fires in the first period */
+    if (s->cycle == 0) { /* no edge fires in the first period */
         s->prev.G1 = s->r.G1;
         s->prev.G2 = s->r.G2;
     }
-    s->first = false;
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 41 "spec.react"
     if ((s->r.G1 && !s->prev.G1)) {
 #line 41 "spec.react"
-        s->m.t_p1 = s->now;
+        s->m.t_p1 = rc_now(s);
     }
 #line 42 "spec.react"
     if ((s->prev.G1 && !s->r.G1)) {
 #line 42 "spec.react"
-        s->m.t_k1 = s->now;
+        s->m.t_k1 = rc_now(s);
 #line 42 "spec.react"
         s->m.d = s->p.w * (s->m.t_k1 - s->m.t_p1);
     }
 #line 43 "spec.react"
     if ((s->r.G2 && !s->prev.G2)) {
 #line 43 "spec.react"
-        s->m.t_p2 = s->now;
+        s->m.t_p2 = rc_now(s);
 #line 43 "spec.react"
         s->m.y = ((s->p.w * (s->m.t_p2 - s->m.t_p1)) - s->p.l) * tan(s->p.theta);
     }
 #line 44 "spec.react"
     if ((s->prev.G2 && !s->r.G2)) {
 #line 44 "spec.react"
-        s->m.t_k2 = s->now;
+        s->m.t_k2 = rc_now(s);
     }
 #line 47 "spec.react"
-    s->v.x_t = ((s->p.x_G1 + (s->p.w * (s->now - s->m.t_p1))) - (s->m.d / 2.0));
+    s->v.x_t = ((s->p.x_G1 + (s->p.w * (rc_now(s) - s->m.t_p1))) - (s->m.d / 2.0));
 #line 49 "spec.react"
     s->v.v = (((int64_t)s->r.G3 << 1) | (int64_t)s->r.G4);
-#line 602 "conveyor_grasp.c"
+#line 600 "conveyor_grasp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_MEASURE_0:
 #line 52 "spec.react"
         if ((s->m.t_k2 >= 0.0)) {
-#line 609 "conveyor_grasp.c"
+#line 607 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -613,7 +611,7 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
     case RC_TASK_APPROACH_1:
 #line 61 "spec.react"
         if ((((fabs((s->e.robot.x + (s->p.w * RC_DT)) - s->v.x_t) < K_tol) && (fabs(s->e.robot.y - (s->m.y - (s->m.d / 2.0))) < K_tol)) && (fabs(s->e.robot.z - s->p.h_g) < K_tol))) {
-#line 617 "conveyor_grasp.c"
+#line 615 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -639,12 +637,22 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
         }
     }
     if (s->fault)
-        rc_halt(s, CONVEYOR_GRASP_FAULT, NULL);
+        rc_halt(s, CONVEYOR_GRASP_FAULT, 0);
     s->prev.G1 = s->r.G1;
     s->prev.G2 = s->r.G2;
     s->cycle++;
     *out = s->e;
     return (conveyor_grasp_status)s->status;
+}
+
+const char *conveyor_grasp_message(const conveyor_grasp_state *s)
+{
+    switch (s->halt) {
+    case 1:
+        return "object too large";
+    default:
+        return NULL;
+    }
 }
 
 const char *conveyor_grasp_task_name(int task)

@@ -44,8 +44,8 @@ typedef struct conveyor_grasp_outputs {
 /* Where a reaction is in its sequence of steps. */
 typedef struct conveyor_grasp_position {
     uint32_t n;    /* steps executed by this instance */
-    uint32_t k;    /* steps executed of the current item (a steps group or repeat) */
-    uint16_t item; /* index of the item that runs next */
+    uint16_t k;    /* steps executed of the current steps group */
+    uint8_t item; /* index of the item that runs next */
 } conveyor_grasp_position;
 
 /* The whole controller state c (plus e and the readings): one per instance, no globals. */
@@ -75,6 +75,18 @@ typedef struct conveyor_grasp_state {
         double x_t;
         int64_t v;
     } v;
+    int64_t cycle;  /* periods run; time = cycle * dt */
+    conveyor_grasp_position main; /* the main reaction's position, kept while suspended */
+    conveyor_grasp_position corr; /* the running corrective reaction's position */
+    uint32_t trace_step; /* 1-based index of the step executed this period, 0 none */
+    int8_t task;           /* current task */
+    int8_t reaction;       /* current reaction, -1 none */
+    int8_t trace_task;     /* task of this period's step */
+    int8_t trace_subspace; /* subspace classified: -1 none, -2 fault */
+    int8_t trace_reaction; /* reaction that executed a step, -1 none */
+    uint8_t status;  /* a conveyor_grasp_status */
+    uint8_t halt;    /* which halt error message, 0 none */
+    bool fault;      /* a run-time fault (division by zero, bad step count) */
     struct { /* receptor readings of this period */
         bool G1;
         bool G2;
@@ -85,20 +97,6 @@ typedef struct conveyor_grasp_state {
         bool G1;
         bool G2;
     } prev;
-    int64_t cycle;  /* periods run */
-    double now;     /* time of this period, s */
-    const char *message; /* halt error message */
-    conveyor_grasp_position main; /* the main reaction's position, kept while suspended */
-    conveyor_grasp_position corr; /* the running corrective reaction's position */
-    int16_t task;        /* current task */
-    int16_t reaction;    /* current reaction, -1 none */
-    int16_t trace_task;      /* task of this period's step */
-    int16_t trace_subspace;  /* subspace classified: -1 none, -2 fault */
-    int16_t trace_reaction;  /* reaction that executed a step, -1 none */
-    uint32_t trace_step;     /* 1-based index of the step it executed, 0 none */
-    uint8_t status;      /* a conveyor_grasp_status */
-    bool first;          /* the first period: no edge fires */
-    bool fault;          /* a run-time fault (division by zero, bad step count) */
 } conveyor_grasp_state;
 
 /* Start over: params at their defaults, memory at its initial values, the first task. */
@@ -110,6 +108,9 @@ int conveyor_grasp_set_param(conveyor_grasp_state *s, const char *name, double v
 /* Run one control period. After a halt, returns the same status and changes nothing. */
 conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyor_grasp_inputs *in,
     conveyor_grasp_outputs *out);
+
+/* The message of a halt error, or NULL. */
+const char *conveyor_grasp_message(const conveyor_grasp_state *s);
 
 /* Names for traces: the task, subspace ("" none, "fault") and reaction ("" none). */
 const char *conveyor_grasp_task_name(int task);

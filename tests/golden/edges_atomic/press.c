@@ -20,6 +20,9 @@ enum { /* reactions */
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
+/* time: seconds since the start, computed (never accumulated) from the period count. */
+static inline double rc_now(const press_state *s) { return (double)s->cycle * RC_DT; }
+
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
 static inline bool rc_read_bool(double x, bool *fault)
@@ -42,7 +45,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         const int64_t count = 20;
 #line 21 "spec.react"
         s->e.ram += s->p.depth / 20.0;
-#line 46 "press.c"
+#line 49 "press.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -52,7 +55,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
     case 1: { /* atomic step */
 #line 22 "spec.react"
         s->e.clamp__ = (double)1;
-#line 56 "press.c"
+#line 59 "press.c"
         pos->item = 2;
         break;
     }
@@ -61,7 +64,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         const int64_t l_i = (int64_t)pos->k + 1;
 #line 23 "spec.react"
         s->e.ram = s->p.depth + ((double)l_i * 0.001);
-#line 65 "press.c"
+#line 68 "press.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 3;
             pos->k = 0;
@@ -73,7 +76,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         s->e.clamp__ = (double)0;
 #line 24 "spec.react"
         s->e.ram = (double)0;
-#line 77 "press.c"
+#line 80 "press.c"
         pos->item = 4;
         break;
     }
@@ -98,14 +101,14 @@ static bool rc_r1_retract(press_state *s, press_position *pos)
     case 0: { /* atomic step */
 #line 26 "spec.react"
         s->e.ram = (double)0;
-#line 102 "press.c"
+#line 105 "press.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 26 "spec.react"
         s->e.clamp__ = (double)0;
-#line 109 "press.c"
+#line 112 "press.c"
         pos->item = 2;
         break;
     }
@@ -124,16 +127,17 @@ static bool rc_r1_retract_atomic(const press_position *pos)
 
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
-static void rc_halt(press_state *s, press_status status, const char *message)
+/* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
+static void rc_halt(press_state *s, press_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->message = message;
+    s->halt = (uint8_t)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
 static void rc_enter(press_state *s, int task)
 {
-    s->task = (int16_t)task;
+    s->task = (int8_t)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -144,7 +148,7 @@ static void rc_task_ended(press_state *s)
 {
     switch (s->task) {
     case RC_TASK_WORK_0:
-        rc_halt(s, PRESS_HALT_OK, NULL);
+        rc_halt(s, PRESS_HALT_OK, 0);
         break;
     default:
         break;
@@ -158,7 +162,7 @@ static void rc_trigger(press_state *s, int r)
 {
     if (s->reaction == r)
         return;
-    s->reaction = (int16_t)r;
+    s->reaction = (int8_t)r;
     memset(&s->corr, 0, sizeof s->corr);
 }
 
@@ -226,7 +230,7 @@ static int rc_classify_0(press_state *s)
 #line 18 "spec.react"
     if (s->r.guard_open)
         return 1; /* unsafe */
-#line 230 "press.c"
+#line 234 "press.c"
     (void)s;
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
@@ -237,9 +241,9 @@ static void rc_task_0(press_state *s, bool fault)
     int j = RC_FAULT;
     if (!fault)
         j = rc_classify_0(s);
-    s->trace_subspace = (int16_t)j;
+    s->trace_subspace = (int8_t)j;
     if (j == RC_FAULT) {
-        rc_halt(s, PRESS_FAULT, NULL); /* no fault reaction */
+        rc_halt(s, PRESS_FAULT, 0); /* no fault reaction */
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
@@ -265,9 +269,7 @@ void press_reset(press_state *s, const press_outputs *initial)
     s->m.t_out = -1.0;
     s->m.width = 0.0;
     s->e = *initial;
-    s->message = NULL;
     s->status = PRESS_RUNNING;
-    s->first = true;
     s->trace_task = 0;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -295,7 +297,6 @@ press_status press_step(press_state *s, const press_inputs *in,
         *out = s->e;
         return (press_status)s->status;
     }
-    s->now = (double)s->cycle * RC_DT;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -304,22 +305,21 @@ press_status press_step(press_state *s, const press_inputs *in,
     /* 1. read every receptor */
     s->r.part = rc_read_bool(in->part, &fault);
     s->r.guard_open = rc_read_bool(in->guard_open, &fault);
-    if (s->first) { /* no edge fires in the first period */
+    if (s->cycle == 0) { /* no edge fires in the first period */
         s->prev.part = s->r.part;
         s->prev.guard_open = s->r.guard_open;
     }
-    s->first = false;
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 12 "spec.react"
     if ((s->r.part && !s->prev.part)) {
 #line 12 "spec.react"
-        s->m.t_in = s->now;
+        s->m.t_in = rc_now(s);
     }
 #line 13 "spec.react"
     if ((s->prev.part && !s->r.part)) {
 #line 13 "spec.react"
-        s->m.t_out = s->now;
+        s->m.t_out = rc_now(s);
 #line 13 "spec.react"
         s->m.width = (s->m.t_out - s->m.t_in) * 0.1;
     }
@@ -347,12 +347,20 @@ press_status press_step(press_state *s, const press_inputs *in,
         }
     }
     if (s->fault)
-        rc_halt(s, PRESS_FAULT, NULL);
+        rc_halt(s, PRESS_FAULT, 0);
     s->prev.part = s->r.part;
     s->prev.guard_open = s->r.guard_open;
     s->cycle++;
     *out = s->e;
     return (press_status)s->status;
+}
+
+const char *press_message(const press_state *s)
+{
+    switch (s->halt) {
+    default:
+        return NULL;
+    }
 }
 
 const char *press_task_name(int task)

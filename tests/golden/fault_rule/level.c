@@ -132,16 +132,17 @@ static bool rc_r2_safe_atomic(const level_position *pos)
 
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
-static void rc_halt(level_state *s, level_status status, const char *message)
+/* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
+static void rc_halt(level_state *s, level_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->message = message;
+    s->halt = (uint8_t)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
 static void rc_enter(level_state *s, int task)
 {
-    s->task = (int16_t)task;
+    s->task = (int8_t)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -152,7 +153,7 @@ static void rc_task_ended(level_state *s)
 {
     switch (s->task) {
     case RC_TASK_FILL_0:
-        rc_halt(s, LEVEL_HALT_OK, NULL);
+        rc_halt(s, LEVEL_HALT_OK, 0);
         break;
     default:
         break;
@@ -166,7 +167,7 @@ static void rc_trigger(level_state *s, int r)
 {
     if (s->reaction == r)
         return;
-    s->reaction = (int16_t)r;
+    s->reaction = (int8_t)r;
     memset(&s->corr, 0, sizeof s->corr);
 }
 
@@ -224,7 +225,7 @@ static void rc_run(level_state *s)
         s->reaction = RC_NONE;
         break;
     case RC_R2: /* safe has ended */
-        rc_halt(s, LEVEL_HALT_ERROR, "level sensor fault");
+        rc_halt(s, LEVEL_HALT_ERROR, 1);
         break;
     default:
         break;
@@ -245,7 +246,7 @@ static int rc_classify_0(level_state *s)
 #line 12 "spec.react"
     if ((!s->r.float_ok))
         return 2; /* stuck */
-#line 249 "level.c"
+#line 250 "level.c"
     (void)s;
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
@@ -256,7 +257,7 @@ static void rc_task_0(level_state *s, bool fault)
     int j = RC_FAULT;
     if (!fault)
         j = rc_classify_0(s);
-    s->trace_subspace = (int16_t)j;
+    s->trace_subspace = (int8_t)j;
     if (j == RC_FAULT) {
         rc_trigger(s, RC_R2); /* fault -> safe */
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
@@ -283,9 +284,7 @@ void level_reset(level_state *s, const level_outputs *initial)
     memset(s, 0, sizeof *s);
     s->p.rate = 0.01;
     s->e = *initial;
-    s->message = NULL;
     s->status = LEVEL_RUNNING;
-    s->first = true;
     s->trace_task = 0;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -313,7 +312,6 @@ level_status level_step(level_state *s, const level_inputs *in,
         *out = s->e;
         return (level_status)s->status;
     }
-    s->now = (double)s->cycle * RC_DT;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -322,10 +320,9 @@ level_status level_step(level_state *s, const level_inputs *in,
     /* 1. read every receptor */
     s->r.h = rc_read_real(in->h, 0.0, 1.0, &fault);
     s->r.float_ok = rc_read_bool(in->float_ok, &fault);
-    s->first = false;
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 329 "level.c"
+#line 326 "level.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -344,10 +341,20 @@ level_status level_step(level_state *s, const level_inputs *in,
         }
     }
     if (s->fault)
-        rc_halt(s, LEVEL_FAULT, NULL);
+        rc_halt(s, LEVEL_FAULT, 0);
     s->cycle++;
     *out = s->e;
     return (level_status)s->status;
+}
+
+const char *level_message(const level_state *s)
+{
+    switch (s->halt) {
+    case 1:
+        return "level sensor fault";
+    default:
+        return NULL;
+    }
 }
 
 const char *level_task_name(int task)

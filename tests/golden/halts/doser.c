@@ -98,16 +98,17 @@ static bool rc_r1_purge_atomic(const doser_position *pos)
 
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
-static void rc_halt(doser_state *s, doser_status status, const char *message)
+/* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
+static void rc_halt(doser_state *s, doser_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->message = message;
+    s->halt = (uint8_t)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
 static void rc_enter(doser_state *s, int task)
 {
-    s->task = (int16_t)task;
+    s->task = (int8_t)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -118,7 +119,7 @@ static void rc_task_ended(doser_state *s)
 {
     switch (s->task) {
     case RC_TASK_DOSE_TASK_0:
-        rc_halt(s, DOSER_HALT_ERROR, "dose delivered, awaiting operator");
+        rc_halt(s, DOSER_HALT_ERROR, 1);
         break;
     default:
         break;
@@ -132,7 +133,7 @@ static void rc_trigger(doser_state *s, int r)
 {
     if (s->reaction == r)
         return;
-    s->reaction = (int16_t)r;
+    s->reaction = (int8_t)r;
     memset(&s->corr, 0, sizeof s->corr);
 }
 
@@ -182,7 +183,7 @@ static void rc_run(doser_state *s)
         rc_task_ended(s);
         break;
     case RC_R1: /* purge has ended */
-        rc_halt(s, DOSER_HALT_ERROR, "air in line");
+        rc_halt(s, DOSER_HALT_ERROR, 2);
         break;
     default:
         break;
@@ -213,9 +214,9 @@ static void rc_task_0(doser_state *s, bool fault)
     int j = RC_FAULT;
     if (!fault)
         j = rc_classify_0(s);
-    s->trace_subspace = (int16_t)j;
+    s->trace_subspace = (int8_t)j;
     if (j == RC_FAULT) {
-        rc_halt(s, DOSER_FAULT, NULL); /* no fault reaction */
+        rc_halt(s, DOSER_FAULT, 0); /* no fault reaction */
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
@@ -225,7 +226,7 @@ static void rc_task_0(doser_state *s, bool fault)
             rc_trigger(s, RC_R1);
             break;
         case 2: /* dry: state >= 2 -> halt error "reservoir empty" */
-            rc_halt(s, DOSER_HALT_ERROR, "reservoir empty");
+            rc_halt(s, DOSER_HALT_ERROR, 3);
             return;
         default:
             break;
@@ -241,9 +242,7 @@ void doser_reset(doser_state *s, const doser_outputs *initial)
     memset(s, 0, sizeof *s);
     s->p.dose = 5;
     s->e = *initial;
-    s->message = NULL;
     s->status = DOSER_RUNNING;
-    s->first = true;
     s->trace_task = 0;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -271,7 +270,6 @@ doser_status doser_step(doser_state *s, const doser_inputs *in,
         *out = s->e;
         return (doser_status)s->status;
     }
-    s->now = (double)s->cycle * RC_DT;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -280,12 +278,11 @@ doser_status doser_step(doser_state *s, const doser_inputs *in,
     /* 1. read every receptor */
     s->r.bubble = rc_read_bool(in->bubble, &fault);
     s->r.empty = rc_read_bool(in->empty, &fault);
-    s->first = false;
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 8 "spec.react"
     s->v.state = (((int64_t)s->r.empty << 1) | (int64_t)s->r.bubble);
-#line 289 "doser.c"
+#line 286 "doser.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -304,10 +301,24 @@ doser_status doser_step(doser_state *s, const doser_inputs *in,
         }
     }
     if (s->fault)
-        rc_halt(s, DOSER_FAULT, NULL);
+        rc_halt(s, DOSER_FAULT, 0);
     s->cycle++;
     *out = s->e;
     return (doser_status)s->status;
+}
+
+const char *doser_message(const doser_state *s)
+{
+    switch (s->halt) {
+    case 1:
+        return "dose delivered, awaiting operator";
+    case 2:
+        return "air in line";
+    case 3:
+        return "reservoir empty";
+    default:
+        return NULL;
+    }
 }
 
 const char *doser_task_name(int task)

@@ -116,16 +116,17 @@ static bool rc_r1_split_atomic(const counter_position *pos)
 
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
-static void rc_halt(counter_state *s, counter_status status, const char *message)
+/* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
+static void rc_halt(counter_state *s, counter_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->message = message;
+    s->halt = (uint8_t)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
 static void rc_enter(counter_state *s, int task)
 {
-    s->task = (int16_t)task;
+    s->task = (int8_t)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -136,7 +137,7 @@ static void rc_task_ended(counter_state *s)
 {
     switch (s->task) {
     case RC_TASK_TALLY_0:
-        rc_halt(s, COUNTER_HALT_OK, NULL);
+        rc_halt(s, COUNTER_HALT_OK, 0);
         break;
     default:
         break;
@@ -150,7 +151,7 @@ static void rc_trigger(counter_state *s, int r)
 {
     if (s->reaction == r)
         return;
-    s->reaction = (int16_t)r;
+    s->reaction = (int8_t)r;
     memset(&s->corr, 0, sizeof s->corr);
 }
 
@@ -218,7 +219,7 @@ static int rc_classify_0(counter_state *s)
 #line 14 "spec.react"
     if ((s->v.per >= 2))
         return 1; /* many */
-#line 222 "counter.c"
+#line 223 "counter.c"
     (void)s;
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
@@ -229,9 +230,9 @@ static void rc_task_0(counter_state *s, bool fault)
     int j = RC_FAULT;
     if (!fault)
         j = rc_classify_0(s);
-    s->trace_subspace = (int16_t)j;
+    s->trace_subspace = (int8_t)j;
     if (j == RC_FAULT) {
-        rc_halt(s, COUNTER_FAULT, NULL); /* no fault reaction */
+        rc_halt(s, COUNTER_FAULT, 0); /* no fault reaction */
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
@@ -256,9 +257,7 @@ void counter_reset(counter_state *s, const counter_outputs *initial)
     s->m.total = 0;
     s->m.last = 0;
     s->e = *initial;
-    s->message = NULL;
     s->status = COUNTER_RUNNING;
-    s->first = true;
     s->trace_task = 0;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -286,7 +285,6 @@ counter_status counter_step(counter_state *s, const counter_inputs *in,
         *out = s->e;
         return (counter_status)s->status;
     }
-    s->now = (double)s->cycle * RC_DT;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -295,12 +293,11 @@ counter_status counter_step(counter_state *s, const counter_inputs *in,
     /* 1. read every receptor */
     s->r.count = rc_read_int(in->count, 0.0, 255.0, &fault);
     s->r.divisor = rc_read_int(in->divisor, 0.0, 8.0, &fault);
-    s->first = false;
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.per = (s->r.count / 8);
-#line 304 "counter.c"
+#line 301 "counter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -319,10 +316,18 @@ counter_status counter_step(counter_state *s, const counter_inputs *in,
         }
     }
     if (s->fault)
-        rc_halt(s, COUNTER_FAULT, NULL);
+        rc_halt(s, COUNTER_FAULT, 0);
     s->cycle++;
     *out = s->e;
     return (counter_status)s->status;
+}
+
+const char *counter_message(const counter_state *s)
+{
+    switch (s->halt) {
+    default:
+        return NULL;
+    }
 }
 
 const char *counter_task_name(int task)

@@ -50,7 +50,6 @@ static bool rc_r0_regulate(guard_state *s, guard_position *pos)
 #line 17 "spec.react"
         s->e.heater = (double)(s->v.warm ? 0 : 1);
 #line 53 "guard.c"
-        pos->k++;
         break;
     }
     default:
@@ -75,7 +74,7 @@ static bool rc_r1_close_up(guard_state *s, guard_position *pos)
     case 0: { /* step */
 #line 18 "spec.react"
         s->e.heater = (double)0;
-#line 79 "guard.c"
+#line 78 "guard.c"
         pos->item = 1;
         break;
     }
@@ -104,7 +103,7 @@ static bool rc_r2_cool(guard_state *s, guard_position *pos)
         s->e.heater = (double)0;
 #line 19 "spec.react"
         s->e.fan = (double)1;
-#line 108 "guard.c"
+#line 107 "guard.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -114,7 +113,7 @@ static bool rc_r2_cool(guard_state *s, guard_position *pos)
     case 1: { /* step */
 #line 19 "spec.react"
         s->e.fan = (double)0;
-#line 118 "guard.c"
+#line 117 "guard.c"
         pos->item = 2;
         break;
     }
@@ -134,16 +133,17 @@ static bool rc_r2_cool_atomic(const guard_position *pos)
 
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
-static void rc_halt(guard_state *s, guard_status status, const char *message)
+/* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
+static void rc_halt(guard_state *s, guard_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->message = message;
+    s->halt = (uint8_t)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
 static void rc_enter(guard_state *s, int task)
 {
-    s->task = (int16_t)task;
+    s->task = (int8_t)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -154,7 +154,7 @@ static void rc_task_ended(guard_state *s)
 {
     switch (s->task) {
     case RC_TASK_HOLD_0:
-        rc_halt(s, GUARD_HALT_OK, NULL);
+        rc_halt(s, GUARD_HALT_OK, 0);
         break;
     default:
         break;
@@ -168,7 +168,7 @@ static void rc_trigger(guard_state *s, int r)
 {
     if (s->reaction == r)
         return;
-    s->reaction = (int16_t)r;
+    s->reaction = (int8_t)r;
     memset(&s->corr, 0, sizeof s->corr);
 }
 
@@ -254,9 +254,9 @@ static void rc_task_0(guard_state *s, bool fault)
     int j = RC_FAULT;
     if (!fault)
         j = rc_classify_0(s);
-    s->trace_subspace = (int16_t)j;
+    s->trace_subspace = (int8_t)j;
     if (j == RC_FAULT) {
-        rc_halt(s, GUARD_HALT_ERROR, "thermometer failed"); /* fault -> halt error "thermometer failed" */
+        rc_halt(s, GUARD_HALT_ERROR, 1); /* fault -> halt error "thermometer failed" */
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
@@ -282,9 +282,7 @@ void guard_reset(guard_state *s, const guard_outputs *initial)
     memset(s, 0, sizeof *s);
     s->p.limit = 40;
     s->e = *initial;
-    s->message = NULL;
     s->status = GUARD_RUNNING;
-    s->first = true;
     s->trace_task = 0;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -312,7 +310,6 @@ guard_status guard_step(guard_state *s, const guard_inputs *in,
         *out = s->e;
         return (guard_status)s->status;
     }
-    s->now = (double)s->cycle * RC_DT;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -321,19 +318,18 @@ guard_status guard_step(guard_state *s, const guard_inputs *in,
     /* 1. read every receptor */
     s->r.door = rc_read_bool(in->door, &fault);
     s->r.temp = rc_read_real(in->temp, -50.0, 150.0, &fault);
-    s->first = false;
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 9 "spec.react"
     s->v.warm = (s->r.temp > (double)s->p.limit);
-#line 330 "guard.c"
+#line 326 "guard.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_HOLD_0:
 #line 10 "spec.react"
         if ((s->r.temp < (double)(-40))) {
-#line 337 "guard.c"
+#line 333 "guard.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -353,10 +349,20 @@ guard_status guard_step(guard_state *s, const guard_inputs *in,
         }
     }
     if (s->fault)
-        rc_halt(s, GUARD_FAULT, NULL);
+        rc_halt(s, GUARD_FAULT, 0);
     s->cycle++;
     *out = s->e;
     return (guard_status)s->status;
+}
+
+const char *guard_message(const guard_state *s)
+{
+    switch (s->halt) {
+    case 1:
+        return "thermometer failed";
+    default:
+        return NULL;
+    }
 }
 
 const char *guard_task_name(int task)

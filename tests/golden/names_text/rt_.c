@@ -23,6 +23,9 @@ enum { /* reactions */
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
+/* time: seconds since the start, computed (never accumulated) from the period count. */
+static inline double rc_now(const rt__state *s) { return (double)s->cycle * RC_DT; }
+
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
 static inline bool rc_read_bool(double x, bool *fault)
@@ -59,7 +62,7 @@ static bool rc_r0_b_c(rt__state *s, rt__position *pos)
         s->e.out_ = (double)l_static * s->p.double_;
 #line 25 "spec.react"
         s->m.s_ += 1;
-#line 63 "rt_.c"
+#line 66 "rt_.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -71,7 +74,7 @@ static bool rc_r0_b_c(rt__state *s, rt__position *pos)
         s->e.rt_main.if__ = ((s->m.time__ + s->m.K_tol_) + s->m.RC_DT_) + s->m.INT64_MIN_;
 #line 26 "spec.react"
         s->e.rt_main.while_ = (double)K_tol;
-#line 75 "rt_.c"
+#line 78 "rt_.c"
         pos->item = 2;
         break;
     }
@@ -96,14 +99,14 @@ static bool rc_r1_c(rt__state *s, rt__position *pos)
     switch (pos->item) {
     case 0: { /* step */
 #line 28 "spec.react"
-        s->m.time__ = s->now;
+        s->m.time__ = rc_now(s);
 #line 28 "spec.react"
         s->m.K_tol_ = (double)K_tol;
 #line 28 "spec.react"
         s->m.RC_DT_ = RC_DT;
 #line 28 "spec.react"
         s->m.INT64_MIN_ = (double)(-1);
-#line 107 "rt_.c"
+#line 110 "rt_.c"
         pos->item = 1;
         break;
     }
@@ -129,7 +132,7 @@ static bool rc_r2_b_c(rt__state *s, rt__position *pos)
     case 0: { /* step */
 #line 31 "spec.react"
         s->e.out_ = (double)0;
-#line 133 "rt_.c"
+#line 136 "rt_.c"
         pos->item = 1;
         break;
     }
@@ -149,16 +152,17 @@ static bool rc_r2_b_c_atomic(const rt__position *pos)
 
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
-static void rc_halt(rt__state *s, rt__status status, const char *message)
+/* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
+static void rc_halt(rt__state *s, rt__status status, int message)
 {
     s->status = (uint8_t)status;
-    s->message = message;
+    s->halt = (uint8_t)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
 static void rc_enter(rt__state *s, int task)
 {
-    s->task = (int16_t)task;
+    s->task = (int8_t)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -172,7 +176,7 @@ static void rc_task_ended(rt__state *s)
         rc_enter(s, RC_TASK_A_1);
         break;
     case RC_TASK_A_1:
-        rc_halt(s, RT__HALT_ERROR, "tab\011and \?\?( \?\?) \?\?< \?\?> \?\?' \?\?! \?\?- end");
+        rc_halt(s, RT__HALT_ERROR, 2);
         break;
     default:
         break;
@@ -186,7 +190,7 @@ static void rc_trigger(rt__state *s, int r)
 {
     if (s->reaction == r)
         return;
-    s->reaction = (int16_t)r;
+    s->reaction = (int8_t)r;
     memset(&s->corr, 0, sizeof s->corr);
 }
 
@@ -269,7 +273,7 @@ static int rc_classify_0(rt__state *s)
 #line 22 "spec.react"
     if (((s->v.char_ >= 1.0) && s->r.main__))
         return 2; /* gone */
-#line 273 "rt_.c"
+#line 277 "rt_.c"
     (void)s;
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
@@ -282,9 +286,9 @@ static void rc_task_0(rt__state *s, bool fault)
         fault = true;
     if (!fault)
         j = rc_classify_0(s);
-    s->trace_subspace = (int16_t)j;
+    s->trace_subspace = (int8_t)j;
     if (j == RC_FAULT) {
-        rc_halt(s, RT__FAULT, NULL); /* no fault reaction */
+        rc_halt(s, RT__FAULT, 0); /* no fault reaction */
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
@@ -294,7 +298,7 @@ static void rc_task_0(rt__state *s, bool fault)
             rc_trigger(s, RC_R1);
             break;
         case 2: /* gone: char >= 1 and main_ -> halt error "* / \ "quoted\ " \ \  back ??= slash ??/ naïve ✓" */
-            rc_halt(s, RT__HALT_ERROR, "*/ \"quoted\" \\ back \?\?= slash \?\?/ na\303\257ve \342\234\223");
+            rc_halt(s, RT__HALT_ERROR, 1);
             return;
         default:
             break;
@@ -308,7 +312,7 @@ static void rc_task_1(rt__state *s, bool fault)
 {
     if (fault) { /* no partition: a fault reading halts */
         s->trace_subspace = RC_FAULT;
-        rc_halt(s, RT__FAULT, NULL);
+        rc_halt(s, RT__FAULT, 0);
         return;
     }
     rc_run(s);
@@ -327,9 +331,7 @@ void rt__reset(rt__state *s, const rt__outputs *initial)
     s->m.RC_DT_ = 0.0;
     s->m.INT64_MIN_ = 0.0;
     s->e = *initial;
-    s->message = NULL;
     s->status = RT__RUNNING;
-    s->first = true;
     s->trace_task = 0;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -363,7 +365,6 @@ rt__status rt__step(rt__state *s, const rt__inputs *in,
         *out = s->e;
         return (rt__status)s->status;
     }
-    s->now = (double)s->cycle * RC_DT;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -372,7 +373,6 @@ rt__status rt__step(rt__state *s, const rt__inputs *in,
     /* 1. read every receptor */
     s->r.in_ = rc_read_real(in->in_, 0.0, 10.0, &fault);
     s->r.main__ = rc_read_bool(in->main__, &fault);
-    s->first = false;
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 17 "spec.react"
@@ -399,10 +399,22 @@ rt__status rt__step(rt__state *s, const rt__inputs *in,
         }
     }
     if (s->fault)
-        rc_halt(s, RT__FAULT, NULL);
+        rc_halt(s, RT__FAULT, 0);
     s->cycle++;
     *out = s->e;
     return (rt__status)s->status;
+}
+
+const char *rt__message(const rt__state *s)
+{
+    switch (s->halt) {
+    case 1:
+        return "*/ \"quoted\" \\ back \?\?= slash \?\?/ na\303\257ve \342\234\223";
+    case 2:
+        return "tab\011and \?\?( \?\?) \?\?< \?\?> \?\?' \?\?! \?\?- end";
+    default:
+        return NULL;
+    }
 }
 
 const char *rt__task_name(int task)

@@ -153,16 +153,17 @@ static bool rc_r3_back_atomic(const ranger_position *pos)
 
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
-static void rc_halt(ranger_state *s, ranger_status status, const char *message)
+/* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
+static void rc_halt(ranger_state *s, ranger_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->message = message;
+    s->halt = (uint8_t)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
 static void rc_enter(ranger_state *s, int task)
 {
-    s->task = (int16_t)task;
+    s->task = (int8_t)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -173,7 +174,7 @@ static void rc_task_ended(ranger_state *s)
 {
     switch (s->task) {
     case RC_TASK_DRIVE_0:
-        rc_halt(s, RANGER_HALT_OK, NULL);
+        rc_halt(s, RANGER_HALT_OK, 0);
         break;
     default:
         break;
@@ -187,7 +188,7 @@ static void rc_trigger(ranger_state *s, int r)
 {
     if (s->reaction == r)
         return;
-    s->reaction = (int16_t)r;
+    s->reaction = (int8_t)r;
     memset(&s->corr, 0, sizeof s->corr);
 }
 
@@ -267,14 +268,14 @@ static int rc_classify_0(ranger_state *s)
 {
     if (s->r.dist < 1.0) {
         if (s->r.dist < 0.25) {
-            return 3;
+            return 3; /* touch */
         }
-        return 2;
+        return 2; /* close */
     }
     if (s->r.dist < 2.0) {
-        return 1;
+        return 1; /* near */
     }
-    return 0;
+    return 0; /* free */
 
 }
 
@@ -284,9 +285,9 @@ static void rc_task_0(ranger_state *s, bool fault)
     int j = RC_FAULT;
     if (!fault)
         j = rc_classify_0(s);
-    s->trace_subspace = (int16_t)j;
+    s->trace_subspace = (int8_t)j;
     if (j == RC_FAULT) {
-        rc_halt(s, RANGER_FAULT, NULL); /* no fault reaction */
+        rc_halt(s, RANGER_FAULT, 0); /* no fault reaction */
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
@@ -315,9 +316,7 @@ void ranger_reset(ranger_state *s, const ranger_outputs *initial)
     memset(s, 0, sizeof *s);
     s->p.k = 0.5;
     s->e = *initial;
-    s->message = NULL;
     s->status = RANGER_RUNNING;
-    s->first = true;
     s->trace_task = 0;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -345,7 +344,6 @@ ranger_status ranger_step(ranger_state *s, const ranger_inputs *in,
         *out = s->e;
         return (ranger_status)s->status;
     }
-    s->now = (double)s->cycle * RC_DT;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -353,10 +351,9 @@ ranger_status ranger_step(ranger_state *s, const ranger_inputs *in,
 
     /* 1. read every receptor */
     s->r.dist = rc_read_real(in->dist, 0.0, 4.0, &fault);
-    s->first = false;
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 360 "ranger.c"
+#line 357 "ranger.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -375,10 +372,18 @@ ranger_status ranger_step(ranger_state *s, const ranger_inputs *in,
         }
     }
     if (s->fault)
-        rc_halt(s, RANGER_FAULT, NULL);
+        rc_halt(s, RANGER_FAULT, 0);
     s->cycle++;
     *out = s->e;
     return (ranger_status)s->status;
+}
+
+const char *ranger_message(const ranger_state *s)
+{
+    switch (s->halt) {
+    default:
+        return NULL;
+    }
 }
 
 const char *ranger_task_name(int task)

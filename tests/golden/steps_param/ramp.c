@@ -84,16 +84,17 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
 
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
-static void rc_halt(ramp_state *s, ramp_status status, const char *message)
+/* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
+static void rc_halt(ramp_state *s, ramp_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->message = message;
+    s->halt = (uint8_t)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
 static void rc_enter(ramp_state *s, int task)
 {
-    s->task = (int16_t)task;
+    s->task = (int8_t)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -104,7 +105,7 @@ static void rc_task_ended(ramp_state *s)
 {
     switch (s->task) {
     case RC_TASK_CLIMB_0:
-        rc_halt(s, RAMP_HALT_OK, NULL);
+        rc_halt(s, RAMP_HALT_OK, 0);
         break;
     default:
         break;
@@ -154,7 +155,7 @@ static void rc_task_0(ramp_state *s, bool fault)
 {
     if (fault) { /* no partition: a fault reading halts */
         s->trace_subspace = RC_FAULT;
-        rc_halt(s, RAMP_FAULT, NULL);
+        rc_halt(s, RAMP_FAULT, 0);
         return;
     }
     rc_run(s);
@@ -169,9 +170,7 @@ void ramp_reset(ramp_state *s, const ramp_outputs *initial)
     s->p.gain = 0.1;
     s->m.done = 0;
     s->e = *initial;
-    s->message = NULL;
     s->status = RAMP_RUNNING;
-    s->first = true;
     s->trace_task = 0;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -205,7 +204,6 @@ ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
         *out = s->e;
         return (ramp_status)s->status;
     }
-    s->now = (double)s->cycle * RC_DT;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -213,10 +211,9 @@ ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
 
     /* 1. read every receptor */
     (void)in;
-    s->first = false;
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 220 "ramp.c"
+#line 217 "ramp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -235,10 +232,18 @@ ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
         }
     }
     if (s->fault)
-        rc_halt(s, RAMP_FAULT, NULL);
+        rc_halt(s, RAMP_FAULT, 0);
     s->cycle++;
     *out = s->e;
     return (ramp_status)s->status;
+}
+
+const char *ramp_message(const ramp_state *s)
+{
+    switch (s->halt) {
+    default:
+        return NULL;
+    }
 }
 
 const char *ramp_task_name(int task)

@@ -35,8 +35,8 @@ typedef struct ramp_outputs {
 /* Where a reaction is in its sequence of steps. */
 typedef struct ramp_position {
     uint32_t n;    /* steps executed by this instance */
-    uint32_t k;    /* steps executed of the current item (a steps group or repeat) */
-    uint16_t item; /* index of the item that runs next */
+    uint32_t k;    /* steps executed of the current steps group */
+    uint8_t item; /* index of the item that runs next */
 } ramp_position;
 
 /* The whole controller state c (plus e and the readings): one per instance, no globals. */
@@ -52,26 +52,24 @@ typedef struct ramp_state {
     struct { /* virtual readings of this period */
         char unused_; /* C99 has no empty structs */
     } v;
+    int64_t cycle;  /* periods run; time = cycle * dt */
+    ramp_position main; /* the main reaction's position, kept while suspended */
+    ramp_position corr; /* the running corrective reaction's position */
+    uint32_t trace_step; /* 1-based index of the step executed this period, 0 none */
+    int8_t task;           /* current task */
+    int8_t reaction;       /* current reaction, -1 none */
+    int8_t trace_task;     /* task of this period's step */
+    int8_t trace_subspace; /* subspace classified: -1 none, -2 fault */
+    int8_t trace_reaction; /* reaction that executed a step, -1 none */
+    uint8_t status;  /* a ramp_status */
+    uint8_t halt;    /* which halt error message, 0 none */
+    bool fault;      /* a run-time fault (division by zero, bad step count) */
     struct { /* receptor readings of this period */
         char unused_; /* C99 has no empty structs */
     } r;
     struct { /* readings of the previous period, for rise() and fall() */
         char unused_; /* C99 has no empty structs */
     } prev;
-    int64_t cycle;  /* periods run */
-    double now;     /* time of this period, s */
-    const char *message; /* halt error message */
-    ramp_position main; /* the main reaction's position, kept while suspended */
-    ramp_position corr; /* the running corrective reaction's position */
-    int16_t task;        /* current task */
-    int16_t reaction;    /* current reaction, -1 none */
-    int16_t trace_task;      /* task of this period's step */
-    int16_t trace_subspace;  /* subspace classified: -1 none, -2 fault */
-    int16_t trace_reaction;  /* reaction that executed a step, -1 none */
-    uint32_t trace_step;     /* 1-based index of the step it executed, 0 none */
-    uint8_t status;      /* a ramp_status */
-    bool first;          /* the first period: no edge fires */
-    bool fault;          /* a run-time fault (division by zero, bad step count) */
 } ramp_state;
 
 /* Start over: params at their defaults, memory at its initial values, the first task. */
@@ -83,6 +81,9 @@ int ramp_set_param(ramp_state *s, const char *name, double value);
 /* Run one control period. After a halt, returns the same status and changes nothing. */
 ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
     ramp_outputs *out);
+
+/* The message of a halt error, or NULL. */
+const char *ramp_message(const ramp_state *s);
 
 /* Names for traces: the task, subspace ("" none, "fault") and reaction ("" none). */
 const char *ramp_task_name(int task);

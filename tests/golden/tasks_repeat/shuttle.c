@@ -48,7 +48,6 @@ static bool rc_r0_forward(shuttle_state *s, shuttle_position *pos)
 #line 10 "spec.react"
         s->e.cart += K_speed * RC_DT;
 #line 51 "shuttle.c"
-        pos->k++;
         break;
     }
     default:
@@ -68,7 +67,7 @@ static bool rc_r1_pause(shuttle_state *s, shuttle_position *pos)
         const int64_t count = 50;
 #line 13 "spec.react"
         s->e.cart += (double)0;
-#line 72 "shuttle.c"
+#line 71 "shuttle.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -91,8 +90,7 @@ static bool rc_r2_backward(shuttle_state *s, shuttle_position *pos)
     case 0: { /* repeat */
 #line 16 "spec.react"
         s->e.cart -= K_speed * RC_DT;
-#line 95 "shuttle.c"
-        pos->k++;
+#line 94 "shuttle.c"
         break;
     }
     default:
@@ -111,7 +109,7 @@ static bool rc_r3_tally(shuttle_state *s, shuttle_position *pos)
     case 0: { /* step */
 #line 19 "spec.react"
         s->m.trips += (double)1;
-#line 115 "shuttle.c"
+#line 113 "shuttle.c"
         pos->item = 1;
         break;
     }
@@ -125,16 +123,17 @@ static bool rc_r3_tally(shuttle_state *s, shuttle_position *pos)
 
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
-static void rc_halt(shuttle_state *s, shuttle_status status, const char *message)
+/* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
+static void rc_halt(shuttle_state *s, shuttle_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->message = message;
+    s->halt = (uint8_t)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
 static void rc_enter(shuttle_state *s, int task)
 {
-    s->task = (int16_t)task;
+    s->task = (int8_t)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -148,7 +147,7 @@ static void rc_task_ended(shuttle_state *s)
         rc_enter(s, RC_TASK_BACK_2);
         break;
     case RC_TASK_REST_1:
-        rc_halt(s, SHUTTLE_HALT_OK, NULL);
+        rc_halt(s, SHUTTLE_HALT_OK, 0);
         break;
     case RC_TASK_BACK_2:
         rc_enter(s, RC_TASK_COUNT_3);
@@ -234,7 +233,7 @@ static void rc_task_0(shuttle_state *s, bool fault)
 {
     if (fault) { /* no partition: a fault reading halts */
         s->trace_subspace = RC_FAULT;
-        rc_halt(s, SHUTTLE_FAULT, NULL);
+        rc_halt(s, SHUTTLE_FAULT, 0);
         return;
     }
     rc_run(s);
@@ -245,7 +244,7 @@ static void rc_task_1(shuttle_state *s, bool fault)
 {
     if (fault) { /* no partition: a fault reading halts */
         s->trace_subspace = RC_FAULT;
-        rc_halt(s, SHUTTLE_FAULT, NULL);
+        rc_halt(s, SHUTTLE_FAULT, 0);
         return;
     }
     rc_run(s);
@@ -256,7 +255,7 @@ static void rc_task_2(shuttle_state *s, bool fault)
 {
     if (fault) { /* no partition: a fault reading halts */
         s->trace_subspace = RC_FAULT;
-        rc_halt(s, SHUTTLE_FAULT, NULL);
+        rc_halt(s, SHUTTLE_FAULT, 0);
         return;
     }
     rc_run(s);
@@ -267,7 +266,7 @@ static void rc_task_3(shuttle_state *s, bool fault)
 {
     if (fault) { /* no partition: a fault reading halts */
         s->trace_subspace = RC_FAULT;
-        rc_halt(s, SHUTTLE_FAULT, NULL);
+        rc_halt(s, SHUTTLE_FAULT, 0);
         return;
     }
     rc_run(s);
@@ -280,9 +279,7 @@ void shuttle_reset(shuttle_state *s, const shuttle_outputs *initial)
     memset(s, 0, sizeof *s);
     s->m.trips = 0.0;
     s->e = *initial;
-    s->message = NULL;
     s->status = SHUTTLE_RUNNING;
-    s->first = true;
     s->trace_task = 0;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -305,7 +302,6 @@ shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
         *out = s->e;
         return (shuttle_status)s->status;
     }
-    s->now = (double)s->cycle * RC_DT;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -314,17 +310,16 @@ shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
     /* 1. read every receptor */
     s->r.at_end = rc_read_bool(in->at_end, &fault);
     s->r.at_home = rc_read_bool(in->at_home, &fault);
-    s->first = false;
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 321 "shuttle.c"
+#line 316 "shuttle.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_OUT__0:
 #line 9 "spec.react"
         if (s->r.at_end) {
-#line 328 "shuttle.c"
+#line 323 "shuttle.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -332,7 +327,7 @@ shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
     case RC_TASK_BACK_2:
 #line 15 "spec.react"
         if (s->r.at_home) {
-#line 336 "shuttle.c"
+#line 331 "shuttle.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -361,10 +356,18 @@ shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
         }
     }
     if (s->fault)
-        rc_halt(s, SHUTTLE_FAULT, NULL);
+        rc_halt(s, SHUTTLE_FAULT, 0);
     s->cycle++;
     *out = s->e;
     return (shuttle_status)s->status;
+}
+
+const char *shuttle_message(const shuttle_state *s)
+{
+    switch (s->halt) {
+    default:
+        return NULL;
+    }
 }
 
 const char *shuttle_task_name(int task)

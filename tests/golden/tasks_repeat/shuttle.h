@@ -33,8 +33,8 @@ typedef struct shuttle_outputs {
 /* Where a reaction is in its sequence of steps. */
 typedef struct shuttle_position {
     uint32_t n;    /* steps executed by this instance */
-    uint32_t k;    /* steps executed of the current item (a steps group or repeat) */
-    uint16_t item; /* index of the item that runs next */
+    uint16_t k;    /* steps executed of the current steps group */
+    uint8_t item; /* index of the item that runs next */
 } shuttle_position;
 
 /* The whole controller state c (plus e and the readings): one per instance, no globals. */
@@ -49,6 +49,18 @@ typedef struct shuttle_state {
     struct { /* virtual readings of this period */
         char unused_; /* C99 has no empty structs */
     } v;
+    int64_t cycle;  /* periods run; time = cycle * dt */
+    shuttle_position main; /* the main reaction's position, kept while suspended */
+    shuttle_position corr; /* the running corrective reaction's position */
+    uint32_t trace_step; /* 1-based index of the step executed this period, 0 none */
+    int8_t task;           /* current task */
+    int8_t reaction;       /* current reaction, -1 none */
+    int8_t trace_task;     /* task of this period's step */
+    int8_t trace_subspace; /* subspace classified: -1 none, -2 fault */
+    int8_t trace_reaction; /* reaction that executed a step, -1 none */
+    uint8_t status;  /* a shuttle_status */
+    uint8_t halt;    /* which halt error message, 0 none */
+    bool fault;      /* a run-time fault (division by zero, bad step count) */
     struct { /* receptor readings of this period */
         bool at_end;
         bool at_home;
@@ -56,20 +68,6 @@ typedef struct shuttle_state {
     struct { /* readings of the previous period, for rise() and fall() */
         char unused_; /* C99 has no empty structs */
     } prev;
-    int64_t cycle;  /* periods run */
-    double now;     /* time of this period, s */
-    const char *message; /* halt error message */
-    shuttle_position main; /* the main reaction's position, kept while suspended */
-    shuttle_position corr; /* the running corrective reaction's position */
-    int16_t task;        /* current task */
-    int16_t reaction;    /* current reaction, -1 none */
-    int16_t trace_task;      /* task of this period's step */
-    int16_t trace_subspace;  /* subspace classified: -1 none, -2 fault */
-    int16_t trace_reaction;  /* reaction that executed a step, -1 none */
-    uint32_t trace_step;     /* 1-based index of the step it executed, 0 none */
-    uint8_t status;      /* a shuttle_status */
-    bool first;          /* the first period: no edge fires */
-    bool fault;          /* a run-time fault (division by zero, bad step count) */
 } shuttle_state;
 
 /* Start over: params at their defaults, memory at its initial values, the first task. */
@@ -81,6 +79,9 @@ int shuttle_set_param(shuttle_state *s, const char *name, double value);
 /* Run one control period. After a halt, returns the same status and changes nothing. */
 shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
     shuttle_outputs *out);
+
+/* The message of a halt error, or NULL. */
+const char *shuttle_message(const shuttle_state *s);
 
 /* Names for traces: the task, subspace ("" none, "fault") and reaction ("" none). */
 const char *shuttle_task_name(int task);
