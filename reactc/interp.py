@@ -42,6 +42,17 @@ def fmt_value(x, kind: str) -> str:
     return fmt_real(float(x))
 
 
+def _rounding(f):
+    """floor/ceil as C computes them: a double, keeping the sign of a zero result
+    (ceil(-0.5) and floor(-0.0) are -0.0; Python's math.ceil returns the int 0)."""
+    def g(x: float) -> float:
+        if math.isnan(x) or math.isinf(x) or x == 0:
+            return x
+        r = float(f(x))
+        return math.copysign(r, x) if r == 0 else r
+    return g
+
+
 @dataclass
 class Position:
     item: int = 0
@@ -61,7 +72,8 @@ class Interpreter:
         self.code: dict[str, object] = {}
         self.reactions = {r.id: r for r in c.reactions}
         self.ns: dict[str, object] = dict(RUNTIME)
-        self.ns.update(c_div=self._div, c_mod=self._mod, DT=c.period)
+        self.ns.update(c_div=self._div, c_mod=self._mod, DT=c.period,
+                       c_floor=_rounding(math.floor), c_ceil=_rounding(math.ceil))
         self.reset(initial or {})
 
     # ---- set-up ----------------------------------------------------------------------
