@@ -188,6 +188,8 @@ class _CExpr:
         k = "int" if lk == rk == "int" else ("bool" if lk == "bool" else "real")
         a, b = self.as_kind(e.left, k), self.as_kind(e.right, k)
         if op in ("==", "!=", "<", "<=", ">", ">="):
+            if a == b:  # x op x: C compilers reject the tautology, so say what it means
+                return self._self_compare(op, a, k)
             return f"({a} {op} {b})"
         if op in ("/", "%") and k == "int":
             if self._safe_divisor(e.right):
@@ -196,6 +198,15 @@ class _CExpr:
         if op == "%":
             return f"fmod({a}, {b})"
         return f"({a} {op} {b})"
+
+    @staticmethod
+    def _self_compare(op: str, a: str, kind: str) -> str:
+        """`a op a`, evaluating a once: true for == <= >= and false for != < >, except that
+        a real NaN is equal to nothing."""
+        holds = op in ("==", "<=", ">=")
+        if kind == "real" and op in ("==", "<=", ">=", "!="):
+            return f"({'!' if op != '!=' else ''}isnan({strip_parens(a)}))"
+        return f"((void){a}, {'true' if holds else 'false'})"
 
     def _safe_divisor(self, e: A.Expr) -> bool:
         if any(isinstance(n, A.Field) or self.m.symbols.get(n.name) is None

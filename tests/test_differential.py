@@ -492,11 +492,15 @@ def test_rounding_keeps_the_sign_of_zero(runtime_build: Path, tmp_path: Path) ->
     assert (code_c, trace_c) == (code_py, trace_py) and code_c == 0
 
 
-@pytest.mark.xfail(strict=True, reason="open: a spec comparing a reading with itself checks, "
-                   "but gcc -Wall -Werror rejects its C (-Wtautological-compare)")
 def test_self_comparison_compiles(runtime_build: Path, tmp_path: Path) -> None:
-    spec = ("controller selfcmp\nperiod 1 s\neffector e0\nreceptor k0 : int [0 .. 9]\n"
-            "task T0 { main reaction M0 { step { e0 = if k0 == k0 then 1 else 2 } } }\n")
+    """x op x compiles warning-free and means what it says, NaN included."""
+    spec = ("controller selfcmp\nperiod 1 s\neffector e0\neffector e1\neffector e2\n"
+            "receptor k0 : int [0 .. 9]\nreceptor x : real\nmemory z : real = 0\n"
+            "task T0 { main reaction M0 { steps 3 { e0 = if k0 == k0 then 1 else 2\nz = x / x\n"
+            "e1 = if z == z then 1 else 2\ne2 = if z < z or z != z then 3 else 4 } } }\n")
     binary, controller = build(spec, tmp_path)
-    codes, _, _ = run_both(binary, controller, "t,k0\n0,3\n", [], tmp_path)
-    assert codes[0] == 4
+    (c_code, c_trace), (i_code, i_trace), _ = run_both(
+        binary, controller, "t,k0,x\n0,3,1.5\n1,4,0\n2,5,-inf\n", [], tmp_path)
+    assert c_code == i_code == 0 and c_trace == i_trace
+    rows = [line.split(",")[-3:] for line in c_trace.splitlines()[1:]]
+    assert rows == [["1", "1", "4"], ["1", "2", "3"], ["1", "2", "3"]]  # z = nan from 0/0, inf/inf
