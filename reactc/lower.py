@@ -4,7 +4,6 @@ each partition's classification decided (switch, decision tree or comparison cha
 
 from __future__ import annotations
 
-import bisect
 import math
 import os
 import re
@@ -13,6 +12,7 @@ from pathlib import Path
 from . import __version__
 from . import ast as A
 from . import ir
+from .checks import intervals as iv
 from .checks.consteval import evaluate
 from .checks.model import Model, Ty
 from .checks.pyexpr import RUNTIME, PyExpr
@@ -527,7 +527,7 @@ class _Lowerer:
         if ty.kind == "int" and ty.lo is not None and ty.hi - ty.lo < SWITCH_LIMIT:  # type: ignore[operator]
             return self._switch(key, ty, fns)
         if ty.kind == "real":
-            tree = self._tree(key, ty, preds, fns)
+            tree = self._tree(key, ty, preds)
             if tree is not None:
                 return ir.Classifier("tree", tree=tree)
         return chain
@@ -566,62 +566,32 @@ class _Lowerer:
         cases = tuple(ir.SwitchCase(tuple(vs), j) for j, vs in sorted(groups.items(), key=lambda kv: kv[1][0]))
         return ir.Classifier("switch", c_value=self.names.place(key).c, cases=cases)
 
-    def _tree(self, key: str, ty: Ty, preds, fns) -> ir.TreeNode | None:
-        """Interval classification of one real reading as a balanced decision tree."""
-        bounds: set[float] = set()
-        for p in preds:
-            if p is None:
-                continue
-            for x in subexprs(p):
-                if isinstance(x, A.Binary) and x.op in ("<", "<=", ">", ">=", "==", "!="):
-                    sides = [x.left, x.right]
-                    var = [s for s in sides if isinstance(s, A.Name) and s.name == key]
-                    other = [s for s in sides if s not in var]
-                    if len(var) != 1 or any(isinstance(n, A.Name) and self.m.symbols[n.name].kind != "const"
-                                            for n in names_in(other[0])) or any(
-                            isinstance(n, A.Field) for n in names_in(other[0])):
-                        return None
-                    bounds.add(float(evaluate(other[0], lambda n: self.m.const_values[n])))
-                elif isinstance(x, (A.Name,)) or isinstance(x, A.Binary) and x.op in ("and", "or"):
-                    continue
-                elif isinstance(x, (A.Number, A.Unary, A.BoolLit)) or (
-                        isinstance(x, A.Binary) and x.op in "+-*/"):
-                    continue
-                else:
-                    return None
-        if any(math.isnan(b) or math.isinf(b) for b in bounds):
+    def _tree(self, key: str, ty: Ty, preds) -> ir.TreeNode | None:
+        """Interval classification of one real reading as a balanced decision tree: the
+        subspaces' exact interval sets, cut at their boundaries, searched by halving."""
+        try:
+            sets = [iv.pred_set(p, key, lambda n: self.m.const_values[n]) if p is not None else None
+                    for p in preds]
+        except (iv.NotIntervals, KeyError):
             return None
-        b = sorted(bounds)
-        # Elementary regions: (-inf, b0), [b0], (b0, b1), [b1], ..., (bk, inf); one sample each.
-        regions: list[tuple[str, float, int]] = []  # (kind, boundary, subspace)
-        samples = []
-        for i, v in enumerate(b):
-            left = b[i - 1] if i > 0 else None
-            low_sample = (v - 1.0 if left is None else left + (v - left) / 2)
-            if left is None or low_sample not in (left, v):
-                samples.append(("open", v, low_sample))
-            samples.append(("point", v, v))
-        samples.append(("open", math.inf, (b[-1] + 1.0) if b else 0.0))
-        for kind, v, x in samples:
-            j = self._which(fns, x)
-            regions.append((kind, v, j))
-        # Regions outside the declared domain classify as faults before; give them a neighbour.
-        filled = [j for _, _, j in regions]
-        for i in range(len(filled)):
-            if filled[i] < 0:
-                near = [filled[k] for k in range(len(filled)) if filled[k] >= 0]
-                if not near:
-                    return None
-                filled[i] = next((filled[k] for k in range(i, -1, -1) if filled[k] >= 0), near[0])
-        # Merge runs with the same subspace; each cut is `x < v` (v goes right) or `x <= v`.
-        cuts: list[tuple[str, float]] = []
-        leaves = [filled[0]]
-        for i in range(1, len(regions)):
-            if filled[i] == leaves[-1]:
+        claimed: iv.Set = []
+        for st in sets:
+            claimed = iv.union(claimed, st or [])
+        sets = [st if st is not None else iv.complement(claimed) for st in sets]
+        if ty.lo is not None:
+            domain = [iv.Piece(float(ty.lo), False, float(ty.hi), False)]  # type: ignore[arg-type]
+            sets = [iv.intersect(st, domain) for st in sets]
+        pieces = sorted(((p, j) for j, st in enumerate(sets) for p in st), key=lambda t: (t[0].lo, t[0].lo_open))
+        if not pieces:
+            return None
+        # Leaves in order; the cut between two neighbours is `x < v` when v belongs to the
+        # right one, `x <= v` when it belongs to the left. Outside the domain is a fault.
+        leaves, cuts = [pieces[0][1]], []
+        for (p, _), (q, j) in zip(pieces, pieces[1:]):
+            if j == leaves[-1]:
                 continue
-            kind, v, _ = regions[i]
-            cuts.append(("<", v) if kind == "point" else ("<=", regions[i - 1][1]))
-            leaves.append(filled[i])
+            cuts.append(("<" if p.hi_open else "<=", p.hi))
+            leaves.append(j)
         place = self.names.place(key).c
 
         def build(lo: int, hi: int) -> ir.TreeNode:  # leaves[lo..hi]
@@ -631,7 +601,6 @@ class _Lowerer:
             op, v = cuts[mid]
             return ir.TreeNode(c_test=f"{place} {op} {c_real(v)}", low=build(lo, mid), high=build(mid + 1, hi))
 
-        _ = bisect  # the tree is the binary search, laid out at compile time
         return build(0, len(leaves) - 1)
 
 

@@ -10,7 +10,7 @@ import lark
 from lark import Token, Transformer, v_args
 
 from . import ast as A
-from .diagnostics import Diagnostics, Note
+from .diagnostics import Diagnostics
 from .resources import grammar_path
 from .source import Source, Span
 
@@ -420,5 +420,3 @@ def _syntax_error(text: str, e: lark.exceptions.UnexpectedInput, diags: Diagnost
     else:
         diags.error(Span(1, 1, 1, 1), f"unexpected end of file; expected {_expected_list(set(e.expected))}")
 
-
-_ = Note  # re-exported for callers that build notes next to parse errors
