@@ -359,8 +359,16 @@ def _span_at(text: str, offset: int, width: int = 2) -> Span:
     return Span(line, col, line, col + width)
 
 
+MAX_SYNTAX_ERRORS = 20
+_TOP_LEVEL = {"period", "const", "param", "effector", "receptor", "memory", "virtual", "on", "task"}
+
+
 def parse(source: Source, diags: Diagnostics) -> A.Spec | None:
-    """Parse a spec; on a syntax error, add it to diags and return None."""
+    """Parse a spec; on syntax errors, add them to diags and return None.
+
+    After a syntax error the top-level declaration that holds it is blanked out (lines
+    kept, so positions stay right) and the rest is parsed again, so that every broken
+    declaration is reported once and nothing cascades from a broken one."""
     text = source.text
     if "\x00" in text:
         line = text[: text.index("\x00")].count("\n") + 1
@@ -369,6 +377,103 @@ def parse(source: Source, diags: Diagnostics) -> A.Spec | None:
     if not text.strip():
         diags.error(Span(1, 1, 1, 1), "empty spec: expected 'controller NAME' on the first line")
         return None
+    failed_lines: set[int] = set()
+    for _ in range(MAX_SYNTAX_ERRORS):
+        before = len(diags.items)
+        spec = _parse_text(text, diags)
+        if len(diags.items) == before:
+            return spec if not failed_lines else None
+        span = diags.items[-1].span
+        line = span.line
+        if line in _declaration_starts(text) and span.col == _indent(text, line) + 1:
+            line -= 1  # the token that starts a declaration ends a broken one before it
+        blanked = _blank_declaration(text, line)
+        if blanked is None or line in failed_lines:
+            break
+        failed_lines.add(line)
+        text = blanked
+    return None
+
+
+def _declaration_starts(text: str) -> list[int]:
+    """Lines where a top-level declaration starts: a top-level word first on a line at
+    brace and parenthesis depth 0, outside comments and strings."""
+    starts, depth, i, line, at_line_start = [], 0, 0, 1, True
+    n = len(text)
+    while i < n:
+        ch = text[i]
+        if ch == "\n":
+            line, at_line_start = line + 1, True
+            i += 1
+            continue
+        if text.startswith("//", i):
+            j = text.find("\n", i)
+            i = n if j < 0 else j
+            continue
+        if text.startswith("/*", i):
+            j = text.find("*/", i + 2)
+            end = n if j < 0 else j + 2
+            line += text.count("\n", i, end)
+            i = end
+            continue
+        if ch == '"':
+            j = i + 1
+            while j < n and text[j] not in '"\n':
+                j += 2 if text[j] == "\\" else 1
+            i = j + 1
+            at_line_start = False
+            continue
+        if ch in " \t\r\f":
+            i += 1
+            continue
+        if at_line_start and depth == 0 and (ch.isalpha() or ch == "_"):
+            j = i
+            while j < n and (text[j].isalnum() or text[j] == "_"):
+                j += 1
+            if text[i:j] in _TOP_LEVEL:
+                starts.append(line)
+        depth += ch in "{("
+        depth -= ch in "})" and depth > 0
+        at_line_start = False
+        i += 1
+    return starts
+
+
+def _indent(text: str, line: int) -> int:
+    row = text.split("\n")[line - 1]
+    return len(row) - len(row.lstrip())
+
+
+def _header_line(text: str) -> int | None:
+    """The line of `controller NAME`, if the spec starts with it."""
+    for n, row in enumerate(text.split("\n"), start=1):
+        stripped = row.strip()
+        if not stripped or stripped.startswith("//"):
+            continue
+        return n if stripped.startswith("controller") else None
+    return None
+
+
+def _blank_declaration(text: str, line: int) -> str | None:
+    """text with the top-level declaration holding `line` made blank, or None if the
+    error is in or before the header (nothing sensible follows a broken header)."""
+    header = _header_line(text)
+    if header is None or line <= header:
+        return None
+    starts = _declaration_starts(text)
+    first = max((s for s in starts if s <= line), default=None)
+    if first is None:
+        return None
+    after = min((s for s in starts if s > line), default=None)
+    lines = text.split("\n")
+    last = (after - 1) if after is not None else len(lines)
+    for k in range(first - 1, last):
+        lines[k] = ""
+    return "\n".join(lines)
+
+
+def _parse_text(text: str, diags: Diagnostics) -> A.Spec | None:
+    """One parse of text; a syntax error is added to diags."""
     try:
         tree = _lark().parse(text)
         deep = _too_deep(tree)
