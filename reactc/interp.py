@@ -356,9 +356,16 @@ def read_replay(path: str | Path, channels: Iterable[str]) -> Iterator[dict[str,
 
 def run(c: ir.Controller, input_path: str | Path, trace: IO[str] | None,
         params: dict[str, float] | None = None) -> int:
-    """Run against a replay input, writing the trace; returns the binary's exit code."""
-    interp = Interpreter(c)
-    for name, value in (params or {}).items():
+    """Run against a replay input, writing the trace; returns the binary's exit code.
+    `params` holds --set values: params by name, and init.COLUMN for an effector's value
+    before the first period (as the replay backend takes them)."""
+    params = dict(params or {})
+    initial = {k[5:]: params.pop(k) for k in list(params) if k.startswith("init.")}
+    unknown = [k for k in initial if k not in c.effector_columns]
+    if unknown:
+        raise KeyError(f"init.{unknown[0]} names no effector output")
+    interp = Interpreter(c, initial)
+    for name, value in params.items():
         interp.set_param(name, value)
     if trace is not None:
         trace.write(",".join(interp.header()) + "\n")

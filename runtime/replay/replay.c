@@ -11,6 +11,15 @@ typedef struct binding {
     size_t column;
 } binding_t;
 
+/* --set init.NAME=VALUE: the initial value of effector output NAME ("robot.x", "gripper"). */
+#define RT_REPLAY_MAX_INIT 64
+#define RT_REPLAY_NAME_MAX 96
+typedef struct initial {
+    char name[RT_REPLAY_NAME_MAX];
+    double value;
+    long slot; /* the output slot it was bound to, -1 until bound */
+} initial_t;
+
 typedef struct replay {
     FILE *f;
     const char *path;
@@ -24,6 +33,8 @@ typedef struct replay {
     binding_t *bindings;
     size_t n_bindings;
     size_t n_outputs;
+    initial_t initial[RT_REPLAY_MAX_INIT];
+    size_t n_initial;
 } replay_t;
 
 /* Split line at commas in place; returns the field count, storing at most max of them. */
@@ -164,12 +175,42 @@ static int replay_open(void **impl, const rt_options_t *opt, char *err, size_t e
     return RT_OK;
 }
 
+/* The one setting: init.NAME=VALUE, an effector's value before the first period (the
+ * recorded run's starting pose, so that replaying its trace reproduces it). */
 static int replay_set(void *impl, const char *key, const char *value, char *err, size_t errlen)
 {
-    (void)impl;
-    (void)value;
-    snprintf(err, errlen, "replay has no settings (got '%s')", key);
-    return RT_ERR_USAGE;
+    replay_t *r = impl;
+    initial_t *init;
+    char *end;
+    double x;
+    if (strncmp(key, "init.", 5) != 0) {
+        snprintf(err, errlen, "replay has no setting '%s' (it takes init.EFFECTOR=VALUE)", key);
+        return RT_ERR_USAGE;
+    }
+    if (strlen(key + 5) == 0 || strlen(key + 5) >= RT_REPLAY_NAME_MAX || r->n_initial >= RT_REPLAY_MAX_INIT) {
+        snprintf(err, errlen, "replay: cannot take '%s' (name too long or too many init values)", key);
+        return RT_ERR_USAGE;
+    }
+    errno = 0;
+    x = strtod(value, &end);
+    if (end == value || *end != '\0' || errno == ERANGE) {
+        snprintf(err, errlen, "replay: %s=%s: not a number", key, value);
+        return RT_ERR_USAGE;
+    }
+    init = &r->initial[r->n_initial++];
+    strcpy(init->name, key + 5);
+    init->value = x;
+    init->slot = -1;
+    return RT_OK;
+}
+
+/* Bind the init values named `name` to output `slot`. */
+static void bind_initial(replay_t *r, const char *name, size_t slot)
+{
+    size_t i;
+    for (i = 0; i < r->n_initial; i++)
+        if (strcmp(r->initial[i].name, name) == 0)
+            r->initial[i].slot = (long)slot;
 }
 
 static int replay_bind_receptor(void *impl, const char *channel, rt_kind_t kind, size_t slot,
@@ -202,10 +243,16 @@ static int replay_bind_effector(void *impl, const char *channel, size_t n_compon
 {
     replay_t *r = impl;
     size_t end = first_slot + (n_components == 0 ? 1 : n_components);
-    (void)channel;
-    (void)components;
+    size_t i;
+    char name[RT_REPLAY_NAME_MAX];
     (void)err;
     (void)errlen;
+    if (n_components == 0)
+        bind_initial(r, channel, first_slot);
+    for (i = 0; i < n_components; i++) {
+        snprintf(name, sizeof name, "%s.%s", channel, components[i]);
+        bind_initial(r, name, first_slot + i);
+    }
     if (end > r->n_outputs)
         r->n_outputs = end;
     return RT_OK;
@@ -215,10 +262,15 @@ static int replay_start(void *impl, double *initial_outputs, char *err, size_t e
 {
     replay_t *r = impl;
     size_t i;
-    (void)err;
-    (void)errlen;
     for (i = 0; i < r->n_outputs; i++)
         initial_outputs[i] = 0.0;
+    for (i = 0; i < r->n_initial; i++) {
+        if (r->initial[i].slot < 0) {
+            snprintf(err, errlen, "replay: --set init.%s names no effector output", r->initial[i].name);
+            return RT_ERR_USAGE;
+        }
+        initial_outputs[r->initial[i].slot] = r->initial[i].value;
+    }
     return RT_OK;
 }
 

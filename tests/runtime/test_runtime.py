@@ -144,7 +144,8 @@ def test_unknown_set_key_goes_to_backend(echo_bin: Path, tmp_path: Path) -> None
     done, _ = replay(echo_bin, tmp_path, ["0,0,0"], "--set", "speed=3")
     assert done.returncode == 2
     assert done.stderr == ("echo: error: bad --set speed=3: 'speed' is not a param of echo nor a "
-                           "setting of backend 'replay': replay has no settings (got 'speed')\n")
+                           "setting of backend 'replay': replay has no setting 'speed' "
+                           "(it takes init.EFFECTOR=VALUE)\n")
     done = run(echo_bin, "--backend", "clock", "--set", "m=1")
     assert done.returncode == 2
     assert "clock has no setting 'm'" in done.stderr
