@@ -331,13 +331,28 @@ class _Z3:
             out.append(res == self.z3.sat)
         return out
 
+    def _plain(self, values: dict[str, object], constraints) -> dict[str, object]:
+        """Prefer witness values a user can type: a real the solver chose that is not a
+        double is rounded to the nearest double where the witness still holds."""
+        z3 = self.z3
+        for key, v in list(values.items()):
+            if not isinstance(v, Fraction) or Fraction(float(v)) == v:
+                continue
+            trial = dict(values, **{key: Fraction(float(v))})
+            inside = [self._const(trial[k], self.readings[k].ty.kind) for k in self.vars]
+            subst = list(zip(self.vars.values(), inside))
+            if all(z3.is_true(z3.simplify(z3.substitute(c, *subst)))
+                   for c in list(self.domain) + list(constraints)):
+                values = trial
+        return values
+
     def solve(self, *constraints) -> dict[str, object] | None:
         s = self.z3.Solver()
         s.set("timeout", 20000)
         s.add(*self.domain, *constraints)
         res = s.check()
         if res == self.z3.sat:
-            return self._model_values(s.model())
+            return self._plain(self._model_values(s.model()), constraints)
         if res == self.z3.unknown:
             raise _Unprovable(self.m.spec, "the solver could not decide this partition in 20 s")
         return None

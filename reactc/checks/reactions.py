@@ -113,6 +113,34 @@ def _check_partition_shape(part: A.Partition, diags: Diagnostics) -> None:
         seen[r.ident.name] = r
 
 
+def _successors(model: Model, index: int) -> list[int]:
+    """The tasks that may follow task `index`: its `then`, or the next in order."""
+    tasks = model.spec.tasks
+    task = tasks[index]
+    main = task.main
+    then = (main.then if main is not None and main.then is not None else None) or task.then
+    if then is None:
+        return [index + 1] if index + 1 < len(tasks) else []
+    if then.task is not None:
+        return [i for i, t in enumerate(tasks) if t.name == then.task.name]
+    return []
+
+
+def _check_reachable(model: Model, diags: Diagnostics) -> None:
+    """A task that no path from the first task leads to is dead code: warn."""
+    seen, todo = {0}, [0]
+    while todo:
+        for nxt in _successors(model, todo.pop()):
+            if nxt not in seen:
+                seen.add(nxt)
+                todo.append(nxt)
+    for i, task in enumerate(model.spec.tasks):
+        if i not in seen:
+            diags.warning(task.ident.span, f"task '{task.name}' is never reached: no task leads to it")
+
+
 def check_reactions(model: Model, diags: Diagnostics) -> None:
     for task in model.spec.tasks:
         _check_task(model, task, diags)
+    if model.spec.tasks and not diags.has_errors:
+        _check_reachable(model, diags)
