@@ -145,6 +145,7 @@ class Reaction:
     steps: tuple[Step, ...]
     then: Outcome | None  # after its last step (corrective: a halt, or None)
     line: int
+    enum: str = ""  # C enumerator, e.g. RC_R2_B00
 
 
 @dataclass(frozen=True)

@@ -419,7 +419,8 @@ class _Lowerer:
                 then = task_next if r.is_main else self.outcome(r.then, None)
                 self.out.reactions.append(ir.Reaction(
                     rid, r.name, f"rc_r{rid}_{mangle(r.name)}", ti, r.is_main,
-                    tuple(self.step(i, item) for i, item in enumerate(r.items)), then, r.span.line))
+                    tuple(self.step(i, item) for i, item in enumerate(r.items)), then, r.span.line,
+                    f"RC_R{rid}_{mangle(r.name)}"))
             part = self.partition(t, t.partition) if t.partition is not None else None
             self.out.tasks.append(ir.Task(
                 ti, t.name, f"RC_TASK_{mangle(t.name).upper()}_{ti}",
@@ -452,7 +453,7 @@ class _Lowerer:
         for i, rule in enumerate(part.subspaces):
             name = rule.ident.name  # type: ignore[union-attr]
             target = rule.target
-            kw = dict(id=i, name=name, enum=f"RC_SUB_{mangle(task.name).upper()}_{i}",
+            kw = dict(id=i, name=name, enum=f"RC_S{self.task_index(task)}_{mangle(name)}",
                       pred=self.expr(rule.pred) if rule.pred is not None else None, line=rule.span.line,
                       src=c_comment(self.src(rule)), empty=(task.name, name) in self.m.empty_subspaces)
             if target.is_continue:
@@ -465,7 +466,7 @@ class _Lowerer:
         fault = None
         if part.fault is not None:
             f = part.fault
-            kw = dict(id=len(subs), name="fault", enum=f"RC_SUB_{mangle(task.name).upper()}_FAULT",
+            kw = dict(id=len(subs), name="fault", enum="RC_FAULT",
                       pred=None, line=f.span.line, src=c_comment(self.src(f)))
             if f.target.reaction is not None:
                 fault = ir.Subspace(target="reaction",
@@ -474,6 +475,9 @@ class _Lowerer:
                 fault = ir.Subspace(target="halt", halt=self.halt(f.target.halt), **kw)  # type: ignore[arg-type]
         return ir.Partition(tuple(subs), self.classifier(part, subs), fault, self.fault_checks(part),
                             part.span.line)
+
+    def task_index(self, task: A.Task) -> int:
+        return next(i for i, t in enumerate(self.m.spec.tasks) if t is task)
 
     def fault_checks(self, part: A.Partition) -> tuple[ir.Expr, ...]:
         """Virtuals named by the partition: a NaN or out-of-range value is a fault."""

@@ -21,7 +21,7 @@ enum { /* tasks */
 
 enum { /* reactions */
 {% for r in c.reactions %}
-    RC_R{{ r.id }} = {{ r.id }}{{ "," if not loop.last }} /* {{ r.name }} of task {{ c.tasks[r.task].name }} */
+    {{ r.enum }} = {{ r.id }}{{ "," if not loop.last }} /* {{ r.name }} of task {{ c.tasks[r.task].name }} */
 {% endfor %}
 };
 
@@ -229,7 +229,7 @@ static bool rc_next_atomic(const {{ c.prefix }}_state *s)
 {
     switch (s->reaction) {
 {% for r in c.reactions %}
-    case RC_R{{ r.id }}:
+    case {{ r.enum }}:
         return {{ r.func }}_atomic(&s->{{ "main" if r.is_main else "corr" }});
 {% endfor %}
     default:
@@ -247,7 +247,7 @@ static void rc_run({{ c.prefix }}_state *s)
         switch (s->task) {
 {% for t in c.tasks %}
         case {{ t.enum }}:
-            s->reaction = RC_R{{ t.main }};
+            s->reaction = {{ c.reactions[t.main].enum }};
             break;
 {% endfor %}
         default:
@@ -256,7 +256,7 @@ static void rc_run({{ c.prefix }}_state *s)
     }
     switch (s->reaction) {
 {% for r in c.reactions %}
-    case RC_R{{ r.id }}: /* {{ r.name }} */
+    case {{ r.enum }}: /* {{ r.name }} */
 {% if r.is_main %}
         pos = &s->main;
 {% endif %}
@@ -272,7 +272,7 @@ static void rc_run({{ c.prefix }}_state *s)
         return;
     switch (s->reaction) {
 {% for r in c.reactions %}
-    case RC_R{{ r.id }}: /* {{ r.name }} has ended */
+    case {{ r.enum }}: /* {{ r.name }} has ended */
 {% if r.is_main %}
         rc_task_ended(s);
 {% elif r.then is none %}
@@ -294,6 +294,13 @@ static void rc_run({{ c.prefix }}_state *s)
 {% set p = t.partition %}
 {% if p %}
 
+enum { /* the subspaces of task {{ t.name }} */
+{% for sub in p.subspaces %}
+    {{ sub.enum }} = {{ sub.id }}{{ "," if not loop.last }}{% if sub.empty %} /* can never hold */{% endif %}
+
+{% endfor %}
+};
+
 /* The partition of task {{ t.name }} ({{ c.source_name }}:{{ p.line }}): which subspace holds. */
 static int rc_classify_{{ t.id }}({{ c.prefix }}_state *s)
 {
@@ -303,7 +310,7 @@ static int rc_classify_{{ t.id }}({{ c.prefix }}_state *s)
 {% for v in case.values %}
     case {{ v }}:
 {% endfor %}
-        return {{ case.subspace }}; /* {{ p.subspaces[case.subspace].name }} */
+        return {{ p.subspaces[case.subspace].enum }};
 {% endfor %}
     default:
         return RC_FAULT;
@@ -315,12 +322,12 @@ static int rc_classify_{{ t.id }}({{ c.prefix }}_state *s)
 {% set sub = p.subspaces[j] %}
 {% if sub.pred is not none %}
 {{ m.line(c, sub.line) }}    if ({{ sub.pred.c }})
-        return {{ j }}; /* {{ sub.name }} */
+        return {{ sub.enum }};
 {% endif %}
 {% endfor %}
 {{ m.restore(c) }}{% set other = p.subspaces | selectattr("pred", "none") | list %}
 {% if other %}
-    return {{ other[0].id }}; /* {{ other[0].name }}: otherwise */
+    return {{ other[0].enum }}; /* otherwise */
 {% else %}
     (void)s;
     return RC_FAULT; /* unreachable: the partition is proven complete */
@@ -346,7 +353,7 @@ static void rc_task_{{ t.id }}({{ c.prefix }}_state *s, bool fault)
         rc_halt(s, {{ c.upper }}_FAULT, 0); /* no fault reaction */
         return;
 {% elif p.fault.target == "reaction" %}
-        rc_trigger(s, RC_R{{ p.fault.reaction }}); /* {{ p.fault.src }} */
+        rc_trigger(s, {{ c.reactions[p.fault.reaction].enum }}); /* {{ p.fault.src }} */
 {% elif p.fault.halt.kind == "halt_ok" %}
         rc_halt(s, {{ c.upper }}_HALT_OK, 0); /* {{ p.fault.src }} */
         return;
@@ -357,11 +364,11 @@ static void rc_task_{{ t.id }}({{ c.prefix }}_state *s, bool fault)
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
 {% for sub in p.subspaces %}
-        case {{ sub.id }}: /* {{ sub.src }} */
+        case {{ sub.enum }}: /* {{ sub.src }} */
 {% if sub.target == "continue" %}
             break;
 {% elif sub.target == "reaction" %}
-            rc_trigger(s, RC_R{{ sub.reaction }});
+            rc_trigger(s, {{ c.reactions[sub.reaction].enum }});
             break;
 {% elif sub.halt.kind == "halt_ok" %}
             rc_halt(s, {{ c.upper }}_HALT_OK, 0);
@@ -539,7 +546,7 @@ const char *{{ c.prefix }}_subspace_name(int task, int subspace)
     case {{ t.enum }}:
         switch (subspace) {
 {% for sub in t.partition.subspaces %}
-        case {{ sub.id }}:
+        case {{ sub.enum }}:
             return "{{ sub.name }}";
 {% endfor %}
         default:
@@ -556,7 +563,7 @@ const char *{{ c.prefix }}_reaction_name(int reaction)
 {
     switch (reaction) {
 {% for r in c.reactions %}
-    case RC_R{{ r.id }}:
+    case {{ r.enum }}:
         return "{{ r.name }}";
 {% endfor %}
     default:

@@ -88,11 +88,11 @@ def _golden_c(case: str) -> str:
 def test_cases_cover_the_three_classifiers() -> None:
     """The bits partition is a switch, the real intervals a tree, the mixed one a chain."""
     sw = _golden_c("bits_switch")
-    assert re.search(r"switch \(s->v\.v\) \{\n    case 0:\n        return 0; /\* idle \*/", sw)
+    assert re.search(r"switch \(s->v\.v\) \{\n    case 0:\n        return RC_S0_idle;", sw)
     tree = _golden_c("real_tree")
     assert re.search(r"if \(s->r\.dist < 1\.0\) \{\n        if \(s->r\.dist < 0\.25\) \{", tree)
     chain = _golden_c("mixed_chain")
-    assert "return 2; /* burn: otherwise */" in chain
+    assert "return RC_S0_burn; /* otherwise */" in chain
     assert "rc_halt(s, GUARD_HALT_ERROR, 1);" in chain
     assert 'case 1:\n        return "thermometer failed";' in chain
 

@@ -14,10 +14,10 @@ enum { /* tasks */
 };
 
 enum { /* reactions */
-    RC_R0 = 0, /* run of task sort */
-    RC_R1 = 1, /* push_left of task sort */
-    RC_R2 = 2, /* push_right of task sort */
-    RC_R3 = 3 /* stop of task sort */
+    RC_R0_run = 0, /* run of task sort */
+    RC_R1_push_left = 1, /* push_left of task sort */
+    RC_R2_push_right = 2, /* push_right of task sort */
+    RC_R3_stop = 3 /* stop of task sort */
 };
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
@@ -201,13 +201,13 @@ static void rc_trigger(sorter_state *s, int r)
 static bool rc_next_atomic(const sorter_state *s)
 {
     switch (s->reaction) {
-    case RC_R0:
+    case RC_R0_run:
         return rc_r0_run_atomic(&s->main);
-    case RC_R1:
+    case RC_R1_push_left:
         return rc_r1_push_left_atomic(&s->corr);
-    case RC_R2:
+    case RC_R2_push_right:
         return rc_r2_push_right_atomic(&s->corr);
-    case RC_R3:
+    case RC_R3_stop:
         return rc_r3_stop_atomic(&s->corr);
     default:
         return false;
@@ -222,24 +222,24 @@ static void rc_run(sorter_state *s)
     if (s->reaction == RC_NONE) {
         switch (s->task) {
         case RC_TASK_SORT_0:
-            s->reaction = RC_R0;
+            s->reaction = RC_R0_run;
             break;
         default:
             break;
         }
     }
     switch (s->reaction) {
-    case RC_R0: /* run */
+    case RC_R0_run: /* run */
         pos = &s->main;
         ended = rc_r0_run(s, pos);
         break;
-    case RC_R1: /* push_left */
+    case RC_R1_push_left: /* push_left */
         ended = rc_r1_push_left(s, pos);
         break;
-    case RC_R2: /* push_right */
+    case RC_R2_push_right: /* push_right */
         ended = rc_r2_push_right(s, pos);
         break;
-    case RC_R3: /* stop */
+    case RC_R3_stop: /* stop */
         ended = rc_r3_stop(s, pos);
         break;
     default:
@@ -250,16 +250,16 @@ static void rc_run(sorter_state *s)
     if (!ended || s->fault)
         return;
     switch (s->reaction) {
-    case RC_R0: /* run has ended */
+    case RC_R0_run: /* run has ended */
         rc_task_ended(s);
         break;
-    case RC_R1: /* push_left has ended */
+    case RC_R1_push_left: /* push_left has ended */
         s->reaction = RC_NONE;
         break;
-    case RC_R2: /* push_right has ended */
+    case RC_R2_push_right: /* push_right has ended */
         s->reaction = RC_NONE;
         break;
-    case RC_R3: /* stop has ended */
+    case RC_R3_stop: /* stop has ended */
         rc_halt(s, SORTER_HALT_ERROR, 1);
         break;
     default:
@@ -269,22 +269,29 @@ static void rc_run(sorter_state *s)
 
 /* ---- tasks: classify the readings, choose the reaction, run one step ------------------- */
 
+enum { /* the subspaces of task sort */
+    RC_S0_idle = 0,
+    RC_S0_left = 1,
+    RC_S0_right = 2,
+    RC_S0_jam = 3
+};
+
 /* The partition of task sort (spec.react:12): which subspace holds. */
 static int rc_classify_0(sorter_state *s)
 {
     switch (s->v.v) {
     case 0:
-        return 0; /* idle */
+        return RC_S0_idle;
     case 1:
     case 3:
-        return 1; /* left */
+        return RC_S0_left;
     case 2:
     case 5:
     case 7:
-        return 3; /* jam */
+        return RC_S0_jam;
     case 4:
     case 6:
-        return 2; /* right */
+        return RC_S0_right;
     default:
         return RC_FAULT;
     }
@@ -302,16 +309,16 @@ static void rc_task_0(sorter_state *s, bool fault)
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
-        case 0: /* idle: v == 0 -> continue */
+        case RC_S0_idle: /* idle: v == 0 -> continue */
             break;
-        case 1: /* left: v == 0b001 or v == 0b011 -> push_left */
-            rc_trigger(s, RC_R1);
+        case RC_S0_left: /* left: v == 0b001 or v == 0b011 -> push_left */
+            rc_trigger(s, RC_R1_push_left);
             break;
-        case 2: /* right: v == 0b100 or v == 0b110 -> push_right */
-            rc_trigger(s, RC_R2);
+        case RC_S0_right: /* right: v == 0b100 or v == 0b110 -> push_right */
+            rc_trigger(s, RC_R2_push_right);
             break;
-        case 3: /* jam: v == 0b010 or v == 0b101 or v == 0b111 -> stop */
-            rc_trigger(s, RC_R3);
+        case RC_S0_jam: /* jam: v == 0b010 or v == 0b101 or v == 0b111 -> stop */
+            rc_trigger(s, RC_R3_stop);
             break;
         default:
             break;
@@ -368,7 +375,7 @@ sorter_status sorter_step(sorter_state *s, const sorter_inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.v = (((int64_t)s->r.a << 2) | ((int64_t)s->r.b << 1) | (int64_t)s->r.c);
-#line 372 "sorter.c"
+#line 379 "sorter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -420,13 +427,13 @@ const char *sorter_subspace_name(int task, int subspace)
     switch (task) {
     case RC_TASK_SORT_0:
         switch (subspace) {
-        case 0:
+        case RC_S0_idle:
             return "idle";
-        case 1:
+        case RC_S0_left:
             return "left";
-        case 2:
+        case RC_S0_right:
             return "right";
-        case 3:
+        case RC_S0_jam:
             return "jam";
         default:
             return "";
@@ -440,13 +447,13 @@ const char *sorter_subspace_name(int task, int subspace)
 const char *sorter_reaction_name(int reaction)
 {
     switch (reaction) {
-    case RC_R0:
+    case RC_R0_run:
         return "run";
-    case RC_R1:
+    case RC_R1_push_left:
         return "push_left";
-    case RC_R2:
+    case RC_R2_push_right:
         return "push_right";
-    case RC_R3:
+    case RC_R3_stop:
         return "stop";
     default:
         return "";

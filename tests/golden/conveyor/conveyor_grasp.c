@@ -18,12 +18,12 @@ enum { /* tasks */
 };
 
 enum { /* reactions */
-    RC_R0 = 0, /* wait of task measure */
-    RC_R1 = 1, /* move of task approach */
-    RC_R2 = 2, /* B00 of task grasp */
-    RC_R3 = 3, /* B01 of task grasp */
-    RC_R4 = 4, /* B10 of task grasp */
-    RC_R5 = 5 /* B11 of task grasp */
+    RC_R0_wait = 0, /* wait of task measure */
+    RC_R1_move = 1, /* move of task approach */
+    RC_R2_B00 = 2, /* B00 of task grasp */
+    RC_R3_B01 = 3, /* B01 of task grasp */
+    RC_R4_B10 = 4, /* B10 of task grasp */
+    RC_R5_B11 = 5 /* B11 of task grasp */
 };
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
@@ -287,17 +287,17 @@ static void rc_trigger(conveyor_grasp_state *s, int r)
 static bool rc_next_atomic(const conveyor_grasp_state *s)
 {
     switch (s->reaction) {
-    case RC_R0:
+    case RC_R0_wait:
         return rc_r0_wait_atomic(&s->main);
-    case RC_R1:
+    case RC_R1_move:
         return rc_r1_move_atomic(&s->main);
-    case RC_R2:
+    case RC_R2_B00:
         return rc_r2_B00_atomic(&s->main);
-    case RC_R3:
+    case RC_R3_B01:
         return rc_r3_B01_atomic(&s->corr);
-    case RC_R4:
+    case RC_R4_B10:
         return rc_r4_B10_atomic(&s->corr);
-    case RC_R5:
+    case RC_R5_B11:
         return rc_r5_B11_atomic(&s->corr);
     default:
         return false;
@@ -312,38 +312,38 @@ static void rc_run(conveyor_grasp_state *s)
     if (s->reaction == RC_NONE) {
         switch (s->task) {
         case RC_TASK_MEASURE_0:
-            s->reaction = RC_R0;
+            s->reaction = RC_R0_wait;
             break;
         case RC_TASK_APPROACH_1:
-            s->reaction = RC_R1;
+            s->reaction = RC_R1_move;
             break;
         case RC_TASK_GRASP_2:
-            s->reaction = RC_R2;
+            s->reaction = RC_R2_B00;
             break;
         default:
             break;
         }
     }
     switch (s->reaction) {
-    case RC_R0: /* wait */
+    case RC_R0_wait: /* wait */
         pos = &s->main;
         ended = rc_r0_wait(s, pos);
         break;
-    case RC_R1: /* move */
+    case RC_R1_move: /* move */
         pos = &s->main;
         ended = rc_r1_move(s, pos);
         break;
-    case RC_R2: /* B00 */
+    case RC_R2_B00: /* B00 */
         pos = &s->main;
         ended = rc_r2_B00(s, pos);
         break;
-    case RC_R3: /* B01 */
+    case RC_R3_B01: /* B01 */
         ended = rc_r3_B01(s, pos);
         break;
-    case RC_R4: /* B10 */
+    case RC_R4_B10: /* B10 */
         ended = rc_r4_B10(s, pos);
         break;
-    case RC_R5: /* B11 */
+    case RC_R5_B11: /* B11 */
         ended = rc_r5_B11(s, pos);
         break;
     default:
@@ -354,22 +354,22 @@ static void rc_run(conveyor_grasp_state *s)
     if (!ended || s->fault)
         return;
     switch (s->reaction) {
-    case RC_R0: /* wait has ended */
+    case RC_R0_wait: /* wait has ended */
         rc_task_ended(s);
         break;
-    case RC_R1: /* move has ended */
+    case RC_R1_move: /* move has ended */
         rc_task_ended(s);
         break;
-    case RC_R2: /* B00 has ended */
+    case RC_R2_B00: /* B00 has ended */
         rc_task_ended(s);
         break;
-    case RC_R3: /* B01 has ended */
+    case RC_R3_B01: /* B01 has ended */
         s->reaction = RC_NONE;
         break;
-    case RC_R4: /* B10 has ended */
+    case RC_R4_B10: /* B10 has ended */
         s->reaction = RC_NONE;
         break;
-    case RC_R5: /* B11 has ended */
+    case RC_R5_B11: /* B11 has ended */
         rc_halt(s, CONVEYOR_GRASP_HALT_ERROR, 1);
         break;
     default:
@@ -401,18 +401,25 @@ static void rc_task_1(conveyor_grasp_state *s, bool fault)
     rc_run(s);
 }
 
+enum { /* the subspaces of task grasp */
+    RC_S2_V00 = 0,
+    RC_S2_V01 = 1,
+    RC_S2_V10 = 2,
+    RC_S2_V11 = 3
+};
+
 /* The partition of task grasp (spec.react:76): which subspace holds. */
 static int rc_classify_2(conveyor_grasp_state *s)
 {
     switch (s->v.v) {
     case 0:
-        return 0; /* V00 */
+        return RC_S2_V00;
     case 1:
-        return 1; /* V01 */
+        return RC_S2_V01;
     case 2:
-        return 2; /* V10 */
+        return RC_S2_V10;
     case 3:
-        return 3; /* V11 */
+        return RC_S2_V11;
     default:
         return RC_FAULT;
     }
@@ -430,16 +437,16 @@ static void rc_task_2(conveyor_grasp_state *s, bool fault)
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
-        case 0: /* V00: v == 0b00 -> continue */
+        case RC_S2_V00: /* V00: v == 0b00 -> continue */
             break;
-        case 1: /* V01: v == 0b01 -> B01 */
-            rc_trigger(s, RC_R3);
+        case RC_S2_V01: /* V01: v == 0b01 -> B01 */
+            rc_trigger(s, RC_R3_B01);
             break;
-        case 2: /* V10: v == 0b10 -> B10 */
-            rc_trigger(s, RC_R4);
+        case RC_S2_V10: /* V10: v == 0b10 -> B10 */
+            rc_trigger(s, RC_R4_B10);
             break;
-        case 3: /* V11: v == 0b11 -> B11 */
-            rc_trigger(s, RC_R5);
+        case RC_S2_V11: /* V11: v == 0b11 -> B11 */
+            rc_trigger(s, RC_R5_B11);
             break;
         default:
             break;
@@ -596,14 +603,14 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
     s->v.x_t = ((s->p.x_G1 + (s->p.w * (rc_now(s) - s->m.t_p1))) - (s->m.d / 2.0));
 #line 49 "spec.react"
     s->v.v = (((int64_t)s->r.G3 << 1) | (int64_t)s->r.G4);
-#line 600 "conveyor_grasp.c"
+#line 607 "conveyor_grasp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_MEASURE_0:
 #line 52 "spec.react"
         if ((s->m.t_k2 >= 0.0)) {
-#line 607 "conveyor_grasp.c"
+#line 614 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -611,7 +618,7 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
     case RC_TASK_APPROACH_1:
 #line 61 "spec.react"
         if ((((fabs((s->e.robot.x + (s->p.w * RC_DT)) - s->v.x_t) < K_tol) && (fabs(s->e.robot.y - (s->m.y - (s->m.d / 2.0))) < K_tol)) && (fabs(s->e.robot.z - s->p.h_g) < K_tol))) {
-#line 615 "conveyor_grasp.c"
+#line 622 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -676,13 +683,13 @@ const char *conveyor_grasp_subspace_name(int task, int subspace)
     switch (task) {
     case RC_TASK_GRASP_2:
         switch (subspace) {
-        case 0:
+        case RC_S2_V00:
             return "V00";
-        case 1:
+        case RC_S2_V01:
             return "V01";
-        case 2:
+        case RC_S2_V10:
             return "V10";
-        case 3:
+        case RC_S2_V11:
             return "V11";
         default:
             return "";
@@ -696,17 +703,17 @@ const char *conveyor_grasp_subspace_name(int task, int subspace)
 const char *conveyor_grasp_reaction_name(int reaction)
 {
     switch (reaction) {
-    case RC_R0:
+    case RC_R0_wait:
         return "wait";
-    case RC_R1:
+    case RC_R1_move:
         return "move";
-    case RC_R2:
+    case RC_R2_B00:
         return "B00";
-    case RC_R3:
+    case RC_R3_B01:
         return "B01";
-    case RC_R4:
+    case RC_R4_B10:
         return "B10";
-    case RC_R5:
+    case RC_R5_B11:
         return "B11";
     default:
         return "";

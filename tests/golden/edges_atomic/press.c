@@ -14,8 +14,8 @@ enum { /* tasks */
 };
 
 enum { /* reactions */
-    RC_R0 = 0, /* stamp of task work */
-    RC_R1 = 1 /* retract of task work */
+    RC_R0_stamp = 0, /* stamp of task work */
+    RC_R1_retract = 1 /* retract of task work */
 };
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
@@ -169,9 +169,9 @@ static void rc_trigger(press_state *s, int r)
 static bool rc_next_atomic(const press_state *s)
 {
     switch (s->reaction) {
-    case RC_R0:
+    case RC_R0_stamp:
         return rc_r0_stamp_atomic(&s->main);
-    case RC_R1:
+    case RC_R1_retract:
         return rc_r1_retract_atomic(&s->corr);
     default:
         return false;
@@ -186,18 +186,18 @@ static void rc_run(press_state *s)
     if (s->reaction == RC_NONE) {
         switch (s->task) {
         case RC_TASK_WORK_0:
-            s->reaction = RC_R0;
+            s->reaction = RC_R0_stamp;
             break;
         default:
             break;
         }
     }
     switch (s->reaction) {
-    case RC_R0: /* stamp */
+    case RC_R0_stamp: /* stamp */
         pos = &s->main;
         ended = rc_r0_stamp(s, pos);
         break;
-    case RC_R1: /* retract */
+    case RC_R1_retract: /* retract */
         ended = rc_r1_retract(s, pos);
         break;
     default:
@@ -208,10 +208,10 @@ static void rc_run(press_state *s)
     if (!ended || s->fault)
         return;
     switch (s->reaction) {
-    case RC_R0: /* stamp has ended */
+    case RC_R0_stamp: /* stamp has ended */
         rc_task_ended(s);
         break;
-    case RC_R1: /* retract has ended */
+    case RC_R1_retract: /* retract has ended */
         s->reaction = RC_NONE;
         break;
     default:
@@ -221,16 +221,21 @@ static void rc_run(press_state *s)
 
 /* ---- tasks: classify the readings, choose the reaction, run one step ------------------- */
 
+enum { /* the subspaces of task work */
+    RC_S0_safe = 0,
+    RC_S0_unsafe = 1
+};
+
 /* The partition of task work (spec.react:16): which subspace holds. */
 static int rc_classify_0(press_state *s)
 {
 #line 17 "spec.react"
     if ((!s->r.guard_open))
-        return 0; /* safe */
+        return RC_S0_safe;
 #line 18 "spec.react"
     if (s->r.guard_open)
-        return 1; /* unsafe */
-#line 234 "press.c"
+        return RC_S0_unsafe;
+#line 239 "press.c"
     (void)s;
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
@@ -247,10 +252,10 @@ static void rc_task_0(press_state *s, bool fault)
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
-        case 0: /* safe: not guard_open -> continue */
+        case RC_S0_safe: /* safe: not guard_open -> continue */
             break;
-        case 1: /* unsafe: guard_open -> retract */
-            rc_trigger(s, RC_R1);
+        case RC_S0_unsafe: /* unsafe: guard_open -> retract */
+            rc_trigger(s, RC_R1_retract);
             break;
         default:
             break;
@@ -328,7 +333,7 @@ press_status press_step(press_state *s, const press_inputs *in,
 #line 14 "spec.react"
         s->m.width = (double)0;
     }
-#line 332 "press.c"
+#line 337 "press.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -380,9 +385,9 @@ const char *press_subspace_name(int task, int subspace)
     switch (task) {
     case RC_TASK_WORK_0:
         switch (subspace) {
-        case 0:
+        case RC_S0_safe:
             return "safe";
-        case 1:
+        case RC_S0_unsafe:
             return "unsafe";
         default:
             return "";
@@ -396,9 +401,9 @@ const char *press_subspace_name(int task, int subspace)
 const char *press_reaction_name(int reaction)
 {
     switch (reaction) {
-    case RC_R0:
+    case RC_R0_stamp:
         return "stamp";
-    case RC_R1:
+    case RC_R1_retract:
         return "retract";
     default:
         return "";

@@ -14,9 +14,9 @@ enum { /* tasks */
 };
 
 enum { /* reactions */
-    RC_R0 = 0, /* open of task fill */
-    RC_R1 = 1, /* shut of task fill */
-    RC_R2 = 2 /* safe of task fill */
+    RC_R0_open = 0, /* open of task fill */
+    RC_R1_shut = 1, /* shut of task fill */
+    RC_R2_safe = 2 /* safe of task fill */
 };
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
@@ -174,11 +174,11 @@ static void rc_trigger(level_state *s, int r)
 static bool rc_next_atomic(const level_state *s)
 {
     switch (s->reaction) {
-    case RC_R0:
+    case RC_R0_open:
         return rc_r0_open_atomic(&s->main);
-    case RC_R1:
+    case RC_R1_shut:
         return rc_r1_shut_atomic(&s->corr);
-    case RC_R2:
+    case RC_R2_safe:
         return rc_r2_safe_atomic(&s->corr);
     default:
         return false;
@@ -193,21 +193,21 @@ static void rc_run(level_state *s)
     if (s->reaction == RC_NONE) {
         switch (s->task) {
         case RC_TASK_FILL_0:
-            s->reaction = RC_R0;
+            s->reaction = RC_R0_open;
             break;
         default:
             break;
         }
     }
     switch (s->reaction) {
-    case RC_R0: /* open */
+    case RC_R0_open: /* open */
         pos = &s->main;
         ended = rc_r0_open(s, pos);
         break;
-    case RC_R1: /* shut */
+    case RC_R1_shut: /* shut */
         ended = rc_r1_shut(s, pos);
         break;
-    case RC_R2: /* safe */
+    case RC_R2_safe: /* safe */
         ended = rc_r2_safe(s, pos);
         break;
     default:
@@ -218,13 +218,13 @@ static void rc_run(level_state *s)
     if (!ended || s->fault)
         return;
     switch (s->reaction) {
-    case RC_R0: /* open has ended */
+    case RC_R0_open: /* open has ended */
         rc_task_ended(s);
         break;
-    case RC_R1: /* shut has ended */
+    case RC_R1_shut: /* shut has ended */
         s->reaction = RC_NONE;
         break;
-    case RC_R2: /* safe has ended */
+    case RC_R2_safe: /* safe has ended */
         rc_halt(s, LEVEL_HALT_ERROR, 1);
         break;
     default:
@@ -234,19 +234,25 @@ static void rc_run(level_state *s)
 
 /* ---- tasks: classify the readings, choose the reaction, run one step ------------------- */
 
+enum { /* the subspaces of task fill */
+    RC_S0_low = 0,
+    RC_S0_high = 1,
+    RC_S0_stuck = 2
+};
+
 /* The partition of task fill (spec.react:9): which subspace holds. */
 static int rc_classify_0(level_state *s)
 {
 #line 10 "spec.react"
     if (((s->r.h < 0.8) && s->r.float_ok))
-        return 0; /* low */
+        return RC_S0_low;
 #line 11 "spec.react"
     if (((s->r.h >= 0.8) && s->r.float_ok))
-        return 1; /* high */
+        return RC_S0_high;
 #line 12 "spec.react"
     if ((!s->r.float_ok))
-        return 2; /* stuck */
-#line 250 "level.c"
+        return RC_S0_stuck;
+#line 256 "level.c"
     (void)s;
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
@@ -259,16 +265,16 @@ static void rc_task_0(level_state *s, bool fault)
         j = rc_classify_0(s);
     s->trace_subspace = (int8_t)j;
     if (j == RC_FAULT) {
-        rc_trigger(s, RC_R2); /* fault -> safe */
+        rc_trigger(s, RC_R2_safe); /* fault -> safe */
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
-        case 0: /* low: h < 0.8 and float_ok -> continue */
+        case RC_S0_low: /* low: h < 0.8 and float_ok -> continue */
             break;
-        case 1: /* high: h >= 0.8 and float_ok -> shut */
-            rc_trigger(s, RC_R1);
+        case RC_S0_high: /* high: h >= 0.8 and float_ok -> shut */
+            rc_trigger(s, RC_R1_shut);
             break;
-        case 2: /* stuck: not float_ok -> shut */
-            rc_trigger(s, RC_R1);
+        case RC_S0_stuck: /* stuck: not float_ok -> shut */
+            rc_trigger(s, RC_R1_shut);
             break;
         default:
             break;
@@ -322,7 +328,7 @@ level_status level_step(level_state *s, const level_inputs *in,
     s->r.float_ok = rc_read_bool(in->float_ok, &fault);
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 326 "level.c"
+#line 332 "level.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -374,11 +380,11 @@ const char *level_subspace_name(int task, int subspace)
     switch (task) {
     case RC_TASK_FILL_0:
         switch (subspace) {
-        case 0:
+        case RC_S0_low:
             return "low";
-        case 1:
+        case RC_S0_high:
             return "high";
-        case 2:
+        case RC_S0_stuck:
             return "stuck";
         default:
             return "";
@@ -392,11 +398,11 @@ const char *level_subspace_name(int task, int subspace)
 const char *level_reaction_name(int reaction)
 {
     switch (reaction) {
-    case RC_R0:
+    case RC_R0_open:
         return "open";
-    case RC_R1:
+    case RC_R1_shut:
         return "shut";
-    case RC_R2:
+    case RC_R2_safe:
         return "safe";
     default:
         return "";

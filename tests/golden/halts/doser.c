@@ -14,8 +14,8 @@ enum { /* tasks */
 };
 
 enum { /* reactions */
-    RC_R0 = 0, /* deliver of task dose_task */
-    RC_R1 = 1 /* purge of task dose_task */
+    RC_R0_deliver = 0, /* deliver of task dose_task */
+    RC_R1_purge = 1 /* purge of task dose_task */
 };
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
@@ -140,9 +140,9 @@ static void rc_trigger(doser_state *s, int r)
 static bool rc_next_atomic(const doser_state *s)
 {
     switch (s->reaction) {
-    case RC_R0:
+    case RC_R0_deliver:
         return rc_r0_deliver_atomic(&s->main);
-    case RC_R1:
+    case RC_R1_purge:
         return rc_r1_purge_atomic(&s->corr);
     default:
         return false;
@@ -157,18 +157,18 @@ static void rc_run(doser_state *s)
     if (s->reaction == RC_NONE) {
         switch (s->task) {
         case RC_TASK_DOSE_TASK_0:
-            s->reaction = RC_R0;
+            s->reaction = RC_R0_deliver;
             break;
         default:
             break;
         }
     }
     switch (s->reaction) {
-    case RC_R0: /* deliver */
+    case RC_R0_deliver: /* deliver */
         pos = &s->main;
         ended = rc_r0_deliver(s, pos);
         break;
-    case RC_R1: /* purge */
+    case RC_R1_purge: /* purge */
         ended = rc_r1_purge(s, pos);
         break;
     default:
@@ -179,10 +179,10 @@ static void rc_run(doser_state *s)
     if (!ended || s->fault)
         return;
     switch (s->reaction) {
-    case RC_R0: /* deliver has ended */
+    case RC_R0_deliver: /* deliver has ended */
         rc_task_ended(s);
         break;
-    case RC_R1: /* purge has ended */
+    case RC_R1_purge: /* purge has ended */
         rc_halt(s, DOSER_HALT_ERROR, 2);
         break;
     default:
@@ -192,17 +192,23 @@ static void rc_run(doser_state *s)
 
 /* ---- tasks: classify the readings, choose the reaction, run one step ------------------- */
 
+enum { /* the subspaces of task dose_task */
+    RC_S0_flow = 0,
+    RC_S0_air = 1,
+    RC_S0_dry = 2
+};
+
 /* The partition of task dose_task (spec.react:10): which subspace holds. */
 static int rc_classify_0(doser_state *s)
 {
     switch (s->v.state) {
     case 0:
-        return 0; /* flow */
+        return RC_S0_flow;
     case 1:
-        return 1; /* air */
+        return RC_S0_air;
     case 2:
     case 3:
-        return 2; /* dry */
+        return RC_S0_dry;
     default:
         return RC_FAULT;
     }
@@ -220,12 +226,12 @@ static void rc_task_0(doser_state *s, bool fault)
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
-        case 0: /* flow: state == 0 -> continue */
+        case RC_S0_flow: /* flow: state == 0 -> continue */
             break;
-        case 1: /* air: state == 1 -> purge */
-            rc_trigger(s, RC_R1);
+        case RC_S0_air: /* air: state == 1 -> purge */
+            rc_trigger(s, RC_R1_purge);
             break;
-        case 2: /* dry: state >= 2 -> halt error "reservoir empty" */
+        case RC_S0_dry: /* dry: state >= 2 -> halt error "reservoir empty" */
             rc_halt(s, DOSER_HALT_ERROR, 3);
             return;
         default:
@@ -282,7 +288,7 @@ doser_status doser_step(doser_state *s, const doser_inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 8 "spec.react"
     s->v.state = (((int64_t)s->r.empty << 1) | (int64_t)s->r.bubble);
-#line 286 "doser.c"
+#line 292 "doser.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -338,11 +344,11 @@ const char *doser_subspace_name(int task, int subspace)
     switch (task) {
     case RC_TASK_DOSE_TASK_0:
         switch (subspace) {
-        case 0:
+        case RC_S0_flow:
             return "flow";
-        case 1:
+        case RC_S0_air:
             return "air";
-        case 2:
+        case RC_S0_dry:
             return "dry";
         default:
             return "";
@@ -356,9 +362,9 @@ const char *doser_subspace_name(int task, int subspace)
 const char *doser_reaction_name(int reaction)
 {
     switch (reaction) {
-    case RC_R0:
+    case RC_R0_deliver:
         return "deliver";
-    case RC_R1:
+    case RC_R1_purge:
         return "purge";
     default:
         return "";

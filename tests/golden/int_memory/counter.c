@@ -14,8 +14,8 @@ enum { /* tasks */
 };
 
 enum { /* reactions */
-    RC_R0 = 0, /* add of task tally */
-    RC_R1 = 1 /* split of task tally */
+    RC_R0_add = 0, /* add of task tally */
+    RC_R1_split = 1 /* split of task tally */
 };
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
@@ -158,9 +158,9 @@ static void rc_trigger(counter_state *s, int r)
 static bool rc_next_atomic(const counter_state *s)
 {
     switch (s->reaction) {
-    case RC_R0:
+    case RC_R0_add:
         return rc_r0_add_atomic(&s->main);
-    case RC_R1:
+    case RC_R1_split:
         return rc_r1_split_atomic(&s->corr);
     default:
         return false;
@@ -175,18 +175,18 @@ static void rc_run(counter_state *s)
     if (s->reaction == RC_NONE) {
         switch (s->task) {
         case RC_TASK_TALLY_0:
-            s->reaction = RC_R0;
+            s->reaction = RC_R0_add;
             break;
         default:
             break;
         }
     }
     switch (s->reaction) {
-    case RC_R0: /* add */
+    case RC_R0_add: /* add */
         pos = &s->main;
         ended = rc_r0_add(s, pos);
         break;
-    case RC_R1: /* split */
+    case RC_R1_split: /* split */
         ended = rc_r1_split(s, pos);
         break;
     default:
@@ -197,10 +197,10 @@ static void rc_run(counter_state *s)
     if (!ended || s->fault)
         return;
     switch (s->reaction) {
-    case RC_R0: /* add has ended */
+    case RC_R0_add: /* add has ended */
         rc_task_ended(s);
         break;
-    case RC_R1: /* split has ended */
+    case RC_R1_split: /* split has ended */
         s->reaction = RC_NONE;
         break;
     default:
@@ -210,16 +210,21 @@ static void rc_run(counter_state *s)
 
 /* ---- tasks: classify the readings, choose the reaction, run one step ------------------- */
 
+enum { /* the subspaces of task tally */
+    RC_S0_few = 0,
+    RC_S0_many = 1
+};
+
 /* The partition of task tally (spec.react:12): which subspace holds. */
 static int rc_classify_0(counter_state *s)
 {
 #line 13 "spec.react"
     if ((s->v.per < 2))
-        return 0; /* few */
+        return RC_S0_few;
 #line 14 "spec.react"
     if ((s->v.per >= 2))
-        return 1; /* many */
-#line 223 "counter.c"
+        return RC_S0_many;
+#line 228 "counter.c"
     (void)s;
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
@@ -236,10 +241,10 @@ static void rc_task_0(counter_state *s, bool fault)
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
-        case 0: /* few: per < 2 -> continue */
+        case RC_S0_few: /* few: per < 2 -> continue */
             break;
-        case 1: /* many: per >= 2 -> split */
-            rc_trigger(s, RC_R1);
+        case RC_S0_many: /* many: per >= 2 -> split */
+            rc_trigger(s, RC_R1_split);
             break;
         default:
             break;
@@ -297,7 +302,7 @@ counter_status counter_step(counter_state *s, const counter_inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.per = (s->r.count / 8);
-#line 301 "counter.c"
+#line 306 "counter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -347,9 +352,9 @@ const char *counter_subspace_name(int task, int subspace)
     switch (task) {
     case RC_TASK_TALLY_0:
         switch (subspace) {
-        case 0:
+        case RC_S0_few:
             return "few";
-        case 1:
+        case RC_S0_many:
             return "many";
         default:
             return "";
@@ -363,9 +368,9 @@ const char *counter_subspace_name(int task, int subspace)
 const char *counter_reaction_name(int reaction)
 {
     switch (reaction) {
-    case RC_R0:
+    case RC_R0_add:
         return "add";
-    case RC_R1:
+    case RC_R1_split:
         return "split";
     default:
         return "";

@@ -14,9 +14,9 @@ enum { /* tasks */
 };
 
 enum { /* reactions */
-    RC_R0 = 0, /* regulate of task hold */
-    RC_R1 = 1, /* close_up of task hold */
-    RC_R2 = 2 /* cool of task hold */
+    RC_R0_regulate = 0, /* regulate of task hold */
+    RC_R1_close_up = 1, /* close_up of task hold */
+    RC_R2_cool = 2 /* cool of task hold */
 };
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
@@ -175,11 +175,11 @@ static void rc_trigger(guard_state *s, int r)
 static bool rc_next_atomic(const guard_state *s)
 {
     switch (s->reaction) {
-    case RC_R0:
+    case RC_R0_regulate:
         return rc_r0_regulate_atomic(&s->main);
-    case RC_R1:
+    case RC_R1_close_up:
         return rc_r1_close_up_atomic(&s->corr);
-    case RC_R2:
+    case RC_R2_cool:
         return rc_r2_cool_atomic(&s->corr);
     default:
         return false;
@@ -194,21 +194,21 @@ static void rc_run(guard_state *s)
     if (s->reaction == RC_NONE) {
         switch (s->task) {
         case RC_TASK_HOLD_0:
-            s->reaction = RC_R0;
+            s->reaction = RC_R0_regulate;
             break;
         default:
             break;
         }
     }
     switch (s->reaction) {
-    case RC_R0: /* regulate */
+    case RC_R0_regulate: /* regulate */
         pos = &s->main;
         ended = rc_r0_regulate(s, pos);
         break;
-    case RC_R1: /* close_up */
+    case RC_R1_close_up: /* close_up */
         ended = rc_r1_close_up(s, pos);
         break;
-    case RC_R2: /* cool */
+    case RC_R2_cool: /* cool */
         ended = rc_r2_cool(s, pos);
         break;
     default:
@@ -219,13 +219,13 @@ static void rc_run(guard_state *s)
     if (!ended || s->fault)
         return;
     switch (s->reaction) {
-    case RC_R0: /* regulate has ended */
+    case RC_R0_regulate: /* regulate has ended */
         rc_task_ended(s);
         break;
-    case RC_R1: /* close_up has ended */
+    case RC_R1_close_up: /* close_up has ended */
         s->reaction = RC_NONE;
         break;
-    case RC_R2: /* cool has ended */
+    case RC_R2_cool: /* cool has ended */
         s->reaction = RC_NONE;
         break;
     default:
@@ -235,17 +235,23 @@ static void rc_run(guard_state *s)
 
 /* ---- tasks: classify the readings, choose the reaction, run one step ------------------- */
 
+enum { /* the subspaces of task hold */
+    RC_S0_ok = 0,
+    RC_S0_open = 1,
+    RC_S0_burn = 2
+};
+
 /* The partition of task hold (spec.react:11): which subspace holds. */
 static int rc_classify_0(guard_state *s)
 {
 #line 12 "spec.react"
     if (((!s->r.door) && (s->r.temp <= 40.0)))
-        return 0; /* ok */
+        return RC_S0_ok;
 #line 13 "spec.react"
     if ((s->r.door && (s->r.temp <= 40.0)))
-        return 1; /* open */
-#line 248 "guard.c"
-    return 2; /* burn: otherwise */
+        return RC_S0_open;
+#line 254 "guard.c"
+    return RC_S0_burn; /* otherwise */
 }
 
 /* Task hold (spec.react:10): steps 4 to 7 of one period. */
@@ -260,13 +266,13 @@ static void rc_task_0(guard_state *s, bool fault)
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
-        case 0: /* ok: not door and temp <= 40 -> continue */
+        case RC_S0_ok: /* ok: not door and temp <= 40 -> continue */
             break;
-        case 1: /* open: door and temp <= 40 -> close_up */
-            rc_trigger(s, RC_R1);
+        case RC_S0_open: /* open: door and temp <= 40 -> close_up */
+            rc_trigger(s, RC_R1_close_up);
             break;
-        case 2: /* burn: otherwise -> cool */
-            rc_trigger(s, RC_R2);
+        case RC_S0_burn: /* burn: otherwise -> cool */
+            rc_trigger(s, RC_R2_cool);
             break;
         default:
             break;
@@ -322,14 +328,14 @@ guard_status guard_step(guard_state *s, const guard_inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 9 "spec.react"
     s->v.warm = (s->r.temp > (double)s->p.limit);
-#line 326 "guard.c"
+#line 332 "guard.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_HOLD_0:
 #line 10 "spec.react"
         if ((s->r.temp < (double)(-40))) {
-#line 333 "guard.c"
+#line 339 "guard.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -382,11 +388,11 @@ const char *guard_subspace_name(int task, int subspace)
     switch (task) {
     case RC_TASK_HOLD_0:
         switch (subspace) {
-        case 0:
+        case RC_S0_ok:
             return "ok";
-        case 1:
+        case RC_S0_open:
             return "open";
-        case 2:
+        case RC_S0_burn:
             return "burn";
         default:
             return "";
@@ -400,11 +406,11 @@ const char *guard_subspace_name(int task, int subspace)
 const char *guard_reaction_name(int reaction)
 {
     switch (reaction) {
-    case RC_R0:
+    case RC_R0_regulate:
         return "regulate";
-    case RC_R1:
+    case RC_R1_close_up:
         return "close_up";
-    case RC_R2:
+    case RC_R2_cool:
         return "cool";
     default:
         return "";

@@ -16,9 +16,9 @@ enum { /* tasks */
 };
 
 enum { /* reactions */
-    RC_R0 = 0, /* b_c of task a_b */
-    RC_R1 = 1, /* c of task a_b */
-    RC_R2 = 2 /* b_c of task a */
+    RC_R0_b_c = 0, /* b_c of task a_b */
+    RC_R1_c = 1, /* c of task a_b */
+    RC_R2_b_c = 2 /* b_c of task a */
 };
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
@@ -197,11 +197,11 @@ static void rc_trigger(rt__state *s, int r)
 static bool rc_next_atomic(const rt__state *s)
 {
     switch (s->reaction) {
-    case RC_R0:
+    case RC_R0_b_c:
         return rc_r0_b_c_atomic(&s->main);
-    case RC_R1:
+    case RC_R1_c:
         return rc_r1_c_atomic(&s->corr);
-    case RC_R2:
+    case RC_R2_b_c:
         return rc_r2_b_c_atomic(&s->main);
     default:
         return false;
@@ -216,24 +216,24 @@ static void rc_run(rt__state *s)
     if (s->reaction == RC_NONE) {
         switch (s->task) {
         case RC_TASK_A_B_0:
-            s->reaction = RC_R0;
+            s->reaction = RC_R0_b_c;
             break;
         case RC_TASK_A_1:
-            s->reaction = RC_R2;
+            s->reaction = RC_R2_b_c;
             break;
         default:
             break;
         }
     }
     switch (s->reaction) {
-    case RC_R0: /* b_c */
+    case RC_R0_b_c: /* b_c */
         pos = &s->main;
         ended = rc_r0_b_c(s, pos);
         break;
-    case RC_R1: /* c */
+    case RC_R1_c: /* c */
         ended = rc_r1_c(s, pos);
         break;
-    case RC_R2: /* b_c */
+    case RC_R2_b_c: /* b_c */
         pos = &s->main;
         ended = rc_r2_b_c(s, pos);
         break;
@@ -245,13 +245,13 @@ static void rc_run(rt__state *s)
     if (!ended || s->fault)
         return;
     switch (s->reaction) {
-    case RC_R0: /* b_c has ended */
+    case RC_R0_b_c: /* b_c has ended */
         rc_task_ended(s);
         break;
-    case RC_R1: /* c has ended */
+    case RC_R1_c: /* c has ended */
         s->reaction = RC_NONE;
         break;
-    case RC_R2: /* b_c has ended */
+    case RC_R2_b_c: /* b_c has ended */
         rc_task_ended(s);
         break;
     default:
@@ -261,19 +261,25 @@ static void rc_run(rt__state *s)
 
 /* ---- tasks: classify the readings, choose the reaction, run one step ------------------- */
 
+enum { /* the subspaces of task a_b */
+    RC_S0_calm = 0,
+    RC_S0_wild = 1,
+    RC_S0_gone = 2
+};
+
 /* The partition of task a_b (spec.react:19): which subspace holds. */
 static int rc_classify_0(rt__state *s)
 {
 #line 20 "spec.react"
     if ((s->v.char_ < 1.0))
-        return 0; /* calm */
+        return RC_S0_calm;
 #line 21 "spec.react"
     if (((s->v.char_ >= 1.0) && (!s->r.main__)))
-        return 1; /* wild */
+        return RC_S0_wild;
 #line 22 "spec.react"
     if (((s->v.char_ >= 1.0) && s->r.main__))
-        return 2; /* gone */
-#line 277 "rt_.c"
+        return RC_S0_gone;
+#line 283 "rt_.c"
     (void)s;
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
@@ -292,12 +298,12 @@ static void rc_task_0(rt__state *s, bool fault)
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
-        case 0: /* calm: char < 1 -> continue */
+        case RC_S0_calm: /* calm: char < 1 -> continue */
             break;
-        case 1: /* wild: char >= 1 and not main_ -> c */
-            rc_trigger(s, RC_R1);
+        case RC_S0_wild: /* wild: char >= 1 and not main_ -> c */
+            rc_trigger(s, RC_R1_c);
             break;
-        case 2: /* gone: char >= 1 and main_ -> halt error "* / \ "quoted\ " \ \  back ??= slash ??/ naïve ✓" */
+        case RC_S0_gone: /* gone: char >= 1 and main_ -> halt error "* / \ "quoted\ " \ \  back ??= slash ??/ naïve ✓" */
             rc_halt(s, RT__HALT_ERROR, 1);
             return;
         default:
@@ -377,7 +383,7 @@ rt__status rt__step(rt__state *s, const rt__inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 17 "spec.react"
     s->v.char_ = (s->r.in_ * s->p.double_);
-#line 381 "rt_.c"
+#line 387 "rt_.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -436,11 +442,11 @@ const char *rt__subspace_name(int task, int subspace)
     switch (task) {
     case RC_TASK_A_B_0:
         switch (subspace) {
-        case 0:
+        case RC_S0_calm:
             return "calm";
-        case 1:
+        case RC_S0_wild:
             return "wild";
-        case 2:
+        case RC_S0_gone:
             return "gone";
         default:
             return "";
@@ -454,11 +460,11 @@ const char *rt__subspace_name(int task, int subspace)
 const char *rt__reaction_name(int reaction)
 {
     switch (reaction) {
-    case RC_R0:
+    case RC_R0_b_c:
         return "b_c";
-    case RC_R1:
+    case RC_R1_c:
         return "c";
-    case RC_R2:
+    case RC_R2_b_c:
         return "b_c";
     default:
         return "";

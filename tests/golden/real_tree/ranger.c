@@ -14,10 +14,10 @@ enum { /* tasks */
 };
 
 enum { /* reactions */
-    RC_R0 = 0, /* cruise of task drive */
-    RC_R1 = 1, /* slow of task drive */
-    RC_R2 = 2, /* turn of task drive */
-    RC_R3 = 3 /* back of task drive */
+    RC_R0_cruise = 0, /* cruise of task drive */
+    RC_R1_slow = 1, /* slow of task drive */
+    RC_R2_turn = 2, /* turn of task drive */
+    RC_R3_back = 3 /* back of task drive */
 };
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
@@ -195,13 +195,13 @@ static void rc_trigger(ranger_state *s, int r)
 static bool rc_next_atomic(const ranger_state *s)
 {
     switch (s->reaction) {
-    case RC_R0:
+    case RC_R0_cruise:
         return rc_r0_cruise_atomic(&s->main);
-    case RC_R1:
+    case RC_R1_slow:
         return rc_r1_slow_atomic(&s->corr);
-    case RC_R2:
+    case RC_R2_turn:
         return rc_r2_turn_atomic(&s->corr);
-    case RC_R3:
+    case RC_R3_back:
         return rc_r3_back_atomic(&s->corr);
     default:
         return false;
@@ -216,24 +216,24 @@ static void rc_run(ranger_state *s)
     if (s->reaction == RC_NONE) {
         switch (s->task) {
         case RC_TASK_DRIVE_0:
-            s->reaction = RC_R0;
+            s->reaction = RC_R0_cruise;
             break;
         default:
             break;
         }
     }
     switch (s->reaction) {
-    case RC_R0: /* cruise */
+    case RC_R0_cruise: /* cruise */
         pos = &s->main;
         ended = rc_r0_cruise(s, pos);
         break;
-    case RC_R1: /* slow */
+    case RC_R1_slow: /* slow */
         ended = rc_r1_slow(s, pos);
         break;
-    case RC_R2: /* turn */
+    case RC_R2_turn: /* turn */
         ended = rc_r2_turn(s, pos);
         break;
-    case RC_R3: /* back */
+    case RC_R3_back: /* back */
         ended = rc_r3_back(s, pos);
         break;
     default:
@@ -244,16 +244,16 @@ static void rc_run(ranger_state *s)
     if (!ended || s->fault)
         return;
     switch (s->reaction) {
-    case RC_R0: /* cruise has ended */
+    case RC_R0_cruise: /* cruise has ended */
         rc_task_ended(s);
         break;
-    case RC_R1: /* slow has ended */
+    case RC_R1_slow: /* slow has ended */
         s->reaction = RC_NONE;
         break;
-    case RC_R2: /* turn has ended */
+    case RC_R2_turn: /* turn has ended */
         s->reaction = RC_NONE;
         break;
-    case RC_R3: /* back has ended */
+    case RC_R3_back: /* back has ended */
         s->reaction = RC_NONE;
         break;
     default:
@@ -263,19 +263,26 @@ static void rc_run(ranger_state *s)
 
 /* ---- tasks: classify the readings, choose the reaction, run one step ------------------- */
 
+enum { /* the subspaces of task drive */
+    RC_S0_free = 0,
+    RC_S0_near = 1,
+    RC_S0_close = 2,
+    RC_S0_touch = 3
+};
+
 /* The partition of task drive (spec.react:8): which subspace holds. */
 static int rc_classify_0(ranger_state *s)
 {
     if (s->r.dist < 1.0) {
         if (s->r.dist < 0.25) {
-            return 3; /* touch */
+            return RC_S0_touch;
         }
-        return 2; /* close */
+        return RC_S0_close;
     }
     if (s->r.dist < 2.0) {
-        return 1; /* near */
+        return RC_S0_near;
     }
-    return 0; /* free */
+    return RC_S0_free;
 
 }
 
@@ -291,16 +298,16 @@ static void rc_task_0(ranger_state *s, bool fault)
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
-        case 0: /* free: dist >= 2 -> continue */
+        case RC_S0_free: /* free: dist >= 2 -> continue */
             break;
-        case 1: /* near: dist >= 1 and dist < 2 -> slow */
-            rc_trigger(s, RC_R1);
+        case RC_S0_near: /* near: dist >= 1 and dist < 2 -> slow */
+            rc_trigger(s, RC_R1_slow);
             break;
-        case 2: /* close: dist >= 0.25 and dist < 1 -> turn */
-            rc_trigger(s, RC_R2);
+        case RC_S0_close: /* close: dist >= 0.25 and dist < 1 -> turn */
+            rc_trigger(s, RC_R2_turn);
             break;
-        case 3: /* touch: dist < 0.25 -> back */
-            rc_trigger(s, RC_R3);
+        case RC_S0_touch: /* touch: dist < 0.25 -> back */
+            rc_trigger(s, RC_R3_back);
             break;
         default:
             break;
@@ -353,7 +360,7 @@ ranger_status ranger_step(ranger_state *s, const ranger_inputs *in,
     s->r.dist = rc_read_real(in->dist, 0.0, 4.0, &fault);
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 357 "ranger.c"
+#line 364 "ranger.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -403,13 +410,13 @@ const char *ranger_subspace_name(int task, int subspace)
     switch (task) {
     case RC_TASK_DRIVE_0:
         switch (subspace) {
-        case 0:
+        case RC_S0_free:
             return "free";
-        case 1:
+        case RC_S0_near:
             return "near";
-        case 2:
+        case RC_S0_close:
             return "close";
-        case 3:
+        case RC_S0_touch:
             return "touch";
         default:
             return "";
@@ -423,13 +430,13 @@ const char *ranger_subspace_name(int task, int subspace)
 const char *ranger_reaction_name(int reaction)
 {
     switch (reaction) {
-    case RC_R0:
+    case RC_R0_cruise:
         return "cruise";
-    case RC_R1:
+    case RC_R1_slow:
         return "slow";
-    case RC_R2:
+    case RC_R2_turn:
         return "turn";
-    case RC_R3:
+    case RC_R3_back:
         return "back";
     default:
         return "";

@@ -15,7 +15,7 @@ enum { /* tasks */
 };
 
 enum { /* reactions */
-    RC_R0 = 0 /* go of task climb */
+    RC_R0_go = 0 /* go of task climb */
 };
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
@@ -121,14 +121,14 @@ static void rc_run(ramp_state *s)
     if (s->reaction == RC_NONE) {
         switch (s->task) {
         case RC_TASK_CLIMB_0:
-            s->reaction = RC_R0;
+            s->reaction = RC_R0_go;
             break;
         default:
             break;
         }
     }
     switch (s->reaction) {
-    case RC_R0: /* go */
+    case RC_R0_go: /* go */
         pos = &s->main;
         ended = rc_r0_go(s, pos);
         break;
@@ -140,7 +140,7 @@ static void rc_run(ramp_state *s)
     if (!ended || s->fault)
         return;
     switch (s->reaction) {
-    case RC_R0: /* go has ended */
+    case RC_R0_go: /* go has ended */
         rc_task_ended(s);
         break;
     default:
@@ -270,7 +270,7 @@ const char *ramp_subspace_name(int task, int subspace)
 const char *ramp_reaction_name(int reaction)
 {
     switch (reaction) {
-    case RC_R0:
+    case RC_R0_go:
         return "go";
     default:
         return "";

@@ -18,10 +18,10 @@ enum { /* tasks */
 };
 
 enum { /* reactions */
-    RC_R0 = 0, /* forward of task out */
-    RC_R1 = 1, /* pause of task rest */
-    RC_R2 = 2, /* backward of task back */
-    RC_R3 = 3 /* tally of task count */
+    RC_R0_forward = 0, /* forward of task out */
+    RC_R1_pause = 1, /* pause of task rest */
+    RC_R2_backward = 2, /* backward of task back */
+    RC_R3_tally = 3 /* tally of task count */
 };
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
@@ -169,35 +169,35 @@ static void rc_run(shuttle_state *s)
     if (s->reaction == RC_NONE) {
         switch (s->task) {
         case RC_TASK_OUT__0:
-            s->reaction = RC_R0;
+            s->reaction = RC_R0_forward;
             break;
         case RC_TASK_REST_1:
-            s->reaction = RC_R1;
+            s->reaction = RC_R1_pause;
             break;
         case RC_TASK_BACK_2:
-            s->reaction = RC_R2;
+            s->reaction = RC_R2_backward;
             break;
         case RC_TASK_COUNT_3:
-            s->reaction = RC_R3;
+            s->reaction = RC_R3_tally;
             break;
         default:
             break;
         }
     }
     switch (s->reaction) {
-    case RC_R0: /* forward */
+    case RC_R0_forward: /* forward */
         pos = &s->main;
         ended = rc_r0_forward(s, pos);
         break;
-    case RC_R1: /* pause */
+    case RC_R1_pause: /* pause */
         pos = &s->main;
         ended = rc_r1_pause(s, pos);
         break;
-    case RC_R2: /* backward */
+    case RC_R2_backward: /* backward */
         pos = &s->main;
         ended = rc_r2_backward(s, pos);
         break;
-    case RC_R3: /* tally */
+    case RC_R3_tally: /* tally */
         pos = &s->main;
         ended = rc_r3_tally(s, pos);
         break;
@@ -209,16 +209,16 @@ static void rc_run(shuttle_state *s)
     if (!ended || s->fault)
         return;
     switch (s->reaction) {
-    case RC_R0: /* forward has ended */
+    case RC_R0_forward: /* forward has ended */
         rc_task_ended(s);
         break;
-    case RC_R1: /* pause has ended */
+    case RC_R1_pause: /* pause has ended */
         rc_task_ended(s);
         break;
-    case RC_R2: /* backward has ended */
+    case RC_R2_backward: /* backward has ended */
         rc_task_ended(s);
         break;
-    case RC_R3: /* tally has ended */
+    case RC_R3_tally: /* tally has ended */
         rc_task_ended(s);
         break;
     default:
@@ -400,13 +400,13 @@ const char *shuttle_subspace_name(int task, int subspace)
 const char *shuttle_reaction_name(int reaction)
 {
     switch (reaction) {
-    case RC_R0:
+    case RC_R0_forward:
         return "forward";
-    case RC_R1:
+    case RC_R1_pause:
         return "pause";
-    case RC_R2:
+    case RC_R2_backward:
         return "backward";
-    case RC_R3:
+    case RC_R3_tally:
         return "tally";
     default:
         return "";
