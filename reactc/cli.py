@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from . import __version__
@@ -84,6 +85,13 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_USAGE
     except KeyboardInterrupt:
         return 130
+    except Exception as e:  # noqa: BLE001 - a compiler bug: say so, in one paragraph
+        if os.environ.get("REACTC_TRACEBACK"):
+            raise
+        print(f"reactc: internal error: {type(e).__name__}: {e}\n"
+              "This is a bug in reactc, not in your spec. Please report it with the spec; "
+              "REACTC_TRACEBACK=1 shows where it happened.", file=sys.stderr)
+        return EXIT_USAGE
 
 
 if __name__ == "__main__":

@@ -49,3 +49,18 @@ def test_installed_package_checks_from_elsewhere(wheel: Path, tmp_path: Path) ->
     assert lines[0].startswith(str(target)), "imported the checkout, not the installed wheel"
     assert "_data" in lines[1]
     assert "conveyor.react: ok (3 tasks)" in run.stdout
+
+
+def test_a_compiler_bug_is_reported_without_a_traceback(monkeypatch, capsys) -> None:
+    """An internal failure says it is a bug in reactc, in a paragraph, not a traceback."""
+    from reactc import cli
+
+    def broken(path: str):
+        raise AssertionError("lowering lost a reaction")
+
+    monkeypatch.setattr(cli, "front_end", broken)
+    monkeypatch.delenv("REACTC_TRACEBACK", raising=False)
+    assert cli.main(["check", str(ROOT / "examples/conveyor/conveyor.react")]) == 2
+    err = capsys.readouterr().err
+    assert "internal error: AssertionError: lowering lost a reaction" in err
+    assert "bug in reactc" in err and "Traceback" not in err
