@@ -28,6 +28,8 @@ def test_wheel_ships_data(wheel: Path) -> None:
                    "reactc/_data/templates/main.c", "reactc/_data/runtime/include/rt.h",
                    "reactc/_data/runtime/Makefile", "reactc/cli.py"):
         assert needed in names, needed
+    built = [n for n in names if "/build" in n or n.endswith((".a", ".o", ".pyc"))]
+    assert built == [], f"build outputs in the wheel: {built[:5]}"
 
 
 def test_installed_package_checks_from_elsewhere(wheel: Path, tmp_path: Path) -> None:
