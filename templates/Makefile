@@ -8,8 +8,14 @@ CC ?= cc
 CFLAGS ?= -std=c99 -O2 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror
 LDLIBS ?= -lreactc_rt -lreactc_sim -lstdc++ -lm
 SAN ?=
+# Your own backends (real hardware), each one C file implementing rt_backend_ops_t:
+#   make BACKENDS=rt_backend_mybot BACKEND_SRC=/path/to/rt_mybot.c
+# They are listed after sim and replay, so a robot moves only when --backend names it.
+BACKENDS ?=
+BACKEND_SRC ?=
+BACKEND_OBJ := $(addsuffix .o,$(basename $(notdir $(BACKEND_SRC))))
 
-.PHONY: all runtime clean
+.PHONY: all runtime clean FORCE
 
 all: {{ c.prefix }}
 
@@ -19,11 +25,25 @@ runtime:
 {{ c.prefix }}.o: {{ c.prefix }}.c {{ c.prefix }}.h
 	$(CC) $(CFLAGS) -c {{ c.prefix }}.c -o $@
 
-main.o: main.c {{ c.prefix }}.h
-	$(CC) $(CFLAGS) -I$(RC_RUNTIME)/include -c main.c -o $@
+# backends.h declares BACKENDS for main.c; rewritten only when the list changes.
+backends.h: FORCE
+	@{ echo '/* backends.h - written by make from BACKENDS; do not edit. */'; \
+	  for b in $(BACKENDS); do echo "extern const rt_backend_ops_t $$b;"; done; \
+	  printf '#define RC_EXTRA_BACKENDS '; for b in $(BACKENDS); do printf ', &%s' "$$b"; done; \
+	  echo; } > $@.tmp
+	@if cmp -s $@.tmp $@; then rm -f $@.tmp; else mv $@.tmp $@; fi
 
-{{ c.prefix }}: {{ c.prefix }}.o main.o runtime
-	$(CC) $(CFLAGS) -o $@ {{ c.prefix }}.o main.o -L$(RC_BUILD) $(LDLIBS)
+main.o: main.c {{ c.prefix }}.h backends.h
+	$(CC) $(CFLAGS) -DRC_BACKENDS_H -I$(RC_RUNTIME)/include -c main.c -o $@
+
+define backend_rule
+$(basename $(notdir $(1))).o: $(1)
+	$$(CC) $$(CFLAGS) -I$$(RC_RUNTIME)/include -c $(1) -o $$@
+endef
+$(foreach src,$(BACKEND_SRC),$(eval $(call backend_rule,$(src))))
+
+{{ c.prefix }}: {{ c.prefix }}.o main.o $(BACKEND_OBJ) runtime
+	$(CC) $(CFLAGS) -o $@ {{ c.prefix }}.o main.o $(BACKEND_OBJ) -L$(RC_BUILD) $(LDLIBS)
 
 clean:
-	rm -f {{ c.prefix }} {{ c.prefix }}.o main.o
+	rm -f {{ c.prefix }} {{ c.prefix }}.o main.o backends.h $(BACKEND_OBJ)

@@ -10,6 +10,15 @@
 
 #include <stddef.h>
 
+/* Backends beyond sim and replay: the generated Makefile writes backends.h from its
+ * BACKENDS variable (make BACKENDS=rt_backend_mybot BACKEND_SRC=rt_mybot.c). */
+#ifdef RC_BACKENDS_H
+#include "backends.h"
+#endif
+#ifndef RC_EXTRA_BACKENDS
+#define RC_EXTRA_BACKENDS
+#endif
+
 static void ctl_reset(void *state, const double *initial)
 {
     {{ c.prefix }}_outputs o;
@@ -119,7 +128,7 @@ int main(int argc, char **argv)
 {% endfor %}
         {NULL, RT_REAL, 0.0}
     };
-    static const rt_backend_ops_t *const backends[] = {&rt_backend_sim, &rt_backend_replay};
+    static const rt_backend_ops_t *const backends[] = {&rt_backend_sim, &rt_backend_replay RC_EXTRA_BACKENDS};
     rt_controller_t ctl;
     {{ c.prefix }}_state state;
 
