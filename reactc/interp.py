@@ -98,6 +98,8 @@ class Interpreter:
         v = next((p for p in self.c.params if p.name == name), None)
         if v is None:
             raise KeyError(name)
+        if v.lo_value is not None and not (v.lo_value <= value <= v.hi_value):  # type: ignore[operator]
+            raise ValueError(f"param {name} is declared in [{v.lo_value} .. {v.hi_value}]")
         if v.ty == "bool":
             if value not in (0.0, 1.0):
                 raise ValueError(f"param {name} is bool: 0 or 1")

@@ -318,8 +318,13 @@ class _Lowerer:
         for p in spec.params:
             ty = m.symbols[p.name].ty.kind  # type: ignore[union-attr]
             v = m.param_defaults[p.name]
+            pty: Ty = m.symbols[p.name].ty  # type: ignore[assignment]
+            lo_v = float(pty.lo) if pty.lo is not None else None
+            hi_v = float(pty.hi) if pty.hi is not None else None
             out.params.append(ir.Value(p.name, mangle(p.name), ty, CTYPE[ty], c_literal(v, ty), v, p.span.line,
-                                       default_c=c_real(float(v))))
+                                       lo=c_real(lo_v) if lo_v is not None else None,
+                                       hi=c_real(hi_v) if hi_v is not None else None,
+                                       lo_value=lo_v, hi_value=hi_v, default_c=c_real(float(v))))
         edge = {x.args[0].name for x in self._all_exprs() if isinstance(x, A.Call)  # type: ignore[attr-defined]
                 and x.func in ("rise", "fall")}
         for r in spec.receptors:

@@ -511,6 +511,10 @@ def _syntax_error(text: str, e: lark.exceptions.UnexpectedInput, diags: Diagnost
             span = Span(last, col, last, col + 1)
         else:
             span = _tok_span(tok)
+        word = str(tok)
+        if set(e.expected) == {"NAME"} and re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", word) and tok.type != "NAME":
+            diags.error(span, f"'{word}' is a reserved word and cannot be used as a name")
+            return
         diags.error(span, f"unexpected {_found(tok)}; expected {_expected_list(e.expected)}")
     elif isinstance(e, lark.exceptions.UnexpectedCharacters):
         ch = text[e.pos_in_stream] if e.pos_in_stream < len(text) else "?"

@@ -416,6 +416,10 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
 {
 {% for v in c.params %}
     if (strcmp(name, "{{ v.name }}") == 0) {
+{% if v.lo is not none %}
+        if (!(value >= {{ v.lo }} && value <= {{ v.hi }}))
+            return -1; /* outside the declared range */
+{% endif %}
 {% if v.ty == "bool" %}
         if (value != 0.0 && value != 1.0)
             return -1;

@@ -207,8 +207,8 @@ static int start(run_t *r)
     r->ctl->reset(r->state, r->initial);
     for (i = 0; i < r->ctl->n_params; i++)
         if (r->param_given[i] && r->ctl->set_param(r->state, i, r->param_values[i]) < 0)
-            return fail(r, "bad --set: %s rejects the value of param '%s'", r->ctl->name,
-                        r->ctl->params[i].name);
+            return fail(r, "bad --set: %s rejects %s=%.17g (outside the param's declared range?)",
+                        r->ctl->name, r->ctl->params[i].name, r->param_values[i]);
     return CONTINUE;
 }
 

@@ -129,7 +129,7 @@ def test_set_params_change_behaviour(echo_bin: Path, tmp_path: Path) -> None:
     ("gain=nan", "bad --set gain=nan: param 'gain' is real, 'nan' is not a finite number"),
     ("gain=", "bad --set gain=: param 'gain' is real, '' is not a finite number"),
     ("gain= 1", "bad --set gain= 1: param 'gain' is real, ' 1' is not a finite number"),
-    ("limit=0", "bad --set: echo rejects the value of param 'limit'"),
+    ("limit=0", "bad --set: echo rejects limit=0 (outside the param's declared range?)"),
     ("limit", "bad --set 'limit': expected NAME=VALUE"),
     ("=3", "bad --set '=3': expected NAME=VALUE"),
 ])
