@@ -18,6 +18,15 @@ CC ?= cc
 CXX ?= g++
 AR ?= ar
 EIGEN_INC ?=
+# Not given: the cmeel-eigen wheel of the checkout's .venv, else a system Eigen.
+ifeq ($(strip $(EIGEN_INC)),)
+EIGEN_INC := $(shell $(firstword $(wildcard $(HERE)/../.venv/bin/python) python3) -c "import cmeel, pathlib; \
+p = pathlib.Path(cmeel.__file__).resolve().parent.parent / 'cmeel.prefix/include/eigen3'; \
+print(p if (p / 'Eigen/Core').is_file() else '')" 2>/dev/null)
+endif
+ifeq ($(strip $(EIGEN_INC)),)
+EIGEN_INC := $(firstword $(wildcard /usr/include/eigen3 /usr/local/include/eigen3))
+endif
 
 CFLAGS_RT := -std=c99 -O2 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror \
              $(SANFLAGS) -I$(HERE)/include

@@ -3,7 +3,7 @@
 # builds build/handwritten (SAN=1: build/san/handwritten, against runtime/build-san).
 
 RUNTIME := ../../runtime
-PYTHON ?= python3
+PYTHON ?= $(firstword $(wildcard ../../.venv/bin/python) python3)
 CC ?= cc
 
 # Eigen: given, else the cmeel-eigen wheel of an importable cmeel, else a system Eigen.
