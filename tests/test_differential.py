@@ -11,7 +11,7 @@ intervals, or over an int receptor; some with a `fault` rule; reactions of `step
 `atomic step`, `steps N as i`, `repeat`; correctives with `then halt ...`; memories
 updated by `on rise/fall` handlers and in steps; real and int expressions. The inputs
 are bools (rarely not 0/1), reals mostly inside the declared range, sometimes outside,
-sometimes NaN. Default: 40 specs x 5 inputs; `--many`: 200 specs x 5 inputs.
+sometimes NaN. Default: 50 specs x 5 inputs; `--many`: 200 specs x 5 inputs.
 """
 
 from __future__ import annotations
