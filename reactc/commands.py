@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import io
 import json
 import os
 import subprocess
@@ -177,7 +178,7 @@ def cmd_interp(args: argparse.Namespace) -> int:
         return EXIT_SPEC
     controller = lower(model, args.spec, source.text)
     params = _parse_sets(args.set)
-    out = open(args.trace, "w", newline="") if args.trace else None
+    out = io.StringIO() if args.trace else None
     try:
         code = interp.run(controller, args.input, out, params)
     except interp.InputError as e:
@@ -186,9 +187,11 @@ def cmd_interp(args: argparse.Namespace) -> int:
         raise _usage_error(f"--set: {e}") from None
     except OSError as e:
         raise _usage_error(f"cannot read {args.input}: {e.strerror or e}") from None
-    finally:
-        if out is not None:
-            out.close()
+    if out is not None:  # like the binary: the trace appears whole, or not at all
+        try:
+            write_atomically({Path(args.trace).name: out.getvalue()}, Path(args.trace).parent)
+        except OSError as e:
+            raise _usage_error(f"cannot write {args.trace}: {e}") from None
     return code
 
 

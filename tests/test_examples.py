@@ -41,3 +41,15 @@ def test_example_binary_and_interpreter_agree(replay: Path, runtime_build: Path,
     rows = c_trace.read_text().splitlines()
     assert rows[0].startswith("t,task,subspace,reaction,step,")
     assert len(rows) > 2
+
+
+def test_interpreter_trace_is_whole_or_untouched(tmp_path: Path) -> None:
+    """Like the binary: malformed input is exit 2 with file:line, and the old trace stays."""
+    spec = ROOT / "examples" / "distance" / "distance.react"
+    bad, trace = tmp_path / "bad.csv", tmp_path / "trace.csv"
+    bad.write_text("t,range\n0,0.5\n0.01,abc\n")
+    trace.write_text("an earlier trace\n")
+    done = _reactc("interp", str(spec), "--input", str(bad), "--trace", str(trace), cwd=ROOT)
+    assert done.returncode == 2
+    assert f"{bad}:3: column 'range': 'abc' is not a number" in done.stderr
+    assert trace.read_text() == "an earlier trace\n"
