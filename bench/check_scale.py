@@ -75,13 +75,14 @@ def wall(path: Path, runs: int) -> tuple[float, int]:
 
 
 def in_process(path: Path, runs: int) -> float:
-    from reactc.cli import front_end
+    from reactc.driver import front_end
 
     front_end(str(path))  # warm: grammar built, z3 imported
     times = []
     for _ in range(runs):
         t = time.perf_counter()
-        _, diags, model = front_end(str(path))
+        fe = front_end(str(path))
+        _, diags, model = fe.source, fe.diags, fe.model
         times.append(time.perf_counter() - t)
         assert model is not None and not diags.items, [d.message for d in diags.items][:5]
     return statistics.median(times)

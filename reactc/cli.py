@@ -1,51 +1,39 @@
-"""The `reactc` command: check, compile, build and run specs (exit 0 ok, 1 spec errors, 2 usage)."""
+"""The `reactc` command: check, compile, build, run and interpret specs.
+Exit 0 ok, 1 the spec has errors, 2 usage or environment error (driver.EXIT_*)."""
 
 from __future__ import annotations
 
 import argparse
+import io
+import json
 import os
+import subprocess
 import sys
+import tempfile
+from pathlib import Path
 
 from . import __version__
-from .checks import check
-from .checks.model import Model
-from .diagnostics import Diagnostics, render_all
-from .parser import parse
-from .source import Source
-
-EXIT_OK, EXIT_SPEC, EXIT_USAGE = 0, 1, 2
+from .build import cached_binary, compile_to, make
+from .cnames import mangle
+from .driver import EXIT_OK, EXIT_SPEC, EXIT_USAGE, FrontEnd, UsageError, front_end
+from .emit import write_atomically
 
 
-class UsageError(Exception):
-    """A problem with how reactc was called or with its environment (exit 2)."""
-
-
-def front_end(path: str) -> tuple[Source, Diagnostics, Model | None]:
-    """Read, parse and check one spec. Raises UsageError if the file cannot be read."""
-    try:
-        source = Source.read(path)
-    except OSError as e:
-        raise UsageError(f"cannot read {path}: {e.strerror or e}") from None
-    diags = Diagnostics()
-    spec = parse(source, diags)
-    model = check(spec, diags) if spec is not None else None
-    return source, diags, model
-
-
-def report(source: Source, diags: Diagnostics) -> None:
-    if diags.items:
-        print(render_all(source, diags), file=sys.stderr)
+def _checked(path: str) -> FrontEnd:
+    """The front end of one spec, its diagnostics printed."""
+    fe = front_end(path)
+    fe.report()
+    return fe
 
 
 def cmd_check(args: argparse.Namespace) -> int:
     status = EXIT_OK
     for path in args.specs:
-        source, diags, model = front_end(path)
-        report(source, diags)
-        if model is None:
+        fe = _checked(path)
+        if fe.model is None:
             status = EXIT_SPEC
         elif not args.quiet:
-            n_tasks, n_warn = len(model.spec.tasks), len(diags.warnings)
+            n_tasks, n_warn = len(fe.model.spec.tasks), len(fe.diags.warnings)
             parts = [f"{n_tasks} task{'s' if n_tasks != 1 else ''}"]
             if n_warn:
                 parts.append(f"{n_warn} warning{'s' if n_warn != 1 else ''}")
@@ -53,20 +41,156 @@ def cmd_check(args: argparse.Namespace) -> int:
     return status
 
 
+def _compiled(args: argparse.Namespace) -> FrontEnd:
+    """Check the spec and, when it has no errors, write its files to args.output."""
+    fe = _checked(args.spec)
+    if fe.model is not None:
+        compile_to(fe, Path(args.output), not args.no_line)
+    return fe
+
+
+def cmd_compile(args: argparse.Namespace) -> int:
+    return EXIT_OK if _compiled(args).model is not None else EXIT_SPEC
+
+
+def cmd_build(args: argparse.Namespace) -> int:
+    fe = _compiled(args)
+    if fe.model is None:
+        return EXIT_SPEC
+    binary = make(Path(args.output), mangle(fe.model.spec.name))
+    if not args.quiet:
+        print(f"built {binary}")
+    return EXIT_OK
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    fe = _checked(args.spec)
+    if fe.model is None:
+        return EXIT_SPEC
+    binary, built = cached_binary(fe, mangle(fe.model.spec.name))
+    if built:
+        print(f"reactc: compiled {args.spec} and built {binary}", file=sys.stderr)
+    cmd = [str(binary), "--backend", args.backend]
+    for flag in ("scenario", "input", "trace"):
+        value = getattr(args, flag)
+        if value is not None:
+            cmd += [f"--{flag}", value]
+    for kv in args.set or []:
+        cmd += ["--set", kv]
+    report, private = args.report, None
+    if report is None and args.backend == "sim":  # read back for the outcome line, then dropped
+        fd, private = tempfile.mkstemp(prefix="reactc-report-", suffix=".json")
+        os.close(fd)
+        report = private
+    try:
+        for path in (args.trace, args.report):
+            if path and os.path.dirname(path):
+                os.makedirs(os.path.dirname(path), exist_ok=True)
+        if report is not None:
+            cmd += ["--report", report]
+        code = subprocess.run(cmd).returncode
+        if report is not None and code != EXIT_USAGE:
+            _summarise(report, args.trace, shown=args.report is not None)
+    finally:
+        if private is not None:
+            os.unlink(private)
+    return code
+
+
+def _summarise(report: str, trace: str | None, shown: bool) -> None:
+    try:
+        data = json.loads(Path(report).read_text())
+    except (OSError, ValueError):
+        return
+    parts = [f"outcome: {data.get('outcome')}"]
+    if "impact" in data:
+        parts.append("impact" if data["impact"] else "no impact")
+    if "cycles" in data:
+        parts.append(f"{data['cycles']} periods")
+    print(", ".join(parts))
+    if trace:
+        print(f"trace: {trace}")
+    if shown:
+        print(f"report: {report}")
+
+
+def _parse_sets(pairs: list[str] | None) -> dict[str, float]:
+    out = {}
+    for kv in pairs or []:
+        name, sep, value = kv.partition("=")
+        try:
+            if not sep or not name:
+                raise ValueError
+            out[name] = {"true": 1.0, "false": 0.0}[value] if value in ("true", "false") else float(value)
+        except ValueError:
+            raise UsageError(f"--set {kv}: expected NAME=NUMBER") from None
+    return out
+
+
+def cmd_interp(args: argparse.Namespace) -> int:
+    from . import interp
+    from .lower import lower
+
+    fe = _checked(args.spec)
+    if fe.model is None:
+        return EXIT_SPEC
+    controller = lower(fe.model, args.spec, fe.source.text)
+    params = _parse_sets(args.set)
+    out = io.StringIO() if args.trace else None
+    try:
+        code = interp.run(controller, args.input, out, params)
+    except (interp.InputError, interp.ParamError) as e:
+        raise UsageError(str(e)) from None
+    except OSError as e:
+        raise UsageError(f"cannot read {args.input}: {e.strerror or e}") from None
+    if out is not None:  # like the binary: the trace appears whole, or not at all
+        try:
+            write_atomically({Path(args.trace).name: out.getvalue()}, Path(args.trace).parent)
+        except OSError as e:
+            raise UsageError(f"cannot write {args.trace}: {e}") from None
+    return code
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="reactc", description="Compile reaction specs to C controllers.")
     p.add_argument("--version", action="version", version=f"reactc {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
+
     c = sub.add_parser("check", help="check specs and print diagnostics")
     c.add_argument("specs", nargs="+", metavar="SPEC")
     c.add_argument("-q", "--quiet", action="store_true", help="print only diagnostics")
     c.set_defaults(func=cmd_check)
-    from . import commands  # the compile/build/run commands live beside the emitter
 
-    commands.add_commands(sub)
+    c = sub.add_parser("compile", help="write DIR/<name>.h, <name>.c, main.c and Makefile")
+    c.add_argument("spec", metavar="SPEC")
+    c.add_argument("-o", "--output", required=True, metavar="DIR")
+    c.add_argument("--no-line", action="store_true", help="emit no #line directives")
+    c.set_defaults(func=cmd_compile)
+
+    b = sub.add_parser("build", help="compile, then make: the binary is DIR/<name>")
+    b.add_argument("spec", metavar="SPEC")
+    b.add_argument("-o", "--output", required=True, metavar="DIR")
+    b.add_argument("--no-line", action="store_true", help="emit no #line directives")
+    b.add_argument("-q", "--quiet", action="store_true")
+    b.set_defaults(func=cmd_build)
+
+    r = sub.add_parser("run", help="build into a cache and run against a backend")
+    r.add_argument("spec", metavar="SPEC")
+    r.add_argument("--backend", default="sim", choices=["sim", "replay"])
+    r.add_argument("--scenario", metavar="F")
+    r.add_argument("--input", metavar="F")
+    r.add_argument("--trace", metavar="F")
+    r.add_argument("--report", metavar="F")
+    r.add_argument("--set", action="append", metavar="NAME=VALUE")
+    r.set_defaults(func=cmd_run)
+
+    i = sub.add_parser("interp", help="run the reference interpreter on a replay input")
+    i.add_argument("spec", metavar="SPEC")
+    i.add_argument("--input", required=True, metavar="F")
+    i.add_argument("--trace", metavar="F")
+    i.add_argument("--set", action="append", metavar="NAME=VALUE")
+    i.set_defaults(func=cmd_interp)
     return p
-
-
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -30,15 +30,18 @@ class Diagnostics:
     """What a phase found. Passes add to it; they never print and never raise."""
 
     items: list[Diagnostic] = field(default_factory=list)
+    _seen: set[Diagnostic] = field(default_factory=set, repr=False)
+
+    def _add(self, d: Diagnostic) -> None:
+        if d not in self._seen:  # two passes that meet the same fault say it once
+            self._seen.add(d)
+            self.items.append(d)
 
     def error(self, span: Span, message: str, *notes: Note) -> None:
-        self.items.append(Diagnostic("error", span, message, tuple(notes)))
+        self._add(Diagnostic("error", span, message, tuple(notes)))
 
     def warning(self, span: Span, message: str, *notes: Note) -> None:
-        self.items.append(Diagnostic("warning", span, message, tuple(notes)))
-
-    def extend(self, other: "Diagnostics") -> None:
-        self.items.extend(other.items)
+        self._add(Diagnostic("warning", span, message, tuple(notes)))
 
     @property
     def has_errors(self) -> bool:

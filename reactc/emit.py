@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import dataclasses
 import os
-import re
 import shutil
 import tempfile
 from dataclasses import dataclass
@@ -13,10 +11,10 @@ from pathlib import Path
 import jinja2
 
 from . import ir
+from .cnames import make_value
 from .resources import eigen_include, runtime_dir, templates_dir
 
 _KINDS = {"bool": "RT_BOOL", "int": "RT_INT", "real": "RT_REAL"}
-_HELPER = re.compile(r"\b(rc_[a-z_]+)\(")
 
 
 @dataclass(frozen=True)
@@ -42,20 +40,6 @@ def _restore_lines(text: str, filename: str) -> str:
     return "\n".join(out)
 
 
-def c_helpers(node: object, found: set[str] | None = None) -> set[str]:
-    """The rc_ helper functions that the IR's C text calls, so only those are emitted."""
-    found = set() if found is None else found
-    if isinstance(node, str):
-        found.update(_HELPER.findall(node))
-    elif isinstance(node, (list, tuple)):
-        for x in node:
-            c_helpers(x, found)
-    elif dataclasses.is_dataclass(node):
-        for f in dataclasses.fields(node):
-            c_helpers(getattr(node, f.name), found)
-    return found
-
-
 def output_columns(c: ir.Controller) -> list[Column]:
     cols = []
     for e in c.effectors:
@@ -70,8 +54,9 @@ def render(c: ir.Controller, runtime_build: str | None = None) -> dict[str, str]
     """Every file of the controller, by file name, as text. Pure and reproducible."""
     env = _env()
     rt = runtime_dir()
-    ctx = dict(c=c, kinds=_KINDS, helpers=c_helpers(c), outputs=output_columns(c), runtime_dir=str(rt),
-               runtime_build=runtime_build or str(rt / "build"), eigen_inc=str(eigen_include() or ""))
+    ctx = dict(c=c, kinds=_KINDS, outputs=output_columns(c), runtime_dir=make_value(str(rt)),
+               runtime_build=make_value(runtime_build or str(rt / "build")),
+               eigen_inc=make_value(str(eigen_include() or "")))
     files = {}
     for template, name in (("controller.h", f"{c.prefix}.h"), ("controller.c", f"{c.prefix}.c"),
                            ("main.c", "main.c"), ("Makefile", "Makefile")):

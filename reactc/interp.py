@@ -1,11 +1,11 @@
 """The reference interpreter: executes the IR in Python, period by period, with the
-semantics of LANGUAGE.md ("Execution, one period"). It is the executable definition the
+semantics of docs/semantics.md ("one period"). It is the executable definition the
 generated C must agree with, trace row for trace row.
 
 It shares with the C only the lowered IR (structure and expression texts printed from the
-same typed AST); the period loop, reaction bookkeeping and classification are written
-here again from the language reference, so a differential test compares two
-implementations."""
+same typed AST) and the language's arithmetic (reactc.expr); the period loop, reaction
+bookkeeping and classification are written here again from the language reference, so
+a differential test compares two implementations."""
 
 from __future__ import annotations
 
@@ -16,41 +16,13 @@ from pathlib import Path
 from typing import IO, Iterable, Iterator
 
 from . import ir
-from .checks.consteval import c_div, c_mod
-from .checks.pyexpr import RUNTIME
+from .expr.arith import runtime
+from .expr.literals import trace_real, trace_value
 
 RUNNING, HALT_OK, HALT_ERROR, FAULT = "running", "ok", "error", "fault"
 EXIT = {HALT_OK: 0, HALT_ERROR: 1, FAULT: 3}
 EXIT_END = 4
 _FAULT_SUB = "fault"
-
-
-def fmt_real(x: float) -> str:
-    """A real as the runtime's trace writer prints it (%.17g, nan, inf, -inf)."""
-    if math.isnan(x):
-        return "nan"
-    if math.isinf(x):
-        return "inf" if x > 0 else "-inf"
-    return "%.17g" % x
-
-
-def fmt_value(x, kind: str) -> str:
-    if kind == "bool":
-        return "1" if x else "0"
-    if kind == "int":
-        return str(int(x))
-    return fmt_real(float(x))
-
-
-def _rounding(f):
-    """floor/ceil as C computes them: a double, keeping the sign of a zero result
-    (ceil(-0.5) and floor(-0.0) are -0.0; Python's math.ceil returns the int 0)."""
-    def g(x: float) -> float:
-        if math.isnan(x) or math.isinf(x) or x == 0:
-            return x
-        r = float(f(x))
-        return math.copysign(r, x) if r == 0 else r
-    return g
 
 
 @dataclass
@@ -64,6 +36,10 @@ class InputError(Exception):
     """A malformed replay input: the message names the file and line."""
 
 
+class ParamError(Exception):
+    """A --set the controller refuses: an unknown name or a value it cannot take."""
+
+
 class Interpreter:
     """One controller instance. step() runs one period and returns the status."""
 
@@ -71,9 +47,8 @@ class Interpreter:
         self.c = c
         self.code: dict[str, object] = {}
         self.reactions = {r.id: r for r in c.reactions}
-        self.ns: dict[str, object] = dict(RUNTIME)
-        self.ns.update(c_div=self._div, c_mod=self._mod, DT=c.period,
-                       c_floor=_rounding(math.floor), c_ceil=_rounding(math.ceil))
+        self.ns: dict[str, object] = runtime(on_fault=self._fault)
+        self.ns["DT"] = c.period
         self.reset(initial or {})
 
     # ---- set-up ----------------------------------------------------------------------
@@ -97,32 +72,24 @@ class Interpreter:
     def set_param(self, name: str, value: float) -> None:
         v = next((p for p in self.c.params if p.name == name), None)
         if v is None:
-            raise KeyError(name)
+            raise ParamError(f"'{name}' is not a param of {self.c.name}")
         if v.lo_value is not None and not (v.lo_value <= value <= v.hi_value):  # type: ignore[operator]
-            raise ValueError(f"param {name} is declared in [{v.lo_value} .. {v.hi_value}]")
+            raise ParamError(f"param {name} is declared in [{v.lo_value} .. {v.hi_value}]")
         if v.ty == "bool":
             if value not in (0.0, 1.0):
-                raise ValueError(f"param {name} is bool: 0 or 1")
+                raise ParamError(f"param {name} is bool: 0 or 1")
             self.P[name] = value == 1.0
         elif v.ty == "int":
-            if value != math.floor(value):
-                raise ValueError(f"param {name} is int")
+            if not (-9.0e18 <= value <= 9.0e18) or value != math.floor(value):
+                raise ParamError(f"param {name} is int")
             self.P[name] = int(value)
         else:
             self.P[name] = float(value)
 
     # ---- helpers ---------------------------------------------------------------------
-    def _div(self, a: int, b: int) -> int:
-        if b == 0 or (b == -1 and a == -(2**63)):
-            self.arith_fault = True
-            return 0
-        return c_div(a, b)
-
-    def _mod(self, a: int, b: int) -> int:
-        if b == 0 or (b == -1 and a == -(2**63)):
-            self.arith_fault = True
-            return 0
-        return c_mod(a, b)
+    def _fault(self, reason: str) -> None:
+        """An int operation faulted: it gave 0, the step goes on, the period ends in a fault."""
+        self.arith_fault = True
 
     def eval(self, e: ir.Expr):
         code = self.code.get(e.py)
@@ -133,7 +100,9 @@ class Interpreter:
     def assign(self, a: ir.Assign) -> None:
         space = {"memory": self.M, "effector": self.E, "param": self.P}[a.place.kind]
         value = self.eval(a.expr)
-        if a.op == "+=":
+        if a.op != "=" and a.place.ty == "int":  # the increment can overflow, as in C
+            value = self.ns["i_add" if a.op == "+=" else "i_sub"](space[a.place.name], value)  # type: ignore[operator]
+        elif a.op == "+=":
             value = space[a.place.name] + value
         elif a.op == "-=":
             value = space[a.place.name] - value
@@ -160,6 +129,8 @@ class Interpreter:
             self.enter(outcome.task)
         elif outcome.kind == "halt_ok":
             self.halt(HALT_OK)
+        elif outcome.kind == "halt_fault":
+            self.halt(FAULT)
         else:
             self.halt(HALT_ERROR, outcome.message)
 
@@ -215,11 +186,10 @@ class Interpreter:
 
     def classify(self, p: ir.Partition) -> int:
         """The one subspace whose predicate holds (otherwise: the one no other claims)."""
-        others = [s for s in p.subspaces if s.pred is None]
         for s in p.subspaces:
             if s.pred is not None and self.eval(s.pred):
                 return s.id
-        return others[0].id if others else -2
+        return next((s.id for s in p.subspaces if s.pred is None), -2)
 
     def task_period(self, fault: bool) -> None:
         p = self.task.partition
@@ -237,9 +207,6 @@ class Interpreter:
         self.trace_sub = _FAULT_SUB if j == -2 else p.subspaces[j].name
         if j == -2:
             rule = p.fault
-            if rule is None:
-                self.halt(FAULT)
-                return
             if rule.target == "reaction":
                 self.trigger(rule.reaction)
             else:
@@ -315,11 +282,11 @@ class Interpreter:
     def row(self, t: float, raw: dict[str, float]) -> list[str]:
         c = self.c
         reaction = self.reactions[self.trace_reaction].name if self.trace_reaction is not None else ""
-        out = [fmt_real(t), c.tasks[self.trace_task].name, self.trace_sub or "", reaction,
+        out = [trace_real(t), c.tasks[self.trace_task].name, self.trace_sub or "", reaction,
                str(self.trace_step)]
-        out += [fmt_real(raw[r.channel]) for r in c.receptors]
-        out += [fmt_value(self.V[v.name], v.ty) for v in c.virtual_columns]
-        out += [fmt_real(self.E[col]) for col in c.effector_columns]
+        out += [trace_real(raw[r.channel]) for r in c.receptors]
+        out += [trace_value(self.V[v.name], v.ty) for v in c.virtual_columns]
+        out += [trace_real(self.E[col]) for col in c.effector_columns]
         return out
 
 
@@ -365,7 +332,7 @@ def run(c: ir.Controller, input_path: str | Path, trace: IO[str] | None,
     initial = {k[5:]: params.pop(k) for k in list(params) if k.startswith("init.")}
     unknown = [k for k in initial if k not in c.effector_columns]
     if unknown:
-        raise KeyError(f"init.{unknown[0]} names no effector output")
+        raise ParamError(f"init.{unknown[0]} names no effector output")
     interp = Interpreter(c, initial)
     for name, value in params.items():
         interp.set_param(name, value)

@@ -1,6 +1,8 @@
 """The IR: a flat, fully decided description of a controller that templates render
 without thinking and the interpreter executes. Every expression carries its C text and
-its Python text, printed from the same typed AST node."""
+its Python text, printed from the same typed AST node, and the names it reads; every
+choice the C's shape depends on (which helpers, which statement follows a task, which
+steps are atomic, how a partition classifies) is a field here, decided by lowering."""
 
 from __future__ import annotations
 
@@ -11,7 +13,8 @@ from dataclasses import dataclass, field
 class Expr:
     c: str  # C99 expression text, reading state through `s`
     py: str  # Python expression text over the interpreter's namespaces
-    src: str = ""  # the spec's own text, for comments
+    src: str = ""  # the spec's own text, safe inside a C comment
+    names: frozenset[str] = frozenset()  # spec names and step variables it reads
 
 
 @dataclass(frozen=True)
@@ -21,7 +24,6 @@ class Place:
     kind: str
     name: str  # spec name ("robot.x" for a component)
     c: str  # C lvalue, e.g. s->e.robot.x
-    ctype: str  # bool int64_t double
     ty: str  # bool int real
 
 
@@ -38,14 +40,17 @@ class Receptor:
     hi_value: float | None
     edges: bool  # rise()/fall() read its previous value
     line: int
-    read_c: str = ""  # C expression converting in->field to its type, flagging a fault
-    channel_c: str = '""'  # the channel as a C string literal
+    read_c: str  # C expression converting in->field to its type, flagging a fault
+    channel_c: str  # the channel as a C string literal
+    channel_comment: str  # the channel, safe inside a C comment
+    name_c: str
 
 
 @dataclass(frozen=True)
 class Component:
     name: str
     field: str
+    name_c: str  # the component's name as a C string literal
 
 
 @dataclass(frozen=True)
@@ -55,7 +60,9 @@ class Effector:
     channel: str
     components: tuple[Component, ...]  # empty: scalar
     line: int
-    channel_c: str = '""'
+    channel_c: str
+    channel_comment: str
+    name_c: str
 
     @property
     def columns(self) -> tuple[str, ...]:
@@ -75,8 +82,9 @@ class Value:
     init: str  # C literal (param default, memory initial value); "" for virtuals
     init_value: int | float | bool | None
     line: int
+    name_c: str  # the spec name as a C string literal
     expr: Expr | None = None  # virtuals
-    lo: str | None = None  # declared range of a virtual, C literals
+    lo: str | None = None  # params: the declared range, C literals
     hi: str | None = None
     lo_value: float | None = None
     hi_value: float | None = None
@@ -96,7 +104,7 @@ class Const:
 class Assign:
     place: Place
     op: str  # = += -=
-    expr: Expr
+    expr: Expr  # the value assigned (for += and -=, the increment)
     c: str  # the whole C statement
     line: int
     src: str
@@ -119,17 +127,20 @@ class Step:
     body: tuple[Assign, ...]
     count: Expr | None  # steps only
     count_const: int | None  # when the count is known at compile time
-    var: str | None  # C name of the group variable (1-based)
-    var_py: str | None
+    var: str | None  # the spec's group variable (1-based), or None
+    var_c: str | None  # its C name
+    var_used: bool  # whether the body reads it
     line: int
-    label: str  # e.g. "steps i_T - 2 as i"
+    label: str  # e.g. "steps i_T - 2 as i", safe in a C comment
 
 
 @dataclass(frozen=True)
 class Outcome:
-    """What follows: kind task | halt_ok | halt_error | halt_fault; for a task its id."""
+    """What follows: kind task | halt_ok | halt_error | halt_fault; for a task its id. `c` is the one
+    C statement that makes it happen."""
 
     kind: str
+    c: str
     task: int = -1
     message: str | None = None
     code: int = 0  # halt_error: index of the message in Controller.messages (1-based)
@@ -143,9 +154,12 @@ class Reaction:
     task: int
     is_main: bool
     steps: tuple[Step, ...]
-    then: Outcome | None  # after its last step (corrective: a halt, or None)
+    then: Outcome | None  # after its last step (main: the task's successor; corrective: a halt, or None)
+    ended_c: str  # the C statement run when it has executed its last step
+    atomic_items: tuple[int, ...]  # indices of its atomic step items
     line: int
-    enum: str = ""  # C enumerator, e.g. RC_R2_B00
+    enum: str  # C enumerator, e.g. RC_R2_B00
+    name_c: str
 
 
 @dataclass(frozen=True)
@@ -155,11 +169,14 @@ class Subspace:
     enum: str  # C enumerator
     pred: Expr | None  # None for otherwise
     target: str  # continue | reaction | halt
+    act_c: str  # the C statement the subspace triggers ("" for continue)
+    halts: bool  # the statement ends the period's work (return, not break)
     reaction: int = -1
     halt: Outcome | None = None
     line: int = 0
     src: str = ""
     empty: bool = False
+    name_c: str = '""'
 
 
 @dataclass(frozen=True)
@@ -181,17 +198,19 @@ class TreeNode:
 @dataclass(frozen=True)
 class Classifier:
     kind: str  # switch | tree | chain
+    reads_state: bool = True  # False when one subspace holds whatever is read
     c_value: str = ""  # switch: the int expression switched on
     cases: tuple[SwitchCase, ...] = ()
     tree: TreeNode | None = None
-    chain: tuple[int, ...] = ()  # subspace ids tested in order (last one is the else)
+    chain: tuple[int, ...] = ()  # subspace ids whose predicates are tested in order
+    otherwise: int | None = None  # chain: the subspace when none of them holds
 
 
 @dataclass(frozen=True)
 class Partition:
     subspaces: tuple[Subspace, ...]
     classifier: Classifier
-    fault: Subspace | None  # the `fault -> ...` rule; None: halt with status fault
+    fault: Subspace  # the `fault -> ...` rule, or one that halts with status fault
     checks: tuple[Expr, ...]  # virtuals the partition names: NaN or out of range is a fault
     line: int
 
@@ -207,6 +226,7 @@ class Task:
     reactions: tuple[int, ...]
     next: Outcome  # what follows the task
     line: int
+    name_c: str
 
 
 @dataclass
@@ -214,11 +234,13 @@ class Controller:
     name: str  # the spec's controller name
     prefix: str  # C identifier prefix (== name, mangled)
     upper: str
-    source_file: str  # for #line
-    source_name: str  # basename, for banners
+    source_file: str  # for #line, escaped for a C string literal
+    source_comment: str  # the spec file's base name, safe in a C comment
+    source_make: str  # the same, safe in a Makefile comment
     period: float
     period_c: str
     version: str
+    name_c: str = '""'  # the controller name as a C string literal
     consts: list[Const] = field(default_factory=list)
     params: list[Value] = field(default_factory=list)
     receptors: list[Receptor] = field(default_factory=list)
@@ -231,6 +253,8 @@ class Controller:
     reactions: list[Reaction] = field(default_factory=list)
     line_directives: bool = True
     messages: list[str] = field(default_factory=list)  # halt error messages, C literals
+    helpers: frozenset[str] = frozenset()  # the rc_ helper functions the C text calls
+    needs_trigger: bool = False  # some subspace or fault rule starts a reaction
     index_ctype: str = "int8_t"  # holds task, reaction and subspace ids, -1 and -2
     item_ctype: str = "uint8_t"  # holds a reaction's step item index
     k_ctype: str = "uint16_t"  # holds a count within a steps group

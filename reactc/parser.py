@@ -71,17 +71,20 @@ def _ident(t: Token) -> A.Ident:
     return A.Ident(_tok_span(t), str(t))
 
 
+# An int literal with more digits than this is outside int64 whatever they are; its value
+# is not computed (Python refuses int() of more than 4300 digits, and it would be slow).
+_TOO_LONG = {2: 64, 16: 16, 10: 19}
+_OUT_OF_RANGE = 2**64
+
+
 def _number(t: Token) -> A.Number:
     text = str(t)
     low = text.lower()
-    if low.startswith("0b"):
-        value: int | float = int(text[2:], 2)
-    elif low.startswith("0x"):
-        value = int(text[2:], 16)
-    elif any(c in low for c in ".e"):
-        value = float(text)
-    else:
-        value = int(text)
+    if any(c in low for c in ".e") and not low.startswith("0x"):
+        return A.Number(_tok_span(t), float(text), text)
+    base, digits = {"0b": (2, text[2:]), "0x": (16, text[2:])}.get(low[:2], (10, text))
+    significant = digits.lstrip("0")
+    value = _OUT_OF_RANGE if len(significant) > _TOO_LONG[base] else int(digits, base)
     return A.Number(_tok_span(t), value, text)
 
 

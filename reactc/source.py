@@ -21,6 +21,11 @@ class Span:
 
 
 NO_SPAN = Span(1, 1, 1, 1)
+MAX_BYTES = 64 << 20  # a spec this large is not one a person wrote
+
+
+class TooLarge(Exception):
+    """A file too large to be a spec."""
 
 
 @dataclass(frozen=True)
@@ -32,8 +37,12 @@ class Source:
 
     @staticmethod
     def read(path: str | Path) -> "Source":
-        """Read a file as UTF-8 (undecodable bytes become U+FFFD, never an exception)."""
-        data = Path(path).read_bytes()
+        """Read a file as UTF-8 (undecodable bytes become U+FFFD, never an exception).
+        A file larger than MAX_BYTES (or endless, like /dev/zero) raises TooLarge."""
+        with open(path, "rb") as f:
+            data = f.read(MAX_BYTES + 1)
+        if len(data) > MAX_BYTES:
+            raise TooLarge(f"{path} is larger than {MAX_BYTES >> 20} MiB")
         return Source(str(path), data.decode("utf-8", errors="replace"))
 
     def line_text(self, line: int) -> str:

@@ -26,52 +26,100 @@ enum { /* reactions */
 };
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
-{% if "rc_now" in helpers %}
+{% if "rc_now" in c.helpers %}
 
 /* time: seconds since the start, computed (never accumulated) from the period count. */
 static inline double rc_now(const {{ c.prefix }}_state *s) { return (double)s->cycle * RC_DT; }
 {% endif %}
-{% if "rc_fmin" in helpers %}
+{% if "rc_fmin" in c.helpers %}
 static inline double rc_fmin(double a, double b) { return b < a ? b : a; }
 {% endif %}
-{% if "rc_fmax" in helpers %}
+{% if "rc_fmax" in c.helpers %}
 static inline double rc_fmax(double a, double b) { return b > a ? b : a; }
 {% endif %}
-{% if "rc_imin" in helpers %}
+{% if "rc_imin" in c.helpers %}
 static inline int64_t rc_imin(int64_t a, int64_t b) { return b < a ? b : a; }
 {% endif %}
-{% if "rc_imax" in helpers %}
+{% if "rc_imax" in c.helpers %}
 static inline int64_t rc_imax(int64_t a, int64_t b) { return b > a ? b : a; }
 {% endif %}
-{% if "rc_iabs" in helpers %}
-static inline int64_t rc_iabs(int64_t a) { return a < 0 ? -a : a; }
-{% endif %}
-{% if "rc_idiv" in helpers %}
+{% if "rc_ifault" in c.helpers %}
 
-/* Integer division by a run-time zero is a fault; the result is then 0. */
+/* Int results outside int64, and int division by zero, are faults: the helper flags the
+ * fault and gives 0, the step goes on, and the period ends with status fault. */
+static inline int64_t rc_ifault({{ c.prefix }}_state *s)
+{
+    s->fault = true;
+    return 0;
+}
+{% endif %}
+{% if "rc_iadd" in c.helpers %}
+
+static inline int64_t rc_iadd({{ c.prefix }}_state *s, int64_t a, int64_t b)
+{
+    if ((b > 0 && a > INT64_MAX - b) || (b < 0 && a < INT64_MIN - b))
+        return rc_ifault(s);
+    return a + b;
+}
+{% endif %}
+{% if "rc_isub" in c.helpers %}
+
+static inline int64_t rc_isub({{ c.prefix }}_state *s, int64_t a, int64_t b)
+{
+    if ((b < 0 && a > INT64_MAX + b) || (b > 0 && a < INT64_MIN + b))
+        return rc_ifault(s);
+    return a - b;
+}
+{% endif %}
+{% if "rc_imul" in c.helpers %}
+
+static inline int64_t rc_imul({{ c.prefix }}_state *s, int64_t a, int64_t b)
+{
+    if (a > 0 ? (b > 0 ? a > INT64_MAX / b : b < INT64_MIN / a)
+              : (b > 0 ? a < INT64_MIN / b : (a != 0 && b < INT64_MAX / a)))
+        return rc_ifault(s);
+    return a * b;
+}
+{% endif %}
+{% if "rc_ineg" in c.helpers %}
+
+static inline int64_t rc_ineg({{ c.prefix }}_state *s, int64_t a)
+{
+    if (a == INT64_MIN)
+        return rc_ifault(s);
+    return -a;
+}
+{% endif %}
+{% if "rc_iabs" in c.helpers %}
+
+static inline int64_t rc_iabs({{ c.prefix }}_state *s, int64_t a)
+{
+    if (a == INT64_MIN)
+        return rc_ifault(s);
+    return a < 0 ? -a : a;
+}
+{% endif %}
+{% if "rc_idiv" in c.helpers %}
+
 static inline int64_t rc_idiv({{ c.prefix }}_state *s, int64_t a, int64_t b)
 {
-    if (b == 0 || (b == -1 && a == INT64_MIN)) {
-        s->fault = true;
-        return 0;
-    }
+    if (b == 0 || (b == -1 && a == INT64_MIN))
+        return rc_ifault(s);
     return a / b;
 }
 {% endif %}
-{% if "rc_imod" in helpers %}
+{% if "rc_imod" in c.helpers %}
 
 static inline int64_t rc_imod({{ c.prefix }}_state *s, int64_t a, int64_t b)
 {
-    if (b == 0 || (b == -1 && a == INT64_MIN)) {
-        s->fault = true;
-        return 0;
-    }
+    if (b == 0 || (b == -1 && a == INT64_MIN))
+        return rc_ifault(s);
     return a % b;
 }
 {% endif %}
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
-{% if "rc_read_bool" in helpers %}
+{% if "rc_read_bool" in c.helpers %}
 
 static inline bool rc_read_bool(double x, bool *fault)
 {
@@ -82,7 +130,7 @@ static inline bool rc_read_bool(double x, bool *fault)
     return false;
 }
 {% endif %}
-{% if "rc_read_int" in helpers %}
+{% if "rc_read_int" in c.helpers %}
 
 static inline int64_t rc_read_int(double x, double lo, double hi, bool *fault)
 {
@@ -93,7 +141,7 @@ static inline int64_t rc_read_int(double x, double lo, double hi, bool *fault)
     return (int64_t)x;
 }
 {% endif %}
-{% if "rc_read_real" in helpers %}
+{% if "rc_read_real" in c.helpers %}
 
 static inline double rc_read_real(double x, double lo, double hi, bool *fault)
 {
@@ -106,7 +154,7 @@ static inline double rc_read_real(double x, double lo, double hi, bool *fault)
 /* ---- reactions: one function per reaction, one case per step item ------------------ */
 {% for r in c.reactions %}
 
-/* {{ "main reaction" if r.is_main else "reaction" }} {{ r.name }} of task {{ c.tasks[r.task].name }} ({{ c.source_name }}:{{ r.line }}).
+/* {{ "main reaction" if r.is_main else "reaction" }} {{ r.name }} of task {{ c.tasks[r.task].name }} ({{ c.source_comment }}:{{ r.line }}).
  * Executes the step at *pos and advances it; true when the reaction has ended. */
 static bool {{ r.func }}({{ c.prefix }}_state *s, {{ c.prefix }}_position *pos)
 {
@@ -123,11 +171,8 @@ static bool {{ r.func }}({{ c.prefix }}_state *s, {{ c.prefix }}_position *pos)
 {% else %}
         const int64_t count = {{ st.count_const }};
 {% endif %}
-{% if st.var %}
-        const int64_t {{ st.var }} = (int64_t)pos->k + 1;
-{% if st.var not in st.body | map(attribute="expr.c") | join(" ") %}
-        (void){{ st.var }}; /* not used by the body */
-{% endif %}
+{% if st.var_used %}
+        const int64_t {{ st.var_c }} = (int64_t)pos->k + 1; /* {{ st.var }} */
 {% endif %}
 {% endif %}
 {{ m.statements(c, st.body, "        ") }}{{ m.restore(c) }}{% if st.kind == "steps" %}
@@ -153,9 +198,8 @@ static bool {{ r.func }}({{ c.prefix }}_state *s, {{ c.prefix }}_position *pos)
 /* Is the next step of {{ r.name }} atomic? */
 static bool {{ r.func }}_atomic(const {{ c.prefix }}_position *pos)
 {
-{% set atomic = r.steps | selectattr("atomic") | map(attribute="index") | list %}
-{% if atomic %}
-    return {% for i in atomic %}pos->item == {{ i }}{{ " || " if not loop.last }}{% endfor %};
+{% if r.atomic_items %}
+    return {% for i in r.atomic_items %}pos->item == {{ i }}{{ " || " if not loop.last }}{% endfor %};
 {% else %}
     (void)pos;
     return false;
@@ -188,13 +232,7 @@ static void rc_task_ended({{ c.prefix }}_state *s)
     switch (s->task) {
 {% for t in c.tasks %}
     case {{ t.enum }}:
-{% if t.next.kind == "task" %}
-        rc_enter(s, {{ c.tasks[t.next.task].enum }});
-{% elif t.next.kind == "halt_ok" %}
-        rc_halt(s, {{ c.upper }}_HALT_OK, 0);
-{% else %}
-        rc_halt(s, {{ c.upper }}_HALT_ERROR, {{ t.next.code }});
-{% endif %}
+        {{ t.next.c }}
         break;
 {% endfor %}
     default:
@@ -203,16 +241,7 @@ static void rc_task_ended({{ c.prefix }}_state *s)
 }
 
 {% if c.has_partition %}
-{% set uses = namespace(trigger=false) %}
-{% for t in c.tasks if t.partition %}
-{% for sub in t.partition.subspaces if sub.target == "reaction" %}
-{% set uses.trigger = true %}
-{% endfor %}
-{% if t.partition.fault is not none and t.partition.fault.target == "reaction" %}
-{% set uses.trigger = true %}
-{% endif %}
-{% endfor %}
-{% if uses.trigger %}
+{% if c.needs_trigger %}
 /* Subspace j names reaction r: it continues if it is already running, else the main
  * reaction is suspended (its position kept) or the corrective one aborted, and a new
  * instance of r starts at its first step. */
@@ -273,15 +302,7 @@ static void rc_run({{ c.prefix }}_state *s)
     switch (s->reaction) {
 {% for r in c.reactions %}
     case {{ r.enum }}: /* {{ r.name }} has ended */
-{% if r.is_main %}
-        rc_task_ended(s);
-{% elif r.then is none %}
-        s->reaction = RC_NONE;
-{% elif r.then.kind == "halt_ok" %}
-        rc_halt(s, {{ c.upper }}_HALT_OK, 0);
-{% else %}
-        rc_halt(s, {{ c.upper }}_HALT_ERROR, {{ r.then.code }});
-{% endif %}
+        {{ r.ended_c }}
         break;
 {% endfor %}
     default:
@@ -301,9 +322,12 @@ enum { /* the subspaces of task {{ t.name }} */
 {% endfor %}
 };
 
-/* The partition of task {{ t.name }} ({{ c.source_name }}:{{ p.line }}): which subspace holds. */
+/* The partition of task {{ t.name }} ({{ c.source_comment }}:{{ p.line }}): which subspace holds. */
 static int rc_classify_{{ t.id }}({{ c.prefix }}_state *s)
 {
+{% if not p.classifier.reads_state %}
+    (void)s; /* one subspace holds whatever is read */
+{% endif %}
 {% if p.classifier.kind == "switch" %}
     switch ({{ p.classifier.c_value }}) {
 {% for case in p.classifier.cases %}
@@ -319,24 +343,19 @@ static int rc_classify_{{ t.id }}({{ c.prefix }}_state *s)
 {{ m.tree(p.classifier.tree, "    ", p.subspaces) }}
 {% else %}
 {% for j in p.classifier.chain %}
-{% set sub = p.subspaces[j] %}
-{% if sub.pred is not none %}
-{{ m.line(c, sub.line) }}    if ({{ sub.pred.c }})
-        return {{ sub.enum }};
-{% endif %}
+{{ m.line(c, p.subspaces[j].line) }}    if ({{ p.subspaces[j].pred.c }})
+        return {{ p.subspaces[j].enum }};
 {% endfor %}
-{{ m.restore(c) }}{% set other = p.subspaces | selectattr("pred", "none") | list %}
-{% if other %}
-    return {{ other[0].enum }}; /* otherwise */
+{{ m.restore(c) }}{% if p.classifier.otherwise is not none %}
+    return {{ p.subspaces[p.classifier.otherwise].enum }}; /* otherwise */
 {% else %}
-    (void)s;
     return RC_FAULT; /* unreachable: the partition is proven complete */
 {% endif %}
 {% endif %}
 }
 {% endif %}
 
-/* Task {{ t.name }} ({{ c.source_name }}:{{ t.line }}): steps 4 to 7 of one period. */
+/* Task {{ t.name }} ({{ c.source_comment }}:{{ t.line }}): steps 4 to 7 of one period. */
 static void rc_task_{{ t.id }}({{ c.prefix }}_state *s, bool fault)
 {
 {% if p %}
@@ -348,35 +367,19 @@ static void rc_task_{{ t.id }}({{ c.prefix }}_state *s, bool fault)
     if (!fault)
         j = rc_classify_{{ t.id }}(s);
     s->trace_subspace = ({{ c.index_ctype }})j;
-    if (j == RC_FAULT) {
-{% if p.fault is none %}
-        rc_halt(s, {{ c.upper }}_FAULT, 0); /* no fault reaction */
-        return;
-{% elif p.fault.target == "reaction" %}
-        rc_trigger(s, {{ c.reactions[p.fault.reaction].enum }}); /* {{ p.fault.src }} */
-{% elif p.fault.halt.kind == "halt_ok" %}
-        rc_halt(s, {{ c.upper }}_HALT_OK, 0); /* {{ p.fault.src }} */
-        return;
-{% else %}
-        rc_halt(s, {{ c.upper }}_HALT_ERROR, {{ p.fault.halt.code }}); /* {{ p.fault.src }} */
+    if (j == RC_FAULT) { /* {{ p.fault.src }} */
+        {{ p.fault.act_c }}
+{% if p.fault.halts %}
         return;
 {% endif %}
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
 {% for sub in p.subspaces %}
         case {{ sub.enum }}: /* {{ sub.src }} */
-{% if sub.target == "continue" %}
-            break;
-{% elif sub.target == "reaction" %}
-            rc_trigger(s, {{ c.reactions[sub.reaction].enum }});
-            break;
-{% elif sub.halt.kind == "halt_ok" %}
-            rc_halt(s, {{ c.upper }}_HALT_OK, 0);
-            return;
-{% else %}
-            rc_halt(s, {{ c.upper }}_HALT_ERROR, {{ sub.halt.code }});
-            return;
+{% if sub.act_c %}
+            {{ sub.act_c }}
 {% endif %}
+            {{ "return;" if sub.halts else "break;" }}
 {% endfor %}
         default:
             break;
@@ -415,7 +418,7 @@ void {{ c.prefix }}_reset({{ c.prefix }}_state *s, const {{ c.prefix }}_outputs 
 int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double value)
 {
 {% for v in c.params %}
-    if (strcmp(name, "{{ v.name }}") == 0) {
+    if (strcmp(name, {{ v.name_c }}) == 0) {
 {% if v.lo is not none %}
         if (!(value >= {{ v.lo }} && value <= {{ v.hi }}))
             return -1; /* outside the declared range */
@@ -534,7 +537,7 @@ const char *{{ c.prefix }}_task_name(int task)
     switch (task) {
 {% for t in c.tasks %}
     case {{ t.enum }}:
-        return "{{ t.name }}";
+        return {{ t.name_c }};
 {% endfor %}
     default:
         return "";
@@ -551,7 +554,7 @@ const char *{{ c.prefix }}_subspace_name(int task, int subspace)
         switch (subspace) {
 {% for sub in t.partition.subspaces %}
         case {{ sub.enum }}:
-            return "{{ sub.name }}";
+            return {{ sub.name_c }};
 {% endfor %}
         default:
             return "";
@@ -568,7 +571,7 @@ const char *{{ c.prefix }}_reaction_name(int reaction)
     switch (reaction) {
 {% for r in c.reactions %}
     case {{ r.enum }}:
-        return "{{ r.name }}";
+        return {{ r.name_c }};
 {% endfor %}
     default:
         return "";

@@ -42,7 +42,7 @@ static int ctl_set_param(void *state, size_t index, double value)
 {% else %}
     static const char *const names[] = {
 {% for v in c.params %}
-        "{{ v.name }}",
+        {{ v.name_c }},
 {% endfor %}
         NULL
     };
@@ -101,30 +101,30 @@ int main(int argc, char **argv)
 {
     static const rt_receptor_desc_t receptors[] = {
 {% for r in c.receptors %}
-        {"{{ r.name }}", {{ r.channel_c }}, {{ kinds[r.ty] }}},
+        { {{ r.name_c }}, {{ r.channel_c }}, {{ kinds[r.ty] }} },
 {% endfor %}
         {NULL, NULL, RT_REAL}
     };
 {% for e in c.effectors if e.components %}
     static const char *const components_{{ e.field }}[] = {
-        {% for comp in e.components %}"{{ comp.name }}", {% endfor %}NULL
+        {% for comp in e.components %}{{ comp.name_c }}, {% endfor %}NULL
     };
 {% endfor %}
     static const rt_effector_desc_t effectors[] = {
 {% for e in c.effectors %}
-        {"{{ e.name }}", {{ e.channel_c }}, {{ e.components | length }}, {{ ("components_" ~ e.field) if e.components else "NULL" }}},
+        { {{ e.name_c }}, {{ e.channel_c }}, {{ e.components | length }}, {{ ("components_" ~ e.field) if e.components else "NULL" }} },
 {% endfor %}
         {NULL, NULL, 0, NULL}
     };
     static const rt_column_desc_t virtuals[] = {
 {% for v in c.virtual_columns %}
-        {"{{ v.name }}", {{ kinds[v.ty] }}},
+        { {{ v.name_c }}, {{ kinds[v.ty] }} },
 {% endfor %}
         {NULL, RT_REAL}
     };
     static const rt_param_desc_t params[] = {
 {% for v in c.params %}
-        {"{{ v.name }}", {{ kinds[v.ty] }}, {{ v.default_c }}},
+        { {{ v.name_c }}, {{ kinds[v.ty] }}, {{ v.default_c }} },
 {% endfor %}
         {NULL, RT_REAL, 0.0}
     };
@@ -132,7 +132,7 @@ int main(int argc, char **argv)
     rt_controller_t ctl;
     {{ c.prefix }}_state state;
 
-    ctl.name = "{{ c.name }}";
+    ctl.name = {{ c.name_c }};
     ctl.period = {{ c.period_c }};
     ctl.n_receptors = {{ c.receptors | length }};
     ctl.receptors = receptors;

@@ -34,7 +34,7 @@ from pathlib import Path
 
 import pytest
 
-from reactc.cli import front_end
+from reactc.driver import front_end
 from reactc.diagnostics import Diagnostics, render_all
 from reactc.parser import _lark
 from reactc.source import Source
@@ -99,7 +99,8 @@ def assert_words_not_tokens(diags: Diagnostics) -> None:
 
 @pytest.mark.parametrize("path", SPEC_FILES, ids=[p.stem for p in SPEC_FILES])
 def test_spec_file(path: Path) -> None:
-    source, diags, model = front_end(str(path))
+    fe = front_end(str(path))
+    source, diags, model = fe.source, fe.diags, fe.model
     rendered = render_all(source, diags)
     expected, allow_warnings = expectations(source.text)
     missing = [e for e in expected if not _met(e, diags)]
@@ -125,7 +126,8 @@ def test_every_rule_file_expects_something() -> None:
 
 def test_examples_check_clean() -> None:
     for path in sorted((ROOT / "examples").rglob("*.react")):
-        source, diags, model = front_end(str(path))
+        fe = front_end(str(path))
+        source, diags, model = fe.source, fe.diags, fe.model
         assert not diags.items, render_all(source, diags)
         assert model is not None
 
@@ -261,7 +263,8 @@ def test_bad_input_gives_a_located_error(name: str, tmp_path: Path) -> None:
     content, line, text = BAD[name]
     path = tmp_path / f"{name}.react"
     path.write_bytes(content)
-    source, diags, model = front_end(str(path))   # must not raise
+    fe = front_end(str(path))   # must not raise
+    source, diags, model = fe.source, fe.diags, fe.model
     rendered = render_all(source, diags)
     assert_spans_inside(source, diags)
     assert_words_not_tokens(diags)
@@ -280,7 +283,8 @@ def test_rendered_report_of_a_long_line_stays_short(name: str, tmp_path: Path) -
     be cut too, or one error prints megabytes of '~'."""
     path = tmp_path / f"{name}.react"
     path.write_bytes(BAD[name][0])
-    source, diags, _ = front_end(str(path))
+    fe = front_end(str(path))
+    source, diags, _ = fe.source, fe.diags, fe.model
     longest = max(len(s) for s in render_all(source, diags).split("\n"))
     assert longest <= 300, f"a rendered line of {longest} characters"
 
@@ -301,7 +305,8 @@ def test_long_predicates_are_checked_or_refused_where_they_stand(n: int, real: b
     RecursionError. Now up to the depth limit it is checked; beyond, a located error."""
     path = tmp_path / "long.react"
     path.write_text(_partition_with_sum(n, real))
-    source, diags, model = front_end(str(path))
+    fe = front_end(str(path))
+    source, diags, model = fe.source, fe.diags, fe.model
     if n < 100:
         assert not diags.items and model is not None, render_all(source, diags)
     else:

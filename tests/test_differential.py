@@ -25,10 +25,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from reactc import interp
-from reactc.cli import front_end
+from reactc.driver import front_end
 from reactc.diagnostics import render_all
 from reactc.emit import render, write_atomically
-from reactc.lower import lower, mangle
+from reactc.cnames import mangle
+from reactc.lower import lower
 
 TRACES_PER_SPEC = 5
 SPECS_DEFAULT, SPECS_MANY = 50, 200
@@ -36,6 +37,9 @@ CFLAGS = "-std=c99 -O0 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror"
 
 REAL_LITERALS = ["1", "0.5", "2", "0", "0.25", "3", "1.5", "0.1", "10", "7"]
 INT_LITERALS = ["1", "2", "0", "3", "5", "7"]
+# Large enough that sums, products and negations of them leave int64 now and then: an
+# overflow is a fault the C and the interpreter must take at the same period.
+BIG_INT_LITERALS = ["3037000500", "4611686018427387904", "9223372036854775807"]
 
 
 # ---- the random spec ------------------------------------------------------------------
@@ -99,10 +103,11 @@ class Gen:
         return f"{self.pick(['floor', 'sqrt', 'sin', 'cos', 'ceil'])}({a()})"
 
     def int(self, depth: int = 2) -> str:
-        """An int expression whose magnitude stays far from int64 overflow."""
+        """An int expression; now and then one that overflows int64 (a fault)."""
         env = self.env
         if depth <= 0 or self.chance(40):
-            atoms = [lambda: self.pick(INT_LITERALS)]
+            atoms = [lambda: self.pick(INT_LITERALS), lambda: self.pick(INT_LITERALS),
+                     lambda: self.pick(BIG_INT_LITERALS) if self.chance(30) else "4"]
             if env.int_mems:
                 atoms.append(lambda: self.pick(env.int_mems))
             if env.loop_vars:
@@ -148,9 +153,11 @@ class Gen:
         kind = self.pick(targets)
         if kind == "int":
             n = self.pick(env.int_mems)
-            form = self.d(st.integers(0, 3))
+            form = self.d(st.integers(0, 4))
             if form == 0:
                 return f"{n} {self.pick(['+=', '-='])} {self.pick(INT_LITERALS)}"
+            if form == 4:
+                return f"{n} {self.pick(['+=', '-=', '='])} {self.int()}"
             if form == 1:
                 return f"{n} = ({self.int()}) % {self.pick(['7', '50', '1000'])}"
             return f"{n} = clamp({self.int()}, -1000, 1000)"
@@ -409,10 +416,11 @@ def build(spec_text: str, d: Path):
     d.mkdir(parents=True, exist_ok=True)
     spec = d / "gen.react"
     spec.write_text(spec_text)
-    source, diags, model = front_end(str(spec))
+    fe = front_end(str(spec))
+    source, diags, model = fe.source, fe.diags, fe.model
     assert model is not None, f"generator bug: the front end rejects\n{spec_text}\n{render_all(source, diags)}"
     controller = lower(model, str(spec), source.text)
-    from reactc.commands import runtime_build_dir
+    from reactc.build import runtime_build_dir
 
     write_atomically(render(controller, str(runtime_build_dir())), d / "out")
     done = subprocess.run(["make", "-s", "-C", str(d / "out"), f"CFLAGS={CFLAGS}"],

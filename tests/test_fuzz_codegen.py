@@ -7,7 +7,7 @@ import random
 import subprocess
 from pathlib import Path
 
-from reactc.cli import front_end
+from reactc.driver import front_end
 from reactc.emit import render
 from reactc.lower import lower
 from test_fuzz_frontend import mutate
@@ -24,7 +24,8 @@ def test_accepted_mutants_compile(tmp_path: Path, many: bool) -> None:
     for i in range(4000 if many else 500):
         spec = tmp_path / "mutant.react"
         spec.write_text(mutate(rng.choice(SEEDS).read_text(), rng))
-        source, _, model = front_end(str(spec))
+        fe = front_end(str(spec))
+        source, _, model = fe.source, fe.diags, fe.model
         if model is None:
             continue
         out = tmp_path / f"m{i}"

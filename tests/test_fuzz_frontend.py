@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from reactc.cli import front_end
+from reactc.driver import front_end
 from reactc.diagnostics import render_all
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -65,7 +65,8 @@ def mutate(text: str, rng: random.Random) -> str:
 
 
 def check_mutant(path: Path) -> None:
-    source, diags, model = front_end(str(path))
+    fe = front_end(str(path))
+    source, diags, model = fe.source, fe.diags, fe.model
     render_all(source, diags)
     lines = source.text.split("\n")
     for d in diags.items:

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from reactc.commands import compile_spec
+from reactc.build import compile_file
 
 ROOT = Path(__file__).resolve().parent.parent
 GOLDEN = ROOT / "tests" / "golden"
@@ -23,7 +23,7 @@ def compile_case(case: str, out: Path, monkeypatch: pytest.MonkeyPatch, line: bo
     """Compile tests/golden/<case>/spec.react into out; every written file, by name."""
     with monkeypatch.context() as m:
         m.chdir(GOLDEN / case)
-        assert compile_spec("spec.react", out, line) == 0
+        assert compile_file("spec.react", out, line).model is not None
     return {p.name: p.read_bytes() for p in sorted(out.iterdir())}
 
 

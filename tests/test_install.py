@@ -28,7 +28,7 @@ def test_wheel_ships_data(wheel: Path) -> None:
                    "reactc/_data/templates/main.c", "reactc/_data/runtime/include/rt.h",
                    "reactc/_data/runtime/Makefile", "reactc/cli.py"):
         assert needed in names, needed
-    built = [n for n in names if "/build" in n or n.endswith((".a", ".o", ".pyc"))]
+    built = [n for n in names if "/build/" in n or "/build-san/" in n or n.endswith((".a", ".o", ".pyc"))]
     assert built == [], f"build outputs in the wheel: {built[:5]}"
 
 

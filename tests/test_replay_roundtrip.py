@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from reactc import interp
-from reactc.cli import front_end
+from reactc.driver import front_end
 from reactc.lower import lower
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -49,7 +49,9 @@ def test_sim_run_replays_exactly(binary: Path, tmp_path: Path, scenario: str, co
     assert again.returncode == code, again.stderr
     assert replayed.read_bytes() == sim_trace.read_bytes()
 
-    source, _, model = front_end(str(SPEC))
+    fe = front_end(str(SPEC))
+
+    source, _, model = fe.source, fe.diags, fe.model
     out = io.StringIO()
     assert interp.run(lower(model, str(SPEC), source.text), sim_trace, out, pose) == code
     assert out.getvalue().encode() == sim_trace.read_bytes()

@@ -34,9 +34,10 @@ from pathlib import Path
 import pytest
 
 from reactc import interp
-from reactc.cli import front_end
-from reactc.commands import compile_spec, make
-from reactc.lower import lower, mangle
+from reactc.driver import front_end
+from reactc.build import compile_file, make
+from reactc.cnames import mangle
+from reactc.lower import lower
 
 CASES = Path(__file__).parent / "semantics"
 NOT_READ = "~"
@@ -133,9 +134,10 @@ def _build(case: Case, root: Path) -> Built:
     d.mkdir()
     spec = d / f"{case.name}.react"
     spec.write_text(case.spec)
-    src, diags, model = front_end(str(spec))
+    fe = front_end(str(spec))
+    src, diags, model = fe.source, fe.diags, fe.model
     assert model is not None, f"{case.name}: the spec does not check:\n{[str(x) for x in diags.items]}"
-    assert compile_spec(str(spec), d / "out") == 0
+    assert compile_file(str(spec), d / "out").model is not None
     binary = make(d / "out", mangle(model.spec.name))
     inp = d / "input.csv"
     with inp.open("w") as f:
@@ -186,7 +188,8 @@ def test_case(path: Path, built: dict[str, Built]) -> None:
     trace_c = b.binary.parent / "trace.csv"
     done = subprocess.run([str(b.binary), "--backend", "replay", "--input", str(b.input),
                            "--trace", str(trace_c), *sets], capture_output=True, text=True, timeout=30)
-    src, _, model = front_end(str(b.spec))
+    fe = front_end(str(b.spec))
+    src, _, model = fe.source, fe.diags, fe.model
     controller = lower(model, str(b.spec), src.text)
     params = {}
     for kv in case.sets:

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from reactc.commands import compile_spec
+from reactc.build import compile_file
 
 ROOT = Path(__file__).resolve().parent.parent
 GOLDEN = ROOT / "tests" / "golden"
@@ -29,7 +29,7 @@ def compiled(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[str, bool],
     for i, (key, spec) in enumerate(SPECS.items()):
         for line in (True, False):
             d = base / f"{i}-{'line' if line else 'noline'}"
-            assert compile_spec(str(spec), d, line) == 0, key
+            assert compile_file(str(spec), d, line).model is not None, key
             out[(key, line)] = d
     return out
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from .. import ast as A
-from .consteval import NotConstant, evaluate
+from ..expr.consteval import ConstError, NotConstant, evaluate
 
 
 @dataclass(frozen=True, order=True)
@@ -125,7 +125,7 @@ def pred_set(e: A.Expr, var: str, const: Callable[[str], object]) -> Set:
         other = e.right if left_is_var else e.left
         try:
             c = evaluate(other, const)  # type: ignore[arg-type]
-        except (NotConstant, Exception):
+        except (NotConstant, ConstError):
             raise NotIntervals() from None
         if isinstance(c, bool) or math.isnan(float(c)):
             raise NotIntervals()

@@ -1,10 +1,14 @@
-"""What the checks learn about a spec: symbols, types, constant values, orders."""
+"""What the checks learn about a spec: symbols, types, constant values, orders, and how
+each partition was proven (which lowering reuses to classify)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 from .. import ast as A
+from ..expr.arith import Value
+from ..expr.consteval import NotConstant
+from .intervals import Set
 
 
 @dataclass(frozen=True)
@@ -43,6 +47,24 @@ class Symbol:
     ty: Ty | None = None  # filled by the type pass (effectors are real)
 
 
+@dataclass(frozen=True)
+class Classification:
+    """How a partition's proof saw it, so that lowering classifies with the same facts.
+
+    `subspaces` are the partition's subspaces in source order (an `otherwise` included);
+    `empty` the indices of those that can never hold. Where every predicate depends on one
+    reading `reading` (a receptor or virtual): `intervals`, each subspace's exact set on
+    the real line within the reading's domain (an otherwise's is what the others leave);
+    or `table`, the subspace holding for each value of a finite int reading (None where
+    some predicate would fault for some value)."""
+
+    subspaces: tuple[A.Subspace, ...]
+    empty: frozenset[int] = frozenset()
+    reading: str | None = None
+    intervals: tuple[Set, ...] | None = None
+    table: dict[int, int] | None = None
+
+
 @dataclass
 class Model:
     """The checked spec: the AST plus everything the passes derived from it."""
@@ -50,19 +72,24 @@ class Model:
     spec: A.Spec
     symbols: dict[str, Symbol] = field(default_factory=dict)
     types: dict[A.Expr, Ty] = field(default_factory=dict)  # every checked expression
-    const_values: dict[str, int | float | bool] = field(default_factory=dict)
-    param_defaults: dict[str, int | float | bool] = field(default_factory=dict)
+    const_values: dict[str, Value] = field(default_factory=dict)
+    param_defaults: dict[str, Value] = field(default_factory=dict)
     virtual_order: list[A.Virtual] = field(default_factory=list)  # dependency order
     period_seconds: float = 0.0
-    # (task name, subspace ident) of subspaces proven empty, for lowering to skip nothing
-    empty_subspaces: set[tuple[str, str]] = field(default_factory=set)
-
-    def lookup(self, name: str) -> Symbol | None:
-        return self.symbols.get(name)
-
-    def effector(self, name: str) -> A.Effector | None:
-        sym = self.symbols.get(name)
-        return sym.decl if sym is not None and sym.kind == "effector" else None  # type: ignore[return-value]
+    classifications: dict[str, Classification] = field(default_factory=dict)  # by task name
 
     def task(self, name: str) -> A.Task | None:
         return next((t for t in self.spec.tasks if t.name == name), None)
+
+    def kind(self, e: A.Expr) -> str:
+        """The type kind (bool, int, real) the type pass gave e."""
+        return self.types[e].kind
+
+    def constant(self, name: str) -> Value:
+        """The value of a name known at compile time once the spec is checked: a const,
+        or `dt`. Raises NotConstant for anything else."""
+        if name in self.const_values:
+            return self.const_values[name]
+        if name == "dt" and self.period_seconds > 0:
+            return self.period_seconds
+        raise NotConstant()

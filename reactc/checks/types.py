@@ -7,7 +7,8 @@ import math
 
 from .. import ast as A
 from ..diagnostics import Diagnostics, Note
-from .consteval import ConstError, NotConstant, Value, evaluate
+from ..expr.consteval import ConstError, NotConstant, evaluate, literal_problem
+from ..expr.arith import Value
 from .model import BOOL, INT, REAL, Model, Ty
 from .walk import names_in
 
@@ -99,6 +100,10 @@ class _Typer:
 
     def _type(self, e: A.Expr, local: frozenset[str]) -> Ty | None:
         if isinstance(e, A.Number):
+            problem = literal_problem(e.value)
+            if problem:
+                self.d.error(e.span, problem)
+                return None
             return INT if isinstance(e.value, int) else REAL
         if isinstance(e, A.BoolLit):
             return BOOL

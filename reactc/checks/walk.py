@@ -7,20 +7,26 @@ from typing import Iterator
 from .. import ast as A
 
 
+def children(e: A.Expr) -> tuple[A.Expr, ...]:
+    """The operands of e, left to right."""
+    if isinstance(e, A.Call):
+        return e.args
+    if isinstance(e, A.Unary):
+        return (e.operand,)
+    if isinstance(e, A.Binary):
+        return (e.left, e.right)
+    if isinstance(e, A.IfExpr):
+        return (e.cond, e.then, e.other)
+    return ()
+
+
 def subexprs(e: A.Expr) -> Iterator[A.Expr]:
     """e and every expression inside it, parents first."""
     stack = [e]
     while stack:
         x = stack.pop()
         yield x
-        if isinstance(x, A.Call):
-            stack.extend(reversed(x.args))
-        elif isinstance(x, A.Unary):
-            stack.append(x.operand)
-        elif isinstance(x, A.Binary):
-            stack.extend((x.right, x.left))
-        elif isinstance(x, A.IfExpr):
-            stack.extend((x.other, x.then, x.cond))
+        stack.extend(reversed(children(x)))
 
 
 def names_in(e: A.Expr) -> Iterator[A.Name | A.Field]:

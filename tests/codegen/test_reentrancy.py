@@ -6,14 +6,14 @@ from __future__ import annotations
 import subprocess
 from pathlib import Path
 
-from reactc.commands import compile_spec
+from reactc.build import compile_file
 
 HERE = Path(__file__).resolve().parent
 
 
 def test_two_instances_do_not_interfere(tmp_path: Path) -> None:
     out = tmp_path / "reent"
-    assert compile_spec(str(HERE / "reent.react"), out) == 0
+    assert compile_file(str(HERE / "reent.react"), out).model is not None
     exe = tmp_path / "two_instances"
     subprocess.run(["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Wconversion", "-Werror",
                     f"-I{out}", str(HERE / "c" / "two_instances.c"), str(out / "reent.c"),

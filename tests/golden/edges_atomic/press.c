@@ -61,7 +61,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
     }
     case 2: { /* atomic steps 5 as i */
         const int64_t count = 5;
-        const int64_t l_i = (int64_t)pos->k + 1;
+        const int64_t l_i = (int64_t)pos->k + 1; /* i */
 #line 23 "spec.react"
         s->e.ram = s->p.depth + ((double)l_i * 0.001);
 #line 68 "press.c"
@@ -236,7 +236,6 @@ static int rc_classify_0(press_state *s)
     if (s->r.guard_open)
         return RC_S0_unsafe;
 #line 239 "press.c"
-    (void)s;
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -247,8 +246,8 @@ static void rc_task_0(press_state *s, bool fault)
     if (!fault)
         j = rc_classify_0(s);
     s->trace_subspace = (int8_t)j;
-    if (j == RC_FAULT) {
-        rc_halt(s, PRESS_FAULT, 0); /* no fault reaction */
+    if (j == RC_FAULT) { /* no fault rule: halt with status fault */
+        rc_halt(s, PRESS_FAULT, 0);
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
@@ -333,7 +332,7 @@ press_status press_step(press_state *s, const press_inputs *in,
 #line 14 "spec.react"
         s->m.width = (double)0;
     }
-#line 337 "press.c"
+#line 336 "press.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

@@ -253,7 +253,6 @@ static int rc_classify_0(level_state *s)
     if ((!s->r.float_ok))
         return RC_S0_stuck;
 #line 256 "level.c"
-    (void)s;
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -264,8 +263,8 @@ static void rc_task_0(level_state *s, bool fault)
     if (!fault)
         j = rc_classify_0(s);
     s->trace_subspace = (int8_t)j;
-    if (j == RC_FAULT) {
-        rc_trigger(s, RC_R2_safe); /* fault -> safe */
+    if (j == RC_FAULT) { /* fault -> safe */
+        rc_trigger(s, RC_R2_safe);
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
         case RC_S0_low: /* low: h < 0.8 and float_ok -> continue */
@@ -328,7 +327,7 @@ level_status level_step(level_state *s, const level_inputs *in,
     s->r.float_ok = rc_read_bool(in->float_ok, &fault);
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 332 "level.c"
+#line 331 "level.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

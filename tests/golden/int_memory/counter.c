@@ -20,22 +20,32 @@ enum { /* reactions */
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
-/* Integer division by a run-time zero is a fault; the result is then 0. */
+/* Int results outside int64, and int division by zero, are faults: the helper flags the
+ * fault and gives 0, the step goes on, and the period ends with status fault. */
+static inline int64_t rc_ifault(counter_state *s)
+{
+    s->fault = true;
+    return 0;
+}
+
+static inline int64_t rc_iadd(counter_state *s, int64_t a, int64_t b)
+{
+    if ((b > 0 && a > INT64_MAX - b) || (b < 0 && a < INT64_MIN - b))
+        return rc_ifault(s);
+    return a + b;
+}
+
 static inline int64_t rc_idiv(counter_state *s, int64_t a, int64_t b)
 {
-    if (b == 0 || (b == -1 && a == INT64_MIN)) {
-        s->fault = true;
-        return 0;
-    }
+    if (b == 0 || (b == -1 && a == INT64_MIN))
+        return rc_ifault(s);
     return a / b;
 }
 
 static inline int64_t rc_imod(counter_state *s, int64_t a, int64_t b)
 {
-    if (b == 0 || (b == -1 && a == INT64_MIN)) {
-        s->fault = true;
-        return 0;
-    }
+    if (b == 0 || (b == -1 && a == INT64_MIN))
+        return rc_ifault(s);
     return a % b;
 }
 
@@ -60,12 +70,12 @@ static bool rc_r0_add(counter_state *s, counter_position *pos)
     case 0: { /* steps 100 */
         const int64_t count = 100;
 #line 18 "spec.react"
-        s->m.total += rc_idiv(s, s->r.count, s->r.divisor);
+        s->m.total = rc_iadd(s, s->m.total, rc_idiv(s, s->r.count, s->r.divisor));
 #line 19 "spec.react"
         s->m.last = rc_imod(s, s->m.total, s->p.groups);
 #line 20 "spec.react"
-        s->e.display = (double)(rc_idiv(s, s->m.total, s->p.groups) + s->m.last);
-#line 69 "counter.c"
+        s->e.display = (double)rc_iadd(s, rc_idiv(s, s->m.total, s->p.groups), s->m.last);
+#line 79 "counter.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -93,10 +103,10 @@ static bool rc_r1_split(counter_state *s, counter_position *pos)
     switch (pos->item) {
     case 0: { /* step */
 #line 23 "spec.react"
-        s->m.last = rc_imod(s, s->r.count, (s->r.divisor + 1));
+        s->m.last = rc_imod(s, s->r.count, rc_iadd(s, s->r.divisor, 1));
 #line 23 "spec.react"
         s->e.display = (double)(s->v.per / 2);
-#line 100 "counter.c"
+#line 110 "counter.c"
         pos->item = 1;
         break;
     }
@@ -224,8 +234,7 @@ static int rc_classify_0(counter_state *s)
 #line 14 "spec.react"
     if ((s->v.per >= 2))
         return RC_S0_many;
-#line 228 "counter.c"
-    (void)s;
+#line 238 "counter.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -236,8 +245,8 @@ static void rc_task_0(counter_state *s, bool fault)
     if (!fault)
         j = rc_classify_0(s);
     s->trace_subspace = (int8_t)j;
-    if (j == RC_FAULT) {
-        rc_halt(s, COUNTER_FAULT, 0); /* no fault reaction */
+    if (j == RC_FAULT) { /* no fault rule: halt with status fault */
+        rc_halt(s, COUNTER_FAULT, 0);
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
@@ -302,7 +311,7 @@ counter_status counter_step(counter_state *s, const counter_inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.per = (s->r.count / 8);
-#line 306 "counter.c"
+#line 315 "counter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

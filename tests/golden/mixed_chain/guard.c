@@ -261,8 +261,8 @@ static void rc_task_0(guard_state *s, bool fault)
     if (!fault)
         j = rc_classify_0(s);
     s->trace_subspace = (int8_t)j;
-    if (j == RC_FAULT) {
-        rc_halt(s, GUARD_HALT_ERROR, 1); /* fault -> halt error "thermometer failed" */
+    if (j == RC_FAULT) { /* fault -> halt error "thermometer failed" */
+        rc_halt(s, GUARD_HALT_ERROR, 1);
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {

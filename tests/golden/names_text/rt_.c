@@ -26,6 +26,21 @@ enum { /* reactions */
 /* time: seconds since the start, computed (never accumulated) from the period count. */
 static inline double rc_now(const rt__state *s) { return (double)s->cycle * RC_DT; }
 
+/* Int results outside int64, and int division by zero, are faults: the helper flags the
+ * fault and gives 0, the step goes on, and the period ends with status fault. */
+static inline int64_t rc_ifault(rt__state *s)
+{
+    s->fault = true;
+    return 0;
+}
+
+static inline int64_t rc_iadd(rt__state *s, int64_t a, int64_t b)
+{
+    if ((b > 0 && a > INT64_MAX - b) || (b < 0 && a < INT64_MIN - b))
+        return rc_ifault(s);
+    return a + b;
+}
+
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
 static inline bool rc_read_bool(double x, bool *fault)
@@ -57,12 +72,12 @@ static bool rc_r0_b_c(rt__state *s, rt__position *pos)
             s->fault = true;
             return false;
         }
-        const int64_t l_static = (int64_t)pos->k + 1;
+        const int64_t l_static = (int64_t)pos->k + 1; /* static */
 #line 25 "spec.react"
         s->e.out_ = (double)l_static * s->p.double_;
 #line 25 "spec.react"
-        s->m.s_ += 1;
-#line 66 "rt_.c"
+        s->m.s_ = rc_iadd(s, s->m.s_, 1);
+#line 81 "rt_.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -74,7 +89,7 @@ static bool rc_r0_b_c(rt__state *s, rt__position *pos)
         s->e.rt_main.if__ = ((s->m.time__ + s->m.K_tol_) + s->m.RC_DT_) + s->m.INT64_MIN_;
 #line 26 "spec.react"
         s->e.rt_main.while_ = (double)K_tol;
-#line 78 "rt_.c"
+#line 93 "rt_.c"
         pos->item = 2;
         break;
     }
@@ -106,7 +121,7 @@ static bool rc_r1_c(rt__state *s, rt__position *pos)
         s->m.RC_DT_ = RC_DT;
 #line 28 "spec.react"
         s->m.INT64_MIN_ = (double)(-1);
-#line 110 "rt_.c"
+#line 125 "rt_.c"
         pos->item = 1;
         break;
     }
@@ -132,7 +147,7 @@ static bool rc_r2_b_c(rt__state *s, rt__position *pos)
     case 0: { /* step */
 #line 31 "spec.react"
         s->e.out_ = (double)0;
-#line 136 "rt_.c"
+#line 151 "rt_.c"
         pos->item = 1;
         break;
     }
@@ -279,8 +294,7 @@ static int rc_classify_0(rt__state *s)
 #line 22 "spec.react"
     if (((s->v.char_ >= 1.0) && s->r.main__))
         return RC_S0_gone;
-#line 283 "rt_.c"
-    (void)s;
+#line 298 "rt_.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -293,8 +307,8 @@ static void rc_task_0(rt__state *s, bool fault)
     if (!fault)
         j = rc_classify_0(s);
     s->trace_subspace = (int8_t)j;
-    if (j == RC_FAULT) {
-        rc_halt(s, RT__FAULT, 0); /* no fault reaction */
+    if (j == RC_FAULT) { /* no fault rule: halt with status fault */
+        rc_halt(s, RT__FAULT, 0);
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {
@@ -383,7 +397,7 @@ rt__status rt__step(rt__state *s, const rt__inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 17 "spec.react"
     s->v.char_ = (s->r.in_ * s->p.double_);
-#line 387 "rt_.c"
+#line 401 "rt_.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

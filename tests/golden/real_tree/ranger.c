@@ -293,8 +293,8 @@ static void rc_task_0(ranger_state *s, bool fault)
     if (!fault)
         j = rc_classify_0(s);
     s->trace_subspace = (int8_t)j;
-    if (j == RC_FAULT) {
-        rc_halt(s, RANGER_FAULT, 0); /* no fault reaction */
+    if (j == RC_FAULT) { /* no fault rule: halt with status fault */
+        rc_halt(s, RANGER_FAULT, 0);
         return;
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
         switch (j) {

@@ -20,6 +20,21 @@ enum { /* reactions */
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
+/* Int results outside int64, and int division by zero, are faults: the helper flags the
+ * fault and gives 0, the step goes on, and the period ends with status fault. */
+static inline int64_t rc_ifault(ramp_state *s)
+{
+    s->fault = true;
+    return 0;
+}
+
+static inline int64_t rc_iadd(ramp_state *s, int64_t a, int64_t b)
+{
+    if ((b > 0 && a > INT64_MAX - b) || (b < 0 && a < INT64_MIN - b))
+        return rc_ifault(s);
+    return a + b;
+}
+
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
 /* ---- reactions: one function per reaction, one case per step item ------------------ */
@@ -35,12 +50,12 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
             s->fault = true;
             return false;
         }
-        const int64_t l_i = (int64_t)pos->k + 1;
+        const int64_t l_i = (int64_t)pos->k + 1; /* i */
 #line 11 "spec.react"
         s->e.out_.pos = s->p.gain * (double)l_i;
 #line 11 "spec.react"
-        s->m.done += 1;
-#line 44 "ramp.c"
+        s->m.done = rc_iadd(s, s->m.done, 1);
+#line 59 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -49,10 +64,10 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
     }
     case 1: { /* steps base * 2 as j */
         const int64_t count = 6;
-        const int64_t l_j = (int64_t)pos->k + 1;
+        const int64_t l_j = (int64_t)pos->k + 1; /* j */
 #line 12 "spec.react"
         s->e.out_.vel = s->e.out_.vel + ((double)l_j * s->p.gain);
-#line 56 "ramp.c"
+#line 71 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 2;
             pos->k = 0;
@@ -60,14 +75,14 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
         break;
     }
     case 2: { /* steps n + base */
-        const int64_t count = (s->p.n + K_base);
+        const int64_t count = rc_iadd(s, s->p.n, K_base);
         if (count < 1) { /* a steps count below 1 cannot run */
             s->fault = true;
             return false;
         }
 #line 13 "spec.react"
         s->e.out_.pos -= s->p.gain;
-#line 71 "ramp.c"
+#line 86 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 3;
             pos->k = 0;
@@ -213,7 +228,7 @@ ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
     (void)in;
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 217 "ramp.c"
+#line 232 "ramp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

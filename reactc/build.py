@@ -1,0 +1,123 @@
+"""From a checked spec to files and a binary: compile into a directory (atomically),
+make it (the runtime first, under a lock), and the build cache that `reactc run` uses,
+safe when several runs of the same spec start at once."""
+
+from __future__ import annotations
+
+import fcntl
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Iterator
+
+from . import __version__
+from .driver import FrontEnd, UsageError
+from .emit import render, write_atomically
+from .lower import lower
+from .resources import runtime_dir, templates_dir
+
+
+def cache_root() -> Path:
+    base = os.environ.get("REACTC_CACHE") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "reactc")
+    return Path(base) / __version__
+
+
+def runtime_build_dir() -> Path:
+    """Where the runtime libraries are built: beside the sources if writable, else the cache."""
+    rt = runtime_dir()
+    if os.access(rt, os.W_OK):
+        return rt / "build"
+    return cache_root() / "runtime"
+
+
+@contextmanager
+def locked(path: Path) -> Iterator[None]:
+    """Hold an exclusive lock on the file `path` (created if missing) while in the block."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "a") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
+
+
+def render_files(fe: FrontEnd, line_directives: bool = True) -> dict[str, str]:
+    """The controller's files as text, from a checked front end."""
+    assert fe.model is not None, "render_files needs a spec without errors"
+    try:
+        return render(lower(fe.model, fe.path, fe.source.text, line_directives), str(runtime_build_dir()))
+    except ValueError as e:  # a path that cannot be written into a Makefile
+        raise UsageError(str(e)) from None
+
+
+def compile_to(fe: FrontEnd, out_dir: Path, line_directives: bool = True) -> None:
+    try:
+        write_atomically(render_files(fe, line_directives), out_dir)
+    except OSError as e:
+        raise UsageError(str(e)) from None
+
+
+def make(out_dir: Path, name: str, make_args: tuple[str, ...] = ()) -> Path:
+    """Build a compiled controller's binary: the runtime first, then the generated C. A
+    failure in the first is the environment's; in the second, a bug of reactc's."""
+    with locked(runtime_build_dir() / ".lock"):  # one runtime build at a time
+        rt = subprocess.run(["make", "-s", "-C", str(out_dir), *make_args, "runtime"],
+                            capture_output=True, text=True)
+    if rt.returncode != 0:
+        raise UsageError(f"building the runtime failed:\n{(rt.stdout + rt.stderr).strip()}")
+    done = subprocess.run(["make", "-s", "-C", str(out_dir), *make_args, name], capture_output=True, text=True)
+    if done.returncode != 0:
+        raise UsageError("the generated C did not compile: this is a bug in reactc, please report it "
+                         f"with the spec and this output\n{(done.stdout + done.stderr).strip()}")
+    return out_dir / name
+
+
+def _cache_key(fe: FrontEnd) -> str:
+    h = hashlib.sha256()
+    for part in (__version__, os.path.abspath(fe.path), fe.source.text):
+        h.update(part.encode("utf-8", errors="surrogatepass"))
+        h.update(b"\0")
+    for t in sorted(templates_dir().iterdir()):
+        h.update(t.name.encode())
+        h.update(t.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def cached_binary(fe: FrontEnd, name: str) -> tuple[Path, bool]:
+    """The spec's binary from the build cache, built there first if it is not: (path,
+    whether it was built now). A warm cache is only read. A cold one is built in a private
+    directory and renamed into place whole, under a lock, so parallel runs never see a
+    half-built binary nor rebuild one that another has just finished."""
+    root = cache_root() / "build"
+    final = root / _cache_key(fe)
+    if (final / name).is_file():
+        return final / name, False
+    with locked(root / f"{final.name}.lock"):
+        if (final / name).is_file():
+            return final / name, False
+        stage = Path(tempfile.mkdtemp(prefix=f".{final.name}.", dir=root))
+        try:
+            compile_to(fe, stage)
+            make(stage, name)
+            if final.exists():  # left by a build that died before this lock existed
+                shutil.rmtree(final)
+            os.replace(stage, final)
+        finally:
+            shutil.rmtree(stage, ignore_errors=True)
+    return final / name, True
+
+
+def compile_file(path: str, out_dir: Path, line_directives: bool = True) -> FrontEnd:
+    """Check the spec at path and, when it has no errors, compile it into out_dir."""
+    from .driver import front_end
+
+    fe = front_end(path)
+    if fe.model is not None:
+        compile_to(fe, out_dir, line_directives)
+    return fe

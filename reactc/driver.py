@@ -1,0 +1,52 @@
+"""The front end run once per command, and what every command shares: usage errors,
+exit codes, and how diagnostics reach the terminal."""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+
+from .checks import check
+from .checks.model import Model
+from .diagnostics import Diagnostics, render_all
+from .parser import parse
+from .source import Source, TooLarge
+
+EXIT_OK, EXIT_SPEC, EXIT_USAGE = 0, 1, 2
+
+
+class UsageError(Exception):
+    """A problem with how reactc was called or with its environment (exit 2)."""
+
+
+@dataclass(frozen=True)
+class FrontEnd:
+    """One spec read, parsed and checked: its model is None when it has errors."""
+
+    path: str
+    source: Source
+    diags: Diagnostics
+    model: Model | None
+
+    def report(self) -> None:
+        """Print the diagnostics, if any, to stderr."""
+        if self.diags.items:
+            print(render_all(self.source, self.diags), file=sys.stderr)
+
+
+def read_source(path: str) -> Source:
+    try:
+        return Source.read(path)
+    except TooLarge as e:
+        raise UsageError(f"cannot read {e}; is it a .react spec?") from None
+    except OSError as e:
+        raise UsageError(f"cannot read {path}: {e.strerror or e}") from None
+
+
+def front_end(path: str) -> FrontEnd:
+    """Read, parse and check one spec. Raises UsageError if the file cannot be read."""
+    source = read_source(path)
+    diags = Diagnostics()
+    spec = parse(source, diags)
+    model = check(spec, diags) if spec is not None else None
+    return FrontEnd(path, source, diags, model)
