@@ -344,6 +344,14 @@ static int replay_write(void *impl, long cycle, double t, const double *outputs,
 }
 
 const rt_backend_ops_t rt_backend_replay = {
-    "replay",     replay_open,  replay_set,   replay_bind_receptor, replay_bind_effector,
-    replay_start, replay_read,  replay_write, NULL,                 replay_close,
+    .name = "replay",
+    .open = replay_open,
+    .set = replay_set,
+    .bind_receptor = replay_bind_receptor,
+    .bind_effector = replay_bind_effector,
+    .start = replay_start,
+    .read = replay_read,
+    .write = replay_write,
+    .report = NULL, /* no report of its own: the runtime writes the generic one */
+    .close = replay_close,
 };

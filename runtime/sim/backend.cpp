@@ -265,19 +265,27 @@ void sim_close(void* impl)
     delete backend(impl);
 }
 
+// C++17 has no designated initialisers (C++20 does), so the table is filled field by field:
+// each entry is still named, a field added to rt_backend_ops_t cannot shift the rest, and
+// constexpr keeps it a constant (static) initialisation, done before any code runs.
+constexpr rt_backend_ops_t make_ops()
+{
+    rt_backend_ops_t ops{};
+    ops.name = "sim";
+    ops.open = sim_open;
+    ops.set = sim_set;
+    ops.bind_receptor = sim_bind_receptor;
+    ops.bind_effector = sim_bind_effector;
+    ops.start = sim_start;
+    ops.read = sim_read;
+    ops.write = sim_write;
+    ops.report = sim_report;
+    ops.close = sim_close;
+    return ops;
+}
+
 }  // namespace
 
 }  // namespace reactc_sim
 
-extern "C" const rt_backend_ops_t rt_backend_sim = {
-    "sim",
-    reactc_sim::sim_open,
-    reactc_sim::sim_set,
-    reactc_sim::sim_bind_receptor,
-    reactc_sim::sim_bind_effector,
-    reactc_sim::sim_start,
-    reactc_sim::sim_read,
-    reactc_sim::sim_write,
-    reactc_sim::sim_report,
-    reactc_sim::sim_close,
-};
+extern "C" const rt_backend_ops_t rt_backend_sim = reactc_sim::make_ops();

@@ -103,6 +103,14 @@ static int fake_write(void *impl, long cycle, double t, const double *outputs, c
 static void fake_close(void *impl) { free(impl); }
 
 const rt_backend_ops_t rt_backend_fake = {
-    "fake", fake_open, fake_set, fake_bind_receptor, fake_bind_effector, fake_start,
-    fake_read, fake_write, NULL, fake_close,
+    .name = "fake",
+    .open = fake_open,
+    .set = fake_set,
+    .bind_receptor = fake_bind_receptor,
+    .bind_effector = fake_bind_effector,
+    .start = fake_start,
+    .read = fake_read,
+    .write = fake_write,
+    .report = NULL,
+    .close = fake_close,
 };

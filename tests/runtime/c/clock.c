@@ -124,6 +124,14 @@ static void clock_close(void *impl)
 }
 
 const rt_backend_ops_t test_backend_clock = {
-    "clock",     clock_open, clock_set,   clock_bind_receptor, clock_bind_effector,
-    clock_start, clock_read, clock_write, clock_report,        clock_close,
+    .name = "clock",
+    .open = clock_open,
+    .set = clock_set,
+    .bind_receptor = clock_bind_receptor,
+    .bind_effector = clock_bind_effector,
+    .start = clock_start,
+    .read = clock_read,
+    .write = clock_write,
+    .report = clock_report,
+    .close = clock_close,
 };
