@@ -12,7 +12,6 @@
 #include <string.h>
 
 #define ERR_LEN 1024
-#define CONTINUE (-1) /* prepare() succeeded: go on to the loop (exit codes are >= 0) */
 
 /* Everything one run owns; all of it is allocated before the first period. */
 typedef struct run {
@@ -38,8 +37,9 @@ typedef struct run {
     char err[ERR_LEN];
 } run_t;
 
-/* Print "<ctl>: error: ..." and give the usage exit code, so callers can `return fail(...)`. */
-static int fail(const run_t *r, const char *fmt, ...)
+/* Print "<ctl>: error: ..." and give back rc (a negative RT_ERR_*), so callers can
+ * `return fail(r, RT_ERR_..., ...)`. */
+static int fail(const run_t *r, int rc, const char *fmt, ...)
 {
     va_list ap;
     fprintf(stderr, "%s: error: ", r->ctl->name);
@@ -47,28 +47,28 @@ static int fail(const run_t *r, const char *fmt, ...)
     vfprintf(stderr, fmt, ap);
     va_end(ap);
     fputc('\n', stderr);
-    return RT_EXIT_USAGE;
+    return rc;
 }
 
 static int choose_backend(run_t *r)
 {
     size_t i;
     if (r->n_backends == 0)
-        return fail(r, "no backend was linked into this controller");
+        return fail(r, RT_ERR_USAGE, "no backend was linked into this controller");
     if (r->args.backend == NULL) {
         r->be = r->backends[0];
-        return CONTINUE;
+        return RT_OK;
     }
     for (i = 0; i < r->n_backends; i++)
         if (strcmp(r->backends[i]->name, r->args.backend) == 0) {
             r->be = r->backends[i];
-            return CONTINUE;
+            return RT_OK;
         }
     fprintf(stderr, "%s: error: unknown backend '%s' (available:", r->ctl->name, r->args.backend);
     for (i = 0; i < r->n_backends; i++)
         fprintf(stderr, " %s", r->backends[i]->name);
     fputs(")\n", stderr);
-    return RT_EXIT_USAGE;
+    return RT_ERR_USAGE;
 }
 
 /* Output slots of effector e: its components, or one for a scalar. */
@@ -84,13 +84,13 @@ static int check_controller(run_t *r)
     for (i = 0; i < r->ctl->n_effectors; i++)
         slots += effector_slots(&r->ctl->effectors[i]);
     if (slots != r->ctl->n_outputs)
-        return fail(r, "controller describes %lu effector components but %lu outputs",
+        return fail(r, RT_ERR_USAGE, "controller describes %lu effector components but %lu outputs",
                     (unsigned long)slots, (unsigned long)r->ctl->n_outputs);
     if (!(r->ctl->period > 0))
-        return fail(r, "controller period must be positive");
+        return fail(r, RT_ERR_USAGE, "controller period must be positive");
     if (r->ctl->n_params > 0 && r->ctl->set_param == NULL)
-        return fail(r, "controller has params but no set_param");
-    return CONTINUE;
+        return fail(r, RT_ERR_USAGE, "controller has params but no set_param");
+    return RT_OK;
 }
 
 static double *new_array(size_t n)
@@ -109,21 +109,23 @@ static int allocate(run_t *r)
     r->param_given = calloc(c->n_params > 0 ? c->n_params : 1, 1);
     if (!r->inputs || !r->outputs || !r->initial || !r->virtuals || !r->param_values ||
         !r->param_given)
-        return fail(r, "out of memory");
-    return CONTINUE;
+        return fail(r, RT_ERR_USAGE, "out of memory");
+    return RT_OK;
 }
 
 static int open_backend(run_t *r)
 {
     rt_options_t opt;
+    int rc;
     opt.scenario = r->args.scenario;
     opt.input = r->args.input;
     opt.period = r->ctl->period;
     r->err[0] = '\0';
-    if (r->be->open(&r->impl, &opt, r->err, sizeof r->err) < 0)
-        return fail(r, "cannot open backend '%s': %s", r->be->name, r->err);
+    rc = r->be->open(&r->impl, &opt, r->err, sizeof r->err);
+    if (rc < 0)
+        return fail(r, rc, "cannot open backend '%s': %s", r->be->name, r->err);
     r->opened = 1;
-    return CONTINUE;
+    return RT_OK;
 }
 
 static long find_param(const rt_controller_t *c, const char *name, size_t len)
@@ -144,34 +146,34 @@ static int apply_set(run_t *r, const char *set)
     if (p >= 0) {
         const rt_param_desc_t *d = &r->ctl->params[p];
         if (rt_value_parse(d->kind, eq + 1, &r->param_values[p]) < 0)
-            return fail(r, "bad --set %s: param '%s' is %s, '%s' is not %s", set, d->name,
+            return fail(r, RT_ERR_USAGE, "bad --set %s: param '%s' is %s, '%s' is not %s", set, d->name,
                         rt_kind_name(d->kind), eq + 1,
                         d->kind == RT_BOOL  ? "true, false, 0 or 1"
                         : d->kind == RT_INT ? "an integer"
                                             : "a finite number");
         r->param_given[p] = 1;
-        return CONTINUE;
+        return RT_OK;
     }
     if (len >= sizeof key)
-        return fail(r, "bad --set %s: name too long", set);
+        return fail(r, RT_ERR_USAGE, "bad --set %s: name too long", set);
     memcpy(key, set, len);
     key[len] = '\0';
     r->err[0] = '\0';
     if (r->be->set == NULL || r->be->set(r->impl, key, eq + 1, r->err, sizeof r->err) < 0)
-        return fail(r, "bad --set %s: '%s' is not a param of %s nor a setting of backend '%s'%s%s",
+        return fail(r, RT_ERR_USAGE, "bad --set %s: '%s' is not a param of %s nor a setting of backend '%s'%s%s",
                     set, key, r->ctl->name, r->be->name, r->err[0] ? ": " : "", r->err);
-    return CONTINUE;
+    return RT_OK;
 }
 
 static int apply_sets(run_t *r)
 {
     size_t i;
     for (i = 0; i < r->args.n_sets; i++) {
-        int code = apply_set(r, r->args.sets[i]);
-        if (code != CONTINUE)
-            return code;
+        int rc = apply_set(r, r->args.sets[i]);
+        if (rc < 0)
+            return rc;
     }
-    return CONTINUE;
+    return RT_OK;
 }
 
 static int bind_all(run_t *r)
@@ -180,36 +182,42 @@ static int bind_all(run_t *r)
     size_t i, slot = 0;
     for (i = 0; i < c->n_receptors; i++) {
         const rt_receptor_desc_t *d = &c->receptors[i];
+        int rc;
         r->err[0] = '\0';
-        if (r->be->bind_receptor(r->impl, d->channel, d->kind, i, r->err, sizeof r->err) < 0)
-            return fail(r, "receptor '%s': cannot bind channel '%s' on backend '%s': %s",
+        rc = r->be->bind_receptor(r->impl, d->channel, d->kind, i, r->err, sizeof r->err);
+        if (rc < 0)
+            return fail(r, rc, "receptor '%s': cannot bind channel '%s' on backend '%s': %s",
                         d->name, d->channel, r->be->name, r->err);
     }
     for (i = 0; i < c->n_effectors; i++) {
         const rt_effector_desc_t *e = &c->effectors[i];
+        int rc;
         r->err[0] = '\0';
-        if (r->be->bind_effector(r->impl, e->channel, e->n_components, e->components, slot,
-                                 r->err, sizeof r->err) < 0)
-            return fail(r, "effector '%s': cannot bind channel '%s' on backend '%s': %s",
+        rc = r->be->bind_effector(r->impl, e->channel, e->n_components, e->components, slot,
+                                  r->err, sizeof r->err);
+        if (rc < 0)
+            return fail(r, rc, "effector '%s': cannot bind channel '%s' on backend '%s': %s",
                         e->name, e->channel, r->be->name, r->err);
         slot += effector_slots(e);
     }
-    return CONTINUE;
+    return RT_OK;
 }
 
 /* Start the world, reset the controller to it, then override params from --set. */
 static int start(run_t *r)
 {
     size_t i;
+    int rc;
     r->err[0] = '\0';
-    if (r->be->start(r->impl, r->initial, r->err, sizeof r->err) < 0)
-        return fail(r, "backend '%s' cannot start: %s", r->be->name, r->err);
+    rc = r->be->start(r->impl, r->initial, r->err, sizeof r->err);
+    if (rc < 0)
+        return fail(r, rc, "backend '%s' cannot start: %s", r->be->name, r->err);
     r->ctl->reset(r->state, r->initial);
     for (i = 0; i < r->ctl->n_params; i++)
         if (r->param_given[i] && r->ctl->set_param(r->state, i, r->param_values[i]) < 0)
-            return fail(r, "bad --set: %s rejects %s=%.17g (outside the param's declared range?)",
+            return fail(r, RT_ERR_USAGE, "bad --set: %s rejects %s=%.17g (outside the param's declared range?)",
                         r->ctl->name, r->ctl->params[i].name, r->param_values[i]);
-    return CONTINUE;
+    return RT_OK;
 }
 
 /* Both output files are created before the loop, so a bad path costs no run. */
@@ -217,45 +225,47 @@ static int open_outputs(run_t *r)
 {
     if (r->args.trace != NULL) {
         if (rt_trace_open(&r->trace, r->args.trace, r->ctl, r->err, sizeof r->err) < 0)
-            return fail(r, "trace: %s", r->err);
+            return fail(r, RT_ERR_USAGE, "trace: %s", r->err);
         r->tracing = 1;
     }
     if (r->args.report != NULL) {
         if (rt_afile_open(&r->report, r->args.report, r->err, sizeof r->err) < 0)
-            return fail(r, "report: %s", r->err);
+            return fail(r, RT_ERR_USAGE, "report: %s", r->err);
         r->reporting = 1;
     }
-    return CONTINUE;
+    return RT_OK;
 }
 
-/* The start-up stages in DESIGN order; each returns CONTINUE or the exit code to stop with. */
+/* The start-up stages in DESIGN order; each returns RT_OK or the negative RT_ERR_* to stop
+ * with (exit_code() maps it to the process exit code). */
 static int (*const stages[])(run_t *) = {
     choose_backend, check_controller, allocate, open_backend,
     apply_sets,     bind_all,         start,    open_outputs,
 };
 
-/* Everything up to the first period; CONTINUE or the exit code to stop with. */
+/* Everything up to the first period (or the --help text); RT_OK or a negative RT_ERR_*. */
 static int prepare(run_t *r, int argc, char **argv)
 {
     size_t i;
-    if (rt_args_parse(&r->args, argc, argv, r->err, sizeof r->err) < 0)
-        return fail(r, "%s", r->err);
+    int rc = rt_args_parse(&r->args, argc, argv, r->err, sizeof r->err);
+    if (rc < 0)
+        return fail(r, rc, "%s", r->err);
     if (r->args.help) {
         rt_args_usage(stdout, r->ctl, r->backends, r->n_backends);
-        return RT_EXIT_HALT_OK;
+        return RT_OK;
     }
     for (i = 0; i < sizeof stages / sizeof stages[0]; i++) {
-        int code = stages[i](r);
-        if (code != CONTINUE)
-            return code;
+        rc = stages[i](r);
+        if (rc < 0)
+            return rc;
     }
-    return CONTINUE;
+    return RT_OK;
 }
 
 /* The step info a controller that fills in nothing reports. */
 static const rt_step_info_t no_step = {"", "", "", 0, NULL};
 
-/* One period; 1 to go on, 0 when the run is over, or -RT_EXIT_USAGE after a backend error. */
+/* One period; 1 to go on, 0 when the run is over, or a negative RT_ERR_* after a backend error. */
 static int period(run_t *r, long cycle)
 {
     const rt_controller_t *c = r->ctl;
@@ -266,13 +276,13 @@ static int period(run_t *r, long cycle)
         return 0;
     }
     if (rc < 0)
-        return -fail(r, "%s", r->err);
+        return fail(r, rc, "%s", r->err);
     r->last = no_step;
     r->status = c->step(r->state, r->inputs, r->outputs, r->virtuals, &r->last);
     r->cycles = cycle + 1;
     rc = r->be->write(r->impl, cycle, t, r->outputs, r->err, sizeof r->err);
     if (rc < 0 && rc != RT_END)
-        return -fail(r, "%s", r->err);
+        return fail(r, rc, "%s", r->err);
     if (r->tracing)
         rt_trace_row(&r->trace, t, &r->last, r->inputs, r->virtuals, r->outputs);
     if (r->status != RT_RUNNING)
@@ -282,8 +292,14 @@ static int period(run_t *r, long cycle)
     return rc == RT_END ? 0 : 1;
 }
 
-static int exit_code(const run_t *r)
+/* The one place a run becomes a process exit code: any error (rc < 0) is a usage or binding
+ * exit, --help is 0, else the way the loop ended decides. */
+static int exit_code(const run_t *r, int rc)
 {
+    if (rc < 0)
+        return RT_EXIT_USAGE;
+    if (r->args.help)
+        return RT_EXIT_HALT_OK;
     if (r->ran_out)
         return RT_EXIT_END;
     switch (r->status) {
@@ -304,14 +320,14 @@ static int write_report(run_t *r)
     FILE *f = r->report.f;
     if (r->be->report != NULL) {
         if (r->be->report(r->impl, f, r->status, r->ran_out, r->cycles) < 0)
-            return fail(r, "report: backend '%s' could not write it", r->be->name);
+            return fail(r, RT_ERR_USAGE, "report: backend '%s' could not write it", r->be->name);
     } else {
         rt_report_write_generic(f, r->status, r->ran_out, r->cycles, r->last.message);
     }
     r->reporting = 0;
     if (rt_afile_commit(&r->report, r->err, sizeof r->err) < 0)
-        return fail(r, "report: %s", r->err);
-    return CONTINUE;
+        return fail(r, RT_ERR_USAGE, "report: %s", r->err);
+    return RT_OK;
 }
 
 static void summarize(const run_t *r)
@@ -330,26 +346,26 @@ static void summarize(const run_t *r)
             r->cycles == 1 ? "" : "s", (double)r->cycles * r->ctl->period);
 }
 
-/* The period loop and what follows it; returns the exit code. An input error mid-run is an
- * exit 2 like any other, so it too leaves the --trace and --report files as they were. */
+/* The period loop and what follows it; RT_OK or a negative RT_ERR_*. An input error mid-run
+ * is an error like any other, so it too leaves the --trace and --report files as they were. */
 static int run_loop(run_t *r)
 {
     long cycle;
-    int code, more = 1;
+    int rc, more = 1;
     r->status = RT_RUNNING;
     for (cycle = 0; more == 1; cycle++)
         more = period(r, cycle);
     if (more < 0)
-        return -more;
+        return more;
     if (r->tracing) {
         r->tracing = 0;
         if (rt_trace_commit(&r->trace, r->err, sizeof r->err) < 0)
-            return fail(r, "trace: %s", r->err);
+            return fail(r, RT_ERR_USAGE, "trace: %s", r->err);
     }
-    if (r->reporting && (code = write_report(r)) != CONTINUE)
-        return code;
+    if (r->reporting && (rc = write_report(r)) < 0)
+        return rc;
     summarize(r);
-    return exit_code(r);
+    return RT_OK;
 }
 
 /* Whatever the run got to, leave no temp files and no open backend behind. */
@@ -374,16 +390,16 @@ int rt_main(const rt_controller_t *ctl, void *state, const rt_backend_ops_t *con
             size_t n_backends, int argc, char **argv)
 {
     run_t r;
-    int code;
+    int rc;
     memset(&r, 0, sizeof r);
     r.ctl = ctl;
     r.state = state;
     r.backends = backends;
     r.n_backends = n_backends;
-    code = prepare(&r, argc, argv);
-    if (code == CONTINUE)
-        code = run_loop(&r);
+    rc = prepare(&r, argc, argv);
+    if (rc == RT_OK && !r.args.help)
+        rc = run_loop(&r);
     teardown(&r);
     fflush(stdout);
-    return code;
+    return exit_code(&r, rc);
 }

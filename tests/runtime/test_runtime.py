@@ -177,6 +177,19 @@ def test_help(echo_bin: Path) -> None:
     assert done.stderr == ""
 
 
+@pytest.mark.parametrize("args, rows, code", [
+    (["--help", "--backend", "nosuch"], None, 0),  # --help stops before any stage
+    (["--backend", "nosuch"], ["0,1,0"], 2),         # RT_ERR_USAGE from a stage
+    ([], ["0,1"], 2),                                 # RT_ERR_INPUT from the loop
+    ([], ["0,1,0"] * 5, 0),
+    ([], ["0,1,0"], 4),
+])
+def test_exit_code_is_mapped_in_one_place(echo_bin: Path, tmp_path: Path, args: list[str],
+                                          rows: list[str] | None, code: int) -> None:
+    extra = ["--input", str(write_input(tmp_path, rows))] if rows is not None else []
+    assert run(echo_bin, *extra, *args).returncode == code
+
+
 def test_missing_input(echo_bin: Path, tmp_path: Path) -> None:
     done = run(echo_bin)
     assert done.returncode == 2
