@@ -3,6 +3,8 @@
 # Sources are read from this directory only; everything written goes to $(BUILD), so an
 # installed read-only copy builds fine with BUILD pointing elsewhere.
 # Controllers link as: cc main.o ctl.o -L$(BUILD) -lreactc_rt [-lreactc_sim -lstdc++] -lm
+# (the sim writes its report with rt_report.o, which rt_main.o already pulls in; a program
+# without rt_main lists -lreactc_rt after -lreactc_sim)
 
 HERE := $(patsubst %/,%,$(dir $(abspath $(lastword $(MAKEFILE_LIST)))))
 

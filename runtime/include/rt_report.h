@@ -14,8 +14,13 @@ const char *rt_report_outcome(rt_status_t status, int ran_out);
 /* The halt word: ok, error, fault, or none (still running when the run stopped). */
 const char *rt_report_halt(rt_status_t status);
 
-/* Write s as a JSON string literal (quoted, escaped), or null when s is NULL. */
+/* Write s as a JSON string literal, or null when s is NULL. Valid JSON whatever the bytes:
+ * control characters as \u00XX, each byte that is not part of valid UTF-8 as \ufffd. */
 void rt_report_json_string(FILE *f, const char *s);
+
+/* Write v as a JSON number (the shortest %.15g/%.17g text that reads back as v); JSON has
+ * no infinity or NaN, so those are the strings "inf", "-inf" and "nan", as in the trace. */
+void rt_report_json_number(FILE *f, double v);
 
 /* Write {"outcome", "halt", "cycles", "message"} and a newline to f. */
 void rt_report_write_generic(FILE *f, rt_status_t status, int ran_out, long cycles,

@@ -1,6 +1,8 @@
 // backend.cpp - the world as an rt_backend_ops_t: channels, scenario, period I/O, report.
 #include "rt_sim.h"
 
+#include "rt_report.h"
+
 #include "rng.hpp"
 #include "scenario.hpp"
 #include "world.hpp"
@@ -8,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <initializer_list>
 #include <memory>
 #include <new>
 #include <string>
@@ -198,23 +201,6 @@ int sim_write(void* impl, long cycle, double t, const double* outputs, char*, st
     return RT_OK;
 }
 
-const char* halt_name(rt_status_t status, int ran_out)
-{
-    if (ran_out)
-        return "none";
-    switch (status) {
-    case RT_HALT_OK:
-        return "ok";
-    case RT_HALT_ERROR:
-        return "error";
-    case RT_FAULT:
-        return "fault";
-    case RT_RUNNING:
-    default:
-        return "none";
-    }
-}
-
 const char* outcome_name(const World& w, const char* halt)
 {
     if (w.impact())
@@ -228,13 +214,26 @@ const char* outcome_name(const World& w, const char* halt)
     return w.grasped() ? "grasped" : "missed";
 }
 
+// `label` then [a, b, c], each a JSON number (or "inf"/"nan": a controller can command those).
+void write_numbers(FILE* f, const char* label, std::initializer_list<double> values)
+{
+    std::fputs(label, f);
+    const char* sep = "[";
+    for (double v : values) {
+        std::fputs(sep, f);
+        rt_report_json_number(f, v);
+        sep = ", ";
+    }
+    std::fputc(']', f);
+}
+
 int sim_report(void* impl, FILE* f, rt_status_t status, int ran_out, long cycles)
 {
     SimBackend* b = backend(impl);
     if (!b->world)
         return RT_ERR_USAGE;
     World& w = *b->world;
-    const char* halt = halt_name(status, ran_out);
+    const char* halt = rt_report_halt(ran_out ? RT_RUNNING : status);  // ran out: no halt
     long settled = 0;
     if (std::strcmp(halt, "none") != 0 && b->scenario.settle != 0)
         settled = w.settle(1.0);
@@ -244,16 +243,21 @@ int sim_report(void* impl, FILE* f, rt_status_t status, int ran_out, long cycles
     std::fprintf(f, "  \"impact\": %s,\n  \"grasped\": %s,\n  \"halt\": \"%s\",\n",
                  w.impact() ? "true" : "false", w.grasped() ? "true" : "false", halt);
     std::fprintf(f, "  \"cycles\": %ld,\n", cycles);
-    if (w.impact())
-        std::fprintf(f, "  \"impact_time\": %.17g,\n  \"impact_cycle\": %ld,\n", w.impact_time(),
-                     w.impact_cycle());
-    else
+    if (w.impact()) {
+        std::fprintf(f, "  \"impact_time\": ");
+        rt_report_json_number(f, w.impact_time());
+        std::fprintf(f, ",\n  \"impact_cycle\": %ld,\n", w.impact_cycle());
+    } else {
         std::fprintf(f, "  \"impact_time\": null,\n  \"impact_cycle\": null,\n");
+    }
     std::fprintf(f, "  \"settle_periods\": %ld,\n", settled);
-    std::fprintf(f, "  \"final\": {\"belt\": %.17g, \"gripper\": [%.17g, %.17g, %.17g], "
-                    "\"opening\": %.17g, \"cylinder\": [%.17g, %.17g, %.17g], \"held\": %s},\n",
-                 w.belt_position(), tip.x(), tip.y(), tip.z(), w.opening(), first.base.x(),
-                 first.base.y(), first.base.z(), first.held ? "true" : "false");
+    std::fprintf(f, "  \"final\": {\"belt\": ");
+    rt_report_json_number(f, w.belt_position());
+    write_numbers(f, ", \"gripper\": ", {tip.x(), tip.y(), tip.z()});
+    std::fprintf(f, ", \"opening\": ");
+    rt_report_json_number(f, w.opening());
+    write_numbers(f, ", \"cylinder\": ", {first.base.x(), first.base.y(), first.base.z()});
+    std::fprintf(f, ", \"held\": %s},\n", first.held ? "true" : "false");
     std::fprintf(f, "  \"scenario\": {");
     write_scenario_json(f, b->scenario, "    ");
     std::fprintf(f, "  }\n}\n");

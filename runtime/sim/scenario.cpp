@@ -1,6 +1,8 @@
 // scenario.cpp - the parameter table, value parsing and the scenario file reader.
 #include "scenario.hpp"
 
+#include "rt_report.h"
+
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -343,22 +345,12 @@ void write_scenario_json(std::FILE* f, const Scenario& s, const char* indent)
     for (const ParamSpec& p : param_table()) {
         std::fprintf(f, "%s\n%s\"%s\": ", first ? "" : ",", indent, p.key.c_str());
         first = false;
-        if (p.kind == ParamKind::String) {
-            std::fputc('"', f);
-            for (char c : s.name) {
-                if (c == '"' || c == '\\')
-                    std::fprintf(f, "\\%c", c);
-                else if (static_cast<unsigned char>(c) < 0x20)
-                    std::fprintf(f, "\\u%04x", c);
-                else
-                    std::fputc(c, f);
-            }
-            std::fputc('"', f);
-        } else if (p.kind == ParamKind::Bool) {
+        if (p.kind == ParamKind::String)
+            rt_report_json_string(f, s.name.c_str());
+        else if (p.kind == ParamKind::Bool)
             std::fputs(value_of(s, p) != 0 ? "true" : "false", f);
-        } else {
-            std::fputs(shortest(value_of(s, p)).c_str(), f);
-        }
+        else
+            rt_report_json_number(f, value_of(s, p));
     }
     std::fputc('\n', f);
 }

@@ -1,6 +1,9 @@
 /* rt_report.c - the --report JSON when the backend writes none, and JSON helpers for those that do. */
 #include "rt_report.h"
 
+#include <float.h>
+#include <stdlib.h>
+
 const char *rt_report_outcome(rt_status_t status, int ran_out)
 {
     if (ran_out || status == RT_RUNNING)
@@ -27,25 +30,76 @@ const char *rt_report_halt(rt_status_t status)
     }
 }
 
+/* Length of the valid UTF-8 sequence at s (2 to 4 bytes), or 0 if it is not one: no
+ * overlong forms, no surrogates, nothing above U+10FFFF (RFC 3629). */
+static size_t utf8_sequence(const unsigned char *s)
+{
+    size_t n, i;
+    unsigned char lo = 0x80, hi = 0xBF; /* the allowed range of the second byte */
+    if (s[0] >= 0xC2 && s[0] <= 0xDF)
+        n = 2;
+    else if (s[0] >= 0xE0 && s[0] <= 0xEF) {
+        n = 3;
+        if (s[0] == 0xE0)
+            lo = 0xA0;
+        else if (s[0] == 0xED)
+            hi = 0x9F;
+    } else if (s[0] >= 0xF0 && s[0] <= 0xF4) {
+        n = 4;
+        if (s[0] == 0xF0)
+            lo = 0x90;
+        else if (s[0] == 0xF4)
+            hi = 0x8F;
+    } else
+        return 0;
+    if (s[1] < lo || s[1] > hi)
+        return 0;
+    for (i = 2; i < n; i++)
+        if (s[i] < 0x80 || s[i] > 0xBF)
+            return 0;
+    return n;
+}
+
 void rt_report_json_string(FILE *f, const char *s)
 {
+    const unsigned char *p = (const unsigned char *)s;
     if (s == NULL) {
         fputs("null", f);
         return;
     }
     fputc('"', f);
-    for (; *s != '\0'; s++) {
-        unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\')
-            fprintf(f, "\\%c", c);
-        else if (c == '\n')
-            fputs("\\n", f);
-        else if (c < 0x20)
-            fprintf(f, "\\u%04x", c);
-        else
-            fputc(c, f);
+    while (*p != '\0') {
+        size_t n;
+        if (*p == '"' || *p == '\\') {
+            fprintf(f, "\\%c", *p++);
+        } else if (*p < 0x20) {
+            fprintf(f, "\\u%04x", *p++);
+        } else if (*p < 0x80) {
+            fputc(*p++, f);
+        } else if ((n = utf8_sequence(p)) > 0) {
+            fwrite(p, 1, n, f);
+            p += n;
+        } else {
+            fputs("\\ufffd", f); /* one replacement character per byte that is not UTF-8 */
+            p++;
+        }
     }
     fputc('"', f);
+}
+
+void rt_report_json_number(FILE *f, double v)
+{
+    char text[32];
+    if (v != v)
+        fputs("\"nan\"", f);
+    else if (v > DBL_MAX || v < -DBL_MAX)
+        fputs(v > 0 ? "\"inf\"" : "\"-inf\"", f);
+    else {
+        snprintf(text, sizeof text, "%.15g", v);
+        if (strtod(text, NULL) != v)
+            snprintf(text, sizeof text, "%.17g", v);
+        fputs(text, f);
+    }
 }
 
 void rt_report_write_generic(FILE *f, rt_status_t status, int ran_out, long cycles,

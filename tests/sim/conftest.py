@@ -28,11 +28,12 @@ def _make(*args: str) -> None:
 
 @pytest.fixture(scope="session")
 def sim_probe(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """tests/sim/c/sim_probe.c linked with the sim backend alone."""
+    """tests/sim/c/sim_probe.c linked with the sim backend (and the runtime's JSON helpers)."""
     exe = tmp_path_factory.mktemp("probe") / "sim_probe"
     cmd = ["cc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
            f"-I{ROOT / 'runtime' / 'include'}", str(Path(__file__).parent / "c" / "sim_probe.c"),
-           "-o", str(exe), f"-L{runtime_build}", "-lreactc_sim", "-lstdc++", "-lm"]
+           "-o", str(exe), f"-L{runtime_build}", "-lreactc_sim", "-lreactc_rt", "-lstdc++",
+           "-lm"]
     done = subprocess.run(cmd, capture_output=True, text=True)
     if done.returncode != 0:
         pytest.fail("building sim_probe failed:\n" + done.stderr)
