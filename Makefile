@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 runtime: $(STAMP)
-	$(MAKE) -s -C runtime EIGEN_INC="$$($(PY) -c 'from reactc.resources import eigen_include; print(eigen_include() or "")')"
+	$(MAKE) -s -C runtime EIGEN_INC="$$($(PY) -m reactc.resources eigen)"
 
 # clang is used by the strict-C tests; install it where it is missing and we may.
 tools:

@@ -48,3 +48,13 @@ def eigen_include() -> Path | None:
         if (c / "Eigen" / "Core").is_file():
             return c
     return None
+
+
+if __name__ == "__main__":  # `python -m reactc.resources eigen`: how the Makefiles find Eigen
+    import sys
+
+    if sys.argv[1:] != ["eigen"]:
+        sys.exit("usage: python -m reactc.resources eigen")
+    found = eigen_include()
+    if found is not None:
+        print(found)

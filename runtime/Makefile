@@ -20,14 +20,16 @@ CC ?= cc
 CXX ?= g++
 AR ?= ar
 EIGEN_INC ?=
-# Not given: the cmeel-eigen wheel of the checkout's .venv, else a system Eigen.
+PYTHON ?= $(firstword $(wildcard $(HERE)/../.venv/bin/python) python3)
+# Not given: ask reactc.resources.eigen_include(), the one place that knows where Eigen is
+# (run from the checkout, so it is importable there even without the .venv); without a
+# python that can import reactc, a system Eigen. `override`: an empty EIGEN_INC= on the
+# command line (as examples/conveyor passes it on) means "not given" too.
 ifeq ($(strip $(EIGEN_INC)),)
-EIGEN_INC := $(shell $(firstword $(wildcard $(HERE)/../.venv/bin/python) python3) -c "import cmeel, pathlib; \
-p = pathlib.Path(cmeel.__file__).resolve().parent.parent / 'cmeel.prefix/include/eigen3'; \
-print(p if (p / 'Eigen/Core').is_file() else '')" 2>/dev/null)
+override EIGEN_INC := $(shell cd $(HERE)/.. && $(PYTHON) -m reactc.resources eigen 2>/dev/null)
 endif
 ifeq ($(strip $(EIGEN_INC)),)
-EIGEN_INC := $(firstword $(wildcard /usr/include/eigen3 /usr/local/include/eigen3))
+override EIGEN_INC := $(firstword $(wildcard /usr/include/eigen3 /usr/local/include/eigen3))
 endif
 
 CFLAGS_RT := -std=c99 -O2 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror \

@@ -3,16 +3,11 @@
 # builds build/handwritten (SAN=1: build/san/handwritten, against runtime/build-san).
 
 RUNTIME := ../../runtime
-PYTHON ?= $(firstword $(wildcard ../../.venv/bin/python) python3)
 CC ?= cc
 
-# Eigen: given, else the cmeel-eigen wheel of an importable cmeel, else a system Eigen.
-EIGEN_INC ?= $(shell $(PYTHON) -c "import cmeel, pathlib; \
-p = pathlib.Path(cmeel.__file__).resolve().parent.parent / 'cmeel.prefix/include/eigen3'; \
-print(p if (p / 'Eigen/Core').is_file() else '')" 2>/dev/null)
-ifeq ($(strip $(EIGEN_INC)),)
-EIGEN_INC := $(firstword $(wildcard /usr/include/eigen3 /usr/local/include/eigen3))
-endif
+# Eigen: given, else found by the runtime's Makefile (`python -m reactc.resources eigen`,
+# else a system Eigen): one finder for both.
+EIGEN_INC ?=
 
 ifeq ($(SAN),1)
 OUT := build/san

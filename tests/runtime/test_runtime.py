@@ -402,3 +402,27 @@ def test_under_address_and_undefined_sanitizers(repo_root: Path, tmp_path: Path,
         assert "Sanitizer" not in done.stderr and "runtime error" not in done.stderr
     done, trace = replay(binary, tmp_path, cases[0][0])
     assert trace == EXPECTED_TRACE
+
+
+@pytest.mark.parametrize("directory, target", [("runtime", "sim"),
+                                               ("examples/conveyor", "handwritten")])
+def test_makefiles_find_eigen_through_reactc_resources(repo_root: Path, tmp_path: Path,
+                                                       directory: str, target: str) -> None:
+    """One Eigen finder: `python -m reactc.resources eigen` prints eigen_include(), and
+    both Makefiles compile the sim with it when EIGEN_INC is not given (or given empty)."""
+    import sys
+
+    from reactc.resources import eigen_include
+
+    eigen = eigen_include()
+    if eigen is None:
+        pytest.skip("no Eigen on this machine")
+    done = subprocess.run([sys.executable, "-m", "reactc.resources", "eigen"],
+                          capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 0 and done.stdout == f"{eigen}\n"
+    for given in ([], ["EIGEN_INC="]):
+        done = subprocess.run(["make", "-n", "-C", str(repo_root / directory), target,
+                               f"BUILD={tmp_path / 'b'}", *given],
+                              capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr
+        assert f"-isystem {eigen} " in done.stdout
