@@ -127,14 +127,18 @@ static int read_header(replay_t *r, char *err, size_t errlen)
     }
     len = strlen(r->line) + 1;
     r->header = malloc(len);
-    if (r->header == NULL)
-        return RT_ERR_INPUT;
+    if (r->header == NULL) {
+        snprintf(err, errlen, "%s: out of memory", r->path);
+        return RT_ERR_USAGE;
+    }
     memcpy(r->header, r->line, len);
     r->n_columns = count_fields(r->header);
     r->names = malloc(r->n_columns * sizeof *r->names);
     r->fields = malloc(r->n_columns * sizeof *r->fields);
-    if (r->names == NULL || r->fields == NULL)
-        return RT_ERR_INPUT;
+    if (r->names == NULL || r->fields == NULL) {
+        snprintf(err, errlen, "%s: out of memory", r->path);
+        return RT_ERR_USAGE;
+    }
     split(r->header, r->names, r->n_columns);
     if (!find_column(r, "t", &t_column)) {
         snprintf(err, errlen, "%s:1: the header has no 't' column; expected a trace CSV",

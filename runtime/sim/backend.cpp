@@ -90,16 +90,20 @@ int sim_open(void** impl, const rt_options_t* opt, char* err, std::size_t errlen
 
 int sim_set(void* impl, const char* key, const char* value, char* err, std::size_t errlen)
 {
-    std::string why;
-    bool unknown = false;
-    if (!set_param(backend(impl)->scenario, key, value, why, unknown))
-        return fail(err, errlen, RT_ERR_USAGE, why);
-    return RT_OK;
+    try {
+        std::string why;
+        bool unknown = false;
+        if (!set_param(backend(impl)->scenario, key, value, why, unknown))
+            return fail(err, errlen, RT_ERR_USAGE, why);
+        return RT_OK;
+    } catch (const std::bad_alloc&) {
+        return fail(err, errlen, RT_ERR_USAGE, "out of memory");
+    }
 }
 
 int sim_bind_receptor(void* impl, const char* channel, rt_kind_t, std::size_t slot, char* err,
                       std::size_t errlen)
-{
+try {
     for (int s = 0; s < kSensors; s++)
         if (std::strcmp(channel, kSensorNames[s]) == 0) {
             backend(impl)->receptors.push_back(ReceptorBinding{slot, static_cast<Sensor>(s)});
@@ -108,6 +112,8 @@ int sim_bind_receptor(void* impl, const char* channel, rt_kind_t, std::size_t sl
     return fail(err, errlen, RT_ERR_BIND,
                 std::string("the sim has no receptor channel '") + channel +
                     "' (available: G1 G2 G3 G4)");
+} catch (const std::bad_alloc&) {  // no exception may cross into the C runtime
+    return fail(err, errlen, RT_ERR_BIND, "out of memory");
 }
 
 int bind_robot(SimBackend* b, std::size_t n, const char* const* components,
@@ -133,7 +139,7 @@ int bind_robot(SimBackend* b, std::size_t n, const char* const* components,
 int sim_bind_effector(void* impl, const char* channel, std::size_t n,
                       const char* const* components, std::size_t first_slot, char* err,
                       std::size_t errlen)
-{
+try {
     SimBackend* b = backend(impl);
     if (std::strcmp(channel, "robot") == 0)
         return bind_robot(b, n, components, first_slot, err, errlen);
@@ -147,6 +153,8 @@ int sim_bind_effector(void* impl, const char* channel, std::size_t n,
                     std::string("effector channel '") + channel + "' is a scalar (no components)");
     b->effectors.push_back(EffectorBinding{first_slot, conveyor ? kConveyorSlot : kGripperSlot});
     return RT_OK;
+} catch (const std::bad_alloc&) {
+    return fail(err, errlen, RT_ERR_BIND, "out of memory");
 }
 
 int sim_start(void* impl, double* initial_outputs, char* err, std::size_t errlen)

@@ -33,8 +33,12 @@ int rt_trace_open(rt_trace_t *tr, const char *path, const rt_controller_t *ctl, 
     if (rt_afile_open(&tr->file, path, err, errlen) != RT_OK)
         return RT_ERR_USAGE;
     tr->buffer = malloc(TRACE_BUFFER_SIZE);
-    if (tr->buffer != NULL)
-        setvbuf(tr->file.f, tr->buffer, _IOFBF, TRACE_BUFFER_SIZE);
+    if (tr->buffer == NULL) {
+        snprintf(err, errlen, "cannot write '%s': out of memory", path);
+        rt_afile_abort(&tr->file);
+        return RT_ERR_USAGE;
+    }
+    setvbuf(tr->file.f, tr->buffer, _IOFBF, TRACE_BUFFER_SIZE);
     rt_trace_write_header(tr->file.f, ctl);
     return RT_OK;
 }

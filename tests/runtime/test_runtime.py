@@ -378,6 +378,30 @@ def test_period_loop_never_allocates(repo_root: Path, runtime_build: Path, tmp_p
     assert counts == f"heap calls: {before} before the loop, 0 in it"
 
 
+def test_every_failed_allocation_says_out_of_memory(repo_root: Path, runtime_build: Path,
+                                                    tmp_path: Path, echo_builder) -> None:
+    """Fail each start-up heap call of the runtime in turn: each is a clean exit 2 that
+    says "out of memory", with no trace or report left behind."""
+    wrap = ["-DECHO_COUNT_HEAP", "-Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc"]
+    binary = echo_builder(repo_root, runtime_build, tmp_path / "echo-oom", wrap)
+    src = write_input(tmp_path, ["0,1,0"] * 3)
+    out = tmp_path / "out"
+    out.mkdir()
+    args = [str(binary), "--input", str(src), "--trace", str(out / "t.csv"),
+            "--report", str(out / "r.json"), "--set", "limit=9"]
+    done = subprocess.run(args, capture_output=True, text=True, timeout=30)
+    assert done.returncode == 4
+    calls = int(done.stderr.splitlines()[-1].split()[2])
+    assert calls > 5
+    for p in out.iterdir():
+        p.unlink()
+    for n in range(1, calls + 1):
+        done = subprocess.run(args, capture_output=True, text=True, timeout=30,
+                              env={**os.environ, "ECHO_FAIL_HEAP": str(n)})
+        assert done.returncode == 2 and "out of memory" in done.stderr, (n, done.stderr)
+        assert list(out.iterdir()) == [], n
+
+
 # --- sanitizers -------------------------------------------------------------------------
 
 def test_under_address_and_undefined_sanitizers(repo_root: Path, tmp_path: Path,

@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 
 typedef struct echo_state {
     long limit;
@@ -26,7 +27,8 @@ static const rt_param_desc_t params[] = {
 
 #ifdef ECHO_COUNT_HEAP
 /* Linked with -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc: counts the runtime's heap calls
- * before and after the first step, to prove that the period loop never allocates. */
+ * before and after the first step, to prove that the period loop never allocates; with
+ * ECHO_FAIL_HEAP=N in the environment the Nth call (1-based) fails, as out of memory. */
 void *__real_malloc(size_t n);
 void *__real_calloc(size_t n, size_t size);
 void *__real_realloc(void *p, size_t n);
@@ -37,22 +39,27 @@ void *__wrap_realloc(void *p, size_t n);
 static int in_loop;
 static long heap_calls[2];
 
+/* Count one heap call; 1 if it is the one ECHO_FAIL_HEAP asks to fail. */
+static int count_and_fail(void)
+{
+    const char *fail_at = getenv("ECHO_FAIL_HEAP");
+    heap_calls[in_loop]++;
+    return fail_at != NULL && heap_calls[0] + heap_calls[1] == atol(fail_at);
+}
+
 void *__wrap_malloc(size_t n)
 {
-    heap_calls[in_loop]++;
-    return __real_malloc(n);
+    return count_and_fail() ? NULL : __real_malloc(n);
 }
 
 void *__wrap_calloc(size_t n, size_t size)
 {
-    heap_calls[in_loop]++;
-    return __real_calloc(n, size);
+    return count_and_fail() ? NULL : __real_calloc(n, size);
 }
 
 void *__wrap_realloc(void *p, size_t n)
 {
-    heap_calls[in_loop]++;
-    return __real_realloc(p, n);
+    return count_and_fail() ? NULL : __real_realloc(p, n);
 }
 #define ENTER_LOOP() (in_loop = 1)
 #else
