@@ -7,6 +7,7 @@
 #include "scenario.hpp"
 #include "world.hpp"
 
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -157,6 +158,15 @@ try {
     return fail(err, errlen, RT_ERR_BIND, "out of memory");
 }
 
+// Periods that fit in max_time, as a long: a limit past LONG_MAX (sim.max_time = 1.9e16, or
+// inf) is LONG_MAX, since casting a double out of long's range is undefined behaviour.
+long cycle_limit(double max_time, double period)
+{
+    const double cycles = std::ceil(max_time / period - 1e-9);
+    const double past_long = static_cast<double>(LONG_MAX);  // 2^63, exactly
+    return cycles < past_long ? static_cast<long>(cycles) : LONG_MAX;
+}
+
 int sim_start(void* impl, double* initial_outputs, char* err, std::size_t errlen)
 {
     SimBackend* b = backend(impl);
@@ -166,7 +176,7 @@ int sim_start(void* impl, double* initial_outputs, char* err, std::size_t errlen
         return fail(err, errlen, RT_ERR_USAGE, "out of memory");
     }
     b->rng = Rng(static_cast<std::uint64_t>(b->scenario.seed));
-    b->max_cycles = static_cast<long>(std::ceil(b->scenario.max_time / b->period - 1e-9));
+    b->max_cycles = cycle_limit(b->scenario.max_time, b->period);
     const Command& init = b->world->initial_command();
     b->command[kConveyorSlot] = init.conveyor;
     for (int i = 0; i < kRobotAxes; i++)

@@ -8,7 +8,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <system_error>
 
 namespace reactc_sim {
 
@@ -287,6 +289,11 @@ bool set_param(Scenario& s, const std::string& key, const std::string& text, std
 
 bool load_scenario(Scenario& s, const char* path, std::string& err)
 {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) {  // ifstream would read it as empty
+        err = std::string(path) + ": cannot read scenario: is a directory";
+        return false;
+    }
     std::ifstream in(path);
     if (!in) {
         err = std::string(path) + ": cannot read scenario: " + std::strerror(errno);

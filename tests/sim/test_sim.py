@@ -320,6 +320,22 @@ def test_bad_scenario_file(handwritten: Path, tmp_path: Path, text: str, message
     assert f"{bad}{message}" in done.stderr
 
 
+def test_scenario_directory_is_an_error(handwritten: Path, tmp_path: Path) -> None:
+    done = subprocess.run([str(handwritten), "--backend", "sim", "--scenario", str(tmp_path)],
+                          capture_output=True, text=True)
+    assert done.returncode == 2
+    assert f"{tmp_path}: cannot read scenario: is a directory" in done.stderr
+
+
+@pytest.mark.parametrize("max_time", ["1.9e16", "1e300"])
+def test_huge_max_time_does_not_end_the_run(handwritten: Path, tmp_path: Path,
+                                            max_time: str) -> None:
+    """max_time / period past LONG_MAX is clamped to it, not cast (undefined behaviour)."""
+    run = run_controller(handwritten, tmp_path, "--set", f"sim.max_time={max_time}",
+                         scenario="nominal")
+    assert run.code == 0 and run.report["outcome"] == "grasped" and len(run.rows) > 1000
+
+
 def test_bad_set_key(handwritten: Path) -> None:
     done = subprocess.run([str(handwritten), "--backend", "sim", "--set", "gripper.colour=1"],
                           capture_output=True, text=True)
