@@ -9,15 +9,15 @@ implementations."""
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Iterable, Iterator
+from typing import IO
 
 from . import ir
 from .checks.consteval import c_div, c_mod
 from .checks.pyexpr import RUNTIME
+from .replay import InputError, read_replay  # noqa: F401  (interp.InputError: the old name)
 
 RUNNING, HALT_OK, HALT_ERROR, FAULT = "running", "ok", "error", "fault"
 EXIT = {HALT_OK: 0, HALT_ERROR: 1, FAULT: 3}
@@ -58,10 +58,6 @@ class Position:
     item: int = 0
     k: int = 0
     n: int = 0
-
-
-class InputError(Exception):
-    """A malformed replay input: the message names the file and line."""
 
 
 class Interpreter:
@@ -321,39 +317,6 @@ class Interpreter:
         out += [fmt_value(self.V[v.name], v.ty) for v in c.virtual_columns]
         out += [fmt_real(self.E[col]) for col in c.effector_columns]
         return out
-
-
-def read_replay(path: str | Path, channels: Iterable[str]) -> Iterator[dict[str, float]]:
-    """Rows of a trace CSV as {channel: value}, checked as the replay backend checks them."""
-    channels = list(channels)
-    with open(path, newline="") as f:
-        reader = csv.reader(f)
-        try:
-            header = next(reader)
-        except StopIteration:
-            raise InputError(f"{path}:1: empty replay input") from None
-        if "t" not in header:
-            raise InputError(f"{path}:1: no 't' column")
-        missing = [ch for ch in channels if ch not in header]
-        if missing:
-            raise InputError(f"replay input {path} has no column '{missing[0]}'")
-        index = {ch: header.index(ch) for ch in channels}
-        blank = 0
-        for line, row in enumerate(reader, start=2):
-            if not row:
-                blank = blank or line
-                continue
-            if blank:
-                raise InputError(f"{path}:{blank}: blank line (allowed only at the end)")
-            if len(row) != len(header):
-                raise InputError(f"{path}:{line}: {len(row)} fields, the header has {len(header)}")
-            values = {}
-            for ch, i in index.items():
-                try:
-                    values[ch] = float(row[i])
-                except ValueError:
-                    raise InputError(f"{path}:{line}: column '{ch}': '{row[i]}' is not a number") from None
-            yield values
 
 
 def run(c: ir.Controller, input_path: str | Path, trace: IO[str] | None,

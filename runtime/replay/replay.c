@@ -1,4 +1,6 @@
-/* replay.c - the replay backend: receptor readings from a trace CSV, one row per period. */
+/* replay.c - the replay backend: receptor readings from a trace CSV, one row per period.
+ * The input format (docs/replay-input.md) is read exactly so by reactc/replay.py too: a
+ * row is split at every ',' (no CSV quoting), and a field is a number only in one syntax. */
 #include "rt_replay.h"
 
 #include <errno.h>
@@ -63,28 +65,42 @@ static size_t count_fields(const char *line)
     return n;
 }
 
-/* Read the next line without its "\n" or "\r\n"; 1 read, 0 end of file, or RT_ERR_INPUT. */
+static int line_too_long(const replay_t *r, char *err, size_t errlen)
+{
+    snprintf(err, errlen, "%s:%ld: line longer than %d bytes", r->path, r->line_no,
+             RT_REPLAY_LINE_MAX);
+    return RT_ERR_INPUT;
+}
+
+/* Read the next line without its "\n" or "\r\n" (the last line may lack it); 1 read, 0 end
+ * of file, or RT_ERR_INPUT. Byte by byte, so that a NUL byte is seen, not taken as the end. */
 static int next_line(replay_t *r, char *err, size_t errlen)
 {
-    size_t len;
-    if (fgets(r->line, RT_REPLAY_LINE_MAX + 2, r->f) == NULL) {
-        if (ferror(r->f)) {
-            snprintf(err, errlen, "%s:%ld: read error", r->path, r->line_no + 1);
-            return RT_ERR_INPUT;
-        }
-        return 0;
-    }
+    size_t len = 0;
+    int c;
     r->line_no++;
-    len = strlen(r->line);
-    if (len > 0 && r->line[len - 1] == '\n')
-        r->line[--len] = '\0';
-    else if (!feof(r->f)) {
-        snprintf(err, errlen, "%s:%ld: line longer than %d bytes", r->path, r->line_no,
-                 RT_REPLAY_LINE_MAX);
+    while ((c = getc(r->f)) != EOF && c != '\n') {
+        if (len == RT_REPLAY_LINE_MAX + 1) /* room for the longest line and a '\r' */
+            return line_too_long(r, err, errlen);
+        r->line[len++] = (char)c;
+    }
+    if (c == EOF && ferror(r->f)) {
+        snprintf(err, errlen, "%s:%ld: read error", r->path, r->line_no);
         return RT_ERR_INPUT;
     }
-    if (len > 0 && r->line[len - 1] == '\r')
-        r->line[--len] = '\0';
+    if (c == EOF && len == 0) {
+        r->line_no--;
+        return 0;
+    }
+    if (c == '\n' && len > 0 && r->line[len - 1] == '\r')
+        len--;
+    if (len > RT_REPLAY_LINE_MAX)
+        return line_too_long(r, err, errlen);
+    if (memchr(r->line, '\0', len) != NULL) {
+        snprintf(err, errlen, "%s:%ld: NUL byte in the line", r->path, r->line_no);
+        return RT_ERR_INPUT;
+    }
+    r->line[len] = '\0';
     return 1;
 }
 
@@ -298,19 +314,86 @@ static int next_row(replay_t *r, char *err, size_t errlen)
     }
 }
 
+static int is_digit(char c)
+{
+    return c >= '0' && c <= '9';
+}
+
+static const char *skip_digits(const char *p)
+{
+    while (is_digit(*p))
+        p++;
+    return p;
+}
+
+/* A replay number: [+-]?(D+(.D+)?|.D+)([eE][+-]?D+)? with D a digit 0-9, or [+-]?nan or
+ * [+-]?inf exactly. Checked before strtod, which would also take spaces, hex, "infinity",
+ * "nan(...)" and "5.", none of which the trace writer prints. */
+static int is_replay_number(const char *s)
+{
+    const char *p = s;
+    if (*p == '+' || *p == '-')
+        p++;
+    if (strcmp(p, "nan") == 0 || strcmp(p, "inf") == 0)
+        return 1;
+    if (is_digit(*p)) {
+        p = skip_digits(p);
+        if (*p == '.') {
+            if (!is_digit(p[1]))
+                return 0;
+            p = skip_digits(p + 1);
+        }
+    } else if (*p == '.' && is_digit(p[1])) {
+        p = skip_digits(p + 1);
+    } else {
+        return 0;
+    }
+    if (*p == 'e' || *p == 'E') {
+        p++;
+        if (*p == '+' || *p == '-')
+            p++;
+        if (!is_digit(*p))
+            return 0;
+        p = skip_digits(p);
+    }
+    return *p == '\0';
+}
+
+/* How a refused field is quoted in the error: its first RT_REPLAY_SHOWN_MAX bytes, then
+ * "..." if there are more; printable ASCII as is except a backslash (doubled), any other
+ * byte as \xHH. So the message is short, plain ASCII, and the same from reactc/replay.py. */
+#define RT_REPLAY_SHOWN_MAX 40
+static void show_field(char *out, size_t outlen, const char *text)
+{
+    size_t i, n = 0;
+    for (i = 0; text[i] != '\0' && i < RT_REPLAY_SHOWN_MAX && n + 5 < outlen; i++) {
+        unsigned char c = (unsigned char)text[i];
+        if (c == '\\')
+            n += (size_t)snprintf(out + n, outlen - n, "\\\\");
+        else if (c >= 0x20 && c < 0x7f)
+            out[n++] = (char)c;
+        else
+            n += (size_t)snprintf(out + n, outlen - n, "\\x%02x", c);
+    }
+    out[n] = '\0';
+    if (text[i] != '\0')
+        snprintf(out + n, outlen - n, "...");
+}
+
 static int parse_bound(replay_t *r, double *inputs, char *err, size_t errlen)
 {
     size_t i;
     for (i = 0; i < r->n_bindings; i++) {
         const char *text = r->fields[r->bindings[i].column];
-        char *end = NULL;
-        double x = strtod(text, &end);
-        if (end == text || *end != '\0') {
+        char shown[4 * RT_REPLAY_SHOWN_MAX + 8];
+        if (!is_replay_number(text)) {
+            show_field(shown, sizeof shown, text);
             snprintf(err, errlen, "%s:%ld: column '%s': '%s' is not a number", r->path,
-                     r->line_no, r->names[r->bindings[i].column], text);
+                     r->line_no, r->names[r->bindings[i].column], shown);
             return RT_ERR_INPUT;
         }
-        inputs[r->bindings[i].slot] = x;
+        /* out of range reads as IEEE rounding gives it, +-inf or 0, as Python's float() */
+        inputs[r->bindings[i].slot] = strtod(text, NULL);
     }
     return RT_OK;
 }
