@@ -18,6 +18,12 @@ namespace {
 
 const double kInf = HUGE_VAL;
 
+// What the scenario reader takes of TOML, said in its errors (and runtime/sim/README.md).
+const char* const kNumberSubset =
+    "the sim's TOML subset takes decimal numbers: 2, -0.5, 1_000, 6.02e23, inf";
+const char* const kStringSubset =
+    "the sim's TOML subset takes one-line strings: \"...\" with TOML's escapes, or '...'";
+
 ParamSpec global(const char* key, ParamKind kind, double def, double lo, double hi,
                  const char* unit, const char* meaning, double Scenario::*field)
 {
@@ -155,34 +161,136 @@ const ParamSpec* find(const std::string& key)
     return nullptr;
 }
 
-// A double-quoted string with \" and \\ escapes, nothing after the closing quote.
-bool parse_quoted(const std::string& text, std::string& out)
+bool is_digit(char c)
 {
-    if (text.size() < 2 || text[0] != '"')
-        return false;
-    out.clear();
-    for (std::size_t i = 1; i < text.size(); i++) {
-        char c = text[i];
-        if (c == '"')
-            return i + 1 == text.size();
-        if (c == '\\') {
-            if (i + 1 >= text.size() || (text[i + 1] != '"' && text[i + 1] != '\\'))
-                return false;
-            c = text[++i];
-        }
-        out += c;
-    }
-    return false;
+    return c >= '0' && c <= '9';
 }
 
+// TOML's digit run at i: digits with single '_' between two digits; its end, or npos.
+std::size_t toml_digits(const std::string& t, std::size_t i)
+{
+    if (i >= t.size() || !is_digit(t[i]))
+        return std::string::npos;
+    while (i < t.size() && (is_digit(t[i]) || (t[i] == '_' && i + 1 < t.size() && is_digit(t[i + 1]))))
+        i++;
+    return i;
+}
+
+// A TOML decimal integer or float (1, +2, 1_000, 0.5, -3e-2, 6.02E23, inf, -inf, nan):
+// no leading zeros, a digit on both sides of '.', '_' only between digits.
+bool toml_number_syntax(const std::string& t)
+{
+    std::size_t i = (!t.empty() && (t[0] == '+' || t[0] == '-')) ? 1 : 0;
+    if (t.compare(i, std::string::npos, "inf") == 0 || t.compare(i, std::string::npos, "nan") == 0)
+        return true;
+    const std::size_t start = i;
+    i = toml_digits(t, i);
+    if (i == std::string::npos || (t[start] == '0' && i - start > 1))
+        return false;
+    if (i < t.size() && t[i] == '.')
+        i = toml_digits(t, i + 1);
+    if (i != std::string::npos && i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
+        i++;
+        if (i < t.size() && (t[i] == '+' || t[i] == '-'))
+            i++;
+        i = toml_digits(t, i);
+    }
+    return i == t.size();
+}
+
+// A number as TOML reads it (a double: integers too); a decimal past the double range is
+// rounded to +-inf or 0, as Python's tomllib does.
 bool parse_number(const std::string& text, double& out)
 {
-    if (text.empty())
+    if (!toml_number_syntax(text))
         return false;
-    char* end = nullptr;
-    errno = 0;
-    out = std::strtod(text.c_str(), &end);
-    return end == text.c_str() + text.size() && errno == 0 && std::isfinite(out);
+    std::string plain;
+    for (char c : text)
+        if (c != '_')
+            plain += c;
+    out = std::strtod(plain.c_str(), nullptr);
+    return true;
+}
+
+// Append code point cp as UTF-8; false if it is not a Unicode scalar value.
+bool append_utf8(std::string& out, unsigned long cp)
+{
+    if (cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))
+        return false;
+    if (cp < 0x80) {
+        out += static_cast<char>(cp);
+    } else if (cp < 0x800) {
+        out += static_cast<char>(0xC0 | (cp >> 6));
+        out += static_cast<char>(0x80 | (cp & 0x3F));
+    } else if (cp < 0x10000) {
+        out += static_cast<char>(0xE0 | (cp >> 12));
+        out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+        out += static_cast<char>(0x80 | (cp & 0x3F));
+    } else {
+        out += static_cast<char>(0xF0 | (cp >> 18));
+        out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
+        out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+        out += static_cast<char>(0x80 | (cp & 0x3F));
+    }
+    return true;
+}
+
+// TOML forbids control characters other than tab inside a string.
+bool toml_control(char c)
+{
+    const unsigned char u = static_cast<unsigned char>(c);
+    return (u < 0x20 && u != '\t') || u == 0x7F;
+}
+
+// The escape after a backslash at text[i] (\b \t \n \f \r \" \\ \uXXXX \UXXXXXXXX); advances i.
+bool parse_escape(const std::string& text, std::size_t& i, std::string& out)
+{
+    static const char from[] = "btnfr\"\\", to[] = "\b\t\n\f\r\"\\";
+    const char c = text[++i];
+    if (const char* hit = c != '\0' ? std::strchr(from, c) : nullptr) {
+        out += to[hit - from];
+        return true;
+    }
+    const std::size_t n = c == 'u' ? 4 : c == 'U' ? 8 : 0;
+    if (n == 0 || i + n >= text.size())
+        return false;
+    unsigned long cp = 0;
+    for (std::size_t k = 1; k <= n; k++) {
+        const char h = text[i + k];
+        if (!std::isxdigit(static_cast<unsigned char>(h)))
+            return false;
+        cp = cp * 16 + static_cast<unsigned long>(std::isdigit(static_cast<unsigned char>(h))
+                                                      ? h - '0'
+                                                      : (h | 0x20) - 'a' + 10);
+    }
+    i += n;
+    return append_utf8(out, cp);
+}
+
+// A TOML one-line string, nothing after its closing quote: basic ("...", with TOML's
+// escapes) or literal ('...', taken as written).
+bool parse_quoted(const std::string& text, std::string& out)
+{
+    if (text.size() < 2 || (text[0] != '"' && text[0] != '\''))
+        return false;
+    const char quote = text[0];
+    if (text.compare(0, 3, std::string(3, quote)) == 0)
+        return false;  // a multi-line string: not part of the subset
+    out.clear();
+    for (std::size_t i = 1; i < text.size(); i++) {
+        const char c = text[i];
+        if (c == quote)
+            return i + 1 == text.size();
+        if (toml_control(c))
+            return false;
+        if (c == '\\' && quote == '"') {
+            if (!parse_escape(text, i, out))
+                return false;
+        } else {
+            out += c;
+        }
+    }
+    return false;
 }
 
 std::string shortest(double v)
@@ -204,29 +312,43 @@ std::string trim(const std::string& s)
     return s.substr(a, b - a + 1);
 }
 
-// The line without its `#` comment (a `#` inside a quoted string does not count).
+// The line without its `#` comment (a `#` inside a "basic" or 'literal' string does not count).
 std::string strip_comment(const std::string& line)
 {
-    bool quoted = false;
+    char quote = 0;
     for (std::size_t i = 0; i < line.size(); i++) {
-        if (quoted && line[i] == '\\')
+        if (quote == '"' && line[i] == '\\')
             i++;
-        else if (line[i] == '"')
-            quoted = !quoted;
-        else if (line[i] == '#' && !quoted)
+        else if (quote == 0 && (line[i] == '"' || line[i] == '\''))
+            quote = line[i];
+        else if (line[i] == quote)
+            quote = 0;
+        else if (line[i] == '#' && quote == 0)
             return line.substr(0, i);
     }
     return line;
 }
 
-bool valid_key(const std::string& key)
+// A dotted TOML key of bare parts ([A-Za-z0-9_-]+, space allowed around the dots) as the
+// table spells it ("robot . init.x" is robot.init.x); false for anything else (quoted keys).
+bool normalize_key(const std::string& key, std::string& out)
 {
-    if (key.empty() || key.front() == '.' || key.back() == '.')
-        return false;
-    for (char c : key)
-        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.'))
+    out.clear();
+    std::size_t start = 0;
+    for (;;) {
+        const std::size_t dot = key.find('.', start);
+        const std::string part = trim(key.substr(start, dot == std::string::npos ? dot : dot - start));
+        if (part.empty())
             return false;
-    return key.find("..") == std::string::npos;
+        for (char c : part)
+            if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'))
+                return false;
+        out += part;
+        if (dot == std::string::npos)
+            return true;
+        out += '.';
+        start = dot + 1;
+    }
 }
 
 }  // namespace
@@ -257,11 +379,11 @@ bool set_param(Scenario& s, const std::string& key, const std::string& text, std
     }
     if (p->kind == ParamKind::String) {
         if (!parse_quoted(text, s.name)) {
-            if (!text.empty() && text[0] == '"') {
-                err = "bad string for " + key + ": " + text;
+            if (!text.empty() && (text[0] == '"' || text[0] == '\'')) {
+                err = "bad string for " + key + ": " + text + " (" + kStringSubset + ")";
                 return false;
             }
-            s.name = text;  // --set sim.name=label needs no quotes
+            s.name = text;  // --set sim.name=label needs no quotes (a file does: load_scenario)
         }
         return true;
     }
@@ -269,16 +391,19 @@ bool set_param(Scenario& s, const std::string& key, const std::string& text, std
     if (p->kind == ParamKind::Bool && (text == "true" || text == "false")) {
         v = text == "true" ? 1 : 0;
     } else if (!parse_number(text, v)) {
-        err = key + " needs " +
-              (p->kind == ParamKind::Bool ? "true or false" : std::string("a finite number")) +
-              ", not '" + text + "'";
+        const bool radix =
+            text.size() > 1 && text[0] == '0' && text[1] != '\0' && std::strchr("xob", text[1]);
+        err = key + " needs " + (p->kind == ParamKind::Bool ? "true, false or " : "") +
+              "a number, not '" + text + "' (" +
+              (radix ? "no hex, octal or binary integers: " : "") +
+              kNumberSubset + ")";
         return false;
     }
     if ((p->kind == ParamKind::Int || p->kind == ParamKind::Bool) && v != std::floor(v)) {
         err = key + " needs an integer, not '" + text + "'";
         return false;
     }
-    if (v < p->min || v > p->max) {
+    if (std::isnan(v) || v < p->min || v > p->max) {
         err = key + " = " + text + " is out of range [" + shortest(p->min) + ", " +
               shortest(p->max) + "]";
         return false;
@@ -310,7 +435,8 @@ bool load_scenario(Scenario& s, const char* path, std::string& err)
         if (line.empty())
             continue;
         if (line[0] == '[') {
-            err = where + "tables are not supported; write flat dotted keys (cylinder.y = 0.06)";
+            err = where + "tables are not in the sim's TOML subset; write flat dotted keys "
+                          "(cylinder.y = 0.06)";
             return false;
         }
         const std::size_t eq = line.find('=');
@@ -318,14 +444,22 @@ bool load_scenario(Scenario& s, const char* path, std::string& err)
             err = where + "expected KEY = VALUE, got '" + line + "'";
             return false;
         }
-        const std::string key = trim(line.substr(0, eq));
+        std::string key;
         const std::string value = trim(line.substr(eq + 1));
-        if (!valid_key(key)) {
-            err = where + "bad key '" + key + "' (letters, digits, _ and dots)";
+        if (!normalize_key(trim(line.substr(0, eq)), key)) {
+            err = where + "bad key '" + trim(line.substr(0, eq)) +
+                  "' (the sim's TOML subset takes dotted bare keys: letters, digits, _ and -)";
             return false;
         }
         if (value.empty()) {
             err = where + "missing value for " + key;
+            return false;
+        }
+        const ParamSpec* spec = find(key);
+        if (spec != nullptr && spec->kind == ParamKind::String && value[0] != '"' &&
+            value[0] != '\'') {
+            err = where + key + " needs a quoted string, not '" + value + "' (" + kStringSubset +
+                  ")";
             return false;
         }
         for (std::size_t i = 0; i < seen.size(); i++)

@@ -47,3 +47,10 @@ def test_non_finite_numbers_are_strings(sim_probe: Path, tmp_path: Path) -> None
     rep = probe_report(sim_probe, tmp_path, START + "1 inf 0.3 -0.05 0.1 0 0 0 nan\n")
     assert rep["final"]["belt"] == "inf"
     assert rep["final"]["cylinder"][0] == "inf"
+
+
+def test_infinite_max_time_is_a_string_and_no_limit(sim_probe: Path, tmp_path: Path) -> None:
+    rep = probe_report(sim_probe, tmp_path, "500 0 0.3 -0.05 0.1 0 0 0 0.06\n",
+                       b"sim.max_time=inf", b"calib.dx=-inf")
+    assert rep["scenario"]["sim.max_time"] == "inf" and rep["scenario"]["calib.dx"] == "-inf"
+    assert rep["cycles"] == 500

@@ -306,9 +306,9 @@ def test_set_overrides_scenario_and_timeout(handwritten: Path, tmp_path: Path) -
      ":3: unknown scenario key 'cylinder.diamter'"),
     ("sim.seed = 3\ncylinder.diameter 0.04\n",
      ":2: expected KEY = VALUE, got 'cylinder.diameter 0.04'"),
-    ("cylinder.diameter = 4cm\n", ":1: cylinder.diameter needs a finite number, not '4cm'"),
+    ("cylinder.diameter = 4cm\n", ":1: cylinder.diameter needs a number, not '4cm'"),
     ("barrier.noise = 2\n", ":1: barrier.noise = 2 is out of range [0, 1]"),
-    ("[cylinder]\n", ":1: tables are not supported"),
+    ("[cylinder]\n", ":1: tables are not in the sim's TOML subset"),
     ("sim.seed = 1\nsim.seed = 2\n", ":2: sim.seed is set twice (first on line 1)"),
 ])
 def test_bad_scenario_file(handwritten: Path, tmp_path: Path, text: str, message: str) -> None:
