@@ -146,7 +146,9 @@ def controller(spec: Path):
 
 def same(a: float, b: float) -> bool:
     """Equal as the trace would print them: nan is nan, and -0 is not 0."""
-    return (math.isnan(a) and math.isnan(b)) or (a == b and math.copysign(1, a) == math.copysign(1, b))
+    if math.isnan(a) or math.isnan(b):
+        return math.isnan(a) and math.isnan(b)
+    return a == b and math.copysign(1, a) == math.copysign(1, b)
 
 
 @pytest.mark.parametrize("body, expected", [c[1:] for c in CASES], ids=[c[0] for c in CASES])

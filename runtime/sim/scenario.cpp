@@ -171,7 +171,8 @@ std::size_t toml_digits(const std::string& t, std::size_t i)
 {
     if (i >= t.size() || !is_digit(t[i]))
         return std::string::npos;
-    while (i < t.size() && (is_digit(t[i]) || (t[i] == '_' && i + 1 < t.size() && is_digit(t[i + 1]))))
+    while (i < t.size() &&
+           (is_digit(t[i]) || (t[i] == '_' && i + 1 < t.size() && is_digit(t[i + 1]))))
         i++;
     return i;
 }
@@ -337,7 +338,8 @@ bool normalize_key(const std::string& key, std::string& out)
     std::size_t start = 0;
     for (;;) {
         const std::size_t dot = key.find('.', start);
-        const std::string part = trim(key.substr(start, dot == std::string::npos ? dot : dot - start));
+        const std::size_t len = dot == std::string::npos ? dot : dot - start;
+        const std::string part = trim(key.substr(start, len));
         if (part.empty())
             return false;
         for (char c : part)

@@ -84,7 +84,8 @@ static int check_controller(run_t *r)
     for (i = 0; i < r->ctl->n_effectors; i++)
         slots += effector_slots(&r->ctl->effectors[i]);
     if (slots != r->ctl->n_outputs)
-        return fail(r, RT_ERR_USAGE, "controller describes %lu effector components but %lu outputs",
+        return fail(r, RT_ERR_USAGE,
+                    "controller describes %lu effector components but %lu outputs",
                     (unsigned long)slots, (unsigned long)r->ctl->n_outputs);
     if (!(r->ctl->period > 0))
         return fail(r, RT_ERR_USAGE, "controller period must be positive");
@@ -146,8 +147,8 @@ static int apply_set(run_t *r, const char *set)
     if (p >= 0) {
         const rt_param_desc_t *d = &r->ctl->params[p];
         if (rt_value_parse(d->kind, eq + 1, &r->param_values[p]) < 0)
-            return fail(r, RT_ERR_USAGE, "bad --set %s: param '%s' is %s, '%s' is not %s", set, d->name,
-                        rt_kind_name(d->kind), eq + 1,
+            return fail(r, RT_ERR_USAGE, "bad --set %s: param '%s' is %s, '%s' is not %s", set,
+                        d->name, rt_kind_name(d->kind), eq + 1,
                         d->kind == RT_BOOL  ? "true, false, 0 or 1"
                         : d->kind == RT_INT ? "an integer"
                                             : "a finite number");
@@ -160,7 +161,8 @@ static int apply_set(run_t *r, const char *set)
     key[len] = '\0';
     r->err[0] = '\0';
     if (r->be->set == NULL || r->be->set(r->impl, key, eq + 1, r->err, sizeof r->err) < 0)
-        return fail(r, RT_ERR_USAGE, "bad --set %s: '%s' is not a param of %s nor a setting of backend '%s'%s%s",
+        return fail(r, RT_ERR_USAGE,
+                    "bad --set %s: '%s' is not a param of %s nor a setting of backend '%s'%s%s",
                     set, key, r->ctl->name, r->be->name, r->err[0] ? ": " : "", r->err);
     return RT_OK;
 }
@@ -215,7 +217,8 @@ static int start(run_t *r)
     r->ctl->reset(r->state, r->initial);
     for (i = 0; i < r->ctl->n_params; i++)
         if (r->param_given[i] && r->ctl->set_param(r->state, i, r->param_values[i]) < 0)
-            return fail(r, RT_ERR_USAGE, "bad --set: %s rejects %s=%.17g (outside the param's declared range?)",
+            return fail(r, RT_ERR_USAGE,
+                        "bad --set: %s rejects %s=%.17g (outside the param's declared range?)",
                         r->ctl->name, r->ctl->params[i].name, r->param_values[i]);
     return RT_OK;
 }

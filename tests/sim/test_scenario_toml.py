@@ -50,7 +50,8 @@ def test_every_example_scenario_is_found() -> None:
     assert len(EXAMPLE_SCENARIOS) >= 4 and SCENARIOS / "nominal.toml" in EXAMPLE_SCENARIOS
 
 
-@pytest.mark.parametrize("path", EXAMPLE_SCENARIOS, ids=lambda p: f"{p.parent.parent.name}/{p.stem}")
+@pytest.mark.parametrize("path", EXAMPLE_SCENARIOS,
+                         ids=lambda p: f"{p.parent.parent.name}/{p.stem}")
 def test_shipped_scenario_reads_the_same_with_tomllib(sim_probe: Path, tmp_path: Path,
                                                       path: Path) -> None:
     values = flatten(tomllib.loads(path.read_text()))
