@@ -1,13 +1,17 @@
 // backend.cpp - the world as an rt_backend_ops_t: channels, scenario, period I/O, report.
 #include "rt_sim.h"
 
+#include "rt_report.h"
+
 #include "rng.hpp"
 #include "scenario.hpp"
 #include "world.hpp"
 
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <initializer_list>
 #include <memory>
 #include <new>
 #include <string>
@@ -87,16 +91,20 @@ int sim_open(void** impl, const rt_options_t* opt, char* err, std::size_t errlen
 
 int sim_set(void* impl, const char* key, const char* value, char* err, std::size_t errlen)
 {
-    std::string why;
-    bool unknown = false;
-    if (!set_param(backend(impl)->scenario, key, value, why, unknown))
-        return fail(err, errlen, RT_ERR_USAGE, why);
-    return RT_OK;
+    try {
+        std::string why;
+        bool unknown = false;
+        if (!set_param(backend(impl)->scenario, key, value, why, unknown))
+            return fail(err, errlen, RT_ERR_USAGE, why);
+        return RT_OK;
+    } catch (const std::bad_alloc&) {
+        return fail(err, errlen, RT_ERR_USAGE, "out of memory");
+    }
 }
 
 int sim_bind_receptor(void* impl, const char* channel, rt_kind_t, std::size_t slot, char* err,
                       std::size_t errlen)
-{
+try {
     for (int s = 0; s < kSensors; s++)
         if (std::strcmp(channel, kSensorNames[s]) == 0) {
             backend(impl)->receptors.push_back(ReceptorBinding{slot, static_cast<Sensor>(s)});
@@ -105,6 +113,8 @@ int sim_bind_receptor(void* impl, const char* channel, rt_kind_t, std::size_t sl
     return fail(err, errlen, RT_ERR_BIND,
                 std::string("the sim has no receptor channel '") + channel +
                     "' (available: G1 G2 G3 G4)");
+} catch (const std::bad_alloc&) {  // no exception may cross into the C runtime
+    return fail(err, errlen, RT_ERR_BIND, "out of memory");
 }
 
 int bind_robot(SimBackend* b, std::size_t n, const char* const* components,
@@ -130,7 +140,7 @@ int bind_robot(SimBackend* b, std::size_t n, const char* const* components,
 int sim_bind_effector(void* impl, const char* channel, std::size_t n,
                       const char* const* components, std::size_t first_slot, char* err,
                       std::size_t errlen)
-{
+try {
     SimBackend* b = backend(impl);
     if (std::strcmp(channel, "robot") == 0)
         return bind_robot(b, n, components, first_slot, err, errlen);
@@ -144,6 +154,17 @@ int sim_bind_effector(void* impl, const char* channel, std::size_t n,
                     std::string("effector channel '") + channel + "' is a scalar (no components)");
     b->effectors.push_back(EffectorBinding{first_slot, conveyor ? kConveyorSlot : kGripperSlot});
     return RT_OK;
+} catch (const std::bad_alloc&) {
+    return fail(err, errlen, RT_ERR_BIND, "out of memory");
+}
+
+// Periods that fit in max_time, as a long: a limit past LONG_MAX (sim.max_time = 1.9e16, or
+// inf) is LONG_MAX, since casting a double out of long's range is undefined behaviour.
+long cycle_limit(double max_time, double period)
+{
+    const double cycles = std::ceil(max_time / period - 1e-9);
+    const double past_long = static_cast<double>(LONG_MAX);  // 2^63, exactly
+    return cycles < past_long ? static_cast<long>(cycles) : LONG_MAX;
 }
 
 int sim_start(void* impl, double* initial_outputs, char* err, std::size_t errlen)
@@ -155,7 +176,7 @@ int sim_start(void* impl, double* initial_outputs, char* err, std::size_t errlen
         return fail(err, errlen, RT_ERR_USAGE, "out of memory");
     }
     b->rng = Rng(static_cast<std::uint64_t>(b->scenario.seed));
-    b->max_cycles = static_cast<long>(std::ceil(b->scenario.max_time / b->period - 1e-9));
+    b->max_cycles = cycle_limit(b->scenario.max_time, b->period);
     const Command& init = b->world->initial_command();
     b->command[kConveyorSlot] = init.conveyor;
     for (int i = 0; i < kRobotAxes; i++)
@@ -198,23 +219,6 @@ int sim_write(void* impl, long cycle, double t, const double* outputs, char*, st
     return RT_OK;
 }
 
-const char* halt_name(rt_status_t status, int ran_out)
-{
-    if (ran_out)
-        return "none";
-    switch (status) {
-    case RT_HALT_OK:
-        return "ok";
-    case RT_HALT_ERROR:
-        return "error";
-    case RT_FAULT:
-        return "fault";
-    case RT_RUNNING:
-    default:
-        return "none";
-    }
-}
-
 const char* outcome_name(const World& w, const char* halt)
 {
     if (w.impact())
@@ -228,13 +232,26 @@ const char* outcome_name(const World& w, const char* halt)
     return w.grasped() ? "grasped" : "missed";
 }
 
+// `label` then [a, b, c], each a JSON number (or "inf"/"nan": a controller can command those).
+void write_numbers(FILE* f, const char* label, std::initializer_list<double> values)
+{
+    std::fputs(label, f);
+    const char* sep = "[";
+    for (double v : values) {
+        std::fputs(sep, f);
+        rt_report_json_number(f, v);
+        sep = ", ";
+    }
+    std::fputc(']', f);
+}
+
 int sim_report(void* impl, FILE* f, rt_status_t status, int ran_out, long cycles)
 {
     SimBackend* b = backend(impl);
     if (!b->world)
         return RT_ERR_USAGE;
     World& w = *b->world;
-    const char* halt = halt_name(status, ran_out);
+    const char* halt = rt_report_halt(ran_out ? RT_RUNNING : status);  // ran out: no halt
     long settled = 0;
     if (std::strcmp(halt, "none") != 0 && b->scenario.settle != 0)
         settled = w.settle(1.0);
@@ -244,16 +261,21 @@ int sim_report(void* impl, FILE* f, rt_status_t status, int ran_out, long cycles
     std::fprintf(f, "  \"impact\": %s,\n  \"grasped\": %s,\n  \"halt\": \"%s\",\n",
                  w.impact() ? "true" : "false", w.grasped() ? "true" : "false", halt);
     std::fprintf(f, "  \"cycles\": %ld,\n", cycles);
-    if (w.impact())
-        std::fprintf(f, "  \"impact_time\": %.17g,\n  \"impact_cycle\": %ld,\n", w.impact_time(),
-                     w.impact_cycle());
-    else
+    if (w.impact()) {
+        std::fprintf(f, "  \"impact_time\": ");
+        rt_report_json_number(f, w.impact_time());
+        std::fprintf(f, ",\n  \"impact_cycle\": %ld,\n", w.impact_cycle());
+    } else {
         std::fprintf(f, "  \"impact_time\": null,\n  \"impact_cycle\": null,\n");
+    }
     std::fprintf(f, "  \"settle_periods\": %ld,\n", settled);
-    std::fprintf(f, "  \"final\": {\"belt\": %.17g, \"gripper\": [%.17g, %.17g, %.17g], "
-                    "\"opening\": %.17g, \"cylinder\": [%.17g, %.17g, %.17g], \"held\": %s},\n",
-                 w.belt_position(), tip.x(), tip.y(), tip.z(), w.opening(), first.base.x(),
-                 first.base.y(), first.base.z(), first.held ? "true" : "false");
+    std::fprintf(f, "  \"final\": {\"belt\": ");
+    rt_report_json_number(f, w.belt_position());
+    write_numbers(f, ", \"gripper\": ", {tip.x(), tip.y(), tip.z()});
+    std::fprintf(f, ", \"opening\": ");
+    rt_report_json_number(f, w.opening());
+    write_numbers(f, ", \"cylinder\": ", {first.base.x(), first.base.y(), first.base.z()});
+    std::fprintf(f, ", \"held\": %s},\n", first.held ? "true" : "false");
     std::fprintf(f, "  \"scenario\": {");
     write_scenario_json(f, b->scenario, "    ");
     std::fprintf(f, "  }\n}\n");
@@ -265,19 +287,27 @@ void sim_close(void* impl)
     delete backend(impl);
 }
 
+// C++17 has no designated initialisers (C++20 does), so the table is filled field by field:
+// each entry is still named, a field added to rt_backend_ops_t cannot shift the rest, and
+// constexpr keeps it a constant (static) initialisation, done before any code runs.
+constexpr rt_backend_ops_t make_ops()
+{
+    rt_backend_ops_t ops{};
+    ops.name = "sim";
+    ops.open = sim_open;
+    ops.set = sim_set;
+    ops.bind_receptor = sim_bind_receptor;
+    ops.bind_effector = sim_bind_effector;
+    ops.start = sim_start;
+    ops.read = sim_read;
+    ops.write = sim_write;
+    ops.report = sim_report;
+    ops.close = sim_close;
+    return ops;
+}
+
 }  // namespace
 
 }  // namespace reactc_sim
 
-extern "C" const rt_backend_ops_t rt_backend_sim = {
-    "sim",
-    reactc_sim::sim_open,
-    reactc_sim::sim_set,
-    reactc_sim::sim_bind_receptor,
-    reactc_sim::sim_bind_effector,
-    reactc_sim::sim_start,
-    reactc_sim::sim_read,
-    reactc_sim::sim_write,
-    reactc_sim::sim_report,
-    reactc_sim::sim_close,
-};
+extern "C" const rt_backend_ops_t rt_backend_sim = reactc_sim::make_ops();

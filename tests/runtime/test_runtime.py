@@ -177,6 +177,19 @@ def test_help(echo_bin: Path) -> None:
     assert done.stderr == ""
 
 
+@pytest.mark.parametrize("args, rows, code", [
+    (["--help", "--backend", "nosuch"], None, 0),  # --help stops before any stage
+    (["--backend", "nosuch"], ["0,1,0"], 2),         # RT_ERR_USAGE from a stage
+    ([], ["0,1"], 2),                                 # RT_ERR_INPUT from the loop
+    ([], ["0,1,0"] * 5, 0),
+    ([], ["0,1,0"], 4),
+])
+def test_exit_code_is_mapped_in_one_place(echo_bin: Path, tmp_path: Path, args: list[str],
+                                          rows: list[str] | None, code: int) -> None:
+    extra = ["--input", str(write_input(tmp_path, rows))] if rows is not None else []
+    assert run(echo_bin, *extra, *args).returncode == code
+
+
 def test_missing_input(echo_bin: Path, tmp_path: Path) -> None:
     done = run(echo_bin)
     assert done.returncode == 2
@@ -365,6 +378,30 @@ def test_period_loop_never_allocates(repo_root: Path, runtime_build: Path, tmp_p
     assert counts == f"heap calls: {before} before the loop, 0 in it"
 
 
+def test_every_failed_allocation_says_out_of_memory(repo_root: Path, runtime_build: Path,
+                                                    tmp_path: Path, echo_builder) -> None:
+    """Fail each start-up heap call of the runtime in turn: each is a clean exit 2 that
+    says "out of memory", with no trace or report left behind."""
+    wrap = ["-DECHO_COUNT_HEAP", "-Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc"]
+    binary = echo_builder(repo_root, runtime_build, tmp_path / "echo-oom", wrap)
+    src = write_input(tmp_path, ["0,1,0"] * 3)
+    out = tmp_path / "out"
+    out.mkdir()
+    args = [str(binary), "--input", str(src), "--trace", str(out / "t.csv"),
+            "--report", str(out / "r.json"), "--set", "limit=9"]
+    done = subprocess.run(args, capture_output=True, text=True, timeout=30)
+    assert done.returncode == 4
+    calls = int(done.stderr.splitlines()[-1].split()[2])
+    assert calls > 5
+    for p in out.iterdir():
+        p.unlink()
+    for n in range(1, calls + 1):
+        done = subprocess.run(args, capture_output=True, text=True, timeout=30,
+                              env={**os.environ, "ECHO_FAIL_HEAP": str(n)})
+        assert done.returncode == 2 and "out of memory" in done.stderr, (n, done.stderr)
+        assert list(out.iterdir()) == [], n
+
+
 # --- sanitizers -------------------------------------------------------------------------
 
 def test_under_address_and_undefined_sanitizers(repo_root: Path, tmp_path: Path,
@@ -389,3 +426,27 @@ def test_under_address_and_undefined_sanitizers(repo_root: Path, tmp_path: Path,
         assert "Sanitizer" not in done.stderr and "runtime error" not in done.stderr
     done, trace = replay(binary, tmp_path, cases[0][0])
     assert trace == EXPECTED_TRACE
+
+
+@pytest.mark.parametrize("directory, target", [("runtime", "sim"),
+                                               ("examples/conveyor", "handwritten")])
+def test_makefiles_find_eigen_through_reactc_resources(repo_root: Path, tmp_path: Path,
+                                                       directory: str, target: str) -> None:
+    """One Eigen finder: `python -m reactc.resources eigen` prints eigen_include(), and
+    both Makefiles compile the sim with it when EIGEN_INC is not given (or given empty)."""
+    import sys
+
+    from reactc.resources import eigen_include
+
+    eigen = eigen_include()
+    if eigen is None:
+        pytest.skip("no Eigen on this machine")
+    done = subprocess.run([sys.executable, "-m", "reactc.resources", "eigen"],
+                          capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 0 and done.stdout == f"{eigen}\n"
+    for given in ([], ["EIGEN_INC="]):
+        done = subprocess.run(["make", "-n", "-C", str(repo_root / directory), target,
+                               f"BUILD={tmp_path / 'b'}", *given],
+                              capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr
+        assert f"-isystem {eigen} " in done.stdout

@@ -306,9 +306,9 @@ def test_set_overrides_scenario_and_timeout(handwritten: Path, tmp_path: Path) -
      ":3: unknown scenario key 'cylinder.diamter'"),
     ("sim.seed = 3\ncylinder.diameter 0.04\n",
      ":2: expected KEY = VALUE, got 'cylinder.diameter 0.04'"),
-    ("cylinder.diameter = 4cm\n", ":1: cylinder.diameter needs a finite number, not '4cm'"),
+    ("cylinder.diameter = 4cm\n", ":1: cylinder.diameter needs a number, not '4cm'"),
     ("barrier.noise = 2\n", ":1: barrier.noise = 2 is out of range [0, 1]"),
-    ("[cylinder]\n", ":1: tables are not supported"),
+    ("[cylinder]\n", ":1: tables are not in the sim's TOML subset"),
     ("sim.seed = 1\nsim.seed = 2\n", ":2: sim.seed is set twice (first on line 1)"),
 ])
 def test_bad_scenario_file(handwritten: Path, tmp_path: Path, text: str, message: str) -> None:
@@ -318,6 +318,22 @@ def test_bad_scenario_file(handwritten: Path, tmp_path: Path, text: str, message
                           capture_output=True, text=True)
     assert done.returncode == 2
     assert f"{bad}{message}" in done.stderr
+
+
+def test_scenario_directory_is_an_error(handwritten: Path, tmp_path: Path) -> None:
+    done = subprocess.run([str(handwritten), "--backend", "sim", "--scenario", str(tmp_path)],
+                          capture_output=True, text=True)
+    assert done.returncode == 2
+    assert f"{tmp_path}: cannot read scenario: is a directory" in done.stderr
+
+
+@pytest.mark.parametrize("max_time", ["1.9e16", "1e300"])
+def test_huge_max_time_does_not_end_the_run(handwritten: Path, tmp_path: Path,
+                                            max_time: str) -> None:
+    """max_time / period past LONG_MAX is clamped to it, not cast (undefined behaviour)."""
+    run = run_controller(handwritten, tmp_path, "--set", f"sim.max_time={max_time}",
+                         scenario="nominal")
+    assert run.code == 0 and run.report["outcome"] == "grasped" and len(run.rows) > 1000
 
 
 def test_bad_set_key(handwritten: Path) -> None:
