@@ -1,8 +1,8 @@
-"""Parse spec text into the AST: Lark LALR over grammar/react.lark, errors as diagnostics."""
+"""Parse spec text into the AST: Lark LALR over grammar/react.lark, a post-lexer for
+statement ends, and a transformer from Lark's tree to the dataclasses of ast.py."""
 
 from __future__ import annotations
 
-import re
 from functools import cache
 from typing import Iterator
 
@@ -10,6 +10,7 @@ import lark
 from lark import Token, Transformer, v_args
 
 from . import ast as A
+from . import syntax_errors
 from .diagnostics import Diagnostics
 from .resources import grammar_path
 from .source import Source, Span
@@ -52,7 +53,7 @@ class _Separators:
 
 
 @cache
-def _lark() -> lark.Lark:
+def lark_parser() -> lark.Lark:
     return lark.Lark(grammar_path().read_text(), parser="lalr", lexer="basic",
                      propagate_positions=True, postlex=_Separators(), maybe_placeholders=True)
 
@@ -276,46 +277,7 @@ class _ToAst(Transformer):
                       by(A.On), by(A.Task), decls)
 
 
-# ---- syntax errors in words a user knows ------------------------------------------
-
-_WORDS = {"NAME": "a name", "NUMBER": "a number", "STRING": "a string", "_SEP": "end of statement",
-          "$END": "end of file", "ASSIGN": "'=', '+=' or '-='", "CMP": "a comparison",
-          "MAIN": "'main'", "ATOMIC": "'atomic'", "_FROM": "'from'", "_UNTIL": "'until'",
-          "_AS": "'as'", "_DOTDOT": "'..'", "_ARROW": "'->'"}
-
-
-def _describe(term: str) -> str:
-    if term in _WORDS:
-        return _WORDS[term]
-    for t in _lark().terminals:
-        if t.name == term and isinstance(t.pattern, lark.lexer.PatternStr):
-            return f"'{t.pattern.value}'"
-    return term.lower()
-
-
-def _found(tok: Token) -> str:
-    if tok.type == "$END":
-        return "end of file"
-    if tok.type == "_SEP":
-        return "end of line" if tok.value != ";" else "';'"
-    text = str(tok)
-    return f"'{text[:20]}'"
-
-
-def _expected_list(expected: set[str]) -> str:
-    words = sorted({_describe(t) for t in expected if not t.startswith("__IGNORE")})
-    if len(words) > 8:  # mostly operators; say first that the statement could end here
-        ends = [w for w in ("end of statement", "end of file") if w in words]
-        rest = [w for w in words if w not in ends]
-        listed = "one of " + ", ".join(rest[:8 - len(ends)]) + ", ..."
-        return " or ".join(ends) + ", or " + listed if ends else listed
-    if len(words) == 1:
-        return words[0]
-    return ", ".join(words[:-1]) + " or " + words[-1]
-
-
-# Deeper expressions are refused with a located error: later passes recurse once per level
-# (and Python's own parser, used for partition predicates, stops at 200 parentheses).
+# Deeper expressions are refused with a located error: later passes recurse once per level.
 MAX_EXPR_DEPTH = 100
 _EXPR_RULES = {"add", "sub", "mul", "div", "mod", "neg", "not_op", "and_op", "or_op",
                "compare", "if_expr", "call", "field"}
@@ -344,141 +306,13 @@ def _too_deep(tree: lark.Tree) -> lark.Tree | None:
     return min(found, key=lambda t: (t.meta.line, t.meta.column), default=None)
 
 
-# a line comment, a string, a closed block comment, or the '/*' of an unclosed one
-_SKIPPED = re.compile(r'//[^\n]*|"(?:\\.|[^"\\\n])*"|/\*.*?\*/|(/\*)', re.S)
 
 
-def _unclosed_comment(text: str) -> int | None:
-    """Offset of a '/*' that no '*/' closes, if there is one."""
-    for m in _SKIPPED.finditer(text):
-        if m.group(1) is not None:
-            return m.start()
-    return None
-
-
-def _span_at(text: str, offset: int, width: int = 2) -> Span:
-    line = text.count("\n", 0, offset) + 1
-    col = offset - (text.rfind("\n", 0, offset) + 1) + 1
-    return Span(line, col, line, col + width)
-
-
-MAX_SYNTAX_ERRORS = 20
-_TOP_LEVEL = {"period", "const", "param", "effector", "receptor", "memory", "virtual", "on", "task"}
-
-
-def parse(source: Source, diags: Diagnostics) -> A.Spec | None:
-    """Parse a spec; on syntax errors, add them to diags and return None.
-
-    After a syntax error the top-level declaration that holds it is blanked out (lines
-    kept, so positions stay right) and the rest is parsed again, so that every broken
-    declaration is reported once and nothing cascades from a broken one."""
-    text = source.text
-    if "\x00" in text:
-        line = text[: text.index("\x00")].count("\n") + 1
-        diags.error(Span(line, 1, line, 2), "this file contains NUL bytes; is it a .react spec?")
-        return None
-    if not text.strip():
-        diags.error(Span(1, 1, 1, 1), "empty spec: expected 'controller NAME' on the first line")
-        return None
-    failed_lines: set[int] = set()
-    for _ in range(MAX_SYNTAX_ERRORS):
-        before = len(diags.items)
-        spec = _parse_text(text, diags)
-        if len(diags.items) == before:
-            return spec if not failed_lines else None
-        span = diags.items[-1].span
-        line = span.line
-        if line in _declaration_starts(text) and span.col == _indent(text, line) + 1:
-            line -= 1  # the token that starts a declaration ends a broken one before it
-        blanked = _blank_declaration(text, line)
-        if blanked is None or line in failed_lines:
-            break
-        failed_lines.add(line)
-        text = blanked
-    return None
-
-
-def _declaration_starts(text: str) -> list[int]:
-    """Lines where a top-level declaration starts: a top-level word first on a line at
-    brace and parenthesis depth 0, outside comments and strings."""
-    starts, depth, i, line, at_line_start = [], 0, 0, 1, True
-    n = len(text)
-    while i < n:
-        ch = text[i]
-        if ch == "\n":
-            line, at_line_start = line + 1, True
-            i += 1
-            continue
-        if text.startswith("//", i):
-            j = text.find("\n", i)
-            i = n if j < 0 else j
-            continue
-        if text.startswith("/*", i):
-            j = text.find("*/", i + 2)
-            end = n if j < 0 else j + 2
-            line += text.count("\n", i, end)
-            i = end
-            continue
-        if ch == '"':
-            j = i + 1
-            while j < n and text[j] not in '"\n':
-                j += 2 if text[j] == "\\" else 1
-            i = j + 1
-            at_line_start = False
-            continue
-        if ch in " \t\r\f":
-            i += 1
-            continue
-        if at_line_start and depth == 0 and (ch.isalpha() or ch == "_"):
-            j = i
-            while j < n and (text[j].isalnum() or text[j] == "_"):
-                j += 1
-            if text[i:j] in _TOP_LEVEL:
-                starts.append(line)
-        depth += ch in "{("
-        depth -= ch in "})" and depth > 0
-        at_line_start = False
-        i += 1
-    return starts
-
-
-def _indent(text: str, line: int) -> int:
-    row = text.split("\n")[line - 1]
-    return len(row) - len(row.lstrip())
-
-
-def _header_line(text: str) -> int | None:
-    """The line of `controller NAME`, if the spec starts with it."""
-    for n, row in enumerate(text.split("\n"), start=1):
-        stripped = row.strip()
-        if not stripped or stripped.startswith("//"):
-            continue
-        return n if stripped.startswith("controller") else None
-    return None
-
-
-def _blank_declaration(text: str, line: int) -> str | None:
-    """text with the top-level declaration holding `line` made blank, or None if the
-    error is in or before the header (nothing sensible follows a broken header)."""
-    header = _header_line(text)
-    if header is None or line <= header:
-        return None
-    starts = _declaration_starts(text)
-    first = max((s for s in starts if s <= line), default=None)
-    if first is None:
-        return None
-    after = min((s for s in starts if s > line), default=None)
-    lines = text.split("\n")
-    last = (after - 1) if after is not None else len(lines)
-    for k in range(first - 1, last):
-        lines[k] = ""
-    return "\n".join(lines)
-
-
-def _parse_text(text: str, diags: Diagnostics) -> A.Spec | None:
-    """One parse of text; a syntax error is added to diags."""
+def parse_once(text: str, diags: Diagnostics) -> A.Spec | None:
+    """One parse of text into the AST; a syntax error is added to diags (in words a user
+    knows, by syntax_errors.py) and gives None."""
     try:
-        tree = _lark().parse(text)
+        tree = lark_parser().parse(text)
         deep = _too_deep(tree)
         if deep is not None:
             diags.error(_meta_span(deep.meta), f"this expression is nested too deeply (more than "
@@ -486,11 +320,7 @@ def _parse_text(text: str, diags: Diagnostics) -> A.Spec | None:
             return None
         return _ToAst().transform(tree)
     except lark.exceptions.UnexpectedInput as e:
-        unclosed = _unclosed_comment(text)
-        if unclosed is not None and unclosed <= e.pos_in_stream:
-            diags.error(_span_at(text, unclosed), "unterminated comment: this '/*' has no closing '*/'")
-        else:
-            _syntax_error(text, e, diags)
+        syntax_errors.report(text, e, diags)
     except lark.exceptions.VisitError as e:
         inner = e.orig_exc
         if isinstance(inner, _BadSyntax):
@@ -504,31 +334,8 @@ def _parse_text(text: str, diags: Diagnostics) -> A.Spec | None:
     return None
 
 
-def _syntax_error(text: str, e: lark.exceptions.UnexpectedInput, diags: Diagnostics) -> None:
-    """A syntax error in words a user knows, at the offending token or character."""
-    if isinstance(e, lark.exceptions.UnexpectedToken):
-        tok = e.token
-        if tok.type == "$END":
-            last = text.rstrip().count("\n") + 1
-            col = len(text.rstrip().split("\n")[-1]) + 1
-            span = Span(last, col, last, col + 1)
-        else:
-            span = _tok_span(tok)
-        word = str(tok)
-        if set(e.expected) == {"NAME"} and re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", word) and tok.type != "NAME":
-            diags.error(span, f"'{word}' is a reserved word and cannot be used as a name")
-            return
-        diags.error(span, f"unexpected {_found(tok)}; expected {_expected_list(e.expected)}")
-    elif isinstance(e, lark.exceptions.UnexpectedCharacters):
-        ch = text[e.pos_in_stream] if e.pos_in_stream < len(text) else "?"
-        shown = repr(ch)[1:-1]
-        span = Span(e.line, e.column, e.line, e.column + 1)
-        if ch == '"':
-            diags.error(span, "unterminated string")
-        elif ch == "\ufffd":  # Source.read's stand-in for an undecodable byte
-            diags.error(span, "this file is not valid UTF-8: an undecodable byte here")
-        else:
-            diags.error(span, f"unexpected character '{shown}'")
-    else:
-        diags.error(Span(1, 1, 1, 1), f"unexpected end of file; expected {_expected_list(set(e.expected))}")
-
+def parse(source: Source, diags: Diagnostics) -> A.Spec | None:
+    """Parse a spec; on syntax errors, add them to diags and return None. After an error
+    the parse goes on past the broken declaration (syntax_errors.recover), so that each
+    broken declaration is reported once."""
+    return syntax_errors.recover(source.text, diags, parse_once)

@@ -36,7 +36,7 @@ import pytest
 
 from reactc.driver import front_end
 from reactc.diagnostics import Diagnostics, render_all
-from reactc.parser import _lark
+from reactc.parser import lark_parser
 from reactc.source import Source
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -85,7 +85,7 @@ def assert_spans_inside(source: Source, diags: Diagnostics) -> None:
 
 
 # Lark's names for tokens must never reach a user: RBRACE, _SEP, __ANON_0, $END ...
-_TOKEN_NAMES = {t.name for t in _lark().terminals} | {"$END"}
+_TOKEN_NAMES = {t.name for t in lark_parser().terminals} | {"$END"}
 
 
 def assert_words_not_tokens(diags: Diagnostics) -> None:

@@ -16,7 +16,7 @@ from typing import Callable
 
 from .. import ast as A
 from ..diagnostics import Diagnostics, Note
-from ..expr.arith import Fault, edge, runtime
+from ..expr.arith import Fault, runtime
 from ..expr.consteval import ConstError, NotConstant, evaluate
 from ..expr.pyexpr import PyExpr
 from . import intervals as iv
