@@ -29,9 +29,9 @@ def test_default_limit_decides_the_partition() -> None:
 
 
 def test_a_small_limit_is_an_error_at_the_partition() -> None:
-    done = check("2000")
+    done = check("100")
     assert done.returncode == 1
     head = done.stderr.splitlines()[0]
     assert head.startswith(f"{SPEC}:9:3: error: the solver could not decide this partition")
-    assert "REACTC_SOLVER_RLIMIT=2000" in head and "REACTC_SOLVER_RLIMIT=20000" in head
-    assert check("2000").stderr == done.stderr  # the same verdict every time
+    assert "REACTC_SOLVER_RLIMIT=100" in head and "REACTC_SOLVER_RLIMIT=1000" in head
+    assert check("100").stderr == done.stderr  # the same verdict every time
