@@ -1,4 +1,4 @@
-"""CLI contracts of compile / build / run (DESIGN.md): atomic writes, --no-line, the exit
+"""CLI contracts of compile / build / run (README.md): atomic writes, --no-line, the exit
 codes 0/1/2 with their messages, `build` naming its binary, and a missing backend channel
 failing at start-up with exit 2."""
 

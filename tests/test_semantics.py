@@ -1,5 +1,5 @@
 """Semantics suite: hand-written cases in tests/semantics/*.case, each a spec, replay input
-rows and the expected trace per period, written from LANGUAGE.md ("Execution, one period").
+rows and the expected trace per period, written from docs/semantics.md ("One control period").
 Every case runs on the C binary and on the reference interpreter; both must meet the
 expectation, and their traces must be identical byte for byte.
 

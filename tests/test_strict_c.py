@@ -1,5 +1,5 @@
 """The generated C is strict C99: every golden case and every example compiles warning-free
-with gcc and clang at the strictest flags DESIGN.md promises, with and without #line; and
+with gcc and clang at the strictest flags docs/generated-code.md promises, with and without #line; and
 the controller uses no heap and defines no global data."""
 
 from __future__ import annotations

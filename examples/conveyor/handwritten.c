@@ -1,7 +1,7 @@
 /* handwritten.c - the paper's conveyor controller (sec. 2) written by hand against rt.h.
  *
  * It implements examples/conveyor/conveyor.react exactly, period by period, under the
- * one-period semantics of LANGUAGE.md, so its trace can be compared with the generated
+ * one-period semantics of docs/semantics.md, so its trace can be compared with the generated
  * controller's. Expressions are evaluated in the order the spec writes them.
  *
  * Tasks: measure (belt runs until both barriers have been passed), approach (reach the

@@ -16,7 +16,7 @@ extern "C" {
 #define RT_ERR_INPUT (-3)   /* malformed input (replay row, scenario line) */
 #define RT_END (-4)         /* the backend has no more input or time */
 
-/* Process exit codes of a controller binary (DESIGN.md). */
+/* Process exit codes of a controller binary (README.md, docs/generated-code.md). */
 #define RT_EXIT_HALT_OK 0
 #define RT_EXIT_HALT_ERROR 1
 #define RT_EXIT_USAGE 2

@@ -1,4 +1,4 @@
-/* rt_args.h - the controller binary's command line (DESIGN.md "Controller binary"). */
+/* rt_args.h - the controller binary's command line (docs/generated-code.md, "main.c, the runtime and backends"). */
 #ifndef REACTC_RT_ARGS_H
 #define REACTC_RT_ARGS_H
 

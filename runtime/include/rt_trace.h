@@ -1,4 +1,4 @@
-/* rt_trace.h - the trace CSV: one header, then one row per period (DESIGN.md "Trace"). */
+/* rt_trace.h - the trace CSV: one header, then one row per period (docs/semantics.md, "The trace row"). */
 #ifndef REACTC_RT_TRACE_H
 #define REACTC_RT_TRACE_H
 

@@ -1,4 +1,4 @@
-/* rt_args.c - the controller binary's command line (DESIGN.md "Controller binary"). */
+/* rt_args.c - the controller binary's command line (docs/generated-code.md, "main.c, the runtime and backends"). */
 #include "rt_args.h"
 
 #include "rt_value.h"

@@ -1,4 +1,4 @@
-/* rt_trace.c - the trace CSV: one header, then one row per period (DESIGN.md "Trace"). */
+/* rt_trace.c - the trace CSV: one header, then one row per period (docs/semantics.md, "The trace row"). */
 #include "rt_trace.h"
 
 #include "rt_value.h"
