@@ -6,6 +6,7 @@ import os
 import shutil
 import tempfile
 from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 
 import jinja2
@@ -25,6 +26,7 @@ class Column:
     c: str
 
 
+@cache  # compiling the templates costs ~0.4 s; they do not change while reactc runs
 def _env() -> jinja2.Environment:
     return jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(templates_dir())),

@@ -297,8 +297,7 @@ class _Lowerer:
             if ty.kind == "real":
                 c_parts.append(f"isnan({place.c})")
                 py_parts.append(f"isnan({key})")
-            natural_bits = isinstance(sym.decl.expr, A.Call) and sym.decl.expr.func == "bits" \
-                and sym.decl.type is None  # type: ignore[attr-defined]
+            natural_bits = self.m.bits_definition(name) is not None and sym.decl.type is None  # type: ignore[attr-defined]
             if ty.lo is not None and not natural_bits:  # bits() never leaves its own range
                 lo, hi = c_literal(ty.lo, ty.kind), c_literal(ty.hi, ty.kind)
                 c_parts.append(f"{place.c} < {lo} || {place.c} > {hi}")

@@ -85,6 +85,14 @@ class Model:
         """The type kind (bool, int, real) the type pass gave e."""
         return self.types[e].kind
 
+    def bits_definition(self, name: str) -> A.Call | None:
+        """The `bits(...)` call that defines virtual `name`, if that is its definition."""
+        sym = self.symbols.get(name)
+        if sym is None or sym.kind != "virtual":
+            return None
+        e = sym.decl.expr  # type: ignore[attr-defined]
+        return e if isinstance(e, A.Call) and e.func == "bits" else None
+
     def constant(self, name: str) -> Value:
         """The value of a name known at compile time once the spec is checked: a const,
         or `dt`. Raises NotConstant for anything else."""

@@ -40,12 +40,10 @@ class Reading:
 
 
 def bits_parts(model: Model, name: str) -> list[str] | None:
-    """The bools of `virtual name = bits(a, b, ...)`, if that is its definition."""
-    sym = model.symbols.get(name)
-    if sym is None or sym.kind != "virtual":
-        return None
-    e = sym.decl.expr  # type: ignore[attr-defined]
-    if isinstance(e, A.Call) and e.func == "bits" and all(isinstance(a, A.Name) for a in e.args):
+    """The bools of `virtual name = bits(a, b, ...)`, when they are names, to spell a
+    witness bit by bit."""
+    e = model.bits_definition(name)
+    if e is not None and all(isinstance(a, A.Name) for a in e.args):
         return [a.name for a in e.args]  # type: ignore[attr-defined]
     return None
 
