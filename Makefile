@@ -36,8 +36,13 @@ demo: runtime
 	  --scenario examples/conveyor/scenarios/nominal.toml \
 	  --trace out/nominal.csv --report out/nominal.json
 
+# One pytest worker per core (pytest-xdist); loadgroup keeps the tests of a module that builds
+# all its binaries in one fixture (marked xdist_group) on one worker, so they are built once.
+# PYTEST_XDIST= runs in one process; PYTEST_ARGS adds options: make test PYTEST_ARGS="-k sim".
+PYTEST_XDIST ?= -n auto --dist loadgroup
+
 test: runtime tools
-	$(PY) -m pytest $(PYTEST_ARGS)
+	$(PY) -m pytest $(PYTEST_XDIST) $(PYTEST_ARGS)
 
 bench: runtime
 	$(PY) bench/check_scale.py

@@ -4,11 +4,25 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
 import pytest
+from filelock import FileLock
 
 ROOT = Path(__file__).resolve().parent.parent
+
+
+@contextmanager
+def shared_build(*build_dirs: Path):
+    """Hold a file lock on each build directory of the checkout that several xdist workers
+    may build at once: the first builds, the others wait and find it up to date. Locks are
+    taken in sorted order, so two builds needing the same directories cannot deadlock."""
+    with ExitStack() as stack:
+        for d in sorted(set(build_dirs)):
+            d.mkdir(parents=True, exist_ok=True)
+            stack.enter_context(FileLock(d / ".pytest.lock"))
+        yield
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
@@ -34,14 +48,22 @@ def many(request: pytest.FixtureRequest) -> bool:
 
 
 @pytest.fixture(scope="session")
+def build_lock():
+    """shared_build itself, for fixtures that build into the checkout (runtime, examples)."""
+    return shared_build
+
+
+@pytest.fixture(scope="session")
 def runtime_build() -> Path:
-    """Build the C runtime (idempotent) and return its build directory."""
+    """Build the C runtime (idempotent, one xdist worker at a time) and return its build directory."""
     from reactc.resources import eigen_include
 
     eigen = eigen_include()
+    build = ROOT / "runtime" / "build"
     cmd = ["make", "-s", "-C", str(ROOT / "runtime"), f"EIGEN_INC={eigen or ''}"]
-    done = subprocess.run(cmd, capture_output=True, text=True)
+    with shared_build(build):
+        done = subprocess.run(cmd, capture_output=True, text=True)
     if done.returncode != 0:
         sys.stderr.write(done.stdout + done.stderr)
         pytest.fail("building the C runtime failed")
-    return ROOT / "runtime" / "build"
+    return build

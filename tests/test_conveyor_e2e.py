@@ -31,9 +31,10 @@ def conveyor_bin(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) 
 
 
 @pytest.fixture(scope="session")
-def handwritten_bin(runtime_build: Path) -> Path:
-    done = subprocess.run(["make", "-s", "-C", str(ROOT / "examples" / "conveyor"), "handwritten",
-                           f"PYTHON={sys.executable}"], capture_output=True, text=True)
+def handwritten_bin(runtime_build: Path, build_lock) -> Path:
+    with build_lock(runtime_build, ROOT / "examples" / "conveyor" / "build"):
+        done = subprocess.run(["make", "-s", "-C", str(ROOT / "examples" / "conveyor"), "handwritten",
+                               f"PYTHON={sys.executable}"], capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
     return ROOT / "examples" / "conveyor" / "build" / "handwritten"
 
@@ -141,12 +142,13 @@ def test_demo_command(runtime_build: Path, tmp_path: Path) -> None:
 
 
 @pytest.fixture(scope="session")
-def sanitized_bin(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+def sanitized_bin(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory, build_lock) -> Path:
     from reactc.resources import eigen_include
 
     san_build = ROOT / "runtime" / "build-san"
-    done = subprocess.run(["make", "-s", "-C", str(ROOT / "runtime"), "SAN=1", f"EIGEN_INC={eigen_include() or ''}"],
-                          capture_output=True, text=True)
+    with build_lock(san_build):
+        done = subprocess.run(["make", "-s", "-j2", "-C", str(ROOT / "runtime"), "SAN=1", f"EIGEN_INC={eigen_include() or ''}"],
+                              capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
     out = tmp_path_factory.mktemp("san") / "build"
     done = subprocess.run([*REACTC, "compile", str(SPEC), "-o", str(out)], capture_output=True, text=True)

@@ -10,6 +10,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+# The wheel is built by one module fixture: under xdist the module stays on one worker.
+pytestmark = pytest.mark.xdist_group("test_install")
 
 
 @pytest.fixture(scope="module")

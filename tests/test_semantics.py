@@ -39,6 +39,8 @@ from reactc.commands import compile_spec, make
 from reactc.lower import lower, mangle
 
 CASES = Path(__file__).parent / "semantics"
+# Every case is built by one module fixture: under xdist the module stays on one worker.
+pytestmark = pytest.mark.xdist_group("test_semantics")
 NOT_READ = "~"
 
 

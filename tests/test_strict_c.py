@@ -14,6 +14,8 @@ import pytest
 from reactc.commands import compile_spec
 
 ROOT = Path(__file__).resolve().parent.parent
+# Every spec is compiled by one module fixture: under xdist the module stays on one worker.
+pytestmark = pytest.mark.xdist_group("test_strict_c")
 GOLDEN = ROOT / "tests" / "golden"
 SPECS = {f"golden/{p.parent.name}": p for p in sorted(GOLDEN.glob("*/spec.react"))}
 SPECS.update({f"example/{p.parent.name}/{p.stem}": p for p in sorted((ROOT / "examples").glob("*/*.react"))})

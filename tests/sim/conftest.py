@@ -40,9 +40,10 @@ def sim_probe(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> 
 
 
 @pytest.fixture(scope="session")
-def handwritten(runtime_build: Path) -> Path:
+def handwritten(runtime_build: Path, build_lock) -> Path:
     """examples/conveyor/build/handwritten, built by its Makefile."""
-    _make("-C", str(CONVEYOR), "handwritten")
+    with build_lock(runtime_build, CONVEYOR / "build"):
+        _make("-C", str(CONVEYOR), "handwritten")
     return CONVEYOR / "build" / "handwritten"
 
 

@@ -346,11 +346,12 @@ def test_readme_documents_every_key(handwritten: Path, tmp_path: Path) -> None:
 
 # --- sanitizers -----------------------------------------------------------------------
 
-def test_scenarios_under_asan_ubsan(runtime_build: Path, tmp_path: Path) -> None:
+def test_scenarios_under_asan_ubsan(runtime_build: Path, tmp_path: Path, build_lock) -> None:
     from reactc.resources import eigen_include
 
-    done = subprocess.run(["make", "-s", "-C", str(CONVEYOR), "handwritten", "SAN=1",
-                           f"EIGEN_INC={eigen_include() or ''}"], capture_output=True, text=True)
+    with build_lock(ROOT / "runtime" / "build-san", CONVEYOR / "build" / "san"):
+        done = subprocess.run(["make", "-s", "-j2", "-C", str(CONVEYOR), "handwritten", "SAN=1",
+                               f"EIGEN_INC={eigen_include() or ''}"], capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
     exe = CONVEYOR / "build" / "san" / "handwritten"
     for scenario, code, outcome in [("offset", 0, "grasped"), ("oversized", 1, "halted_error")]:
