@@ -19,7 +19,15 @@ BACKEND_OBJ := $(addsuffix .o,$(basename $(notdir $(BACKEND_SRC))))
 
 all: {{ c.prefix }}
 
-runtime:
+# The runtime's own make knows when its libraries are out of date, so it runs on every make
+# (FORCE), and once for both: a rule with two target patterns makes them together, also
+# under -j. make reads the libraries' mtimes again after it, so a warm make relinks the
+# controller only if one of them really changed.
+RC_LIBS := $(RC_BUILD)/libreactc_rt.a $(RC_BUILD)/libreactc_sim.a
+
+runtime: $(RC_LIBS)
+
+$(RC_BUILD)/libreactc_rt.% $(RC_BUILD)/libreactc_sim.%: FORCE
 	@$(MAKE) --no-print-directory -s -C $(RC_RUNTIME) BUILD=$(RC_BUILD) EIGEN_INC=$(EIGEN_INC) SAN=$(SAN)
 
 {{ c.prefix }}.o: {{ c.prefix }}.c {{ c.prefix }}.h
@@ -42,7 +50,7 @@ $(basename $(notdir $(1))).o: $(1)
 endef
 $(foreach src,$(BACKEND_SRC),$(eval $(call backend_rule,$(src))))
 
-{{ c.prefix }}: {{ c.prefix }}.o main.o $(BACKEND_OBJ) runtime
+{{ c.prefix }}: {{ c.prefix }}.o main.o $(BACKEND_OBJ) $(RC_LIBS)
 	$(CC) $(CFLAGS) -o $@ {{ c.prefix }}.o main.o $(BACKEND_OBJ) -L$(RC_BUILD) $(LDLIBS)
 
 clean:

@@ -5,6 +5,7 @@ failing at start-up with exit 2."""
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -139,6 +140,36 @@ def probe(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Path
 
 def test_build_prints_the_binary(probe: Path) -> None:
     assert probe.is_file() and os.access(probe, os.X_OK)
+
+
+def _mtimes(d: Path) -> dict[str, int]:
+    return {p.name: p.stat().st_mtime_ns for p in d.iterdir()}
+
+
+def test_warm_make_rebuilds_nothing(probe: Path) -> None:
+    """make again after `reactc build`: nothing recompiled, nothing relinked, nothing printed."""
+    before = _mtimes(probe.parent)
+    done = subprocess.run(["make", "--no-print-directory", "-C", str(probe.parent)],
+                          capture_output=True, text=True)
+    assert (done.returncode, done.stdout, done.stderr) == (0, "", "")
+    assert _mtimes(probe.parent) == before
+
+
+def test_make_relinks_when_a_runtime_library_changed(probe: Path, runtime_build: Path,
+                                                     tmp_path: Path) -> None:
+    out, libs = tmp_path / "out", tmp_path / "rt"
+    shutil.copytree(probe.parent, out)  # copies keep their mtimes: both up to date
+    shutil.copytree(runtime_build, libs, ignore=shutil.ignore_patterns("*.lock"))
+    make = ["make", "--no-print-directory", "-C", str(out), f"RC_BUILD={libs}"]
+    assert subprocess.run(make, capture_output=True, text=True).stdout == ""
+    before = _mtimes(out)
+    os.utime(libs / "libreactc_sim.a")
+    done = subprocess.run(make, capture_output=True, text=True)
+    assert done.returncode == 0 and "-o probe" in done.stdout, done.stdout + done.stderr
+    after = _mtimes(out)
+    assert after["probe"] > before["probe"]
+    assert {k: v for k, v in after.items() if k != "probe"} == \
+        {k: v for k, v in before.items() if k != "probe"}
 
 
 def test_missing_channel_fails_at_startup(probe: Path, tmp_path: Path) -> None:
