@@ -35,13 +35,16 @@ import pytest
 
 from reactc import interp
 from reactc.cli import front_end
-from reactc.commands import compile_spec, make
+from reactc.commands import compile_spec
 from reactc.lower import lower, mangle
 
 CASES = Path(__file__).parent / "semantics"
 # Every case is built by one module fixture: under xdist the module stays on one worker.
 pytestmark = pytest.mark.xdist_group("test_semantics")
 NOT_READ = "~"
+# The generated Makefile's flags at -O0, as the differential tests build: quicker to compile,
+# and the strict-C tests prove -O2 warning-free.
+CFLAGS = "-std=c99 -O0 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror"
 
 
 @dataclass
@@ -138,7 +141,10 @@ def _build(case: Case, root: Path) -> Built:
     src, diags, model = front_end(str(spec))
     assert model is not None, f"{case.name}: the spec does not check:\n{[str(x) for x in diags.items]}"
     assert compile_spec(str(spec), d / "out") == 0
-    binary = make(d / "out", mangle(model.spec.name))
+    done = subprocess.run(["make", "-s", "-C", str(d / "out"), f"CFLAGS={CFLAGS}"],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, f"{case.name}: the generated C does not compile:\n{done.stdout}{done.stderr}"
+    binary = d / "out" / mangle(model.spec.name)
     inp = d / "input.csv"
     with inp.open("w") as f:
         f.write(",".join(["t"] + case.inputs) + "\n")
