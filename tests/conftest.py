@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from contextlib import ExitStack, contextmanager
@@ -9,8 +10,15 @@ from pathlib import Path
 
 import pytest
 from filelock import FileLock
+from hypothesis import settings
 
 ROOT = Path(__file__).resolve().parent.parent
+
+# Hypothesis draws the same examples on every run, so a CI failure reproduces as it is; explore
+# with fresh random seeds by `pytest --hypothesis-profile=explore` (or REACTC_HYPOTHESIS=explore).
+settings.register_profile("ci", derandomize=True, database=None, print_blob=True)
+settings.register_profile("explore", derandomize=False, print_blob=True)
+settings.load_profile(os.environ.get("REACTC_HYPOTHESIS", "ci"))
 
 
 @contextmanager
