@@ -163,6 +163,7 @@ def sanitized_bin(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory,
     return out / "conveyor_grasp"
 
 
+@pytest.mark.xdist_group("build-san")  # see tests/sim/test_sim.py: one worker builds and runs
 @pytest.mark.parametrize("scenario,code,outcome", [("nominal", 0, "grasped"), ("oversized", 1, "halted_error")])
 def test_under_sanitizers(scenario: str, code: int, outcome: str, sanitized_bin: Path, runs: dict[str, Run],
                           tmp_path: Path) -> None:

@@ -346,6 +346,9 @@ def test_readme_documents_every_key(handwritten: Path, tmp_path: Path) -> None:
 
 # --- sanitizers -----------------------------------------------------------------------
 
+# With the conveyor e2e sanitizer tests on one xdist worker: the other never waits for
+# runtime/build-san to be built.
+@pytest.mark.xdist_group("build-san")
 def test_scenarios_under_asan_ubsan(runtime_build: Path, tmp_path: Path, build_lock) -> None:
     from reactc.resources import eigen_include
 
