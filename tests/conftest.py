@@ -2,13 +2,35 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
 import pytest
+from filelock import FileLock
+from hypothesis import settings
 
 ROOT = Path(__file__).resolve().parent.parent
+
+# Hypothesis draws the same examples on every run, so a CI failure reproduces as it is; explore
+# with fresh random seeds by `pytest --hypothesis-profile=explore` (or REACTC_HYPOTHESIS=explore).
+settings.register_profile("ci", derandomize=True, database=None, print_blob=True)
+settings.register_profile("explore", derandomize=False, print_blob=True)
+settings.load_profile(os.environ.get("REACTC_HYPOTHESIS", "ci"))
+
+
+@contextmanager
+def shared_build(*build_dirs: Path):
+    """Hold a file lock on each build directory of the checkout that several xdist workers
+    may build at once: the first builds, the others wait and find it up to date. Locks are
+    taken in sorted order, so two builds needing the same directories cannot deadlock."""
+    with ExitStack() as stack:
+        for d in sorted(set(build_dirs)):
+            d.mkdir(parents=True, exist_ok=True)
+            stack.enter_context(FileLock(d / ".pytest.lock"))
+        yield
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
@@ -34,14 +56,22 @@ def many(request: pytest.FixtureRequest) -> bool:
 
 
 @pytest.fixture(scope="session")
+def build_lock():
+    """shared_build itself, for fixtures that build into the checkout (runtime, examples)."""
+    return shared_build
+
+
+@pytest.fixture(scope="session")
 def runtime_build() -> Path:
-    """Build the C runtime (idempotent) and return its build directory."""
+    """Build the C runtime (idempotent, one xdist worker at a time) and return its build directory."""
     from reactc.resources import eigen_include
 
     eigen = eigen_include()
+    build = ROOT / "runtime" / "build"
     cmd = ["make", "-s", "-C", str(ROOT / "runtime"), f"EIGEN_INC={eigen or ''}"]
-    done = subprocess.run(cmd, capture_output=True, text=True)
+    with shared_build(build):
+        done = subprocess.run(cmd, capture_output=True, text=True)
     if done.returncode != 0:
         sys.stderr.write(done.stdout + done.stderr)
         pytest.fail("building the C runtime failed")
-    return ROOT / "runtime" / "build"
+    return build

@@ -34,13 +34,18 @@ from pathlib import Path
 import pytest
 
 from reactc import interp
-from reactc.driver import front_end
-from reactc.build import compile_file, make
+from reactc.build import compile_to, make
 from reactc.cnames import mangle
+from reactc.driver import front_end
 from reactc.lower import lower
 
 CASES = Path(__file__).parent / "semantics"
+# Every case is built by one module fixture: under xdist the module stays on one worker.
+pytestmark = pytest.mark.xdist_group("test_semantics")
 NOT_READ = "~"
+# The generated Makefile's flags at -O0, as the differential tests build: quicker to compile,
+# and the strict-C tests prove -O2 warning-free.
+CFLAGS = "-std=c99 -O0 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror"
 
 
 @dataclass
@@ -137,8 +142,8 @@ def _build(case: Case, root: Path) -> Built:
     fe = front_end(str(spec))
     src, diags, model = fe.source, fe.diags, fe.model
     assert model is not None, f"{case.name}: the spec does not check:\n{[str(x) for x in diags.items]}"
-    assert compile_file(str(spec), d / "out").model is not None
-    binary = make(d / "out", mangle(model.spec.name))
+    compile_to(fe, d / "out")
+    binary = make(d / "out", mangle(model.spec.name), (f"CFLAGS={CFLAGS}",))
     inp = d / "input.csv"
     with inp.open("w") as f:
         f.write(",".join(["t"] + case.inputs) + "\n")
