@@ -10,7 +10,9 @@ HERE := $(patsubst %/,%,$(dir $(abspath $(lastword $(MAKEFILE_LIST)))))
 
 ifeq ($(SAN),1)
 BUILD ?= build-san
-SANFLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -g
+# -O1 (after the -O2 below, so it wins): the sanitizers catch the same faults, and the
+# sim's world.cpp, which takes 25 s under ASan/UBSan at -O2, builds in a fraction of that.
+SANFLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -g -O1
 else
 BUILD ?= build
 SANFLAGS :=
