@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from dataclasses import dataclass
 from fractions import Fraction
 from typing import Callable
 
@@ -20,10 +21,11 @@ from ..expr.arith import Fault, runtime
 from ..expr.consteval import ConstError, NotConstant, evaluate
 from ..expr.pyexpr import PyExpr
 from . import intervals as iv
+from . import unfold
 from .model import Classification, Model
 from .solver import Z3, Unprovable
 from .walk import children, subexprs
-from .witness import Reading, describe, nearest
+from .witness import Reading, describe, nearest, number
 
 ENUMERATION_LIMIT = 1 << 16      # readings
 ENUMERATION_WORK = 4_000_000     # readings x predicates
@@ -92,16 +94,23 @@ class _Enumerator:
         src = f"lambda {', '.join(self.args.values()) or '_=None'}: {body}"
         return eval(src, dict(self.ns))  # noqa: S307 - source built from the checked AST
 
-    def run(self, subs: list[A.Subspace]):
+    def run(self, preds: list[A.Expr], conditions: list[A.Expr]):
         """(first overlap witness per pair, first gap witness, which subspaces are
-        non-empty, and for one reading the subspace of each value or None)."""
-        fns = [self.compile(s.pred) for s in subs]  # type: ignore[arg-type]
+        non-empty, and for one reading the subspace of each value or None). Readings
+        where a condition fails are outside the domain."""
+        fns = [self.compile(p) for p in preds]
+        inside = [self.compile(c) for c in conditions]
         overlaps: dict[tuple[int, int], dict] = {}
         gap: dict = {}
         hit: dict[int, bool] = {}
         keys = list(self.readings)
         table: dict[int, int] | None = {} if len(keys) == 1 else None
         for combo in itertools.product(*(r.values() for r in self.readings.values())):
+            try:
+                if not all(f(*combo) for f in inside):
+                    continue
+            except Fault:
+                continue
             holding: list[int] | None = []
             for i, f in enumerate(fns):
                 try:
@@ -121,7 +130,7 @@ class _Enumerator:
                 overlaps.setdefault((a, b), dict(zip(keys, combo)))
             if table is not None and holding:
                 table[int(combo[0])] = holding[0]
-        return overlaps, gap or None, [hit.get(i, False) for i in range(len(subs))], table
+        return overlaps, gap or None, [hit.get(i, False) for i in range(len(preds))], table
 
 
 # ---- interval sweeps ------------------------------------------------------------------
@@ -154,8 +163,10 @@ def _by_intervals(model: Model, readings: dict[str, Reading], preds: list[A.Expr
 
 # ---- the check ----------------------------------------------------------------------
 
-def _by_solver(model: Model, part: A.Partition, readings: dict[str, Reading], preds: list[A.Expr]):
+def _by_solver(model: Model, part: A.Partition, readings: dict[str, Reading], preds: list[A.Expr],
+               conditions: list[A.Expr]):
     zs = Z3(model, readings, part)
+    zs.domain.extend(zs.expr(c) for c in conditions)
     conds = [zs.expr(p) for p in preds]
     overlaps = {}
     if len(conds) >= 2:
@@ -169,49 +180,114 @@ def _by_solver(model: Model, part: A.Partition, readings: dict[str, Reading], pr
     return overlaps, values_gap, zs.satisfiable_each(conds)
 
 
+@dataclass
+class _Decision:
+    """What one way of proving a partition found."""
+
+    readings: dict[str, Reading]
+    overlaps: dict[tuple[int, int], dict]
+    gap: dict | None
+    non_empty: list[bool]
+    swept: tuple | None = None
+    table: dict[int, int] | None = None
+
+    def fails(self, has_otherwise: bool) -> bool:
+        return bool(self.overlaps) or (self.gap is not None and not has_otherwise)
+
+
+def _decide(model: Model, part: A.Partition, preds: list[A.Expr], conditions: list[A.Expr]) -> _Decision:
+    """Prove preds disjoint and complete over their readings' domains (where every
+    condition holds): by interval sweeps, enumeration or z3, whichever fits first."""
+    _finite_constants(model, preds + conditions)
+    readings = _readings(model, preds + conditions)
+    finite = all(r.finite for r in readings.values())
+    size = math.prod(r.size for r in readings.values()) if finite else 0
+    solved = None if conditions else _by_intervals(model, readings, preds)
+    if solved is not None:
+        overlaps, gap, non_empty, swept = solved
+        return _Decision(readings, overlaps, gap, non_empty, swept=swept)
+    if finite and size <= ENUMERATION_LIMIT and size * max(len(preds), 1) <= ENUMERATION_WORK:
+        overlaps, gap, non_empty, table = _Enumerator(model, readings).run(preds, conditions)
+        return _Decision(readings, overlaps, gap, non_empty, table=table)
+    return _Decision(readings, *_by_solver(model, part, readings, preds, conditions))
+
+
+def _seen_through(model: Model, part: A.Partition, preds: list[A.Expr]) -> tuple[_Decision, list[str]] | None:
+    """The proof again with the virtuals the predicates name unfolded into their
+    definitions, and those virtuals; None when there are none or it cannot be decided."""
+    defs = unfold.definitions(model)
+    names = unfold.mentions(model, preds, defs)
+    if not names:
+        return None
+    u = unfold.Unfolder(model, defs)
+    seen = [u.expr(p) for p in preds]
+    try:
+        return _decide(model, part, seen, u.conditions), names
+    except Unprovable:
+        return None
+
+
+def _virtual_values(model: Model, decision: _Decision, names: list[str], witness: dict) -> str:
+    """`(close = 0, gap = 2.9)`: the unfolded virtuals at a witness given in receptors."""
+    en = _Enumerator(model, decision.readings)
+    u = unfold.Unfolder(model, unfold.definitions(model))
+    args = [float(witness[k]) if isinstance(witness[k], Fraction) else witness[k] for k in decision.readings]
+    parts = []
+    for n in names:
+        try:
+            value = en.compile(u.virtual(n))(*args)
+        except Fault as e:
+            value = e.reason
+        bits = model.bits_definition(n)
+        shown = f"0b{int(value):0{len(bits.args)}b}" if bits is not None else number(value)
+        parts.append(f"{n} = {shown}")
+    return f" ({', '.join(parts)})"
+
+
 def _check_partition(model: Model, task: A.Task, part: A.Partition, diags: Diagnostics) -> None:
     rules = list(part.subspaces)
     subs = [s for s in rules if not s.is_otherwise]
     otherwise = next((s for s in rules if s.is_otherwise), None)
-    preds = [s.pred for s in subs]
-    swept = table = None
+    preds: list[A.Expr] = [s.pred for s in subs]  # type: ignore[misc]
+    through: list[str] = []
     try:
-        _finite_constants(model, preds)  # type: ignore[arg-type]
-        readings = _readings(model, preds)  # type: ignore[arg-type]
-        finite = all(r.finite for r in readings.values())
-        size = math.prod(r.size for r in readings.values()) if finite else 0
-        solved = _by_intervals(model, readings, preds)  # type: ignore[arg-type]
-        if solved is not None:
-            overlaps, values_gap, non_empty, swept = solved
-        elif finite and size <= ENUMERATION_LIMIT and size * max(len(subs), 1) <= ENUMERATION_WORK:
-            overlaps, values_gap, non_empty, table = _Enumerator(model, readings).run(subs)
-        else:
-            overlaps, values_gap, non_empty = _by_solver(model, part, readings, preds)  # type: ignore[arg-type]
+        d = _decide(model, part, preds, [])
     except Unprovable as e:
         diags.error(e.node.span, e.message)
         return
+    classified = True
+    if d.fails(otherwise is not None):  # maybe only because the virtuals were taken as free
+        again = _seen_through(model, part, preds)
+        if again is not None:
+            (d, through), classified = again, False
 
-    for (i, j), w in overlaps.items():
+    def witness(w: dict) -> str:
+        return describe(model, d.readings, w) + (_virtual_values(model, d, through, w) if through else "")
+
+    for (i, j), w in d.overlaps.items():
         a, b = subs[i], subs[j]
         diags.error(b.span, f"subspaces {_label(a)} and {_label(b)} overlap",
-                    Note(f"witness: {describe(model, readings, w)} lies in both"),
+                    Note(f"witness: {witness(w)} lies in both"),
                     Note(f"{_label(a)} is here", a.span))
-    if values_gap is not None and otherwise is None:
-        notes = [Note(f"witness: {describe(model, readings, values_gap)} lies in no subspace")]
-        for s in nearest(model, subs, readings, values_gap):
+    if d.gap is not None and otherwise is None:
+        notes = [Note(f"witness: {witness(d.gap)} lies in no subspace")]
+        for s in nearest(model, subs, d.readings, d.gap):
             notes.append(Note(f"nearest subspace: {_label(s)}", s.span))
         notes.append(Note("add a subspace for it, or a catch-all 'NAME: otherwise -> REACTION'"))
         diags.error(part.span, f"the partition of task '{task.name}' does not cover every reading", *notes)
     empty = set()
-    for s, ok in zip(subs, non_empty):
+    for s, ok in zip(subs, d.non_empty):
         if not ok:
             diags.warning(s.span, f"subspace {_label(s)} can never hold over the declared domains")
             empty.add(rules.index(s))
-    if otherwise is not None and values_gap is None:
+    if otherwise is not None and d.gap is None:
         diags.warning(otherwise.span, f"'otherwise' subspace {_label(otherwise)} is empty: "
                       "the other subspaces already cover every reading")
         empty.add(rules.index(otherwise))
-    model.classifications[task.name] = _classification(rules, subs, empty, readings, swept, table)
+    if classified:
+        model.classifications[task.name] = _classification(rules, subs, empty, d.readings, d.swept, d.table)
+    else:  # proven over the receptors: the C tests the predicates themselves, in order
+        model.classifications[task.name] = Classification(tuple(rules), frozenset(empty))
 
 
 def _classification(rules, subs, empty, readings, swept, table) -> Classification:
