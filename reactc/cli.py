@@ -151,6 +151,40 @@ def cmd_interp(args: argparse.Namespace) -> int:
     return code
 
 
+def cmd_refine(args: argparse.Namespace) -> int:
+    """Exit 0 when NEW refines OLD, 1 when it does not, 2 for usage (a spec with errors)."""
+    from .build import render_files
+    from .checks.refine import mapping_text, refine
+    from .diagnostics import Diagnostics, render_all
+    from .refinement import c_changes, structure_changes
+
+    old, new = _checked(args.old), _checked(args.new)
+    if old.model is None or new.model is None:
+        raise UsageError("refine compares two specs that check; fix the errors above first")
+    diags = Diagnostics()
+    verdicts = refine(old.model, new.model, args.old, diags)
+    if not verdicts:
+        raise UsageError(f"{args.old} and {args.new} have no task with a partition in common")
+    if diags.items:
+        print(render_all(new.source, diags), file=sys.stderr)
+    for v in verdicts:
+        print(mapping_text(v) if v.refines else f"{v.task}: does not refine")
+    for line in structure_changes(old.model, new.model, old.source.text, new.source.text):
+        print(f"changed: {line}")
+    if args.c:
+        old_c = next(t for n, t in render_files(old, line_directives=False).items() if n.endswith(".c") and n != "main.c")
+        new_c = next(t for n, t in render_files(new, line_directives=False).items() if n.endswith(".c") and n != "main.c")
+        other = c_changes(old_c, new_c)
+        if not other:
+            print("C: the new controller differs from the old only by new case labels, new reaction "
+                  "functions and their enum entries")
+        else:
+            print("C: the new controller also changes:")
+            for line in other:
+                print(f"  {line}")
+    return EXIT_OK if all(v.refines for v in verdicts) else EXIT_SPEC
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="reactc", description="Compile reaction specs to C controllers.")
     p.add_argument("--version", action="version", version=f"reactc {__version__}")
@@ -183,6 +217,12 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--report", metavar="F")
     r.add_argument("--set", action="append", metavar="NAME=VALUE")
     r.set_defaults(func=cmd_run)
+
+    f = sub.add_parser("refine", help="prove that NEW's partitions refine OLD's (exit 0 yes, 1 no)")
+    f.add_argument("old", metavar="OLD")
+    f.add_argument("new", metavar="NEW")
+    f.add_argument("--c", action="store_true", help="also compare the two generated controllers")
+    f.set_defaults(func=cmd_refine)
 
     i = sub.add_parser("interp", help="run the reference interpreter on a replay input")
     i.add_argument("spec", metavar="SPEC")

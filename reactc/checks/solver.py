@@ -4,6 +4,7 @@ and queries bounded by z3's deterministic resource limit, not by wall-clock time
 
 from __future__ import annotations
 
+import copy
 import math
 import os
 from fractions import Fraction
@@ -52,6 +53,13 @@ class Z3:
             if r.ty.lo is not None:
                 self.domain.append(v >= self._const(r.ty.lo, r.ty.kind))
                 self.domain.append(v <= self._const(r.ty.hi, r.ty.kind))
+
+    def with_model(self, model: Model) -> "Z3":
+        """The same readings, context and domain, encoding another spec's predicates (the
+        refinement proof compares two specs over the readings they share)."""
+        other = copy.copy(self)
+        other.m = model
+        return other
 
     def _const(self, value, kind: str):
         z3 = self.z3
