@@ -9,20 +9,31 @@
 extern "C" {
 #endif
 
-/* An output file being written: `f` writes to `tmp`, which commit renames to `path`. */
+/* How an output file is written: whole or not at all, or streamed (what was written stays). */
+typedef enum rt_afile_mode {
+    RT_AFILE_ATOMIC = 0,  /* a temp file beside path, renamed over it by commit */
+    RT_AFILE_THROUGH = 1, /* path is a symlink or not a regular file: written into directly */
+    RT_AFILE_STDOUT = 2   /* path "-": stdout, flushed but never closed */
+} rt_afile_mode_t;
+
+/* An output file being written: `f` writes to `tmp`, which commit renames to `path`
+ * (or, in the streaming modes, straight to `path` or stdout). */
 typedef struct rt_afile {
     FILE *f;
     char *path;
     char *tmp;
+    rt_afile_mode_t mode;
 } rt_afile_t;
 
-/* Create the temp file beside path; 0 or RT_ERR_USAGE (with the OS reason in err). */
+/* Create the temp file beside path (or open the stream); 0 or RT_ERR_USAGE (with the OS
+ * reason in err). */
 int rt_afile_open(rt_afile_t *af, const char *path, char *err, size_t errlen);
 
 /* Flush, close and rename the temp file over path; 0 or RT_ERR_USAGE. Always releases af. */
 int rt_afile_commit(rt_afile_t *af, char *err, size_t errlen);
 
-/* Close and remove the temp file, leaving path as it was; safe on a zeroed or released af. */
+/* Close and remove the temp file, leaving path as it was (a stream keeps what it was sent);
+ * safe on a zeroed or released af. */
 void rt_afile_abort(rt_afile_t *af);
 
 #ifdef __cplusplus

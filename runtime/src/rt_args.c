@@ -131,12 +131,12 @@ void rt_args_usage(FILE *f, const rt_controller_t *ctl, const rt_backend_ops_t *
           "  --backend NAME    the world to run against\n"
           "  --scenario F      scenario file (sim backend)\n"
           "  --input F         trace CSV to replay (replay backend)\n"
-          "  --trace F         write one CSV row per period to F\n"
-          "  --report F        write a JSON summary of the run to F\n"
+          "  --trace F         write one CSV row per period to F (- for stdout)\n"
+          "  --report F        write a JSON summary of the run to F (- for stdout)\n"
           "  --set NAME=VALUE  set a param, or a backend setting (e.g. a scenario key)\n"
           "  --help            print this and exit\n"
           "\nexit status: 0 halt ok, 1 halt error, 2 usage or binding error, 3 fault,\n"
-          "4 ran out of input or time\n",
+          "4 ran out of input or time, 5 stopped by SIGTERM or SIGINT\n",
           f);
     usage_params(f, ctl);
 }

@@ -1,5 +1,7 @@
-/* rt_file.c - output files that appear whole or not at all (temp file + rename). */
-#define _POSIX_C_SOURCE 200809L /* getpid: the temp name must not clash with a parallel run */
+/* rt_file.c - output files that appear whole or not at all (temp file + rename), or that
+ * stream: "-" (stdout), and paths that are not regular files (a symlink, a FIFO, a device),
+ * which are written through rather than replaced. */
+#define _POSIX_C_SOURCE 200809L /* getpid, lstat: the temp name must not clash with a parallel run */
 
 #include "rt_file.h"
 
@@ -8,6 +10,7 @@
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 static char *copy_string(const char *s)
@@ -26,12 +29,26 @@ static void release(rt_afile_t *af)
     af->f = NULL;
     af->path = NULL;
     af->tmp = NULL;
+    af->mode = RT_AFILE_ATOMIC;
+}
+
+/* How path is written: a symlink is followed (its target is written into, the link stays),
+ * and an existing file that is not regular (a FIFO, /dev/null) cannot be renamed over. */
+static rt_afile_mode_t mode_of(const char *path)
+{
+    struct stat st;
+    if (strcmp(path, "-") == 0)
+        return RT_AFILE_STDOUT;
+    if (lstat(path, &st) == 0 && (S_ISLNK(st.st_mode) || !S_ISREG(st.st_mode)))
+        return RT_AFILE_THROUGH;
+    return RT_AFILE_ATOMIC;
 }
 
 int rt_afile_open(rt_afile_t *af, const char *path, char *err, size_t errlen)
 {
     size_t n = strlen(path) + 32;
     af->f = NULL;
+    af->mode = mode_of(path);
     af->path = copy_string(path);
     af->tmp = malloc(n);
     if (af->path == NULL || af->tmp == NULL) {
@@ -39,8 +56,12 @@ int rt_afile_open(rt_afile_t *af, const char *path, char *err, size_t errlen)
         snprintf(err, errlen, "cannot write '%s': out of memory", path);
         return RT_ERR_USAGE;
     }
+    if (af->mode == RT_AFILE_STDOUT) {
+        af->f = stdout;
+        return RT_OK;
+    }
     snprintf(af->tmp, n, "%s.tmp%ld", path, (long)getpid());
-    af->f = fopen(af->tmp, "w");
+    af->f = fopen(af->mode == RT_AFILE_THROUGH ? af->path : af->tmp, "w");
     if (af->f == NULL) {
         snprintf(err, errlen, "cannot write '%s': %s", path, strerror(errno));
         release(af);
@@ -53,18 +74,19 @@ int rt_afile_commit(rt_afile_t *af, char *err, size_t errlen)
 {
     int failed = fflush(af->f) != 0 || ferror(af->f);
     int saved = errno;
-    if (fclose(af->f) != 0 && !failed) {
+    if (af->mode != RT_AFILE_STDOUT && fclose(af->f) != 0 && !failed) {
         failed = 1;
         saved = errno;
     }
     af->f = NULL;
-    if (!failed && rename(af->tmp, af->path) != 0) {
+    if (!failed && af->mode == RT_AFILE_ATOMIC && rename(af->tmp, af->path) != 0) {
         failed = 1;
         saved = errno;
     }
     if (failed) {
         snprintf(err, errlen, "cannot write '%s': %s", af->path, strerror(saved));
-        remove(af->tmp);
+        if (af->mode == RT_AFILE_ATOMIC)
+            remove(af->tmp);
     }
     release(af);
     return failed ? RT_ERR_USAGE : RT_OK;
@@ -73,8 +95,13 @@ int rt_afile_commit(rt_afile_t *af, char *err, size_t errlen)
 void rt_afile_abort(rt_afile_t *af)
 {
     if (af->f != NULL) {
-        fclose(af->f);
-        remove(af->tmp);
+        if (af->mode == RT_AFILE_STDOUT) {
+            fflush(af->f);
+        } else {
+            fclose(af->f);
+            if (af->mode == RT_AFILE_ATOMIC)
+                remove(af->tmp);
+        }
     }
     release(af);
 }

@@ -1,4 +1,6 @@
 /* rt_main.c - a controller binary's life: arguments, backend, binding, the period loop, outputs. */
+#define _POSIX_C_SOURCE 200809L /* sigaction */
+
 #include "rt.h"
 
 #include "rt_args.h"
@@ -7,11 +9,50 @@
 #include "rt_trace.h"
 #include "rt_value.h"
 
+#include <signal.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
 #define ERR_LEN 1024
+
+/* The signal (SIGTERM, SIGINT) that asked the run to stop, or 0. The handler only sets it;
+ * the loop reads it between periods. */
+static volatile sig_atomic_t stop_signal = 0;
+
+static void on_stop_signal(int signo)
+{
+    stop_signal = signo;
+}
+
+/* The stop signals, with the dispositions they had before rt_main, to put back after it. */
+static const int stop_signals[] = {SIGTERM, SIGINT};
+#define N_STOP_SIGNALS (sizeof stop_signals / sizeof stop_signals[0])
+typedef struct saved_signals {
+    struct sigaction old[N_STOP_SIGNALS];
+} saved_signals_t;
+
+/* SA_RESTART: a signal never breaks a write of the trace or a backend's read; SA_RESETHAND:
+ * a second signal, while the period in hand has not finished, kills as it would have. */
+static void catch_stop_signals(saved_signals_t *saved)
+{
+    struct sigaction sa;
+    size_t i;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = (int)(SA_RESTART | SA_RESETHAND); /* glibc: SA_RESETHAND is 1u << 31 */
+    stop_signal = 0;
+    for (i = 0; i < N_STOP_SIGNALS; i++)
+        sigaction(stop_signals[i], &sa, &saved->old[i]);
+}
+
+static void restore_stop_signals(const saved_signals_t *saved)
+{
+    size_t i;
+    for (i = 0; i < N_STOP_SIGNALS; i++)
+        sigaction(stop_signals[i], &saved->old[i], NULL);
+}
 
 /* Everything one run owns; all of it is allocated before the first period. */
 typedef struct run {
@@ -33,6 +74,7 @@ typedef struct run {
     long cycles;
     rt_status_t status;
     int ran_out;
+    int stopped; /* the signal that stopped the run between two periods, or 0 */
     rt_step_info_t last;
     char err[ERR_LEN];
 } run_t;
@@ -299,6 +341,8 @@ static int period(run_t *r, long cycle)
  * exit, --help is 0, else the way the loop ended decides. */
 static int exit_code(const run_t *r, int rc)
 {
+    if (r->stopped)
+        return RT_EXIT_STOPPED;
     if (rc < 0)
         return RT_EXIT_USAGE;
     if (r->args.help)
@@ -350,14 +394,23 @@ static void summarize(const run_t *r)
 }
 
 /* The period loop and what follows it; RT_OK or a negative RT_ERR_*. An input error mid-run
- * is an error like any other, so it too leaves the --trace and --report files as they were. */
+ * is an error like any other, so it too leaves the --trace and --report files as they were.
+ * So does a stop signal: the period in hand is finished, then the run ends, unfinished. */
 static int run_loop(run_t *r)
 {
     long cycle;
     int rc, more = 1;
     r->status = RT_RUNNING;
-    for (cycle = 0; more == 1; cycle++)
+    for (cycle = 0; more == 1; cycle++) {
+        if (stop_signal != 0) {
+            r->stopped = stop_signal;
+            fprintf(stderr, "%s: stopped by signal %d after %ld period%s (%g s)\n", r->ctl->name,
+                    r->stopped, r->cycles, r->cycles == 1 ? "" : "s",
+                    (double)r->cycles * r->ctl->period);
+            return RT_OK;
+        }
         more = period(r, cycle);
+    }
     if (more < 0)
         return more;
     if (r->tracing) {
@@ -393,8 +446,10 @@ int rt_main(const rt_controller_t *ctl, void *state, const rt_backend_ops_t *con
             size_t n_backends, int argc, char **argv)
 {
     run_t r;
+    saved_signals_t saved;
     int rc;
     memset(&r, 0, sizeof r);
+    catch_stop_signals(&saved); /* before any output file exists */
     r.ctl = ctl;
     r.state = state;
     r.backends = backends;
@@ -404,5 +459,6 @@ int rt_main(const rt_controller_t *ctl, void *state, const rt_backend_ops_t *con
         rc = run_loop(&r);
     teardown(&r);
     fflush(stdout);
+    restore_stop_signals(&saved);
     return exit_code(&r, rc);
 }

@@ -38,7 +38,10 @@ int rt_trace_open(rt_trace_t *tr, const char *path, const rt_controller_t *ctl, 
         rt_afile_abort(&tr->file);
         return RT_ERR_USAGE;
     }
-    setvbuf(tr->file.f, tr->buffer, _IOFBF, TRACE_BUFFER_SIZE);
+    /* stdout outlives the trace, so it must keep a buffer of its own (the header below
+     * makes stdio allocate it before the first period). */
+    if (tr->file.mode != RT_AFILE_STDOUT)
+        setvbuf(tr->file.f, tr->buffer, _IOFBF, TRACE_BUFFER_SIZE);
     rt_trace_write_header(tr->file.f, ctl);
     return RT_OK;
 }
