@@ -6,7 +6,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.reactc-installed
 
-.PHONY: all venv runtime demo test bench clean tools
+.PHONY: all venv runtime demo test bench clean tools fuzz fuzz-corpus
 
 all: test
 
@@ -38,6 +38,20 @@ demo: runtime
 
 test: runtime tools
 	$(PY) -m pytest $(PYTEST_ARGS)
+
+# Coverage-guided fuzzing of the front end (atheris): unbounded, or FUZZ_TIME seconds.
+# New inputs go to out/fuzz/corpus, crashes to out/fuzz/crash-*; tests/fuzz/corpus is the
+# seed corpus (copy what is worth keeping there; fuzz-corpus adds the seed specs).
+FUZZ_TIME ?=
+fuzz: $(STAMP)
+	@$(PY) -c "import atheris" 2>/dev/null || $(PY) -m pip install -q atheris
+	mkdir -p out/fuzz/corpus
+	$(PY) tests/fuzz/fuzz_frontend.py out/fuzz/corpus tests/fuzz/corpus -timeout=60 \
+	  -artifact_prefix=out/fuzz/ $(if $(FUZZ_TIME),-max_total_time=$(FUZZ_TIME))
+
+fuzz-corpus:
+	for f in examples/*/*.react tests/diagnostics/*.react tests/golden/*/spec.react; do \
+	  cp "$$f" tests/fuzz/corpus/"$$(echo "$$f" | tr / _)"; done
 
 bench: runtime
 	$(PY) bench/check_scale.py
