@@ -20,6 +20,7 @@ from .expr.literals import trace_real, trace_value
 from .replay import InputError, read_replay  # noqa: F401  (interp.InputError: the old name)
 
 RUNNING, HALT_OK, HALT_ERROR, FAULT = "running", "ok", "error", "fault"
+CYCLE_MAX = 2**63 - 1  # the period counter stops here: time then reads CYCLE_MAX * dt
 EXIT = {HALT_OK: 0, HALT_ERROR: 1, FAULT: 3}
 EXIT_END = 4
 _FAULT_SUB = "fault"
@@ -244,6 +245,7 @@ class Interpreter:
         if self.status != RUNNING:
             return self.status
         self.ns["T"] = self.cycle * self.c.period
+        before = dict(self.E)
         self.trace_task, self.trace_sub, self.trace_reaction, self.trace_step = self.task_id, None, None, 0
         fault = self.read(raw)
         if self.first:
@@ -262,11 +264,15 @@ class Interpreter:
             self.trace_task = self.task_id
         if self.status == RUNNING:
             self.task_period(fault)
+        for col, value in self.E.items():  # an infinite or NaN effector: it keeps its last value
+            if not math.isfinite(value):
+                self.E[col] = before[col]
+                self.arith_fault = True
         if self.arith_fault:
             self.halt(FAULT)
         for r in self.c.edge_receptors:
             self.PREV[r.name] = self.R[r.name]
-        self.cycle += 1
+        self.cycle = min(self.cycle + 1, CYCLE_MAX)  # saturates, as the C's int64_t counter
         return self.status
 
     # ---- traces -----------------------------------------------------------------------

@@ -451,10 +451,12 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
     {{ c.prefix }}_outputs *out)
 {
     bool fault = false;
+    {{ c.prefix }}_outputs before;
     if (s->status != {{ c.upper }}_RUNNING) {
         *out = s->e;
         return ({{ c.prefix }}_status)s->status;
     }
+    before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -510,12 +512,23 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
             break;
         }
     }
+    /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
+{% for e in c.effectors %}
+{% for k in e.components or [none] %}
+{% set place = e.field ~ "." ~ k.field if k else e.field %}
+    if (!isfinite(s->e.{{ place }})) {
+        s->e.{{ place }} = before.{{ place }};
+        s->fault = true;
+    }
+{% endfor %}
+{% endfor %}
     if (s->fault)
         rc_halt(s, {{ c.upper }}_FAULT, 0);
 {% for r in c.edge_receptors %}
     s->prev.{{ r.field }} = s->r.{{ r.field }};
 {% endfor %}
-    s->cycle++;
+    if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
+        s->cycle++;
     *out = s->e;
     return ({{ c.prefix }}_status)s->status;
 }

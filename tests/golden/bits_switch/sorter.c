@@ -358,10 +358,12 @@ sorter_status sorter_step(sorter_state *s, const sorter_inputs *in,
     sorter_outputs *out)
 {
     bool fault = false;
+    sorter_outputs before;
     if (s->status != SORTER_RUNNING) {
         *out = s->e;
         return (sorter_status)s->status;
     }
+    before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -375,7 +377,7 @@ sorter_status sorter_step(sorter_state *s, const sorter_inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.v = (((int64_t)s->r.a << 2) | ((int64_t)s->r.b << 1) | (int64_t)s->r.c);
-#line 379 "sorter.c"
+#line 381 "sorter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -393,9 +395,19 @@ sorter_status sorter_step(sorter_state *s, const sorter_inputs *in,
             break;
         }
     }
+    /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
+    if (!isfinite(s->e.belt)) {
+        s->e.belt = before.belt;
+        s->fault = true;
+    }
+    if (!isfinite(s->e.flap)) {
+        s->e.flap = before.flap;
+        s->fault = true;
+    }
     if (s->fault)
         rc_halt(s, SORTER_FAULT, 0);
-    s->cycle++;
+    if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
+        s->cycle++;
     *out = s->e;
     return (sorter_status)s->status;
 }

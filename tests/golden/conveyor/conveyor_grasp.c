@@ -555,10 +555,12 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
     conveyor_grasp_outputs *out)
 {
     bool fault = false;
+    conveyor_grasp_outputs before;
     if (s->status != CONVEYOR_GRASP_RUNNING) {
         *out = s->e;
         return (conveyor_grasp_status)s->status;
     }
+    before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -603,14 +605,14 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
     s->v.x_t = ((s->p.x_G1 + (s->p.w * (rc_now(s) - s->m.t_p1))) - (s->m.d / 2.0));
 #line 49 "spec.react"
     s->v.v = (((int64_t)s->r.G3 << 1) | (int64_t)s->r.G4);
-#line 607 "conveyor_grasp.c"
+#line 609 "conveyor_grasp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_MEASURE_0:
 #line 52 "spec.react"
         if ((s->m.t_k2 >= 0.0)) {
-#line 614 "conveyor_grasp.c"
+#line 616 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -618,7 +620,7 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
     case RC_TASK_APPROACH_1:
 #line 61 "spec.react"
         if ((((fabs((s->e.robot.x + (s->p.w * RC_DT)) - s->v.x_t) < K_tol) && (fabs(s->e.robot.y - (s->m.y - (s->m.d / 2.0))) < K_tol)) && (fabs(s->e.robot.z - s->p.h_g) < K_tol))) {
-#line 622 "conveyor_grasp.c"
+#line 624 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -643,11 +645,45 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
             break;
         }
     }
+    /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
+    if (!isfinite(s->e.conveyor)) {
+        s->e.conveyor = before.conveyor;
+        s->fault = true;
+    }
+    if (!isfinite(s->e.robot.x)) {
+        s->e.robot.x = before.robot.x;
+        s->fault = true;
+    }
+    if (!isfinite(s->e.robot.y)) {
+        s->e.robot.y = before.robot.y;
+        s->fault = true;
+    }
+    if (!isfinite(s->e.robot.z)) {
+        s->e.robot.z = before.robot.z;
+        s->fault = true;
+    }
+    if (!isfinite(s->e.robot.a)) {
+        s->e.robot.a = before.robot.a;
+        s->fault = true;
+    }
+    if (!isfinite(s->e.robot.b)) {
+        s->e.robot.b = before.robot.b;
+        s->fault = true;
+    }
+    if (!isfinite(s->e.robot.c)) {
+        s->e.robot.c = before.robot.c;
+        s->fault = true;
+    }
+    if (!isfinite(s->e.gripper)) {
+        s->e.gripper = before.gripper;
+        s->fault = true;
+    }
     if (s->fault)
         rc_halt(s, CONVEYOR_GRASP_FAULT, 0);
     s->prev.G1 = s->r.G1;
     s->prev.G2 = s->r.G2;
-    s->cycle++;
+    if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
+        s->cycle++;
     *out = s->e;
     return (conveyor_grasp_status)s->status;
 }

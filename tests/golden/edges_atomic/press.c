@@ -297,10 +297,12 @@ press_status press_step(press_state *s, const press_inputs *in,
     press_outputs *out)
 {
     bool fault = false;
+    press_outputs before;
     if (s->status != PRESS_RUNNING) {
         *out = s->e;
         return (press_status)s->status;
     }
+    before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -332,7 +334,7 @@ press_status press_step(press_state *s, const press_inputs *in,
 #line 14 "spec.react"
         s->m.width = (double)0;
     }
-#line 336 "press.c"
+#line 338 "press.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -350,11 +352,21 @@ press_status press_step(press_state *s, const press_inputs *in,
             break;
         }
     }
+    /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
+    if (!isfinite(s->e.ram)) {
+        s->e.ram = before.ram;
+        s->fault = true;
+    }
+    if (!isfinite(s->e.clamp__)) {
+        s->e.clamp__ = before.clamp__;
+        s->fault = true;
+    }
     if (s->fault)
         rc_halt(s, PRESS_FAULT, 0);
     s->prev.part = s->r.part;
     s->prev.guard_open = s->r.guard_open;
-    s->cycle++;
+    if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
+        s->cycle++;
     *out = s->e;
     return (press_status)s->status;
 }

@@ -313,10 +313,12 @@ level_status level_step(level_state *s, const level_inputs *in,
     level_outputs *out)
 {
     bool fault = false;
+    level_outputs before;
     if (s->status != LEVEL_RUNNING) {
         *out = s->e;
         return (level_status)s->status;
     }
+    before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -327,7 +329,7 @@ level_status level_step(level_state *s, const level_inputs *in,
     s->r.float_ok = rc_read_bool(in->float_ok, &fault);
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 331 "level.c"
+#line 333 "level.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -345,9 +347,15 @@ level_status level_step(level_state *s, const level_inputs *in,
             break;
         }
     }
+    /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
+    if (!isfinite(s->e.valve)) {
+        s->e.valve = before.valve;
+        s->fault = true;
+    }
     if (s->fault)
         rc_halt(s, LEVEL_FAULT, 0);
-    s->cycle++;
+    if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
+        s->cycle++;
     *out = s->e;
     return (level_status)s->status;
 }

@@ -272,10 +272,12 @@ doser_status doser_step(doser_state *s, const doser_inputs *in,
     doser_outputs *out)
 {
     bool fault = false;
+    doser_outputs before;
     if (s->status != DOSER_RUNNING) {
         *out = s->e;
         return (doser_status)s->status;
     }
+    before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -288,7 +290,7 @@ doser_status doser_step(doser_state *s, const doser_inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 8 "spec.react"
     s->v.state = (((int64_t)s->r.empty << 1) | (int64_t)s->r.bubble);
-#line 292 "doser.c"
+#line 294 "doser.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -306,9 +308,15 @@ doser_status doser_step(doser_state *s, const doser_inputs *in,
             break;
         }
     }
+    /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
+    if (!isfinite(s->e.pump)) {
+        s->e.pump = before.pump;
+        s->fault = true;
+    }
     if (s->fault)
         rc_halt(s, DOSER_FAULT, 0);
-    s->cycle++;
+    if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
+        s->cycle++;
     *out = s->e;
     return (doser_status)s->status;
 }

@@ -295,10 +295,12 @@ counter_status counter_step(counter_state *s, const counter_inputs *in,
     counter_outputs *out)
 {
     bool fault = false;
+    counter_outputs before;
     if (s->status != COUNTER_RUNNING) {
         *out = s->e;
         return (counter_status)s->status;
     }
+    before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -311,7 +313,7 @@ counter_status counter_step(counter_state *s, const counter_inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.per = (s->r.count / 8);
-#line 315 "counter.c"
+#line 317 "counter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -329,9 +331,15 @@ counter_status counter_step(counter_state *s, const counter_inputs *in,
             break;
         }
     }
+    /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
+    if (!isfinite(s->e.display)) {
+        s->e.display = before.display;
+        s->fault = true;
+    }
     if (s->fault)
         rc_halt(s, COUNTER_FAULT, 0);
-    s->cycle++;
+    if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
+        s->cycle++;
     *out = s->e;
     return (counter_status)s->status;
 }

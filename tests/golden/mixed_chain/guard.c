@@ -312,10 +312,12 @@ guard_status guard_step(guard_state *s, const guard_inputs *in,
     guard_outputs *out)
 {
     bool fault = false;
+    guard_outputs before;
     if (s->status != GUARD_RUNNING) {
         *out = s->e;
         return (guard_status)s->status;
     }
+    before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -328,14 +330,14 @@ guard_status guard_step(guard_state *s, const guard_inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 9 "spec.react"
     s->v.warm = (s->r.temp > (double)s->p.limit);
-#line 332 "guard.c"
+#line 334 "guard.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_HOLD_0:
 #line 10 "spec.react"
         if ((s->r.temp < (double)(-40))) {
-#line 339 "guard.c"
+#line 341 "guard.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -354,9 +356,19 @@ guard_status guard_step(guard_state *s, const guard_inputs *in,
             break;
         }
     }
+    /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
+    if (!isfinite(s->e.heater)) {
+        s->e.heater = before.heater;
+        s->fault = true;
+    }
+    if (!isfinite(s->e.fan)) {
+        s->e.fan = before.fan;
+        s->fault = true;
+    }
     if (s->fault)
         rc_halt(s, GUARD_FAULT, 0);
-    s->cycle++;
+    if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
+        s->cycle++;
     *out = s->e;
     return (guard_status)s->status;
 }

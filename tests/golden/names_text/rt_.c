@@ -381,10 +381,12 @@ rt__status rt__step(rt__state *s, const rt__inputs *in,
     rt__outputs *out)
 {
     bool fault = false;
+    rt__outputs before;
     if (s->status != RT__RUNNING) {
         *out = s->e;
         return (rt__status)s->status;
     }
+    before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -397,7 +399,7 @@ rt__status rt__step(rt__state *s, const rt__inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 17 "spec.react"
     s->v.char_ = (s->r.in_ * s->p.double_);
-#line 401 "rt_.c"
+#line 403 "rt_.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -418,9 +420,23 @@ rt__status rt__step(rt__state *s, const rt__inputs *in,
             break;
         }
     }
+    /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
+    if (!isfinite(s->e.out_)) {
+        s->e.out_ = before.out_;
+        s->fault = true;
+    }
+    if (!isfinite(s->e.rt_main.if__)) {
+        s->e.rt_main.if__ = before.rt_main.if__;
+        s->fault = true;
+    }
+    if (!isfinite(s->e.rt_main.while_)) {
+        s->e.rt_main.while_ = before.rt_main.while_;
+        s->fault = true;
+    }
     if (s->fault)
         rc_halt(s, RT__FAULT, 0);
-    s->cycle++;
+    if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
+        s->cycle++;
     *out = s->e;
     return (rt__status)s->status;
 }

@@ -347,10 +347,12 @@ ranger_status ranger_step(ranger_state *s, const ranger_inputs *in,
     ranger_outputs *out)
 {
     bool fault = false;
+    ranger_outputs before;
     if (s->status != RANGER_RUNNING) {
         *out = s->e;
         return (ranger_status)s->status;
     }
+    before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -360,7 +362,7 @@ ranger_status ranger_step(ranger_state *s, const ranger_inputs *in,
     s->r.dist = rc_read_real(in->dist, 0.0, 4.0, &fault);
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 364 "ranger.c"
+#line 366 "ranger.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -378,9 +380,19 @@ ranger_status ranger_step(ranger_state *s, const ranger_inputs *in,
             break;
         }
     }
+    /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
+    if (!isfinite(s->e.wheel.left)) {
+        s->e.wheel.left = before.wheel.left;
+        s->fault = true;
+    }
+    if (!isfinite(s->e.wheel.right)) {
+        s->e.wheel.right = before.wheel.right;
+        s->fault = true;
+    }
     if (s->fault)
         rc_halt(s, RANGER_FAULT, 0);
-    s->cycle++;
+    if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
+        s->cycle++;
     *out = s->e;
     return (ranger_status)s->status;
 }

@@ -215,10 +215,12 @@ ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
     ramp_outputs *out)
 {
     bool fault = false;
+    ramp_outputs before;
     if (s->status != RAMP_RUNNING) {
         *out = s->e;
         return (ramp_status)s->status;
     }
+    before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -228,7 +230,7 @@ ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
     (void)in;
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 232 "ramp.c"
+#line 234 "ramp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -246,9 +248,19 @@ ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
             break;
         }
     }
+    /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
+    if (!isfinite(s->e.out_.pos)) {
+        s->e.out_.pos = before.out_.pos;
+        s->fault = true;
+    }
+    if (!isfinite(s->e.out_.vel)) {
+        s->e.out_.vel = before.out_.vel;
+        s->fault = true;
+    }
     if (s->fault)
         rc_halt(s, RAMP_FAULT, 0);
-    s->cycle++;
+    if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
+        s->cycle++;
     *out = s->e;
     return (ramp_status)s->status;
 }

@@ -298,10 +298,12 @@ shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
     shuttle_outputs *out)
 {
     bool fault = false;
+    shuttle_outputs before;
     if (s->status != SHUTTLE_RUNNING) {
         *out = s->e;
         return (shuttle_status)s->status;
     }
+    before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
@@ -312,14 +314,14 @@ shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
     s->r.at_home = rc_read_bool(in->at_home, &fault);
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 316 "shuttle.c"
+#line 318 "shuttle.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_OUT__0:
 #line 9 "spec.react"
         if (s->r.at_end) {
-#line 323 "shuttle.c"
+#line 325 "shuttle.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -327,7 +329,7 @@ shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
     case RC_TASK_BACK_2:
 #line 15 "spec.react"
         if (s->r.at_home) {
-#line 331 "shuttle.c"
+#line 333 "shuttle.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -355,9 +357,15 @@ shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
             break;
         }
     }
+    /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
+    if (!isfinite(s->e.cart)) {
+        s->e.cart = before.cart;
+        s->fault = true;
+    }
     if (s->fault)
         rc_halt(s, SHUTTLE_FAULT, 0);
-    s->cycle++;
+    if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
+        s->cycle++;
     *out = s->e;
     return (shuttle_status)s->status;
 }
