@@ -487,60 +487,80 @@ void conveyor_grasp_reset(conveyor_grasp_state *s, const conveyor_grasp_outputs 
 int conveyor_grasp_set_param(conveyor_grasp_state *s, const char *name, double value)
 {
     if (strcmp(name, "x_G1") == 0) {
+        if (!(value >= 0.0 && value <= 10.0))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.x_G1 = value;
         return 0;
     }
     if (strcmp(name, "l") == 0) {
+        if (!(value >= 0.01 && value <= 2.0))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.l = value;
         return 0;
     }
     if (strcmp(name, "theta") == 0) {
+        if (!(value >= 0.1 && value <= 1.5))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.theta = value;
         return 0;
     }
     if (strcmp(name, "w") == 0) {
+        if (!(value >= 0.001 && value <= 1.0))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.w = value;
         return 0;
     }
     if (strcmp(name, "h_g") == 0) {
+        if (!(value >= 0.0 && value <= 1.0))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.h_g = value;
         return 0;
     }
     if (strcmp(name, "h_l") == 0) {
+        if (!(value >= 0.0 && value <= 1.0))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.h_l = value;
         return 0;
     }
     if (strcmp(name, "eps") == 0) {
+        if (!(value >= 0.0 && value <= 0.1))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.eps = value;
         return 0;
     }
     if (strcmp(name, "delta_fast") == 0) {
+        if (!(value >= 1.0 && value <= 2.0))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.delta_fast = value;
         return 0;
     }
     if (strcmp(name, "delta_slow") == 0) {
+        if (!(value >= 0.0 && value <= 1.0))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.delta_slow = value;
         return 0;
     }
     if (strcmp(name, "v_a") == 0) {
+        if (!(value >= 0.001 && value <= 2.0))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.v_a = value;
@@ -605,14 +625,14 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
     s->v.x_t = ((s->p.x_G1 + (s->p.w * (rc_now(s) - s->m.t_p1))) - (s->m.d / 2.0));
 #line 49 "spec.react"
     s->v.v = (((int64_t)s->r.G3 << 1) | (int64_t)s->r.G4);
-#line 609 "conveyor_grasp.c"
+#line 629 "conveyor_grasp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_MEASURE_0:
 #line 52 "spec.react"
         if ((s->m.t_k2 >= 0.0)) {
-#line 616 "conveyor_grasp.c"
+#line 636 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -620,7 +640,7 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
     case RC_TASK_APPROACH_1:
 #line 61 "spec.react"
         if ((((fabs((s->e.robot.x + (s->p.w * RC_DT)) - s->v.x_t) < K_tol) && (fabs(s->e.robot.y - (s->m.y - (s->m.d / 2.0))) < K_tol)) && (fabs(s->e.robot.z - s->p.h_g) < K_tol))) {
-#line 624 "conveyor_grasp.c"
+#line 644 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
