@@ -6,7 +6,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.reactc-installed
 
-.PHONY: all venv runtime demo test bench clean tools fuzz fuzz-corpus
+.PHONY: all venv runtime demo test bench clean tools fuzz fuzz-corpus analyze
 
 all: test
 
@@ -21,7 +21,8 @@ venv: $(STAMP)
 runtime: $(STAMP)
 	$(MAKE) -s -C runtime EIGEN_INC="$$($(PY) -m reactc.resources eigen)"
 
-# clang is used by the strict-C tests; install it where it is missing and we may.
+# clang is used by the strict-C tests, frama-c (Eva) by the analysis test; install them
+# where they are missing and we may.
 tools:
 	@command -v clang >/dev/null 2>&1 || { \
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
@@ -29,6 +30,16 @@ tools:
 	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq clang) >/dev/null 2>&1 \
 	      || echo "warning: could not install clang; strict-C tests run with gcc only"; \
 	  else echo "warning: clang not found; strict-C tests run with gcc only"; fi; }
+	@command -v frama-c >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "installing frama-c-base for the Eva analysis test"; \
+	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq frama-c-base) >/dev/null 2>&1 \
+	      || echo "warning: could not install frama-c-base; the Eva test is skipped"; \
+	  else echo "warning: frama-c not found; the Eva test is skipped"; fi; }
+
+# Frama-C's Eva on every shipped example: alarms and unproven properties, per spec.
+analyze: $(STAMP)
+	$(PY) tests/analysis/eva.py --out out/analysis examples/*/*.react
 
 demo: runtime
 	$(VENV)/bin/reactc check examples/conveyor/conveyor.react
