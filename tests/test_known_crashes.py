@@ -49,3 +49,23 @@ def test_an_endless_file_is_a_usage_error(capsys: pytest.CaptureFixture[str]) ->
     assert main(["check", "/dev/zero"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("reactc: error: cannot read /dev/zero") and "64 MiB" in err, err
+
+
+# Found by the mutation campaign (tests/fuzz/campaign.py, seed 0, mutant 6580): a built-in
+# called with the wrong number of arguments in a constant expression (const, param
+# default, period) reaches the constant evaluator (reactc/expr/consteval.py) before any
+# arity check, and it indexes or calls with what it got. Not fixed here: the fix belongs
+# in checks/types.py or expr/consteval.py. strict: these start failing once it is fixed.
+ARITY = ["const a = abs()", "const a = min()", "const a = clamp(1)", "const a = sqrt()",
+         "const a = atan2(1)", "const a = floor(1, 2)", "param a = abs()"]
+
+
+@pytest.mark.xfail(strict=True, reason="known: a constant built-in call of the wrong arity crashes consteval")
+@pytest.mark.parametrize("decl", ARITY)
+def test_constant_call_of_wrong_arity_is_diagnosed(decl: str, tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    spec = tmp_path / "arity.react"
+    spec.write_text(HEAD + decl + "\n" + TASK)
+    code = main(["check", "-q", str(spec)])
+    err = capsys.readouterr().err
+    assert code == 1 and "internal error" not in err and re.search(r":4:\d+: error: ", err), err
