@@ -7,6 +7,7 @@ import argparse
 import io
 import json
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -88,13 +89,31 @@ def cmd_run(args: argparse.Namespace) -> int:
                 os.makedirs(os.path.dirname(path), exist_ok=True)
         if report is not None:
             cmd += ["--report", report]
-        code = subprocess.run(cmd).returncode
+        code = _run_binary(cmd)
         if report is not None and code != EXIT_USAGE:
             _summarise(report, args.trace, shown=args.report is not None)
     finally:
         if private is not None:
             os.unlink(private)
     return code
+
+
+def _run_binary(cmd: list[str]) -> int:
+    """Run the controller binary to its end. SIGINT and SIGTERM that reach reactc (a Ctrl-C
+    included) are passed on to it exactly once, so it stops as it would alone: between two
+    periods, no temp file left, exit 5. It runs in a process group of its own, else the
+    terminal's Ctrl-C would reach it a second time and kill it."""
+    proc = subprocess.Popen(cmd, process_group=0)
+
+    def forward(signo: int, frame: object) -> None:
+        proc.send_signal(signo)
+
+    old = {s: signal.signal(s, forward) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        return proc.wait()
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)
 
 
 def _summarise(report: str, trace: str | None, shown: bool) -> None:
