@@ -53,14 +53,12 @@ def test_an_endless_file_is_a_usage_error(capsys: pytest.CaptureFixture[str]) ->
 
 # Found by the mutation campaign (tests/fuzz/campaign.py, seed 0, mutant 6580): a built-in
 # called with the wrong number of arguments in a constant expression (const, param
-# default, period) reaches the constant evaluator (reactc/expr/consteval.py) before any
-# arity check, and it indexes or calls with what it got. Not fixed here: the fix belongs
-# in checks/types.py or expr/consteval.py. strict: these start failing once it is fixed.
+# default, period) reached the constant evaluator before any arity check. The arity of
+# each built-in is now one table (expr/arith.py) that both consult.
 ARITY = ["const a = abs()", "const a = min()", "const a = clamp(1)", "const a = sqrt()",
          "const a = atan2(1)", "const a = floor(1, 2)", "param a = abs()"]
 
 
-@pytest.mark.xfail(strict=True, reason="known: a constant built-in call of the wrong arity crashes consteval")
 @pytest.mark.parametrize("decl", ARITY)
 def test_constant_call_of_wrong_arity_is_diagnosed(decl: str, tmp_path: Path,
                                                    capsys: pytest.CaptureFixture[str]) -> None:

@@ -8,7 +8,7 @@ import math
 from .. import ast as A
 from ..diagnostics import Diagnostics, Note
 from ..expr.consteval import ConstError, NotConstant, evaluate, literal_problem
-from ..expr.arith import Value
+from ..expr.arith import Value, arity_problem
 from .model import BOOL, INT, REAL, Model, Ty
 from .walk import names_in
 
@@ -197,11 +197,9 @@ class _Typer:
 
     def _call(self, e: A.Call, local: frozenset[str]) -> Ty | None:
         f, n = e.func, len(e.args)
-        arity = {"bits": (1, 62), "rise": (1, 1), "fall": (1, 1), "abs": (1, 1), "min": (2, 16),
-                 "max": (2, 16), "atan2": (2, 2), "clamp": (3, 3)}.get(f, (1, 1))
-        if not arity[0] <= n <= arity[1]:
-            want = str(arity[0]) if arity[0] == arity[1] else f"{arity[0]} to {arity[1]}"
-            self.d.error(e.span, f"{f}() takes {want} argument{'s' if arity[1] > 1 else ''}, not {n}")
+        problem = arity_problem(f, n)
+        if problem:
+            self.d.error(e.span, problem)
             return None
         if f in ("rise", "fall"):
             arg = e.args[0]

@@ -97,6 +97,9 @@ def _kind(v: Value) -> str:
 
 def _call(e: A.Call, args: list[Value]) -> Value:
     f = e.func
+    problem = arith.arity_problem(f, len(args)) if f in arith.ARITY else None
+    if problem:
+        raise ConstError(e, problem)
     if f in ("rise", "fall"):
         raise NotConstant()
     if f == "bits":
