@@ -35,27 +35,77 @@ def mangle(name: str) -> str:
     return name
 
 
-def c_string(text: str) -> str:
-    """A C string literal for any text: escapes quotes, backslashes, controls, non-ASCII,
-    and splits trigraph-looking sequences."""
-    out = []
+# C99 5.2.4.1: a string literal of up to 4095 characters is portable; gcc and clang say
+# so under -Wpedantic (-Woverlength-strings), and concatenating literals does not help.
+C_STRING_MAX = 4095
+# Bidirectional controls: gcc rejects them raw in comments and strings (-Wbidi-chars).
+BIDI = frozenset("\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069")
+
+
+def _utf8(text: str) -> bytes:
+    """text's bytes: UTF-8, a byte that os.fsdecode made a surrogate back to that byte, and
+    any other lone surrogate as its (CESU) three bytes, so that nothing raises."""
+    out = bytearray()
     for ch in text:
-        o = ord(ch)
-        if ch in '"\\':
+        try:
+            out += ch.encode("utf-8", errors="surrogateescape")
+        except UnicodeEncodeError:
+            out += ch.encode("utf-8", errors="surrogatepass")
+    return bytes(out)
+
+
+def _c_chars(data: bytes) -> list[str]:
+    """Each byte as it is written inside a C string literal: printable ASCII as itself
+    (`"` and `\\` escaped, `?` too, so no trigraph forms), every other byte as a three-digit
+    octal escape (three digits, so a following digit never extends it). The source
+    stays ASCII, so no bidi control, NUL or line break is ever written raw."""
+    out = []
+    for b in data:
+        ch = chr(b)
+        if ch in '"\\?':
             out.append("\\" + ch)
-        elif ch == "?":
-            out.append("\\?")
-        elif 32 <= o < 127:
+        elif 32 <= b < 127:
             out.append(ch)
         else:
-            out.extend(f"\\{b:03o}" for b in ch.encode("utf-8", errors="surrogatepass"))
-    return '"' + "".join(out) + '"'
+            out.append(f"\\{b:03o}")
+    return out
+
+
+def c_string(text: str) -> str:
+    """A C string literal whose bytes are text's UTF-8 (see _utf8), for any text. A text of
+    more than C_STRING_MAX bytes gives a literal that strict compilers refuse: use
+    the lowering's long-text arrays (c_char_array) for those (and #line, which takes one literal, takes a path that is short)."""
+    return '"' + "".join(_c_chars(_utf8(text))) + '"'
+
+
+def c_char_array(text: str) -> str:
+    """An initialiser for a `static const char NAME[]` holding text and a NUL, for a text
+    too long for one string literal: `{'a', '\\342', ..., 0}`."""
+    chars = ["'\\''" if c == "'" else f"'{c}'" for c in _c_chars(_utf8(text))]
+    return "{" + ", ".join(chars + ["0"]) + "}"
+
+
+def fits_one_literal(text: str) -> bool:
+    return len(_utf8(text)) <= C_STRING_MAX
+
+
+def _shown(text: str, width: int) -> str:
+    """Text for one line of a comment: whitespace runs (line breaks included) become one
+    space, controls, lone surrogates and bidi controls are replaced by U+FFFD, then cut to
+    width characters."""
+    flat = " ".join(text.split())
+    flat = "".join("\ufffd" if (ord(c) < 32 or 127 <= ord(c) < 160 or 0xD800 <= ord(c) < 0xE000
+                                or c in BIDI) else c for c in flat)
+    return flat[:width]
 
 
 def c_comment(text: str) -> str:
-    """Spec text made safe inside a /* */ comment on one line."""
-    flat = " ".join(text.split())
-    return flat.replace("*/", "* /").replace("/*", "/ *").replace("\\", "\\ ")[:160]
+    """Spec text made safe inside a /* */ comment on one line: no `*/` (it would end the
+    comment) or `/*` (-Wcomment), no backslash (one at the end of the line would splice the
+    next line in) and no `??` (a trigraph `??/` is a backslash), no line break, control,
+    lone surrogate or bidi control."""
+    flat = _shown(text, 160)
+    return flat.replace("*/", "* /").replace("/*", "/ *").replace("\\", "\\ ").replace("??", "? ?")
 
 
 class Places:
@@ -84,14 +134,18 @@ class Places:
 
 
 def make_comment(text: str) -> str:
-    """Text made safe inside a Makefile comment: one line, and no trailing backslash
-    (which would carry the comment on to the next line)."""
-    return " ".join(text.split()).rstrip("\\")[:160]
+    """Text made safe inside a Makefile comment: one line (make reads no further), no
+    control or NUL, and no trailing backslash (it would carry the comment on to the next
+    line). make never expands a comment, so `$` needs nothing."""
+    return _shown(text, 160).rstrip("\\")
 
 
 def make_value(text: str) -> str:
     """A path or word as the value of a Makefile variable: `$` doubled (no expansion), `#`
-    escaped (no comment). A line break cannot be written at all; the caller refuses it."""
-    if "\n" in text or "\r" in text:
-        raise ValueError(f"a path with a line break cannot go into a Makefile: {text!r}")
-    return text.replace("$", "$$").replace("#", "\\#")
+    escaped (no comment; make halves the backslashes before a `#`, so those are doubled).
+    A line break, a NUL, a trailing backslash (a continuation), leading whitespace (make
+    drops it) or a byte that is not text cannot be written; the caller refuses the path."""
+    if (any(c in text for c in "\n\r\0") or text.endswith("\\") or text[:1].isspace()
+            or any(0xD800 <= ord(c) < 0xE000 for c in text)):
+        raise ValueError(f"this path cannot go into a Makefile: {text!r}")
+    return re.sub(r"(\\*)#", lambda m: m.group(1) * 2 + "\\#", text.replace("$", "$$"))

@@ -252,7 +252,11 @@ class Controller:
     tasks: list[Task] = field(default_factory=list)
     reactions: list[Reaction] = field(default_factory=list)
     line_directives: bool = True
-    messages: list[str] = field(default_factory=list)  # halt error messages, C literals
+    messages: list[str] = field(default_factory=list)  # halt error messages, C expressions
+    # Texts too long for one C string literal, as (array name, initialiser): declared at the
+    # top of <name>.c (halt messages) and of main() in main.c (channels).
+    long_texts_c: list[tuple[str, str]] = field(default_factory=list)
+    long_texts_main: list[tuple[str, str]] = field(default_factory=list)
     helpers: frozenset[str] = frozenset()  # the rc_ helper functions the C text calls
     needs_trigger: bool = False  # some subspace or fault rule starts a reaction
     index_ctype: str = "int8_t"  # holds task, reaction and subspace ids, -1 and -2

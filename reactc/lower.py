@@ -15,7 +15,7 @@ from .checks.model import Model
 from .checks.walk import names_in, subexprs
 from .classify import classifier
 from .cexpr import CExpr, const_macro, strip_parens
-from .cnames import CTYPE, Places, c_comment, c_string, make_comment, mangle
+from .cnames import CTYPE, Places, c_char_array, c_comment, c_string, fits_one_literal, make_comment, mangle
 from .expr.consteval import evaluate
 from .expr.literals import c_literal, c_real
 from .expr.pyexpr import PyExpr
@@ -51,6 +51,16 @@ class _Lowerer:
             period=model.period_seconds, period_c=c_real(model.period_seconds),
             version=__version__, name_c=c_string(spec.name), line_directives=line_directives)
         self.reaction_ids: dict[tuple[str, str], int] = {}
+        self._messages: list[str] = []  # halt error messages, as out.messages numbers them
+
+    def c_text(self, text: str, where: list[tuple[str, str]]) -> str:
+        """Spec text as a C expression of type const char *: a string literal, or, when it is
+        too long for one, a static array declared in `where` (long_texts_c or _main)."""
+        if fits_one_literal(text):
+            return c_string(text)
+        name = f"rc_text_{len(self.out.long_texts_c) + len(self.out.long_texts_main)}"
+        where.append((name, c_char_array(text)))
+        return name
 
     # ---- expressions ------------------------------------------------------------
     def src(self, node: A.Node) -> str:
@@ -125,12 +135,14 @@ class _Lowerer:
             channel = r.channel or r.name
             out.receptors.append(ir.Receptor(
                 r.name, field, channel, ty.kind, CTYPE[ty.kind], lo, hi, lo_v, hi_v,
-                r.name in edge_names, r.span.line, read, c_string(channel), c_comment(channel), c_string(r.name)))
+                r.name in edge_names, r.span.line, read, self.c_text(channel, self.out.long_texts_main),
+                c_comment(channel), c_string(r.name)))
         for e in spec.effectors:
             comps = tuple(ir.Component(c.name, mangle(c.name), c_string(c.name)) for c in e.components)
             channel = e.channel or e.name
             out.effectors.append(ir.Effector(e.name, mangle(e.name), channel, comps, e.span.line,
-                                             c_string(channel), c_comment(channel), c_string(e.name)))
+                                             self.c_text(channel, self.out.long_texts_main), c_comment(channel),
+                                             c_string(e.name)))
         for mem in spec.memories:
             ty = m.symbols[mem.name].ty
             assert ty is not None
@@ -190,10 +202,10 @@ class _Lowerer:
         if h.kind == "ok":
             return ir.Outcome("halt_ok", f"rc_halt(s, {up}_HALT_OK, 0);")
         msg = h.message if h.message is not None else "halted with an error"
-        literal = c_string(msg)
-        if literal not in self.out.messages:
-            self.out.messages.append(literal)
-        code = self.out.messages.index(literal) + 1
+        if msg not in self._messages:
+            self._messages.append(msg)
+            self.out.messages.append(self.c_text(msg, self.out.long_texts_c))
+        code = self._messages.index(msg) + 1
         return ir.Outcome("halt_error", f"rc_halt(s, {up}_HALT_ERROR, {code});", message=msg, code=code)
 
     def task_enum(self, index: int) -> str:

@@ -12,6 +12,10 @@
 {% for k in c.consts %}
 #define {{ k.macro }} {{ k.c }} /* const {{ k.name }} */
 {% endfor %}
+{% for name, init in c.long_texts_c %}
+/* A halt message longer than one C99 string literal may be (4095 bytes). */
+static const char {{ name }}[] = {{ init }};
+{% endfor %}
 
 enum { /* tasks */
 {% for t in c.tasks %}

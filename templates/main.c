@@ -99,6 +99,9 @@ static rt_status_t ctl_step(void *state, const double *inputs, double *outputs, 
 
 int main(int argc, char **argv)
 {
+{% for name, init in c.long_texts_main %}
+    static const char {{ name }}[] = {{ init }}; /* a channel too long for one literal */
+{% endfor %}
     static const rt_receptor_desc_t receptors[] = {
 {% for r in c.receptors %}
         { {{ r.name_c }}, {{ r.channel_c }}, {{ kinds[r.ty] }} },

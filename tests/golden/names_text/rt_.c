@@ -317,7 +317,7 @@ static void rc_task_0(rt__state *s, bool fault)
         case RC_S0_wild: /* wild: char >= 1 and not main_ -> c */
             rc_trigger(s, RC_R1_c);
             break;
-        case RC_S0_gone: /* gone: char >= 1 and main_ -> halt error "* / \ "quoted\ " \ \  back ??= slash ??/ naïve ✓" */
+        case RC_S0_gone: /* gone: char >= 1 and main_ -> halt error "* / \ "quoted\ " \ \  back ? ?= slash ? ?/ naïve ✓" */
             rc_halt(s, RT__HALT_ERROR, 1);
             return;
         default:
