@@ -30,7 +30,8 @@ def strip_parens(c: str) -> str:
 
 
 def const_macro(name: str) -> str:
-    return f"K_{mangle(name)}"
+    """A const as a macro of the generated code: under RC_, where no spec name reaches."""
+    return f"RC_K_{mangle(name)}"
 
 
 class CExpr:

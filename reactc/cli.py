@@ -14,7 +14,7 @@ from pathlib import Path
 
 from . import __version__
 from .build import cached_binary, compile_to, make
-from .cnames import mangle
+from .cnames import prefix_of
 from .driver import EXIT_OK, EXIT_SPEC, EXIT_USAGE, FrontEnd, UsageError, front_end
 from .emit import write_atomically
 
@@ -57,7 +57,7 @@ def cmd_build(args: argparse.Namespace) -> int:
     fe = _compiled(args)
     if fe.model is None:
         return EXIT_SPEC
-    binary = make(Path(args.output), mangle(fe.model.spec.name))
+    binary = make(Path(args.output), prefix_of(fe.model.spec.name))
     if not args.quiet:
         print(f"built {binary}")
     return EXIT_OK
@@ -67,7 +67,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     fe = _checked(args.spec)
     if fe.model is None:
         return EXIT_SPEC
-    binary, built = cached_binary(fe, mangle(fe.model.spec.name))
+    binary, built = cached_binary(fe, prefix_of(fe.model.spec.name))
     if built:
         print(f"reactc: compiled {args.spec} and built {binary}", file=sys.stderr)
     cmd = [str(binary), "--backend", args.backend]

@@ -14,25 +14,56 @@ auto break case char const continue default do double else enum extern float for
 inline int long register restrict return short signed sizeof static struct switch typedef
 union unsigned void volatile while _Bool _Complex _Imaginary bool true false NULL errno
 assert EOF FILE stdin stdout stderr NAN INFINITY HUGE_VAL M_PI isnan isinf main s in out
-rt rc linux unix BUFSIZ FILENAME_MAX FOPEN_MAX L_tmpnam SEEK_CUR SEEK_END SEEK_SET TMP_MAX
-HUGE_VALF HUGE_VALL MATH_ERRNO MATH_ERREXCEPT math_errhandling SIZE_MAX PTRDIFF_MIN
-PTRDIFF_MAX SIG_ATOMIC_MIN SIG_ATOMIC_MAX WCHAR_MIN WCHAR_MAX WINT_MIN WINT_MAX
+rt rc linux unix i386 BUFSIZ FILENAME_MAX FOPEN_MAX L_tmpnam P_tmpdir SEEK_CUR SEEK_END
+SEEK_SET TMP_MAX HUGE_VALF HUGE_VALL MATH_ERRNO MATH_ERREXCEPT math_errhandling SIZE_MAX
+PTRDIFF_MIN PTRDIFF_MAX SIG_ATOMIC_MIN SIG_ATOMIC_MAX WCHAR_MIN WCHAR_MAX WINT_MIN WINT_MAX
+""".split())
+# The generated header is also C++ (it has extern "C"): the C++17 keywords, the alternative
+# tokens, and the C++20 keywords and contextual words, so that a newer compiler agrees.
+CXX_RESERVED = frozenset("""
+alignas alignof and and_eq asm bitand bitor catch char8_t char16_t char32_t class compl
+concept consteval constexpr constinit const_cast co_await co_return co_yield decltype delete
+dynamic_cast explicit export final friend import module mutable namespace new noexcept not
+not_eq nullptr operator or or_eq override private protected public reinterpret_cast requires
+static_assert static_cast template this thread_local throw try typeid typename using virtual
+wchar_t xor xor_eq
 """.split())
 # Object-like macros that a spec name must not meet, since names become struct members:
-# the generator's own (K_ consts, RC_ and RT_ symbols, the <NAME>_H header guard) and
-# those of <stdint.h> and <math.h> (INT64_MIN, UINTPTR_MAX, FP_NAN, M_SQRT2, ...).
-_MACRO_LIKE = re.compile(r"(K|RC|RT|FP|M)_\w*|\w*_H|U?INT(MAX|PTR|_LEAST\d+|_FAST\d+|\d+)_(MIN|MAX|C)")
+# the generator's own (RC_ and RT_ symbols, the <NAME>_H header guard) and those of
+# <stdint.h>, <math.h>, <stdio.h> and <stddef.h> (INT64_MIN, UINTPTR_MAX, FP_NAN, M_SQRT2,
+# _IOFBF ...). tests/security/test_names.py holds this to every macro the headers define.
+_MACRO_LIKE = re.compile(r"(RC|RT|REACTC|FP|M)_\w*|\w*_H|U?INT(MAX|PTR|_LEAST\d+|_FAST\d+|\d+)_(MIN|MAX|C)")
+# File names and make targets of a compiled controller beside <name>.c and <name>.h:
+# a controller of one of these names would overwrite a file or meet a target.
+_PREFIX_TAKEN = frozenset("makefile gnumakefile backends all runtime clean force".split())
 
 CTYPE = {"bool": "bool", "int": "int64_t", "real": "double"}
 
 
 def mangle(name: str) -> str:
-    """A spec name as a C identifier: reserved words and names ending in '_' get a '_' added
-    (injective: unchanged names never end in '_')."""
-    if (name in C_RESERVED or name.endswith("_") or name.startswith("_")
+    """A spec name as a C identifier: C and C++ reserved words, macro-like names and names
+    ending in '_' get a '_' added (injective: unchanged names never end in '_')."""
+    if (name in C_RESERVED or name in CXX_RESERVED or name.endswith("_") or name.startswith("_")
             or _MACRO_LIKE.fullmatch(name)):
         return name + "_"
     return name
+
+
+def prefix_of(controller: str) -> str:
+    """The controller's C prefix, file names and binary name: mangled, and a name that would
+    meet one of the other files or make targets gets a '_' too (still injective)."""
+    prefix = mangle(controller)
+    return prefix + "_" if prefix.lower() in _PREFIX_TAKEN else prefix
+
+
+# Controller names the checker refuses (upper-cased): the generated code keeps its own
+# names under RC_/rc_, and the runtime its API, macros and headers under RT_/rt_/REACTC_.
+RESERVED_PREFIXES = ("RC", "RT", "REACTC")
+
+
+def reserved_controller_name(name: str) -> bool:
+    up = name.upper()
+    return any(up == p or up.startswith(p + "_") for p in RESERVED_PREFIXES)
 
 
 # C99 5.2.4.1: a string literal of up to 4095 characters is portable; gcc and clang say

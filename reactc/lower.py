@@ -15,7 +15,8 @@ from .checks.model import Model
 from .checks.walk import names_in, subexprs
 from .classify import classifier
 from .cexpr import CExpr, const_macro, strip_parens
-from .cnames import CTYPE, Places, c_char_array, c_comment, c_string, fits_one_literal, make_comment, mangle
+from .cnames import (CTYPE, Places, c_char_array, c_comment, c_string, fits_one_literal, make_comment, mangle,
+                     prefix_of)
 from .expr.consteval import evaluate
 from .expr.literals import c_literal, c_real
 from .expr.pyexpr import PyExpr
@@ -42,7 +43,7 @@ class _Lowerer:
         self.places = Places(model)
         self.helpers: set[str] = set()
         spec = model.spec
-        prefix = mangle(spec.name)
+        prefix = prefix_of(spec.name)
         base = os.path.basename(source_path)
         self.out = ir.Controller(
             name=spec.name, prefix=prefix, upper=prefix.upper(),
@@ -244,7 +245,7 @@ class _Lowerer:
         local: dict[str, str] = {}
         var = var_c = None
         if item.var is not None:
-            var, var_c = item.var.name, f"l_{item.var.name}"
+            var, var_c = item.var.name, f"rc_l_{mangle(item.var.name)}"
             local[var] = var_c
         count = count_const = None
         if item.count is not None:

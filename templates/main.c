@@ -19,7 +19,7 @@
 #define RC_EXTRA_BACKENDS
 #endif
 
-static void ctl_reset(void *state, const double *initial)
+static void rc_ctl_reset(void *state, const double *initial)
 {
     {{ c.prefix }}_outputs o;
 {% for col in outputs %}
@@ -32,7 +32,7 @@ static void ctl_reset(void *state, const double *initial)
     {{ c.prefix }}_reset(({{ c.prefix }}_state *)state, &o);
 }
 
-static int ctl_set_param(void *state, size_t index, double value)
+static int rc_ctl_set_param(void *state, size_t index, double value)
 {
 {% if not c.params %}
     (void)state;
@@ -53,7 +53,7 @@ static int ctl_set_param(void *state, size_t index, double value)
 {% endif %}
 }
 
-static rt_status_t ctl_step(void *state, const double *inputs, double *outputs, double *virtuals,
+static rt_status_t rc_ctl_step(void *state, const double *inputs, double *outputs, double *virtuals,
                             rt_step_info_t *info)
 {
     {{ c.prefix }}_state *s = ({{ c.prefix }}_state *)state;
@@ -109,13 +109,13 @@ int main(int argc, char **argv)
         {NULL, NULL, RT_REAL}
     };
 {% for e in c.effectors if e.components %}
-    static const char *const components_{{ e.field }}[] = {
+    static const char *const rc_components_{{ e.field }}[] = {
         {% for comp in e.components %}{{ comp.name_c }}, {% endfor %}NULL
     };
 {% endfor %}
     static const rt_effector_desc_t effectors[] = {
 {% for e in c.effectors %}
-        { {{ e.name_c }}, {{ e.channel_c }}, {{ e.components | length }}, {{ ("components_" ~ e.field) if e.components else "NULL" }} },
+        { {{ e.name_c }}, {{ e.channel_c }}, {{ e.components | length }}, {{ ("rc_components_" ~ e.field) if e.components else "NULL" }} },
 {% endfor %}
         {NULL, NULL, 0, NULL}
     };
@@ -146,9 +146,9 @@ int main(int argc, char **argv)
     ctl.n_outputs = {{ outputs | length }};
     ctl.n_params = {{ c.params | length }};
     ctl.params = params;
-    ctl.reset = ctl_reset;
-    ctl.set_param = ctl_set_param;
-    ctl.step = ctl_step;
+    ctl.reset = rc_ctl_reset;
+    ctl.set_param = rc_ctl_set_param;
+    ctl.step = rc_ctl_step;
     return rt_main(&ctl, &state, backends, sizeof backends / sizeof backends[0], argc, argv);
 }
 {% endblock %}

@@ -28,7 +28,7 @@ from reactc import interp
 from reactc.driver import front_end
 from reactc.diagnostics import render_all
 from reactc.emit import render, write_atomically
-from reactc.cnames import mangle
+from reactc.cnames import prefix_of
 from reactc.lower import lower
 
 TRACES_PER_SPEC = 5
@@ -426,7 +426,7 @@ def build(spec_text: str, d: Path):
     done = subprocess.run(["make", "-s", "-C", str(d / "out"), f"CFLAGS={CFLAGS}"],
                           capture_output=True, text=True)
     assert done.returncode == 0, f"the generated C does not compile:\n{spec_text}\n{done.stdout}{done.stderr}"
-    return d / "out" / mangle(model.spec.name), controller
+    return d / "out" / prefix_of(model.spec.name), controller
 
 
 def run_both(binary: Path, controller, input_text: str, sets: list[str], d: Path):

@@ -109,11 +109,13 @@ def test_line_directives_name_the_spec_as_given() -> None:
 def test_names_and_text_survive() -> None:
     """Keywords, macros and runtime symbols are mangled; hostile text is escaped."""
     c = _golden_c("names_text")
-    h = (GOLDEN / "names_text" / "rt_.h").read_text()
-    assert "rt__status rt__step(rt__state *s, const rt__inputs *in," in h
-    for field in ("int_", "double_", "s_", "time__", "K_tol_", "RC_DT_", "INT64_MIN_", "in_", "main__", "char_"):
+    h = (GOLDEN / "names_text" / "signed_.h").read_text()
+    assert "signed__status signed__step(signed__state *s, const signed__inputs *in," in h
+    for field in ("int_", "double_", "s_", "time__", "K_tol", "RC_K_tol_", "RC_DT_", "INT64_MIN_", "in_",
+                  "main__", "char_"):
         assert re.search(rf"\b{field};", h), field
-    assert "s->m.K_tol_ = (double)K_tol;" in c and "s->m.RC_DT_ = RC_DT;" in c
+    assert "s->m.K_tol = (double)RC_K_tol;" in c and "s->m.RC_DT_ = RC_DT;" in c
+    assert "s->m.RC_K_tol_ = (double)RC_K_tol;" in c
     # two reactions whose task_reaction names would collide get distinct functions
     assert "static bool rc_r0_b_c(" in c and "static bool rc_r2_b_c(" in c
     assert ('"*/ \\"quoted\\" \\\\ back \\?\\?= slash \\?\\?/ na\\303\\257ve \\342\\234\\223"') in c

@@ -36,7 +36,7 @@ import pytest
 from reactc import interp
 from reactc.driver import front_end
 from reactc.build import compile_file, make
-from reactc.cnames import mangle
+from reactc.cnames import prefix_of
 from reactc.lower import lower
 
 CASES = Path(__file__).parent / "semantics"
@@ -138,7 +138,7 @@ def _build(case: Case, root: Path) -> Built:
     src, diags, model = fe.source, fe.diags, fe.model
     assert model is not None, f"{case.name}: the spec does not check:\n{[str(x) for x in diags.items]}"
     assert compile_file(str(spec), d / "out").model is not None
-    binary = make(d / "out", mangle(model.spec.name))
+    binary = make(d / "out", prefix_of(model.spec.name))
     inp = d / "input.csv"
     with inp.open("w") as f:
         f.write(",".join(["t"] + case.inputs) + "\n")

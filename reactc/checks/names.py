@@ -7,6 +7,7 @@ import difflib
 from typing import Iterable
 
 from .. import ast as A
+from ..cnames import reserved_controller_name
 from ..diagnostics import Diagnostics, Note
 from .model import BUILTIN_FUNCS, BUILTIN_VALUES, BUILTINS, Model, Symbol
 from .walk import subexprs
@@ -40,6 +41,10 @@ def _suggest(name: str, candidates: Iterable[str]) -> tuple[Note, ...]:
 
 def _declare(model: Model, diags: Diagnostics) -> None:
     spec = model.spec
+    if reserved_controller_name(spec.name):
+        diags.error(spec.ident.span, f"the controller name '{spec.name}' is reserved",
+                    Note("names that are RC, RT or REACTC or start with RC_, RT_ or REACTC_, in any "
+                         "case, belong to the generated code and to the runtime (rt.h, rt_sim.h ...)"))
     for decl in spec.decls:
         kind = _KIND_OF.get(type(decl))
         if kind is None:

@@ -8,8 +8,8 @@
 #define RC_DT 0.002 /* the control period dt, s */
 #define RC_NONE (-1)
 #define RC_FAULT (-2)
-#define K_i_T 60 /* const i_T */
-#define K_tol 1e-06 /* const tol */
+#define RC_K_i_T 60 /* const i_T */
+#define RC_K_tol 1e-06 /* const tol */
 
 enum { /* tasks */
     RC_TASK_MEASURE_0 = 0, /* measure */
@@ -116,7 +116,7 @@ static bool rc_r2_B00(conveyor_grasp_state *s, conveyor_grasp_position *pos)
 #line 87 "spec.react"
         s->e.robot.x += s->p.w * RC_DT;
 #line 88 "spec.react"
-        s->e.robot.y += s->m.d / (double)(K_i_T - 2);
+        s->e.robot.y += s->m.d / (double)(RC_K_i_T - 2);
 #line 121 "conveyor_grasp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
@@ -617,7 +617,7 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
         break;
     case RC_TASK_APPROACH_1:
 #line 61 "spec.react"
-        if ((((fabs((s->e.robot.x + (s->p.w * RC_DT)) - s->v.x_t) < K_tol) && (fabs(s->e.robot.y - (s->m.y - (s->m.d / 2.0))) < K_tol)) && (fabs(s->e.robot.z - s->p.h_g) < K_tol))) {
+        if ((((fabs((s->e.robot.x + (s->p.w * RC_DT)) - s->v.x_t) < RC_K_tol) && (fabs(s->e.robot.y - (s->m.y - (s->m.d / 2.0))) < RC_K_tol)) && (fabs(s->e.robot.z - s->p.h_g) < RC_K_tol))) {
 #line 622 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;

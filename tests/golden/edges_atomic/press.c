@@ -61,9 +61,9 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
     }
     case 2: { /* atomic steps 5 as i */
         const int64_t count = 5;
-        const int64_t l_i = (int64_t)pos->k + 1; /* i */
+        const int64_t rc_l_i = (int64_t)pos->k + 1; /* i */
 #line 23 "spec.react"
-        s->e.ram = s->p.depth + ((double)l_i * 0.001);
+        s->e.ram = s->p.depth + ((double)rc_l_i * 0.001);
 #line 68 "press.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 3;

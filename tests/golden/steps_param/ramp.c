@@ -8,7 +8,7 @@
 #define RC_DT 0.001 /* the control period dt, s */
 #define RC_NONE (-1)
 #define RC_FAULT (-2)
-#define K_base 3 /* const base */
+#define RC_K_base 3 /* const base */
 
 enum { /* tasks */
     RC_TASK_CLIMB_0 = 0 /* climb */
@@ -50,9 +50,9 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
             s->fault = true;
             return false;
         }
-        const int64_t l_i = (int64_t)pos->k + 1; /* i */
+        const int64_t rc_l_i = (int64_t)pos->k + 1; /* i */
 #line 11 "spec.react"
-        s->e.out_.pos = s->p.gain * (double)l_i;
+        s->e.out_.pos = s->p.gain * (double)rc_l_i;
 #line 11 "spec.react"
         s->m.done = rc_iadd(s, s->m.done, 1);
 #line 59 "ramp.c"
@@ -64,9 +64,9 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
     }
     case 1: { /* steps base * 2 as j */
         const int64_t count = 6;
-        const int64_t l_j = (int64_t)pos->k + 1; /* j */
+        const int64_t rc_l_j = (int64_t)pos->k + 1; /* j */
 #line 12 "spec.react"
-        s->e.out_.vel = s->e.out_.vel + ((double)l_j * s->p.gain);
+        s->e.out_.vel = s->e.out_.vel + ((double)rc_l_j * s->p.gain);
 #line 71 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 2;
@@ -75,7 +75,7 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
         break;
     }
     case 2: { /* steps n + base */
-        const int64_t count = rc_iadd(s, s->p.n, K_base);
+        const int64_t count = rc_iadd(s, s->p.n, RC_K_base);
         if (count < 1) { /* a steps count below 1 cannot run */
             s->fault = true;
             return false;

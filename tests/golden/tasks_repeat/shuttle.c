@@ -8,7 +8,7 @@
 #define RC_DT 0.002 /* the control period dt, s */
 #define RC_NONE (-1)
 #define RC_FAULT (-2)
-#define K_speed 0.5 /* const speed */
+#define RC_K_speed 0.5 /* const speed */
 
 enum { /* tasks */
     RC_TASK_OUT__0 = 0, /* out */
@@ -46,7 +46,7 @@ static bool rc_r0_forward(shuttle_state *s, shuttle_position *pos)
     switch (pos->item) {
     case 0: { /* repeat */
 #line 10 "spec.react"
-        s->e.cart += K_speed * RC_DT;
+        s->e.cart += RC_K_speed * RC_DT;
 #line 51 "shuttle.c"
         break;
     }
@@ -89,7 +89,7 @@ static bool rc_r2_backward(shuttle_state *s, shuttle_position *pos)
     switch (pos->item) {
     case 0: { /* repeat */
 #line 16 "spec.react"
-        s->e.cart -= K_speed * RC_DT;
+        s->e.cart -= RC_K_speed * RC_DT;
 #line 94 "shuttle.c"
         break;
     }
