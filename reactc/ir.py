@@ -177,6 +177,8 @@ class Subspace:
     src: str = ""
     empty: bool = False
     name_c: str = '""'
+    cond_c: str = ""  # pred as the condition of an `if`: no outer parentheses (clang's
+    # -Wparentheses-equality refuses `if ((a == b))`)
 
 
 @dataclass(frozen=True)

@@ -278,7 +278,8 @@ class _Lowerer:
                             self.fault_checks(part), part.span.line)
 
     def subspace(self, task: A.Task, rule: A.Subspace, i: int, name: str, enum: str, empty: bool) -> ir.Subspace:
-        kw = dict(id=i, name=name, enum=enum, pred=self.expr(rule.pred) if rule.pred is not None else None,
+        pred = self.expr(rule.pred) if rule.pred is not None else None
+        kw = dict(id=i, name=name, enum=enum, pred=pred, cond_c=strip_parens(pred.c) if pred else "",
                   line=rule.span.line, src=self.src(rule), empty=empty, name_c=c_string(name))
         target = rule.target
         if target.is_continue:

@@ -347,7 +347,7 @@ static int rc_classify_{{ t.id }}({{ c.prefix }}_state *s)
 {{ m.tree(p.classifier.tree, "    ", p.subspaces) }}
 {% else %}
 {% for j in p.classifier.chain %}
-{{ m.line(c, p.subspaces[j].line) }}    if ({{ p.subspaces[j].pred.c }})
+{{ m.line(c, p.subspaces[j].line) }}    if ({{ p.subspaces[j].cond_c }})
         return {{ p.subspaces[j].enum }};
 {% endfor %}
 {{ m.restore(c) }}{% if p.classifier.otherwise is not none %}

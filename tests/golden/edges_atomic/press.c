@@ -230,7 +230,7 @@ enum { /* the subspaces of task work */
 static int rc_classify_0(press_state *s)
 {
 #line 17 "spec.react"
-    if ((!s->r.guard_open))
+    if (!s->r.guard_open)
         return RC_S0_safe;
 #line 18 "spec.react"
     if (s->r.guard_open)

@@ -244,13 +244,13 @@ enum { /* the subspaces of task fill */
 static int rc_classify_0(level_state *s)
 {
 #line 10 "spec.react"
-    if (((s->r.h < 0.8) && s->r.float_ok))
+    if ((s->r.h < 0.8) && s->r.float_ok)
         return RC_S0_low;
 #line 11 "spec.react"
-    if (((s->r.h >= 0.8) && s->r.float_ok))
+    if ((s->r.h >= 0.8) && s->r.float_ok)
         return RC_S0_high;
 #line 12 "spec.react"
-    if ((!s->r.float_ok))
+    if (!s->r.float_ok)
         return RC_S0_stuck;
 #line 256 "level.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */

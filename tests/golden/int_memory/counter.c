@@ -229,10 +229,10 @@ enum { /* the subspaces of task tally */
 static int rc_classify_0(counter_state *s)
 {
 #line 13 "spec.react"
-    if ((s->v.per < 2))
+    if (s->v.per < 2)
         return RC_S0_few;
 #line 14 "spec.react"
-    if ((s->v.per >= 2))
+    if (s->v.per >= 2)
         return RC_S0_many;
 #line 238 "counter.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */

@@ -245,10 +245,10 @@ enum { /* the subspaces of task hold */
 static int rc_classify_0(guard_state *s)
 {
 #line 12 "spec.react"
-    if (((!s->r.door) && (s->r.temp <= 40.0)))
+    if ((!s->r.door) && (s->r.temp <= 40.0))
         return RC_S0_ok;
 #line 13 "spec.react"
-    if ((s->r.door && (s->r.temp <= 40.0)))
+    if (s->r.door && (s->r.temp <= 40.0))
         return RC_S0_open;
 #line 254 "guard.c"
     return RC_S0_burn; /* otherwise */

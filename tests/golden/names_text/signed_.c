@@ -288,13 +288,13 @@ enum { /* the subspaces of task a_b */
 static int rc_classify_0(signed__state *s)
 {
 #line 21 "spec.react"
-    if ((s->v.char_ < 1.0))
+    if (s->v.char_ < 1.0)
         return RC_S0_calm;
 #line 22 "spec.react"
-    if (((s->v.char_ >= 1.0) && (!s->r.main__)))
+    if ((s->v.char_ >= 1.0) && (!s->r.main__))
         return RC_S0_wild;
 #line 23 "spec.react"
-    if (((s->v.char_ >= 1.0) && s->r.main__))
+    if ((s->v.char_ >= 1.0) && s->r.main__)
         return RC_S0_gone;
 #line 300 "signed_.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */

@@ -1,0 +1,70 @@
+"""Specs that once compiled to C the strict compilers refused: each checks, compiles with
+gcc and clang at the strict flags of tests/test_strict_c.py, and runs like the reference
+interpreter on a replay input."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from reactc import interp
+from reactc.build import runtime_build_dir
+from reactc.cnames import prefix_of
+from reactc.diagnostics import render_all
+from reactc.driver import front_end
+from reactc.emit import render, write_atomically
+from reactc.lower import lower
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+STRICT = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Wshadow", "-Werror"]
+
+# A lone `a == b` in a chain classifier once printed `if ((a == b))`: clang's
+# -Wparentheses-equality refuses it.
+LONE_EQUALITY = """controller eq
+period 1 ms
+receptor a : int [0 .. 3]
+receptor b : int [0 .. 3]
+effector e
+task t {
+  partition {
+    same: a == b -> continue
+    differ: a != b -> nudge
+  }
+  main reaction r { steps 5 { e += 1 } }
+  reaction nudge { step { e -= 1 } }
+}
+"""
+LONE_EQUALITY_INPUT = "t,a,b\n0,1,1\n1,1,2\n2,3,3\n3,0,2\n4,2,2\n5,1,1\n"
+
+CASES = {
+    "lone_equality": (LONE_EQUALITY, LONE_EQUALITY_INPUT),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_builds_strictly_and_runs(case: str, tmp_path: Path, runtime_build: Path) -> None:
+    text, replay = CASES[case]
+    spec = tmp_path / "spec.react"
+    spec.write_text(text)
+    fe = front_end(str(spec))
+    assert fe.model is not None, render_all(fe.source, fe.diags)
+    controller = lower(fe.model, str(spec), fe.source.text)
+    out = tmp_path / "out"
+    write_atomically(render(controller, str(runtime_build_dir())), out)
+    prefix = prefix_of(fe.model.spec.name)
+    for cc in [c for c in ("gcc", "clang") if shutil.which(c)]:
+        done = subprocess.run([cc, *STRICT, f"-I{ROOT / 'runtime' / 'include'}", "-c", f"{prefix}.c", "main.c"],
+                              cwd=out, capture_output=True, text=True)
+        assert done.returncode == 0 and done.stderr == "", f"{cc}:\n{done.stderr}"
+    done = subprocess.run(["make", "-s", "-C", str(out), prefix], capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+    inp, trace = tmp_path / "in.csv", tmp_path / "trace.csv"
+    inp.write_text(replay)
+    ran = subprocess.run([str(out / prefix), "--backend", "replay", "--input", str(inp), "--trace", str(trace)],
+                         capture_output=True, text=True, timeout=60)
+    with open(tmp_path / "interp.csv", "w") as f:
+        code = interp.run(controller, inp, f)
+    assert (ran.returncode, trace.read_text()) == (code, (tmp_path / "interp.csv").read_text()), ran.stderr
