@@ -39,8 +39,25 @@ task t {
 """
 LONE_EQUALITY_INPUT = "t,a,b\n0,1,1\n1,1,2\n2,3,3\n3,0,2\n4,2,2\n5,1,1\n"
 
+# One subspace covering a real reading's whole domain reads no state: `s` was unused.
+WHOLE_DOMAIN = """controller whole
+period 1 ms
+receptor x : real [0 .. 1]
+effector e
+task t {{
+  partition {{
+    all: x >= 0 and x <= 1 -> continue{otherwise}
+  }}
+  main reaction r {{ steps 3 {{ e += x }} }}
+}}
+"""
+WHOLE_DOMAIN_INPUT = "t,x\n0,0.5\n1,1\n2,0\n3,0.25\n"
+
 CASES = {
     "lone_equality": (LONE_EQUALITY, LONE_EQUALITY_INPUT),
+    "whole_domain": (WHOLE_DOMAIN.format(otherwise=""), WHOLE_DOMAIN_INPUT),
+    "whole_domain_beside_empty_otherwise": (
+        WHOLE_DOMAIN.format(otherwise="\n    rest: otherwise -> halt error \"never\""), WHOLE_DOMAIN_INPUT),
 }
 
 
