@@ -75,6 +75,12 @@ class _Lowerer:
         names = frozenset(n.name if isinstance(n, A.Name) else n.base for n in names_in(e))
         return ir.Expr(c, py, self.src(e), names)
 
+    def condition(self, e: A.Expr) -> ir.Expr:
+        """e as the condition of an `if`: its outer parentheses dropped (clang's
+        -Wparentheses-equality refuses `if ((a == b))`)."""
+        x = self.expr(e)
+        return ir.Expr(strip_parens(x.c), x.py, x.src, x.names)
+
     def _py_name(self, x: A.Expr, local: dict[str, str]) -> str:
         if isinstance(x, A.Field):
             return f"E[{x.base + '.' + x.component!r}]"
@@ -165,7 +171,7 @@ class _Lowerer:
             by_name[v.name] = val
         out.virtual_columns = [by_name[v.name] for v in spec.virtuals]
         for h in spec.handlers:
-            out.handlers.append(ir.Handler(self.expr(h.event), tuple(self.assign(s) for s in h.body),
+            out.handlers.append(ir.Handler(self.condition(h.event), tuple(self.assign(s) for s in h.body),
                                            h.span.line))
 
     def _helper(self, text: str, name: str) -> str:
@@ -237,7 +243,7 @@ class _Lowerer:
                     f"RC_R{rid}_{mangle(r.name)}", c_string(r.name)))
             part = self.partition(ti, t, t.partition) if t.partition is not None else None
             self.out.tasks.append(ir.Task(
-                ti, t.name, self.task_enum(ti), self.expr(t.until) if t.until is not None else None, part,
+                ti, t.name, self.task_enum(ti), self.condition(t.until) if t.until is not None else None, part,
                 self.reaction_ids[(t.name, main.name)], tuple(rids), task_next, t.span.line,
                 c_string(t.name)))
 

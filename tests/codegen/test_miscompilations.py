@@ -53,7 +53,21 @@ task t {{
 """
 WHOLE_DOMAIN_INPUT = "t,x\n0,0.5\n1,1\n2,0\n3,0.25\n"
 
+# The same for an `on` event and an `until`.
+EVENT_AND_UNTIL = """controller ev
+period 1 ms
+memory k : int = 0
+receptor b : int [0 .. 3]
+effector e
+on b == 2 { k += 1 }
+task t until k == 2 {
+  main reaction r { repeat { e += 1 } }
+}
+"""
+EVENT_AND_UNTIL_INPUT = "t,b\n0,0\n1,2\n2,1\n3,2\n4,0\n5,0\n"
+
 CASES = {
+    "event_and_until_equality": (EVENT_AND_UNTIL, EVENT_AND_UNTIL_INPUT),
     "lone_equality": (LONE_EQUALITY, LONE_EQUALITY_INPUT),
     "whole_domain": (WHOLE_DOMAIN.format(otherwise=""), WHOLE_DOMAIN_INPUT),
     "whole_domain_beside_empty_otherwise": (

@@ -576,26 +576,26 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 41 "spec.react"
-    if ((s->r.G1 && !s->prev.G1)) {
+    if (s->r.G1 && !s->prev.G1) {
 #line 41 "spec.react"
         s->m.t_p1 = rc_now(s);
     }
 #line 42 "spec.react"
-    if ((s->prev.G1 && !s->r.G1)) {
+    if (s->prev.G1 && !s->r.G1) {
 #line 42 "spec.react"
         s->m.t_k1 = rc_now(s);
 #line 42 "spec.react"
         s->m.d = s->p.w * (s->m.t_k1 - s->m.t_p1);
     }
 #line 43 "spec.react"
-    if ((s->r.G2 && !s->prev.G2)) {
+    if (s->r.G2 && !s->prev.G2) {
 #line 43 "spec.react"
         s->m.t_p2 = rc_now(s);
 #line 43 "spec.react"
         s->m.y = ((s->p.w * (s->m.t_p2 - s->m.t_p1)) - s->p.l) * tan(s->p.theta);
     }
 #line 44 "spec.react"
-    if ((s->prev.G2 && !s->r.G2)) {
+    if (s->prev.G2 && !s->r.G2) {
 #line 44 "spec.react"
         s->m.t_k2 = rc_now(s);
     }
@@ -609,7 +609,7 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
     switch (s->task) {
     case RC_TASK_MEASURE_0:
 #line 52 "spec.react"
-        if ((s->m.t_k2 >= 0.0)) {
+        if (s->m.t_k2 >= 0.0) {
 #line 614 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;
@@ -617,7 +617,7 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
         break;
     case RC_TASK_APPROACH_1:
 #line 61 "spec.react"
-        if ((((fabs((s->e.robot.x + (s->p.w * RC_DT)) - s->v.x_t) < RC_K_tol) && (fabs(s->e.robot.y - (s->m.y - (s->m.d / 2.0))) < RC_K_tol)) && (fabs(s->e.robot.z - s->p.h_g) < RC_K_tol))) {
+        if (((fabs((s->e.robot.x + (s->p.w * RC_DT)) - s->v.x_t) < RC_K_tol) && (fabs(s->e.robot.y - (s->m.y - (s->m.d / 2.0))) < RC_K_tol)) && (fabs(s->e.robot.z - s->p.h_g) < RC_K_tol)) {
 #line 622 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;

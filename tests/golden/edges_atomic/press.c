@@ -316,19 +316,19 @@ press_status press_step(press_state *s, const press_inputs *in,
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 12 "spec.react"
-    if ((s->r.part && !s->prev.part)) {
+    if (s->r.part && !s->prev.part) {
 #line 12 "spec.react"
         s->m.t_in = rc_now(s);
     }
 #line 13 "spec.react"
-    if ((s->prev.part && !s->r.part)) {
+    if (s->prev.part && !s->r.part) {
 #line 13 "spec.react"
         s->m.t_out = rc_now(s);
 #line 13 "spec.react"
         s->m.width = (s->m.t_out - s->m.t_in) * 0.1;
     }
 #line 14 "spec.react"
-    if (((s->r.guard_open && !s->prev.guard_open) || (s->prev.guard_open && !s->r.guard_open))) {
+    if ((s->r.guard_open && !s->prev.guard_open) || (s->prev.guard_open && !s->r.guard_open)) {
 #line 14 "spec.react"
         s->m.width = (double)0;
     }

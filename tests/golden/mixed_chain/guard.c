@@ -334,7 +334,7 @@ guard_status guard_step(guard_state *s, const guard_inputs *in,
     switch (s->task) {
     case RC_TASK_HOLD_0:
 #line 10 "spec.react"
-        if ((s->r.temp < (double)(-40))) {
+        if (s->r.temp < (double)(-40)) {
 #line 339 "guard.c"
             rc_task_ended(s);
             s->trace_task = s->task;
