@@ -3,8 +3,9 @@ allowed where it stands (a const expression names only consts, and so on)."""
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
-from typing import Iterable
+from typing import Iterable, Iterator
 
 from .. import ast as A
 from ..cnames import reserved_controller_name
@@ -185,8 +186,35 @@ def _check_body(model: Model, body: tuple[A.Assign, ...], context: str, diags: D
         check_use(model, st.expr, context, diags, local)
 
 
+# Longest name: a name is also a C string literal of the generated code (trace and
+# --set names), which strict C99 compilers take up to 4095 bytes; and no one writes more.
+MAX_NAME = 255
+
+
+def _idents(node: object) -> Iterator[A.Ident]:
+    """Every declared name (Ident) in the tree under node, in source order."""
+    if isinstance(node, A.Ident):
+        yield node
+    elif dataclasses.is_dataclass(node):
+        for f in dataclasses.fields(node):
+            yield from _idents(getattr(node, f.name))
+    elif isinstance(node, (list, tuple)):
+        for x in node:
+            yield from _idents(x)
+
+
+def _check_lengths(spec: A.Spec, diags: Diagnostics) -> None:
+    seen = set()
+    for ident in _idents(spec):
+        if len(ident.name) > MAX_NAME and ident.name not in seen:
+            seen.add(ident.name)
+            diags.error(ident.span, f"this name is {len(ident.name)} characters long; "
+                        f"the longest a name may be is {MAX_NAME}")
+
+
 def check_names(model: Model, diags: Diagnostics) -> None:
     _declare(model, diags)
+    _check_lengths(model.spec, diags)
     spec = model.spec
     for p in spec.periods:
         check_use(model, p.value, "period", diags)
