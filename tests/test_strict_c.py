@@ -85,3 +85,16 @@ def test_no_globals(key: str, compiled: dict, tmp_path: Path) -> None:
         prefix = c.stem
         assert {f"{prefix}_step", f"{prefix}_reset", f"{prefix}_set_param"} <= public
         assert all(name.startswith(prefix + "_") for name in public), public
+
+
+@pytest.mark.parametrize("key", list(SPECS))
+def test_header_compiles_as_cxx(key: str, compiled: dict, tmp_path: Path) -> None:
+    """The header is usable from C++ (extern "C"; no spec name is a C++ keyword there)."""
+    if shutil.which("g++") is None:
+        pytest.skip("g++ is not installed")
+    h = controller_c(compiled[(key, True)]).with_suffix(".h")
+    cpp = tmp_path / "use.cpp"
+    cpp.write_text(f'#include "{h}"\nint main() {{ {h.stem}_state s; {h.stem}_reset(&s, &s.e); return 0; }}\n')
+    done = subprocess.run(["g++", "-std=c++17", "-Wall", "-Wextra", "-Werror", "-fsyntax-only", str(cpp)],
+                          capture_output=True, text=True)
+    assert done.returncode == 0 and done.stderr == "", f"{key}:\n{done.stderr}"
