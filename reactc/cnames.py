@@ -41,9 +41,14 @@ CTYPE = {"bool": "bool", "int": "int64_t", "real": "double"}
 
 
 def mangle(name: str) -> str:
-    """A spec name as a C identifier: C and C++ reserved words, macro-like names and names
-    ending in '_' get a '_' added (injective: unchanged names never end in '_')."""
-    if (name in C_RESERVED or name in CXX_RESERVED or name.endswith("_") or name.startswith("_")
+    """A spec name as a C identifier. A name that starts with '_' (C reserves `_X` and `__`
+    for the library's macros: `_T_SIZE_` is one) or with 'rc_u' becomes 'rc_u' + name;
+    otherwise C and C++ reserved words, macro-like names and names ending in '_' get a '_'
+    added. Injective: only the first kind starts with 'rc_u', and of the others only the
+    changed ones end in '_'."""
+    if name.startswith(("_", "rc_u")):
+        return "rc_u" + name
+    if (name in C_RESERVED or name in CXX_RESERVED or name.endswith("_")
             or _MACRO_LIKE.fullmatch(name)):
         return name + "_"
     return name

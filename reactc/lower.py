@@ -45,6 +45,8 @@ class _Lowerer:
         spec = model.spec
         prefix = prefix_of(spec.name)
         base = os.path.basename(source_path)
+        # #line takes one string literal: the path was opened, so it is under PATH_MAX
+        # (4096 with its NUL) and c_string's bytes are the path's, within C99's 4095.
         self.out = ir.Controller(
             name=spec.name, prefix=prefix, upper=prefix.upper(),
             source_file=c_string(source_path)[1:-1], source_comment=c_comment(base),

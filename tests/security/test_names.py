@@ -15,11 +15,13 @@ import subprocess
 from pathlib import Path
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from reactc import interp
 from reactc.build import runtime_build_dir
 from reactc.checks.model import BUILTINS
-from reactc.cnames import prefix_of, reserved_controller_name
+from reactc.cnames import mangle, prefix_of, reserved_controller_name
 from reactc.diagnostics import render_all
 from reactc.driver import front_end
 from reactc.emit import render, write_atomically
@@ -78,15 +80,44 @@ def strip_c(text: str) -> str:
     return re.sub(r'/\*.*?\*/|//[^\n]*|"(?:\\.|[^"\\\n])*"|\'(?:\\.|[^\'\\\n])*\'', " ", text, flags=re.S)
 
 
-def generated_names(tmp: Path) -> set[str]:
-    names: set[str] = set()
+def _rendered() -> list[tuple[str, str]]:
+    """(prefix, text) of every file of the golden specs and the conveyor example."""
+    out = []
     for spec in [*sorted((ROOT / "tests" / "golden").glob("*/spec.react")),
                  ROOT / "examples" / "conveyor" / "conveyor.react"]:
         fe = front_end(str(spec))
         assert fe.model is not None, spec
-        for text in render(lower(fe.model, str(spec), fe.source.text)).values():
-            names |= set(IDENT.findall(strip_c(text)))
-    return names
+        prefix = prefix_of(fe.model.spec.name)
+        out += [(prefix, text) for text in render(lower(fe.model, str(spec), fe.source.text)).values()]
+    return out
+
+
+def generated_names(tmp: Path) -> set[str]:
+    return {n for _, text in _rendered() for n in IDENT.findall(strip_c(text))}
+
+
+def api_suffixes() -> set[str]:
+    """What the generated code puts after a controller's prefix: `_state`, `_RUNNING` ..."""
+    out = set()
+    for prefix, text in _rendered():
+        for n in IDENT.findall(strip_c(text)):
+            for p in (prefix, prefix.upper()):
+                if n.startswith(p + "_"):
+                    out.add(n[len(p):].upper())
+    return out
+
+
+def risky_controllers(pool: list[str]) -> list[str]:
+    """Controller names X for which some name of the pool is X's prefix plus an API suffix
+    (rt + `_STATUS`...): where a controller name could meet a name it does not own."""
+    suffixes = api_suffixes()
+    risky = set()
+    for n in pool:
+        for suf in suffixes:
+            if n.upper().endswith(suf) and len(n) > len(suf):
+                risky |= variants(n[:-len(suf)])
+    return sorted(x for x in risky if IDENT.fullmatch(x) and x not in KEYWORDS and x not in BUILTINS
+                  and not reserved_controller_name(x))
 
 
 def header_names() -> set[str]:
@@ -130,7 +161,8 @@ def specs_of(pool: list[str]) -> list[dict[str, str]]:
     rng = random.Random(7)
     names = pool[:]
     rng.shuffle(names)
-    controllers = [n for n in names if not reserved_controller_name(n)]
+    risky = risky_controllers(pool)
+    controllers = risky + [n for n in names if not reserved_controller_name(n) and n not in risky]
     out = []
     for i in range(0, len(names), len(ROLES)):
         chunk = names[i:i + len(ROLES)]
@@ -171,6 +203,13 @@ def build_and_compare(roles: dict[str, str], d: Path) -> None:
     assert (ran.returncode, trace.read_text()) == (code, (d / "interp.csv").read_text()), text
 
 
+def test_the_risky_controller_names_all_get_a_spec(pool: list[str]) -> None:
+    risky = risky_controllers(pool)
+    assert "rt" not in risky and "Rt" not in risky  # refused by the checker
+    assert len(risky) <= len(specs_of(pool)), "--many would not try every risky controller name"
+    assert {"conveyor", "rc_ctl"} & set(risky) or risky
+
+
 def test_the_pool_holds_the_dangerous_names(pool: list[str]) -> None:
     for name in ("RC_FAULT", "RC_DT", "rt_main", "RT_OK", "K_tol", "INT64_MIN", "M_PI", "EOF", "stdin",
                  "class", "namespace", "Rc_fault", "uint8_t", "memset", "rc_iadd"):
@@ -193,7 +232,8 @@ def test_reserved_controller_names_are_refused(controller: str, tmp_path: Path) 
 def test_every_name_in_every_role(pool: list[str], tmp_path: Path, many: bool) -> None:
     batches = specs_of(pool)
     if not many:
-        batches = random.Random(3).sample(batches, SAMPLE_SPECS) + [
+        batches = batches[:SAMPLE_SPECS // 2] + random.Random(3).sample(batches[SAMPLE_SPECS // 2:],
+                                                                         SAMPLE_SPECS // 2) + [
             dict(zip(["C", *ROLES], ["k", "RUNNING", "K_RUNNING", "RC_FAULT", "FAULT", "HALT_OK", "class",
                                      "new", "this", "delete", "namespace", "template", "typename", "operator",
                                      "private", "public", "k_state", "k_inputs", "k_outputs", "count"])),
@@ -202,3 +242,18 @@ def test_every_name_in_every_role(pool: list[str], tmp_path: Path, many: bool) -
                                      "a", "not_eq", "rc_r0_b", "rc_text_0", "i"]))]
     for i, roles in enumerate(batches):
         build_and_compare(roles, tmp_path / str(i))
+
+
+_parts = st.sampled_from(["_", "__", "rc", "rc_u", "u", "x", "K", "RC", "int", "class", "H", "T", "SIZE",
+                          "M", "PI", "a", "1"])
+identifiers = st.lists(_parts, min_size=1, max_size=5).map("".join).filter(lambda n: IDENT.fullmatch(n) is not None)
+
+
+@given(names=st.sets(identifiers, max_size=30))
+def test_mangle_is_injective_and_leaves_the_reserved_namespaces(names: set[str]) -> None:
+    out = {mangle(n) for n in names}
+    assert len(out) == len(names)
+    for n in names:
+        m = mangle(n)
+        assert IDENT.fullmatch(m) and not m.startswith("_") and m not in CXX17
+        assert m == n or m.endswith("_") or m.startswith("rc_u")
