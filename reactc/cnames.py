@@ -1,6 +1,8 @@
 """Spec text as C: identifiers mangled so that no spec name can meet a generated name,
-a C keyword or a library macro; and the escaping functions, one per context where spec
-text or a path may appear (C string literal, C comment, Makefile comment)."""
+a C or C++ keyword or a library macro; and the escaping functions, one per context where
+spec text or a path may appear: a C string literal (c_string, or c_char_array when it is
+too long for one), a C comment (c_comment), a Makefile comment (make_comment) and a
+Makefile variable's value (make_value)."""
 
 from __future__ import annotations
 
