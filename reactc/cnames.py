@@ -63,16 +63,6 @@ def prefix_of(controller: str) -> str:
     return prefix + "_" if prefix.lower() in _PREFIX_TAKEN else prefix
 
 
-# Controller names the checker refuses (upper-cased): the generated code keeps its own
-# names under RC_/rc_, and the runtime its API, macros and headers under RT_/rt_/REACTC_.
-RESERVED_PREFIXES = ("RC", "RT", "REACTC")
-
-
-def reserved_controller_name(name: str) -> bool:
-    up = name.upper()
-    return any(up == p or up.startswith(p + "_") for p in RESERVED_PREFIXES)
-
-
 # C99 5.2.4.1: a string literal of up to 4095 characters is portable; gcc and clang say
 # so under -Wpedantic (-Woverlength-strings), and concatenating literals does not help.
 C_STRING_MAX = 4095

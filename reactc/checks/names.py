@@ -8,13 +8,23 @@ import difflib
 from typing import Iterable, Iterator
 
 from .. import ast as A
-from ..cnames import reserved_controller_name
 from ..diagnostics import Diagnostics, Note
 from .model import BUILTIN_FUNCS, BUILTIN_VALUES, BUILTINS, Model, Symbol
 from .walk import subexprs
 
 _KIND_OF = {A.Const: "const", A.Param: "param", A.Effector: "effector", A.Receptor: "receptor",
             A.Memory: "memory", A.Virtual: "virtual"}
+
+# Controller names the checker refuses (upper-cased), since the controller name is the
+# prefix of the generated API and file names: the generated code keeps its own
+# names under RC_/rc_, and the runtime its API, macros and headers under RT_/rt_/REACTC_.
+RESERVED_PREFIXES = ("RC", "RT", "REACTC")
+
+
+def reserved_controller_name(name: str) -> bool:
+    up = name.upper()
+    return any(up == p or up.startswith(p + "_") for p in RESERVED_PREFIXES)
+
 
 # Where an expression stands, and which kinds of name it may use there.
 CONTEXTS: dict[str, tuple[set[str], str]] = {

@@ -21,7 +21,8 @@ from hypothesis import strategies as st
 from reactc import interp
 from reactc.build import runtime_build_dir
 from reactc.checks.model import BUILTINS
-from reactc.cnames import mangle, prefix_of, reserved_controller_name
+from reactc.checks.names import reserved_controller_name
+from reactc.cnames import mangle, prefix_of
 from reactc.diagnostics import render_all
 from reactc.driver import front_end
 from reactc.emit import render, write_atomically
