@@ -168,12 +168,17 @@ def make_comment(text: str) -> str:
     return _shown(text, 160).rstrip("\\")
 
 
+# What a Makefile variable's value may hold, since the generated recipes pass it to the
+# shell unquoted (`-C $(RC_RUNTIME)`): nothing make or the shell would read as syntax.
+_MAKE_SAFE = re.compile(r"[\w/.+@%:,=-]*")
+
+
 def make_value(text: str) -> str:
-    """A path or word as the value of a Makefile variable: `$` doubled (no expansion), `#`
-    escaped (no comment; make halves the backslashes before a `#`, so those are doubled).
-    A line break, a NUL, a trailing backslash (a continuation), leading whitespace (make
-    drops it) or a byte that is not text cannot be written; the caller refuses the path."""
-    if (any(c in text for c in "\n\r\0") or text.endswith("\\") or text[:1].isspace()
-            or any(0xD800 <= ord(c) < 0xE000 for c in text)):
-        raise ValueError(f"this path cannot go into a Makefile: {text!r}")
-    return re.sub(r"(\\*)#", lambda m: m.group(1) * 2 + "\\#", text.replace("$", "$$"))
+    """A path as the value of a Makefile variable that recipes give to the shell: letters
+    and digits (any script), `_ / . + @ % : , = -`. Anything else (whitespace, `$`, `#`,
+    quotes, `;`, a backslash, a line break ...) would be make or shell syntax: ValueError,
+    and the caller refuses the path with a usage error."""
+    if not _MAKE_SAFE.fullmatch(text) or text.startswith("-"):
+        raise ValueError(f"this path cannot be written into the generated Makefile (only letters, "
+                         f"digits and _ / . + @ % : , = - are): {text!r}")
+    return text

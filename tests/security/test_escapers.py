@@ -136,10 +136,11 @@ def run_make(makefile: str, tmp: Path) -> str:
 
 @SETTINGS
 @given(batch=batches)
-@example(batch=SPECIAL[:7] + ["$(shell touch PWNED)", "x\n$(shell touch PWNED)", "x\nall:\n\ttouch PWNED"])
+@example(batch=SPECIAL[:7] + ["$(shell touch PWNED)", "x\n$(shell touch PWNED)", "x\nall:\n\ttouch PWNED",
+                              "/opt/x;touch PWNED", "`touch PWNED`", "/usr/lib/reactc-0.1/runtime", "/tmp/ü/a@b+c"])
 def test_make_comment_and_value(batch: list[str], tmp_path: Path) -> None:
     """A comment line never becomes more than a comment; a variable holds its value exactly
-    (or make_value refuses it) and expands to nothing else."""
+    (or make_value refuses it), in make and in a recipe's shell, and runs nothing."""
     lines, values = [], []
     for i, t in enumerate(batch):
         lines.append(f"# from {make_comment(t)}\n")
@@ -149,8 +150,10 @@ def test_make_comment_and_value(batch: list[str], tmp_path: Path) -> None:
             continue
         lines.append(f"V{i} ?= {v}\n")
         values.append(i)
-    body = "".join(lines) + ".PHONY: all\nall:\n\t@:\n" + "".join(f"$(info [$(V{i})])\n" for i in values)
+    recipe = "".join(f"\t@printf '[%s]\\n' $(V{i})\n" for i in values) or "\t@:\n"
+    body = "".join(lines) + ".PHONY: all\nall:\n" + recipe + "".join(f"$(info [$(V{i})])\n" for i in values)
     out = run_make(body, tmp_path)
-    assert out.split("\n")[:-1] == [f"[{batch[i]}]" for i in values]
+    shown = [f"[{batch[i]}]" for i in values]
+    assert out.split("\n")[:-1] == shown + shown  # as make reads it, then as the shell does
     for t in batch:
         assert "\n" not in make_comment(t) and not make_comment(t).endswith("\\")

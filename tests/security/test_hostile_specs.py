@@ -115,3 +115,18 @@ def test_texts_longer_than_a_c99_literal(runtime_build: Path, tmp_path: Path) ->
     ran = subprocess.run([str(tmp_path / "out" / "long_texts"), "--backend", "replay", "--input", str(replay),
                           "--report", str(report)], capture_output=True, text=True, timeout=60)
     assert message in report.read_text(encoding="utf-8") or message in ran.stderr, ran.stderr
+
+
+@pytest.mark.parametrize("build_dir", ["/tmp/x;touch PWNED", "/tmp/a b", "/tmp/$(shell touch PWNED)", "/tmp/`id`"])
+def test_a_runtime_path_the_shell_would_read_is_refused(build_dir: str, tmp_path: Path,
+                                                        monkeypatch: pytest.MonkeyPatch) -> None:
+    """The Makefile's recipes pass RC_BUILD to the shell unquoted: such a path is refused
+    (a usage error, exit 2, from `reactc build`) rather than written."""
+    import reactc.build as build
+    from reactc.driver import UsageError, front_end
+
+    spec = tmp_path / "plain.react"
+    spec.write_text(PLAIN)
+    monkeypatch.setattr(build, "runtime_build_dir", lambda: Path(build_dir))
+    with pytest.raises(UsageError, match="cannot be written into the generated Makefile"):
+        build.render_files(front_end(str(spec)))
