@@ -15,7 +15,8 @@ from .checks.model import Model
 from .checks.walk import names_in, subexprs
 from .classify import classifier
 from .cexpr import CExpr, const_macro, strip_parens
-from .cnames import CTYPE, Places, c_comment, c_string, make_comment, mangle
+from .cnames import (CTYPE, Places, c_char_array, c_comment, c_string, fits_one_literal, make_comment, mangle,
+                     prefix_of)
 from .expr.consteval import evaluate
 from .expr.literals import c_literal, c_real
 from .expr.pyexpr import PyExpr
@@ -42,8 +43,10 @@ class _Lowerer:
         self.places = Places(model)
         self.helpers: set[str] = set()
         spec = model.spec
-        prefix = mangle(spec.name)
+        prefix = prefix_of(spec.name)
         base = os.path.basename(source_path)
+        # #line takes one string literal: the path was opened, so it is under PATH_MAX
+        # (4096 with its NUL) and c_string's bytes are the path's, within C99's 4095.
         self.out = ir.Controller(
             name=spec.name, prefix=prefix, upper=prefix.upper(),
             source_file=c_string(source_path)[1:-1], source_comment=c_comment(base),
@@ -51,6 +54,16 @@ class _Lowerer:
             period=model.period_seconds, period_c=c_real(model.period_seconds),
             version=__version__, name_c=c_string(spec.name), line_directives=line_directives)
         self.reaction_ids: dict[tuple[str, str], int] = {}
+        self._messages: list[str] = []  # halt error messages, as out.messages numbers them
+
+    def c_text(self, text: str, where: list[tuple[str, str]]) -> str:
+        """Spec text as a C expression of type const char *: a string literal, or, when it is
+        too long for one, a static array declared in `where` (long_texts_c or _main)."""
+        if fits_one_literal(text):
+            return c_string(text)
+        name = f"rc_text_{len(self.out.long_texts_c) + len(self.out.long_texts_main)}"
+        where.append((name, c_char_array(text)))
+        return name
 
     # ---- expressions ------------------------------------------------------------
     def src(self, node: A.Node) -> str:
@@ -63,6 +76,12 @@ class _Lowerer:
         py = PyExpr(self.m.kind, lambda x: self._py_name(x, local), lambda n: f"PREV[{n!r}]").expr(e)
         names = frozenset(n.name if isinstance(n, A.Name) else n.base for n in names_in(e))
         return ir.Expr(c, py, self.src(e), names)
+
+    def condition(self, e: A.Expr) -> ir.Expr:
+        """e as the condition of an `if`: its outer parentheses dropped (clang's
+        -Wparentheses-equality refuses `if ((a == b))`)."""
+        x = self.expr(e)
+        return ir.Expr(strip_parens(x.c), x.py, x.src, x.names)
 
     def _py_name(self, x: A.Expr, local: dict[str, str]) -> str:
         if isinstance(x, A.Field):
@@ -125,12 +144,14 @@ class _Lowerer:
             channel = r.channel or r.name
             out.receptors.append(ir.Receptor(
                 r.name, field, channel, ty.kind, CTYPE[ty.kind], lo, hi, lo_v, hi_v,
-                r.name in edge_names, r.span.line, read, c_string(channel), c_comment(channel), c_string(r.name)))
+                r.name in edge_names, r.span.line, read, self.c_text(channel, self.out.long_texts_main),
+                c_comment(channel), c_string(r.name)))
         for e in spec.effectors:
             comps = tuple(ir.Component(c.name, mangle(c.name), c_string(c.name)) for c in e.components)
             channel = e.channel or e.name
             out.effectors.append(ir.Effector(e.name, mangle(e.name), channel, comps, e.span.line,
-                                             c_string(channel), c_comment(channel), c_string(e.name)))
+                                             self.c_text(channel, self.out.long_texts_main), c_comment(channel),
+                                             c_string(e.name)))
         for mem in spec.memories:
             ty = m.symbols[mem.name].ty
             assert ty is not None
@@ -152,7 +173,7 @@ class _Lowerer:
             by_name[v.name] = val
         out.virtual_columns = [by_name[v.name] for v in spec.virtuals]
         for h in spec.handlers:
-            out.handlers.append(ir.Handler(self.expr(h.event), tuple(self.assign(s) for s in h.body),
+            out.handlers.append(ir.Handler(self.condition(h.event), tuple(self.assign(s) for s in h.body),
                                            h.span.line))
 
     def _helper(self, text: str, name: str) -> str:
@@ -190,10 +211,10 @@ class _Lowerer:
         if h.kind == "ok":
             return ir.Outcome("halt_ok", f"rc_halt(s, {up}_HALT_OK, 0);")
         msg = h.message if h.message is not None else "halted with an error"
-        literal = c_string(msg)
-        if literal not in self.out.messages:
-            self.out.messages.append(literal)
-        code = self.out.messages.index(literal) + 1
+        if msg not in self._messages:
+            self._messages.append(msg)
+            self.out.messages.append(self.c_text(msg, self.out.long_texts_c))
+        code = self._messages.index(msg) + 1
         return ir.Outcome("halt_error", f"rc_halt(s, {up}_HALT_ERROR, {code});", message=msg, code=code)
 
     def task_enum(self, index: int) -> str:
@@ -224,7 +245,7 @@ class _Lowerer:
                     f"RC_R{rid}_{mangle(r.name)}", c_string(r.name)))
             part = self.partition(ti, t, t.partition) if t.partition is not None else None
             self.out.tasks.append(ir.Task(
-                ti, t.name, self.task_enum(ti), self.expr(t.until) if t.until is not None else None, part,
+                ti, t.name, self.task_enum(ti), self.condition(t.until) if t.until is not None else None, part,
                 self.reaction_ids[(t.name, main.name)], tuple(rids), task_next, t.span.line,
                 c_string(t.name)))
 
@@ -232,7 +253,7 @@ class _Lowerer:
         local: dict[str, str] = {}
         var = var_c = None
         if item.var is not None:
-            var, var_c = item.var.name, f"l_{item.var.name}"
+            var, var_c = item.var.name, f"rc_l_{mangle(item.var.name)}"
             local[var] = var_c
         count = count_const = None
         if item.count is not None:
@@ -265,7 +286,8 @@ class _Lowerer:
                             self.fault_checks(part), part.span.line)
 
     def subspace(self, task: A.Task, rule: A.Subspace, i: int, name: str, enum: str, empty: bool) -> ir.Subspace:
-        kw = dict(id=i, name=name, enum=enum, pred=self.expr(rule.pred) if rule.pred is not None else None,
+        pred = self.expr(rule.pred) if rule.pred is not None else None
+        kw = dict(id=i, name=name, enum=enum, pred=pred, cond_c=strip_parens(pred.c) if pred else "",
                   line=rule.span.line, src=self.src(rule), empty=empty, name_c=c_string(name))
         target = rule.target
         if target.is_continue:

@@ -12,6 +12,10 @@
 {% for k in c.consts %}
 #define {{ k.macro }} {{ k.c }} /* const {{ k.name }} */
 {% endfor %}
+{% for name, init in c.long_texts_c %}
+/* A halt message longer than one C99 string literal may be (4095 bytes). */
+static const char {{ name }}[] = {{ init }};
+{% endfor %}
 
 enum { /* tasks */
 {% for t in c.tasks %}
@@ -343,7 +347,7 @@ static int rc_classify_{{ t.id }}({{ c.prefix }}_state *s)
 {{ m.tree(p.classifier.tree, "    ", p.subspaces) }}
 {% else %}
 {% for j in p.classifier.chain %}
-{{ m.line(c, p.subspaces[j].line) }}    if ({{ p.subspaces[j].pred.c }})
+{{ m.line(c, p.subspaces[j].line) }}    if ({{ p.subspaces[j].cond_c }})
         return {{ p.subspaces[j].enum }};
 {% endfor %}
 {{ m.restore(c) }}{% if p.classifier.otherwise is not none %}

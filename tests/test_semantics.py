@@ -35,7 +35,7 @@ import pytest
 
 from reactc import interp
 from reactc.build import compile_to, make
-from reactc.cnames import mangle
+from reactc.cnames import prefix_of
 from reactc.driver import front_end
 from reactc.lower import lower
 
@@ -143,7 +143,7 @@ def _build(case: Case, root: Path) -> Built:
     src, diags, model = fe.source, fe.diags, fe.model
     assert model is not None, f"{case.name}: the spec does not check:\n{[str(x) for x in diags.items]}"
     compile_to(fe, d / "out")
-    binary = make(d / "out", mangle(model.spec.name), (f"CFLAGS={CFLAGS}",))
+    binary = make(d / "out", prefix_of(model.spec.name), (f"CFLAGS={CFLAGS}",))
     inp = d / "input.csv"
     with inp.open("w") as f:
         f.write(",".join(["t"] + case.inputs) + "\n")

@@ -61,9 +61,9 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
     }
     case 2: { /* atomic steps 5 as i */
         const int64_t count = 5;
-        const int64_t l_i = (int64_t)pos->k + 1; /* i */
+        const int64_t rc_l_i = (int64_t)pos->k + 1; /* i */
 #line 23 "spec.react"
-        s->e.ram = s->p.depth + ((double)l_i * 0.001);
+        s->e.ram = s->p.depth + ((double)rc_l_i * 0.001);
 #line 68 "press.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 3;
@@ -230,7 +230,7 @@ enum { /* the subspaces of task work */
 static int rc_classify_0(press_state *s)
 {
 #line 17 "spec.react"
-    if ((!s->r.guard_open))
+    if (!s->r.guard_open)
         return RC_S0_safe;
 #line 18 "spec.react"
     if (s->r.guard_open)
@@ -318,19 +318,19 @@ press_status press_step(press_state *s, const press_inputs *in,
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 12 "spec.react"
-    if ((s->r.part && !s->prev.part)) {
+    if (s->r.part && !s->prev.part) {
 #line 12 "spec.react"
         s->m.t_in = rc_now(s);
     }
 #line 13 "spec.react"
-    if ((s->prev.part && !s->r.part)) {
+    if (s->prev.part && !s->r.part) {
 #line 13 "spec.react"
         s->m.t_out = rc_now(s);
 #line 13 "spec.react"
         s->m.width = (s->m.t_out - s->m.t_in) * 0.1;
     }
 #line 14 "spec.react"
-    if (((s->r.guard_open && !s->prev.guard_open) || (s->prev.guard_open && !s->r.guard_open))) {
+    if ((s->r.guard_open && !s->prev.guard_open) || (s->prev.guard_open && !s->r.guard_open)) {
 #line 14 "spec.react"
         s->m.width = (double)0;
     }
