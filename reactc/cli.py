@@ -157,7 +157,7 @@ def cmd_interp(args: argparse.Namespace) -> int:
     params = _parse_sets(args.set)
     out = io.StringIO() if args.trace else None
     try:
-        code = interp.run(controller, args.input, out, params)
+        code = interp.run(controller, args.input, out, params, summary=sys.stderr)
     except (interp.InputError, interp.ParamError) as e:
         raise UsageError(str(e)) from None
     except OSError as e:

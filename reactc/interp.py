@@ -44,6 +44,9 @@ class Interpreter:
         self.c = c
         self.code: dict[str, object] = {}
         self.reactions = {r.id: r for r in c.reactions}
+        self.causes = {(f.kind, f.index): f for f in c.fault_causes}
+        self.fault_cause: ir.FaultCause | None = None
+        self.fault_value = 0.0
         self.ns: dict[str, object] = runtime(on_fault=self._fault)
         self.ns["DT"] = c.period
         self.reset(initial or {})
@@ -86,7 +89,41 @@ class Interpreter:
     # ---- helpers ---------------------------------------------------------------------
     def _fault(self, reason: str) -> None:
         """An int operation faulted: it gave 0, the step goes on, the period ends in a fault."""
+        self.runtime_fault("division" if "by zero" in reason else "overflow")
+
+    def runtime_fault(self, kind: str, index: int = 0) -> None:
+        """The period ends with status fault; the first run-time fault says why (it outranks
+        a fault reading that a fault rule took care of)."""
+        if not self.arith_fault:
+            self.fault_cause = self.causes[(kind, index)]
         self.arith_fault = True
+
+    def reading_fault(self, kind: str, index: int) -> None:
+        if self.fault_cause is None:
+            self.fault_cause = self.causes[(kind, index)]
+
+    @property
+    def fault_text(self) -> str | None:
+        """What faulted, as the binary says it (with the reading, for a fault reading);
+        None unless halted with status fault."""
+        if self.status != FAULT or self.fault_cause is None:
+            return None
+        if self.fault_cause.kind == "reading":
+            return f"{self.fault_cause.text} (it read {trace_real(self.fault_value)})"
+        return self.fault_cause.text
+
+    def summary(self, ran_out: bool) -> str:
+        """How the run ended, in the binary's words (its stderr)."""
+        name, n = self.c.name, self.cycle
+        lines = []
+        if not ran_out and self.status == HALT_ERROR:
+            lines.append(f"{name}: halt error: {self.message or '(no message)'}")
+        elif not ran_out and self.status == FAULT and self.fault_text is not None:
+            lines.append(f"{name}: fault: {self.fault_text}")
+        what = ("ran out of input or time" if ran_out else
+                {HALT_OK: "halt ok", HALT_ERROR: "halt error", FAULT: "fault"}.get(self.status, "ran out of input or time"))
+        lines.append(f"{name}: {what} after {n} period{'' if n == 1 else 's'} ({n * self.c.period:g} s)")
+        return "\n".join(lines) + "\n"
 
     def eval(self, e: ir.Expr):
         code = self.code.get(e.py)
@@ -149,7 +186,7 @@ class Interpreter:
         if st.kind == "steps":
             count = st.count_const if st.count_const is not None else self.eval(st.count)  # type: ignore[arg-type]
             if count < 1:
-                self.arith_fault = True
+                self.runtime_fault("steps")
                 return False
             self.ns["L"] = pos.k + 1
         for a in st.body:
@@ -198,7 +235,8 @@ class Interpreter:
             self.run_reaction()
             return
         for chk in p.checks:
-            if self.eval(chk):
+            if self.eval(chk.test):
+                self.reading_fault("virtual", chk.virtual)
                 fault = True
         j = -2 if fault else self.classify(p)
         self.trace_sub = _FAULT_SUB if j == -2 else p.subspaces[j].name
@@ -222,22 +260,25 @@ class Interpreter:
     def read(self, raw: dict[str, float]) -> bool:
         """Step 1: the readings, typed; True if any is a fault."""
         fault = False
-        for r in self.c.receptors:
+        for i, r in enumerate(self.c.receptors):
             x = raw[r.channel]
             if r.ty == "bool":
                 value: object = x == 1.0
-                fault |= x not in (0.0, 1.0)
+                bad = x not in (0.0, 1.0)
             elif r.ty == "int":
                 lo = r.lo_value if r.lo_value is not None else -9.0e18
                 hi = r.hi_value if r.hi_value is not None else 9.0e18
-                ok = lo <= x <= hi and x == math.floor(x)
-                value = int(x) if ok else 0
-                fault |= not ok
+                bad = not (lo <= x <= hi and x == math.floor(x))
+                value = 0 if bad else int(x)
             else:
                 lo = r.lo_value if r.lo_value is not None else -math.inf
                 hi = r.hi_value if r.hi_value is not None else math.inf
-                fault |= not (lo <= x <= hi)
+                bad = not (lo <= x <= hi)
                 value = x
+            if bad and self.fault_cause is None:
+                self.reading_fault("reading", i)
+                self.fault_value = x
+            fault |= bad
             self.R[r.name] = value
         return fault
 
@@ -246,6 +287,7 @@ class Interpreter:
             return self.status
         self.ns["T"] = self.cycle * self.c.period
         before = dict(self.E)
+        self.fault_cause = None
         self.trace_task, self.trace_sub, self.trace_reaction, self.trace_step = self.task_id, None, None, 0
         fault = self.read(raw)
         if self.first:
@@ -264,10 +306,10 @@ class Interpreter:
             self.trace_task = self.task_id
         if self.status == RUNNING:
             self.task_period(fault)
-        for col, value in self.E.items():  # an infinite or NaN effector: it keeps its last value
+        for i, (col, value) in enumerate(self.E.items()):  # an infinite or NaN effector keeps its last value
             if not math.isfinite(value):
                 self.E[col] = before[col]
-                self.arith_fault = True
+                self.runtime_fault("effector", i)
         if self.arith_fault:
             self.halt(FAULT)
         for r in self.c.edge_receptors:
@@ -293,16 +335,26 @@ class Interpreter:
 
 
 def run(c: ir.Controller, input_path: str | Path, trace: IO[str] | None,
-        params: dict[str, float] | None = None) -> int:
+        params: dict[str, float] | None = None, summary: IO[str] | None = None) -> int:
     """Run against a replay input, writing the trace; returns the binary's exit code.
     `params` holds --set values: params by name, and init.COLUMN for an effector's value
-    before the first period (as the replay backend takes them)."""
+    before the first period (as the replay backend takes them). `summary` gets the lines
+    the binary writes to stderr when the run ends (how it ended, the message)."""
+    interp = Interpreter(c)
+    code = _run(interp, c, input_path, trace, params)
+    if summary is not None:
+        summary.write(interp.summary(code == EXIT_END))
+    return code
+
+
+def _run(interp: "Interpreter", c: ir.Controller, input_path: str | Path, trace: IO[str] | None,
+         params: dict[str, float] | None) -> int:
     params = dict(params or {})
     initial = {k[5:]: params.pop(k) for k in list(params) if k.startswith("init.")}
     unknown = [k for k in initial if k not in c.effector_columns]
     if unknown:
         raise ParamError(f"init.{unknown[0]} names no effector output")
-    interp = Interpreter(c, initial)
+    interp.reset(initial)
     for name, value in params.items():
         interp.set_param(name, value)
     if trace is not None:

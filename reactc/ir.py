@@ -209,11 +209,19 @@ class Classifier:
 
 
 @dataclass(frozen=True)
+class FaultCheck:
+    """A virtual the partition names: NaN or out of its declared range, it is a fault."""
+
+    test: Expr  # true when the virtual's value is a fault
+    virtual: int  # its index in Controller.virtuals (the order they are computed in)
+
+
+@dataclass(frozen=True)
 class Partition:
     subspaces: tuple[Subspace, ...]
     classifier: Classifier
     fault: Subspace  # the `fault -> ...` rule, or one that halts with status fault
-    checks: tuple[Expr, ...]  # virtuals the partition names: NaN or out of range is a fault
+    checks: tuple[FaultCheck, ...]  # virtuals the partition names: NaN or out of range is a fault
     line: int
 
 
@@ -229,6 +237,22 @@ class Task:
     next: Outcome  # what follows the task
     line: int
     name_c: str
+
+
+@dataclass(frozen=True)
+class FaultCause:
+    """Why a controller can halt with status fault: `kind` (reading, virtual, overflow,
+    division, steps, effector), the index of the receptor, virtual (in evaluation order)
+    or effector output it names, and the text both implementations report."""
+
+    code: int  # the C's RC_FAULT_* value
+    kind: str
+    index: int
+    text: str
+    text_c: str
+
+
+FAULT_KINDS = ("reading", "virtual", "overflow", "division", "steps", "effector")
 
 
 @dataclass
@@ -260,6 +284,7 @@ class Controller:
     long_texts_c: list[tuple[str, str]] = field(default_factory=list)
     long_texts_main: list[tuple[str, str]] = field(default_factory=list)
     helpers: frozenset[str] = frozenset()  # the rc_ helper functions the C text calls
+    fault_causes: list[FaultCause] = field(default_factory=list)
     needs_trigger: bool = False  # some subspace or fault rule starts a reaction
     index_ctype: str = "int8_t"  # holds task, reaction and subspace ids, -1 and -2
     item_ctype: str = "uint8_t"  # holds a reaction's step item index

@@ -134,13 +134,14 @@ class _Lowerer:
             assert ty is not None
             lo, hi, lo_v, hi_v = _bounds(ty.lo, ty.hi, ty.kind)
             field = mangle(r.name)
+            index = len(out.receptors)
             if ty.kind == "bool":
-                read = self._helper(f"rc_read_bool(in->{field}, &fault)", "rc_read_bool")
+                read = self._helper(f"rc_read_bool(s, {index}, in->{field})", "rc_read_bool")
             else:
                 big = "9.0e18" if ty.kind == "int" else "HUGE_VAL"
                 lo_c = c_real(lo_v) if lo_v is not None else "-" + big
                 hi_c = c_real(hi_v) if hi_v is not None else big
-                read = self._helper(f"rc_read_{ty.kind}(in->{field}, {lo_c}, {hi_c}, &fault)", f"rc_read_{ty.kind}")
+                read = self._helper(f"rc_read_{ty.kind}(s, {index}, in->{field}, {lo_c}, {hi_c})", f"rc_read_{ty.kind}")
             channel = r.channel or r.name
             out.receptors.append(ir.Receptor(
                 r.name, field, channel, ty.kind, CTYPE[ty.kind], lo, hi, lo_v, hi_v,
@@ -300,7 +301,7 @@ class _Lowerer:
         halt = self.halt(target.halt)  # type: ignore[arg-type]
         return ir.Subspace(target="halt", act_c=halt.c, halts=True, halt=halt, **kw)
 
-    def fault_checks(self, part: A.Partition) -> tuple[ir.Expr, ...]:
+    def fault_checks(self, part: A.Partition) -> tuple[ir.FaultCheck, ...]:
         """Virtuals named by the partition: a NaN or out-of-range value is a fault."""
         named: list[str] = []
         for rule in part.subspaces:
@@ -325,9 +326,28 @@ class _Lowerer:
                 c_parts.append(f"{place.c} < {lo} || {place.c} > {hi}")
                 py_parts.append(f"{key} < {ty.lo!r} or {key} > {ty.hi!r}")
             if c_parts:
-                checks.append(ir.Expr(" || ".join(c_parts), " or ".join(py_parts), c_comment(name),
-                                      frozenset([name])))
+                index = next(i for i, v in enumerate(self.out.virtuals) if v.name == name)
+                checks.append(ir.FaultCheck(ir.Expr(" || ".join(c_parts), " or ".join(py_parts),
+                                                    c_comment(name), frozenset([name])), index))
         return tuple(checks)
+
+
+def _fault_causes(c: ir.Controller, model: Model) -> list[ir.FaultCause]:
+    """Every cause of a fault the controller can meet, with the text that names it."""
+    texts: list[tuple[str, int, str]] = []
+    for i, r in enumerate(c.receptors):
+        ty = model.symbols[r.name].ty
+        texts.append(("reading", i, f"receptor {r.name} read a value outside its declared domain {ty}"))
+    for i, v in enumerate(c.virtuals):
+        ty = model.symbols[v.name].ty
+        texts.append(("virtual", i, f"virtual {v.name} is NaN or outside its declared range {ty}"
+                      if ty is not None and ty.lo is not None else f"virtual {v.name} is NaN"))
+    texts += [("overflow", 0, "an int result outside the 64-bit range"),
+              ("division", 0, "an int division or remainder by zero"),
+              ("steps", 0, "a steps count below 1")]
+    texts += [("effector", i, f"effector {col} would be infinite or NaN")
+              for i, col in enumerate(c.effector_columns)]
+    return [ir.FaultCause(n + 1, kind, index, text, c_string(text)) for n, (kind, index, text) in enumerate(texts)]
 
 
 def _small_types(c: ir.Controller) -> None:
@@ -346,7 +366,14 @@ def lower(model: Model, source_path: str | Path, source_text: str, line_directiv
     lw.declarations()
     lw.tasks()
     _small_types(lw.out)
+    c = lw.out
     if lw.helpers & {"rc_iadd", "rc_isub", "rc_imul", "rc_ineg", "rc_iabs", "rc_idiv", "rc_imod"}:
         lw.helpers.add("rc_ifault")
+    steps_checked = any(st.kind == "steps" and st.count_const is None for r in c.reactions for st in r.steps)
+    if "rc_ifault" in lw.helpers or steps_checked or c.effectors:
+        lw.helpers.add("rc_runtime_fault")
+    if c.receptors or any(t.partition and t.partition.checks for t in c.tasks):
+        lw.helpers.add("rc_reading_fault")
     lw.out.helpers = frozenset(lw.helpers)
+    lw.out.fault_causes = _fault_causes(lw.out, model)
     return lw.out

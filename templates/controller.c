@@ -9,6 +9,33 @@
 #define RC_DT {{ c.period_c }} /* the control period dt, s */
 #define RC_NONE (-1)
 #define RC_FAULT (-2)
+
+enum { /* why a fault: {{ c.prefix }}_fault() names each one */
+{% for f in c.fault_causes %}
+    RC_FAULT_{{ f.kind | upper }}_{{ f.index }} = {{ f.code }}{{ "," if not loop.last }}
+{% endfor %}
+};
+
+{% if "rc_runtime_fault" in c.helpers %}
+
+/* A run-time fault: the period ends with status fault, and this is why (the first one
+ * of the period; it outranks a fault reading that a fault rule took care of). */
+static void rc_runtime_fault({{ c.prefix }}_state *s, int cause)
+{
+    if (!s->fault)
+        s->fault_cause = (uint8_t)cause;
+    s->fault = true;
+}
+{% endif %}
+{% if "rc_reading_fault" in c.helpers %}
+
+/* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
+static void rc_reading_fault({{ c.prefix }}_state *s, int cause)
+{
+    if (s->fault_cause == 0)
+        s->fault_cause = (uint8_t)cause;
+}
+{% endif %}
 {% for k in c.consts %}
 #define {{ k.macro }} {{ k.c }} /* const {{ k.name }} */
 {% endfor %}
@@ -51,9 +78,9 @@ static inline int64_t rc_imax(int64_t a, int64_t b) { return b > a ? b : a; }
 
 /* Int results outside int64, and int division by zero, are faults: the helper flags the
  * fault and gives 0, the step goes on, and the period ends with status fault. */
-static inline int64_t rc_ifault({{ c.prefix }}_state *s)
+static inline int64_t rc_ifault({{ c.prefix }}_state *s, int cause)
 {
-    s->fault = true;
+    rc_runtime_fault(s, cause);
     return 0;
 }
 {% endif %}
@@ -62,7 +89,7 @@ static inline int64_t rc_ifault({{ c.prefix }}_state *s)
 static inline int64_t rc_iadd({{ c.prefix }}_state *s, int64_t a, int64_t b)
 {
     if ((b > 0 && a > INT64_MAX - b) || (b < 0 && a < INT64_MIN - b))
-        return rc_ifault(s);
+        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
     return a + b;
 }
 {% endif %}
@@ -71,7 +98,7 @@ static inline int64_t rc_iadd({{ c.prefix }}_state *s, int64_t a, int64_t b)
 static inline int64_t rc_isub({{ c.prefix }}_state *s, int64_t a, int64_t b)
 {
     if ((b < 0 && a > INT64_MAX + b) || (b > 0 && a < INT64_MIN + b))
-        return rc_ifault(s);
+        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
     return a - b;
 }
 {% endif %}
@@ -81,7 +108,7 @@ static inline int64_t rc_imul({{ c.prefix }}_state *s, int64_t a, int64_t b)
 {
     if (a > 0 ? (b > 0 ? a > INT64_MAX / b : b < INT64_MIN / a)
               : (b > 0 ? a < INT64_MIN / b : (a != 0 && b < INT64_MAX / a)))
-        return rc_ifault(s);
+        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
     return a * b;
 }
 {% endif %}
@@ -90,7 +117,7 @@ static inline int64_t rc_imul({{ c.prefix }}_state *s, int64_t a, int64_t b)
 static inline int64_t rc_ineg({{ c.prefix }}_state *s, int64_t a)
 {
     if (a == INT64_MIN)
-        return rc_ifault(s);
+        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
     return -a;
 }
 {% endif %}
@@ -99,7 +126,7 @@ static inline int64_t rc_ineg({{ c.prefix }}_state *s, int64_t a)
 static inline int64_t rc_iabs({{ c.prefix }}_state *s, int64_t a)
 {
     if (a == INT64_MIN)
-        return rc_ifault(s);
+        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
     return a < 0 ? -a : a;
 }
 {% endif %}
@@ -107,8 +134,10 @@ static inline int64_t rc_iabs({{ c.prefix }}_state *s, int64_t a)
 
 static inline int64_t rc_idiv({{ c.prefix }}_state *s, int64_t a, int64_t b)
 {
-    if (b == 0 || (b == -1 && a == INT64_MIN))
-        return rc_ifault(s);
+    if (b == 0)
+        return rc_ifault(s, RC_FAULT_DIVISION_0);
+    if (b == -1 && a == INT64_MIN)
+        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
     return a / b;
 }
 {% endif %}
@@ -116,8 +145,10 @@ static inline int64_t rc_idiv({{ c.prefix }}_state *s, int64_t a, int64_t b)
 
 static inline int64_t rc_imod({{ c.prefix }}_state *s, int64_t a, int64_t b)
 {
-    if (b == 0 || (b == -1 && a == INT64_MIN))
-        return rc_ifault(s);
+    if (b == 0)
+        return rc_ifault(s, RC_FAULT_DIVISION_0);
+    if (b == -1 && a == INT64_MIN)
+        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
     return a % b;
 }
 {% endif %}
@@ -125,21 +156,21 @@ static inline int64_t rc_imod({{ c.prefix }}_state *s, int64_t a, int64_t b)
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 {% if "rc_read_bool" in c.helpers %}
 
-static inline bool rc_read_bool(double x, bool *fault)
+static inline bool rc_read_bool({{ c.prefix }}_state *s, int receptor, double x)
 {
     if (x == 1.0)
         return true;
     if (x != 0.0)
-        *fault = true;
+        rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
 {% endif %}
 {% if "rc_read_int" in c.helpers %}
 
-static inline int64_t rc_read_int(double x, double lo, double hi, bool *fault)
+static inline int64_t rc_read_int({{ c.prefix }}_state *s, int receptor, double x, double lo, double hi)
 {
     if (!(x >= lo && x <= hi) || x != floor(x)) {
-        *fault = true;
+        rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
         return 0;
     }
     return (int64_t)x;
@@ -147,10 +178,10 @@ static inline int64_t rc_read_int(double x, double lo, double hi, bool *fault)
 {% endif %}
 {% if "rc_read_real" in c.helpers %}
 
-static inline double rc_read_real(double x, double lo, double hi, bool *fault)
+static inline double rc_read_real({{ c.prefix }}_state *s, int receptor, double x, double lo, double hi)
 {
     if (!(x >= lo && x <= hi))
-        *fault = true;
+        rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return x;
 }
 {% endif %}
@@ -169,7 +200,7 @@ static bool {{ r.func }}({{ c.prefix }}_state *s, {{ c.prefix }}_position *pos)
 {% if st.count_const is none %}
         const int64_t count = {{ st.count.c }};
         if (count < 1) { /* a steps count below 1 cannot run */
-            s->fault = true;
+            rc_runtime_fault(s, RC_FAULT_STEPS_0);
             return false;
         }
 {% else %}
@@ -365,8 +396,10 @@ static void rc_task_{{ t.id }}({{ c.prefix }}_state *s, bool fault)
 {% if p %}
     int j = RC_FAULT;
 {% for chk in p.checks %}
-    if ({{ chk.c }}) /* virtual {{ chk.src }} */
+    if ({{ chk.test.c }}) { /* virtual {{ chk.test.src }} */
+        rc_reading_fault(s, RC_FAULT_VIRTUAL_{{ chk.virtual }});
         fault = true;
+    }
 {% endfor %}
     if (!fault)
         j = rc_classify_{{ t.id }}(s);
@@ -454,7 +487,7 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
 {{ c.prefix }}_status {{ c.prefix }}_step({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in,
     {{ c.prefix }}_outputs *out)
 {
-    bool fault = false;
+    bool fault;
     {{ c.prefix }}_outputs before;
     if (s->status != {{ c.upper }}_RUNNING) {
         *out = s->e;
@@ -465,6 +498,7 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
     s->trace_step = 0;
+    s->fault_cause = 0;
 
     /* 1. read every receptor */
 {% for r in c.receptors %}
@@ -473,6 +507,7 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
 {% if not c.receptors %}
     (void)in;
 {% endif %}
+    fault = s->fault_cause != 0; /* a fault reading */
 {% if c.edge_receptors %}
     if (s->cycle == 0) { /* no edge fires in the first period */
 {% for r in c.edge_receptors %}
@@ -517,14 +552,11 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-{% for e in c.effectors %}
-{% for k in e.components or [none] %}
-{% set place = e.field ~ "." ~ k.field if k else e.field %}
-    if (!isfinite(s->e.{{ place }})) {
-        s->e.{{ place }} = before.{{ place }};
-        s->fault = true;
+{% for col in outputs %}
+    if (!isfinite(s->e.{{ col.c }})) {
+        s->e.{{ col.c }} = before.{{ col.c }};
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_{{ loop.index0 }});
     }
-{% endfor %}
 {% endfor %}
     if (s->fault)
         rc_halt(s, {{ c.upper }}_FAULT, 0);
@@ -547,6 +579,32 @@ const char *{{ c.prefix }}_message(const {{ c.prefix }}_state *s)
     default:
         return NULL;
     }
+}
+
+const char *{{ c.prefix }}_fault(const {{ c.prefix }}_state *s)
+{
+    if (s->status != {{ c.upper }}_FAULT)
+        return NULL;
+    switch (s->fault_cause) {
+{% for f in c.fault_causes %}
+    case RC_FAULT_{{ f.kind | upper }}_{{ f.index }}:
+        return {{ f.text_c }};
+{% endfor %}
+    default:
+        return NULL;
+    }
+}
+
+int {{ c.prefix }}_fault_receptor(const {{ c.prefix }}_state *s)
+{
+{% if c.receptors %}
+    if (s->status == {{ c.upper }}_FAULT && s->fault_cause >= RC_FAULT_READING_0
+        && s->fault_cause < RC_FAULT_READING_0 + {{ c.receptors | length }})
+        return s->fault_cause - RC_FAULT_READING_0;
+{% else %}
+    (void)s; /* no receptors */
+{% endif %}
+    return -1;
 }
 
 const char *{{ c.prefix }}_task_name(int task)

@@ -75,7 +75,8 @@ typedef struct {{ c.prefix }}_state {
     {{ c.index_ctype }} trace_reaction; /* reaction that executed a step, -1 none */
     uint8_t status;  /* a {{ c.prefix }}_status */
     uint8_t halt;    /* which halt error message, 0 none */
-    bool fault;      /* a run-time fault (division by zero, bad step count) */
+    bool fault;      /* a run-time fault this period (int overflow, division by zero, ...) */
+    uint8_t fault_cause; /* why this period faults ({{ c.prefix }}_fault names it), 0 none */
     struct { /* receptor readings of this period */
 {{ m.struct_fields(c.receptors, "unused_") }}    } r;
     struct { /* readings of the previous period, for rise() and fall() */
@@ -91,6 +92,13 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
 /* Run one control period. After a halt, returns the same status and changes nothing. */
 {{ c.prefix }}_status {{ c.prefix }}_step({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in,
     {{ c.prefix }}_outputs *out);
+
+/* After a halt with status fault, what faulted (a receptor and its domain, an int
+ * overflow, ...); NULL otherwise. */
+const char *{{ c.prefix }}_fault(const {{ c.prefix }}_state *s);
+
+/* After a halt on a fault reading, the receptor's index in {{ c.prefix }}_inputs order; else -1. */
+int {{ c.prefix }}_fault_receptor(const {{ c.prefix }}_state *s);
 
 /* The message of a halt error, or NULL. */
 const char *{{ c.prefix }}_message(const {{ c.prefix }}_state *s);

@@ -7,6 +7,9 @@
 #include "rt.h"
 #include "rt_replay.h"
 #include "rt_sim.h"
+#include "rt_value.h"
+
+#include <stdio.h>
 
 #include <stddef.h>
 
@@ -53,10 +56,31 @@ static int rc_ctl_set_param(void *state, size_t index, double value)
 {% endif %}
 }
 
+/* One controller instance, and the text of its fault message (the state comes first, so a
+ * pointer to the instance is a pointer to the state). */
+typedef struct rc_instance {
+    {{ c.prefix }}_state s;
+    char message[RT_MESSAGE_MAX];
+} rc_instance;
+
+/* Why the controller halted with status fault, with the reading that did it. */
+static const char *rc_fault_message(rc_instance *self, const double *inputs)
+{
+    const char *what = {{ c.prefix }}_fault(&self->s);
+    int receptor = {{ c.prefix }}_fault_receptor(&self->s);
+    char value[RT_VALUE_TEXT_MAX];
+    if (what == NULL || receptor < 0)
+        return what;
+    rt_value_format_real(value, inputs[receptor]);
+    snprintf(self->message, sizeof self->message, "%s (it read %s)", what, value);
+    return self->message;
+}
+
 static rt_status_t rc_ctl_step(void *state, const double *inputs, double *outputs, double *virtuals,
                             rt_step_info_t *info)
 {
-    {{ c.prefix }}_state *s = ({{ c.prefix }}_state *)state;
+    rc_instance *self = (rc_instance *)state;
+    {{ c.prefix }}_state *s = &self->s;
     {{ c.prefix }}_inputs in;
     {{ c.prefix }}_outputs out;
     {{ c.prefix }}_status status;
@@ -84,7 +108,7 @@ static rt_status_t rc_ctl_step(void *state, const double *inputs, double *output
     info->subspace = {{ c.prefix }}_subspace_name(s->trace_task, s->trace_subspace);
     info->reaction = {{ c.prefix }}_reaction_name(s->trace_reaction);
     info->step = (long)s->trace_step;
-    info->message = {{ c.prefix }}_message(s);
+    info->message = status == {{ c.upper }}_FAULT ? rc_fault_message(self, inputs) : {{ c.prefix }}_message(s);
     switch (status) {
     case {{ c.upper }}_HALT_OK:
         return RT_HALT_OK;
@@ -133,7 +157,7 @@ int main(int argc, char **argv)
     };
     static const rt_backend_ops_t *const backends[] = {&rt_backend_sim, &rt_backend_replay RC_EXTRA_BACKENDS};
     rt_controller_t ctl;
-    {{ c.prefix }}_state state;
+    rc_instance state;
 
     ctl.name = {{ c.name_c }};
     ctl.period = {{ c.period_c }};

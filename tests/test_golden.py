@@ -109,8 +109,8 @@ def test_line_directives_name_the_spec_as_given() -> None:
 def test_names_and_text_survive() -> None:
     """Keywords, macros and runtime symbols are mangled; hostile text is escaped."""
     c = _golden_c("names_text")
-    h = (GOLDEN / "names_text" / "signed_.h").read_text()
-    assert "signed__status signed__step(signed__state *s, const signed__inputs *in," in h
+    h = (GOLDEN / "names_text" / "rt_.h").read_text()
+    assert "rt__status rt__step(rt__state *s, const rt__inputs *in," in h
     for field in ("int_", "double_", "s_", "time__", "K_tol", "RC_K_tol_", "RC_DT_", "INT64_MIN_", "in_",
                   "main__", "char_"):
         assert re.search(rf"\b{field};", h), field

@@ -63,6 +63,9 @@ typedef struct rt_param_desc {
     double default_value;
 } rt_param_desc_t;
 
+/* Longest message (halt error or fault) a controller reports, with its NUL. */
+#define RT_MESSAGE_MAX 512
+
 /* What the controller says about the period it just ran (one trace row). */
 typedef struct rt_step_info {
     const char *task;      /* current task name */

@@ -9,6 +9,35 @@
 #define RC_NONE (-1)
 #define RC_FAULT (-2)
 
+enum { /* why a fault: sorter_fault() names each one */
+    RC_FAULT_READING_0 = 1,
+    RC_FAULT_READING_1 = 2,
+    RC_FAULT_READING_2 = 3,
+    RC_FAULT_VIRTUAL_0 = 4,
+    RC_FAULT_OVERFLOW_0 = 5,
+    RC_FAULT_DIVISION_0 = 6,
+    RC_FAULT_STEPS_0 = 7,
+    RC_FAULT_EFFECTOR_0 = 8,
+    RC_FAULT_EFFECTOR_1 = 9
+};
+
+
+/* A run-time fault: the period ends with status fault, and this is why (the first one
+ * of the period; it outranks a fault reading that a fault rule took care of). */
+static void rc_runtime_fault(sorter_state *s, int cause)
+{
+    if (!s->fault)
+        s->fault_cause = (uint8_t)cause;
+    s->fault = true;
+}
+
+/* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
+static void rc_reading_fault(sorter_state *s, int cause)
+{
+    if (s->fault_cause == 0)
+        s->fault_cause = (uint8_t)cause;
+}
+
 enum { /* tasks */
     RC_TASK_SORT_0 = 0 /* sort */
 };
@@ -24,12 +53,12 @@ enum { /* reactions */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
-static inline bool rc_read_bool(double x, bool *fault)
+static inline bool rc_read_bool(sorter_state *s, int receptor, double x)
 {
     if (x == 1.0)
         return true;
     if (x != 0.0)
-        *fault = true;
+        rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
 
@@ -44,7 +73,7 @@ static bool rc_r0_run(sorter_state *s, sorter_position *pos)
         const int64_t count = 500;
 #line 18 "spec.react"
         s->e.belt += s->p.speed * RC_DT;
-#line 48 "sorter.c"
+#line 77 "sorter.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -73,14 +102,14 @@ static bool rc_r1_push_left(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 19 "spec.react"
         s->e.flap = (double)(-1);
-#line 77 "sorter.c"
+#line 106 "sorter.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 19 "spec.react"
         s->e.flap = (double)0;
-#line 84 "sorter.c"
+#line 113 "sorter.c"
         pos->item = 2;
         break;
     }
@@ -106,14 +135,14 @@ static bool rc_r2_push_right(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 20 "spec.react"
         s->e.flap = (double)1;
-#line 110 "sorter.c"
+#line 139 "sorter.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 20 "spec.react"
         s->e.flap = (double)0;
-#line 117 "sorter.c"
+#line 146 "sorter.c"
         pos->item = 2;
         break;
     }
@@ -139,7 +168,7 @@ static bool rc_r3_stop(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 21 "spec.react"
         s->e.belt = s->e.belt;
-#line 143 "sorter.c"
+#line 172 "sorter.c"
         pos->item = 1;
         break;
     }
@@ -357,7 +386,7 @@ int sorter_set_param(sorter_state *s, const char *name, double value)
 sorter_status sorter_step(sorter_state *s, const sorter_inputs *in,
     sorter_outputs *out)
 {
-    bool fault = false;
+    bool fault;
     sorter_outputs before;
     if (s->status != SORTER_RUNNING) {
         *out = s->e;
@@ -368,16 +397,18 @@ sorter_status sorter_step(sorter_state *s, const sorter_inputs *in,
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
     s->trace_step = 0;
+    s->fault_cause = 0;
 
     /* 1. read every receptor */
-    s->r.a = rc_read_bool(in->a, &fault);
-    s->r.b = rc_read_bool(in->b, &fault);
-    s->r.c = rc_read_bool(in->c, &fault);
+    s->r.a = rc_read_bool(s, 0, in->a);
+    s->r.b = rc_read_bool(s, 1, in->b);
+    s->r.c = rc_read_bool(s, 2, in->c);
+    fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.v = (((int64_t)s->r.a << 2) | ((int64_t)s->r.b << 1) | (int64_t)s->r.c);
-#line 381 "sorter.c"
+#line 412 "sorter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -398,11 +429,11 @@ sorter_status sorter_step(sorter_state *s, const sorter_inputs *in,
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
     if (!isfinite(s->e.belt)) {
         s->e.belt = before.belt;
-        s->fault = true;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
     }
     if (!isfinite(s->e.flap)) {
         s->e.flap = before.flap;
-        s->fault = true;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_1);
     }
     if (s->fault)
         rc_halt(s, SORTER_FAULT, 0);
@@ -420,6 +451,42 @@ const char *sorter_message(const sorter_state *s)
     default:
         return NULL;
     }
+}
+
+const char *sorter_fault(const sorter_state *s)
+{
+    if (s->status != SORTER_FAULT)
+        return NULL;
+    switch (s->fault_cause) {
+    case RC_FAULT_READING_0:
+        return "receptor a read a value outside its declared domain bool";
+    case RC_FAULT_READING_1:
+        return "receptor b read a value outside its declared domain bool";
+    case RC_FAULT_READING_2:
+        return "receptor c read a value outside its declared domain bool";
+    case RC_FAULT_VIRTUAL_0:
+        return "virtual v is NaN or outside its declared range int [0 .. 7]";
+    case RC_FAULT_OVERFLOW_0:
+        return "an int result outside the 64-bit range";
+    case RC_FAULT_DIVISION_0:
+        return "an int division or remainder by zero";
+    case RC_FAULT_STEPS_0:
+        return "a steps count below 1";
+    case RC_FAULT_EFFECTOR_0:
+        return "effector belt would be infinite or NaN";
+    case RC_FAULT_EFFECTOR_1:
+        return "effector flap would be infinite or NaN";
+    default:
+        return NULL;
+    }
+}
+
+int sorter_fault_receptor(const sorter_state *s)
+{
+    if (s->status == SORTER_FAULT && s->fault_cause >= RC_FAULT_READING_0
+        && s->fault_cause < RC_FAULT_READING_0 + 3)
+        return s->fault_cause - RC_FAULT_READING_0;
+    return -1;
 }
 
 const char *sorter_task_name(int task)

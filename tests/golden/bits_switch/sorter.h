@@ -62,7 +62,8 @@ typedef struct sorter_state {
     int8_t trace_reaction; /* reaction that executed a step, -1 none */
     uint8_t status;  /* a sorter_status */
     uint8_t halt;    /* which halt error message, 0 none */
-    bool fault;      /* a run-time fault (division by zero, bad step count) */
+    bool fault;      /* a run-time fault this period (int overflow, division by zero, ...) */
+    uint8_t fault_cause; /* why this period faults (sorter_fault names it), 0 none */
     struct { /* receptor readings of this period */
         bool a;
         bool b;
@@ -82,6 +83,13 @@ int sorter_set_param(sorter_state *s, const char *name, double value);
 /* Run one control period. After a halt, returns the same status and changes nothing. */
 sorter_status sorter_step(sorter_state *s, const sorter_inputs *in,
     sorter_outputs *out);
+
+/* After a halt with status fault, what faulted (a receptor and its domain, an int
+ * overflow, ...); NULL otherwise. */
+const char *sorter_fault(const sorter_state *s);
+
+/* After a halt on a fault reading, the receptor's index in sorter_inputs order; else -1. */
+int sorter_fault_receptor(const sorter_state *s);
 
 /* The message of a halt error, or NULL. */
 const char *sorter_message(const sorter_state *s);

@@ -8,6 +8,43 @@
 #define RC_DT 0.002 /* the control period dt, s */
 #define RC_NONE (-1)
 #define RC_FAULT (-2)
+
+enum { /* why a fault: conveyor_grasp_fault() names each one */
+    RC_FAULT_READING_0 = 1,
+    RC_FAULT_READING_1 = 2,
+    RC_FAULT_READING_2 = 3,
+    RC_FAULT_READING_3 = 4,
+    RC_FAULT_VIRTUAL_0 = 5,
+    RC_FAULT_VIRTUAL_1 = 6,
+    RC_FAULT_OVERFLOW_0 = 7,
+    RC_FAULT_DIVISION_0 = 8,
+    RC_FAULT_STEPS_0 = 9,
+    RC_FAULT_EFFECTOR_0 = 10,
+    RC_FAULT_EFFECTOR_1 = 11,
+    RC_FAULT_EFFECTOR_2 = 12,
+    RC_FAULT_EFFECTOR_3 = 13,
+    RC_FAULT_EFFECTOR_4 = 14,
+    RC_FAULT_EFFECTOR_5 = 15,
+    RC_FAULT_EFFECTOR_6 = 16,
+    RC_FAULT_EFFECTOR_7 = 17
+};
+
+
+/* A run-time fault: the period ends with status fault, and this is why (the first one
+ * of the period; it outranks a fault reading that a fault rule took care of). */
+static void rc_runtime_fault(conveyor_grasp_state *s, int cause)
+{
+    if (!s->fault)
+        s->fault_cause = (uint8_t)cause;
+    s->fault = true;
+}
+
+/* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
+static void rc_reading_fault(conveyor_grasp_state *s, int cause)
+{
+    if (s->fault_cause == 0)
+        s->fault_cause = (uint8_t)cause;
+}
 #define RC_K_i_T 60 /* const i_T */
 #define RC_K_tol 1e-06 /* const tol */
 
@@ -35,12 +72,12 @@ static inline double rc_fmax(double a, double b) { return b > a ? b : a; }
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
-static inline bool rc_read_bool(double x, bool *fault)
+static inline bool rc_read_bool(conveyor_grasp_state *s, int receptor, double x)
 {
     if (x == 1.0)
         return true;
     if (x != 0.0)
-        *fault = true;
+        rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
 
@@ -54,7 +91,7 @@ static bool rc_r0_wait(conveyor_grasp_state *s, conveyor_grasp_position *pos)
     case 0: { /* repeat */
 #line 54 "spec.react"
         s->e.conveyor += s->p.w * RC_DT;
-#line 58 "conveyor_grasp.c"
+#line 95 "conveyor_grasp.c"
         break;
     }
     default:
@@ -87,7 +124,7 @@ static bool rc_r1_move(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.z += rc_fmin(rc_fmax(s->p.h_g - s->e.robot.z, (-s->p.v_a) * RC_DT), s->p.v_a * RC_DT);
 #line 69 "spec.react"
         s->e.gripper = s->m.d + s->p.eps;
-#line 91 "conveyor_grasp.c"
+#line 128 "conveyor_grasp.c"
         break;
     }
     default:
@@ -117,7 +154,7 @@ static bool rc_r2_B00(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.x += s->p.w * RC_DT;
 #line 88 "spec.react"
         s->e.robot.y += s->m.d / (double)(RC_K_i_T - 2);
-#line 121 "conveyor_grasp.c"
+#line 158 "conveyor_grasp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -131,14 +168,14 @@ static bool rc_r2_B00(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.x += s->p.w * RC_DT;
 #line 93 "spec.react"
         s->e.gripper = s->m.d;
-#line 135 "conveyor_grasp.c"
+#line 172 "conveyor_grasp.c"
         pos->item = 2;
         break;
     }
     case 2: { /* atomic step */
 #line 95 "spec.react"
         s->e.robot.z += s->p.h_l;
-#line 142 "conveyor_grasp.c"
+#line 179 "conveyor_grasp.c"
         pos->item = 3;
         break;
     }
@@ -165,7 +202,7 @@ static bool rc_r3_B01(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.conveyor += s->p.w * RC_DT;
 #line 99 "spec.react"
         s->e.robot.x += (s->p.delta_fast * s->p.w) * RC_DT;
-#line 169 "conveyor_grasp.c"
+#line 206 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -193,7 +230,7 @@ static bool rc_r4_B10(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.conveyor += s->p.w * RC_DT;
 #line 101 "spec.react"
         s->e.robot.x += (s->p.delta_slow * s->p.w) * RC_DT;
-#line 197 "conveyor_grasp.c"
+#line 234 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -219,7 +256,7 @@ static bool rc_r5_B11(conveyor_grasp_state *s, conveyor_grasp_position *pos)
     case 0: { /* step */
 #line 103 "spec.react"
         s->e.robot.z += s->p.h_l;
-#line 223 "conveyor_grasp.c"
+#line 260 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -487,60 +524,80 @@ void conveyor_grasp_reset(conveyor_grasp_state *s, const conveyor_grasp_outputs 
 int conveyor_grasp_set_param(conveyor_grasp_state *s, const char *name, double value)
 {
     if (strcmp(name, "x_G1") == 0) {
+        if (!(value >= 0.0 && value <= 10.0))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.x_G1 = value;
         return 0;
     }
     if (strcmp(name, "l") == 0) {
+        if (!(value >= 0.01 && value <= 2.0))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.l = value;
         return 0;
     }
     if (strcmp(name, "theta") == 0) {
+        if (!(value >= 0.1 && value <= 1.5))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.theta = value;
         return 0;
     }
     if (strcmp(name, "w") == 0) {
+        if (!(value >= 0.001 && value <= 1.0))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.w = value;
         return 0;
     }
     if (strcmp(name, "h_g") == 0) {
+        if (!(value >= 0.0 && value <= 1.0))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.h_g = value;
         return 0;
     }
     if (strcmp(name, "h_l") == 0) {
+        if (!(value >= 0.0 && value <= 1.0))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.h_l = value;
         return 0;
     }
     if (strcmp(name, "eps") == 0) {
+        if (!(value >= 0.0 && value <= 0.1))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.eps = value;
         return 0;
     }
     if (strcmp(name, "delta_fast") == 0) {
+        if (!(value >= 1.0 && value <= 2.0))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.delta_fast = value;
         return 0;
     }
     if (strcmp(name, "delta_slow") == 0) {
+        if (!(value >= 0.0 && value <= 1.0))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.delta_slow = value;
         return 0;
     }
     if (strcmp(name, "v_a") == 0) {
+        if (!(value >= 0.001 && value <= 2.0))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
         s->p.v_a = value;
@@ -554,21 +611,25 @@ int conveyor_grasp_set_param(conveyor_grasp_state *s, const char *name, double v
 conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyor_grasp_inputs *in,
     conveyor_grasp_outputs *out)
 {
-    bool fault = false;
+    bool fault;
+    conveyor_grasp_outputs before;
     if (s->status != CONVEYOR_GRASP_RUNNING) {
         *out = s->e;
         return (conveyor_grasp_status)s->status;
     }
+    before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
     s->trace_step = 0;
+    s->fault_cause = 0;
 
     /* 1. read every receptor */
-    s->r.G1 = rc_read_bool(in->G1, &fault);
-    s->r.G2 = rc_read_bool(in->G2, &fault);
-    s->r.G3 = rc_read_bool(in->G3, &fault);
-    s->r.G4 = rc_read_bool(in->G4, &fault);
+    s->r.G1 = rc_read_bool(s, 0, in->G1);
+    s->r.G2 = rc_read_bool(s, 1, in->G2);
+    s->r.G3 = rc_read_bool(s, 2, in->G3);
+    s->r.G4 = rc_read_bool(s, 3, in->G4);
+    fault = s->fault_cause != 0; /* a fault reading */
     if (s->cycle == 0) { /* no edge fires in the first period */
         s->prev.G1 = s->r.G1;
         s->prev.G2 = s->r.G2;
@@ -603,14 +664,14 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
     s->v.x_t = ((s->p.x_G1 + (s->p.w * (rc_now(s) - s->m.t_p1))) - (s->m.d / 2.0));
 #line 49 "spec.react"
     s->v.v = (((int64_t)s->r.G3 << 1) | (int64_t)s->r.G4);
-#line 607 "conveyor_grasp.c"
+#line 668 "conveyor_grasp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_MEASURE_0:
 #line 52 "spec.react"
         if (s->m.t_k2 >= 0.0) {
-#line 614 "conveyor_grasp.c"
+#line 675 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -618,7 +679,7 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
     case RC_TASK_APPROACH_1:
 #line 61 "spec.react"
         if (((fabs((s->e.robot.x + (s->p.w * RC_DT)) - s->v.x_t) < RC_K_tol) && (fabs(s->e.robot.y - (s->m.y - (s->m.d / 2.0))) < RC_K_tol)) && (fabs(s->e.robot.z - s->p.h_g) < RC_K_tol)) {
-#line 622 "conveyor_grasp.c"
+#line 683 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -643,11 +704,45 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
             break;
         }
     }
+    /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
+    if (!isfinite(s->e.conveyor)) {
+        s->e.conveyor = before.conveyor;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
+    }
+    if (!isfinite(s->e.robot.x)) {
+        s->e.robot.x = before.robot.x;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_1);
+    }
+    if (!isfinite(s->e.robot.y)) {
+        s->e.robot.y = before.robot.y;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_2);
+    }
+    if (!isfinite(s->e.robot.z)) {
+        s->e.robot.z = before.robot.z;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_3);
+    }
+    if (!isfinite(s->e.robot.a)) {
+        s->e.robot.a = before.robot.a;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_4);
+    }
+    if (!isfinite(s->e.robot.b)) {
+        s->e.robot.b = before.robot.b;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_5);
+    }
+    if (!isfinite(s->e.robot.c)) {
+        s->e.robot.c = before.robot.c;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_6);
+    }
+    if (!isfinite(s->e.gripper)) {
+        s->e.gripper = before.gripper;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_7);
+    }
     if (s->fault)
         rc_halt(s, CONVEYOR_GRASP_FAULT, 0);
     s->prev.G1 = s->r.G1;
     s->prev.G2 = s->r.G2;
-    s->cycle++;
+    if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
+        s->cycle++;
     *out = s->e;
     return (conveyor_grasp_status)s->status;
 }
@@ -660,6 +755,58 @@ const char *conveyor_grasp_message(const conveyor_grasp_state *s)
     default:
         return NULL;
     }
+}
+
+const char *conveyor_grasp_fault(const conveyor_grasp_state *s)
+{
+    if (s->status != CONVEYOR_GRASP_FAULT)
+        return NULL;
+    switch (s->fault_cause) {
+    case RC_FAULT_READING_0:
+        return "receptor G1 read a value outside its declared domain bool";
+    case RC_FAULT_READING_1:
+        return "receptor G2 read a value outside its declared domain bool";
+    case RC_FAULT_READING_2:
+        return "receptor G3 read a value outside its declared domain bool";
+    case RC_FAULT_READING_3:
+        return "receptor G4 read a value outside its declared domain bool";
+    case RC_FAULT_VIRTUAL_0:
+        return "virtual x_t is NaN";
+    case RC_FAULT_VIRTUAL_1:
+        return "virtual v is NaN or outside its declared range int [0 .. 3]";
+    case RC_FAULT_OVERFLOW_0:
+        return "an int result outside the 64-bit range";
+    case RC_FAULT_DIVISION_0:
+        return "an int division or remainder by zero";
+    case RC_FAULT_STEPS_0:
+        return "a steps count below 1";
+    case RC_FAULT_EFFECTOR_0:
+        return "effector conveyor would be infinite or NaN";
+    case RC_FAULT_EFFECTOR_1:
+        return "effector robot.x would be infinite or NaN";
+    case RC_FAULT_EFFECTOR_2:
+        return "effector robot.y would be infinite or NaN";
+    case RC_FAULT_EFFECTOR_3:
+        return "effector robot.z would be infinite or NaN";
+    case RC_FAULT_EFFECTOR_4:
+        return "effector robot.a would be infinite or NaN";
+    case RC_FAULT_EFFECTOR_5:
+        return "effector robot.b would be infinite or NaN";
+    case RC_FAULT_EFFECTOR_6:
+        return "effector robot.c would be infinite or NaN";
+    case RC_FAULT_EFFECTOR_7:
+        return "effector gripper would be infinite or NaN";
+    default:
+        return NULL;
+    }
+}
+
+int conveyor_grasp_fault_receptor(const conveyor_grasp_state *s)
+{
+    if (s->status == CONVEYOR_GRASP_FAULT && s->fault_cause >= RC_FAULT_READING_0
+        && s->fault_cause < RC_FAULT_READING_0 + 4)
+        return s->fault_cause - RC_FAULT_READING_0;
+    return -1;
 }
 
 const char *conveyor_grasp_task_name(int task)

@@ -86,7 +86,8 @@ typedef struct conveyor_grasp_state {
     int8_t trace_reaction; /* reaction that executed a step, -1 none */
     uint8_t status;  /* a conveyor_grasp_status */
     uint8_t halt;    /* which halt error message, 0 none */
-    bool fault;      /* a run-time fault (division by zero, bad step count) */
+    bool fault;      /* a run-time fault this period (int overflow, division by zero, ...) */
+    uint8_t fault_cause; /* why this period faults (conveyor_grasp_fault names it), 0 none */
     struct { /* receptor readings of this period */
         bool G1;
         bool G2;
@@ -108,6 +109,13 @@ int conveyor_grasp_set_param(conveyor_grasp_state *s, const char *name, double v
 /* Run one control period. After a halt, returns the same status and changes nothing. */
 conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyor_grasp_inputs *in,
     conveyor_grasp_outputs *out);
+
+/* After a halt with status fault, what faulted (a receptor and its domain, an int
+ * overflow, ...); NULL otherwise. */
+const char *conveyor_grasp_fault(const conveyor_grasp_state *s);
+
+/* After a halt on a fault reading, the receptor's index in conveyor_grasp_inputs order; else -1. */
+int conveyor_grasp_fault_receptor(const conveyor_grasp_state *s);
 
 /* The message of a halt error, or NULL. */
 const char *conveyor_grasp_message(const conveyor_grasp_state *s);

@@ -9,6 +9,33 @@
 #define RC_NONE (-1)
 #define RC_FAULT (-2)
 
+enum { /* why a fault: press_fault() names each one */
+    RC_FAULT_READING_0 = 1,
+    RC_FAULT_READING_1 = 2,
+    RC_FAULT_OVERFLOW_0 = 3,
+    RC_FAULT_DIVISION_0 = 4,
+    RC_FAULT_STEPS_0 = 5,
+    RC_FAULT_EFFECTOR_0 = 6,
+    RC_FAULT_EFFECTOR_1 = 7
+};
+
+
+/* A run-time fault: the period ends with status fault, and this is why (the first one
+ * of the period; it outranks a fault reading that a fault rule took care of). */
+static void rc_runtime_fault(press_state *s, int cause)
+{
+    if (!s->fault)
+        s->fault_cause = (uint8_t)cause;
+    s->fault = true;
+}
+
+/* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
+static void rc_reading_fault(press_state *s, int cause)
+{
+    if (s->fault_cause == 0)
+        s->fault_cause = (uint8_t)cause;
+}
+
 enum { /* tasks */
     RC_TASK_WORK_0 = 0 /* work */
 };
@@ -25,12 +52,12 @@ static inline double rc_now(const press_state *s) { return (double)s->cycle * RC
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
-static inline bool rc_read_bool(double x, bool *fault)
+static inline bool rc_read_bool(press_state *s, int receptor, double x)
 {
     if (x == 1.0)
         return true;
     if (x != 0.0)
-        *fault = true;
+        rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
 
@@ -45,7 +72,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         const int64_t count = 20;
 #line 21 "spec.react"
         s->e.ram += s->p.depth / 20.0;
-#line 49 "press.c"
+#line 76 "press.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -55,7 +82,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
     case 1: { /* atomic step */
 #line 22 "spec.react"
         s->e.clamp__ = (double)1;
-#line 59 "press.c"
+#line 86 "press.c"
         pos->item = 2;
         break;
     }
@@ -64,7 +91,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         const int64_t rc_l_i = (int64_t)pos->k + 1; /* i */
 #line 23 "spec.react"
         s->e.ram = s->p.depth + ((double)rc_l_i * 0.001);
-#line 68 "press.c"
+#line 95 "press.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 3;
             pos->k = 0;
@@ -76,7 +103,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         s->e.clamp__ = (double)0;
 #line 24 "spec.react"
         s->e.ram = (double)0;
-#line 80 "press.c"
+#line 107 "press.c"
         pos->item = 4;
         break;
     }
@@ -101,14 +128,14 @@ static bool rc_r1_retract(press_state *s, press_position *pos)
     case 0: { /* atomic step */
 #line 26 "spec.react"
         s->e.ram = (double)0;
-#line 105 "press.c"
+#line 132 "press.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 26 "spec.react"
         s->e.clamp__ = (double)0;
-#line 112 "press.c"
+#line 139 "press.c"
         pos->item = 2;
         break;
     }
@@ -235,7 +262,7 @@ static int rc_classify_0(press_state *s)
 #line 18 "spec.react"
     if (s->r.guard_open)
         return RC_S0_unsafe;
-#line 239 "press.c"
+#line 266 "press.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -296,7 +323,7 @@ int press_set_param(press_state *s, const char *name, double value)
 press_status press_step(press_state *s, const press_inputs *in,
     press_outputs *out)
 {
-    bool fault = false;
+    bool fault;
     press_outputs before;
     if (s->status != PRESS_RUNNING) {
         *out = s->e;
@@ -307,10 +334,12 @@ press_status press_step(press_state *s, const press_inputs *in,
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
     s->trace_step = 0;
+    s->fault_cause = 0;
 
     /* 1. read every receptor */
-    s->r.part = rc_read_bool(in->part, &fault);
-    s->r.guard_open = rc_read_bool(in->guard_open, &fault);
+    s->r.part = rc_read_bool(s, 0, in->part);
+    s->r.guard_open = rc_read_bool(s, 1, in->guard_open);
+    fault = s->fault_cause != 0; /* a fault reading */
     if (s->cycle == 0) { /* no edge fires in the first period */
         s->prev.part = s->r.part;
         s->prev.guard_open = s->r.guard_open;
@@ -334,7 +363,7 @@ press_status press_step(press_state *s, const press_inputs *in,
 #line 14 "spec.react"
         s->m.width = (double)0;
     }
-#line 338 "press.c"
+#line 367 "press.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -355,11 +384,11 @@ press_status press_step(press_state *s, const press_inputs *in,
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
     if (!isfinite(s->e.ram)) {
         s->e.ram = before.ram;
-        s->fault = true;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
     }
     if (!isfinite(s->e.clamp__)) {
         s->e.clamp__ = before.clamp__;
-        s->fault = true;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_1);
     }
     if (s->fault)
         rc_halt(s, PRESS_FAULT, 0);
@@ -377,6 +406,38 @@ const char *press_message(const press_state *s)
     default:
         return NULL;
     }
+}
+
+const char *press_fault(const press_state *s)
+{
+    if (s->status != PRESS_FAULT)
+        return NULL;
+    switch (s->fault_cause) {
+    case RC_FAULT_READING_0:
+        return "receptor part read a value outside its declared domain bool";
+    case RC_FAULT_READING_1:
+        return "receptor guard_open read a value outside its declared domain bool";
+    case RC_FAULT_OVERFLOW_0:
+        return "an int result outside the 64-bit range";
+    case RC_FAULT_DIVISION_0:
+        return "an int division or remainder by zero";
+    case RC_FAULT_STEPS_0:
+        return "a steps count below 1";
+    case RC_FAULT_EFFECTOR_0:
+        return "effector ram would be infinite or NaN";
+    case RC_FAULT_EFFECTOR_1:
+        return "effector clamp_ would be infinite or NaN";
+    default:
+        return NULL;
+    }
+}
+
+int press_fault_receptor(const press_state *s)
+{
+    if (s->status == PRESS_FAULT && s->fault_cause >= RC_FAULT_READING_0
+        && s->fault_cause < RC_FAULT_READING_0 + 2)
+        return s->fault_cause - RC_FAULT_READING_0;
+    return -1;
 }
 
 const char *press_task_name(int task)

@@ -63,7 +63,8 @@ typedef struct press_state {
     int8_t trace_reaction; /* reaction that executed a step, -1 none */
     uint8_t status;  /* a press_status */
     uint8_t halt;    /* which halt error message, 0 none */
-    bool fault;      /* a run-time fault (division by zero, bad step count) */
+    bool fault;      /* a run-time fault this period (int overflow, division by zero, ...) */
+    uint8_t fault_cause; /* why this period faults (press_fault names it), 0 none */
     struct { /* receptor readings of this period */
         bool part;
         bool guard_open;
@@ -83,6 +84,13 @@ int press_set_param(press_state *s, const char *name, double value);
 /* Run one control period. After a halt, returns the same status and changes nothing. */
 press_status press_step(press_state *s, const press_inputs *in,
     press_outputs *out);
+
+/* After a halt with status fault, what faulted (a receptor and its domain, an int
+ * overflow, ...); NULL otherwise. */
+const char *press_fault(const press_state *s);
+
+/* After a halt on a fault reading, the receptor's index in press_inputs order; else -1. */
+int press_fault_receptor(const press_state *s);
 
 /* The message of a halt error, or NULL. */
 const char *press_message(const press_state *s);

@@ -9,6 +9,32 @@
 #define RC_NONE (-1)
 #define RC_FAULT (-2)
 
+enum { /* why a fault: level_fault() names each one */
+    RC_FAULT_READING_0 = 1,
+    RC_FAULT_READING_1 = 2,
+    RC_FAULT_OVERFLOW_0 = 3,
+    RC_FAULT_DIVISION_0 = 4,
+    RC_FAULT_STEPS_0 = 5,
+    RC_FAULT_EFFECTOR_0 = 6
+};
+
+
+/* A run-time fault: the period ends with status fault, and this is why (the first one
+ * of the period; it outranks a fault reading that a fault rule took care of). */
+static void rc_runtime_fault(level_state *s, int cause)
+{
+    if (!s->fault)
+        s->fault_cause = (uint8_t)cause;
+    s->fault = true;
+}
+
+/* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
+static void rc_reading_fault(level_state *s, int cause)
+{
+    if (s->fault_cause == 0)
+        s->fault_cause = (uint8_t)cause;
+}
+
 enum { /* tasks */
     RC_TASK_FILL_0 = 0 /* fill */
 };
@@ -23,19 +49,19 @@ enum { /* reactions */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
-static inline bool rc_read_bool(double x, bool *fault)
+static inline bool rc_read_bool(level_state *s, int receptor, double x)
 {
     if (x == 1.0)
         return true;
     if (x != 0.0)
-        *fault = true;
+        rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
 
-static inline double rc_read_real(double x, double lo, double hi, bool *fault)
+static inline double rc_read_real(level_state *s, int receptor, double x, double lo, double hi)
 {
     if (!(x >= lo && x <= hi))
-        *fault = true;
+        rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return x;
 }
 
@@ -50,7 +76,7 @@ static bool rc_r0_open(level_state *s, level_position *pos)
         const int64_t count = 100;
 #line 15 "spec.react"
         s->e.valve += s->p.rate;
-#line 54 "level.c"
+#line 80 "level.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -79,7 +105,7 @@ static bool rc_r1_shut(level_state *s, level_position *pos)
     case 0: { /* step */
 #line 16 "spec.react"
         s->e.valve = (double)0;
-#line 83 "level.c"
+#line 109 "level.c"
         pos->item = 1;
         break;
     }
@@ -105,14 +131,14 @@ static bool rc_r2_safe(level_state *s, level_position *pos)
     case 0: { /* step */
 #line 17 "spec.react"
         s->e.valve = (double)0;
-#line 109 "level.c"
+#line 135 "level.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 17 "spec.react"
         s->e.valve = (double)0;
-#line 116 "level.c"
+#line 142 "level.c"
         pos->item = 2;
         break;
     }
@@ -252,7 +278,7 @@ static int rc_classify_0(level_state *s)
 #line 12 "spec.react"
     if (!s->r.float_ok)
         return RC_S0_stuck;
-#line 256 "level.c"
+#line 282 "level.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -312,7 +338,7 @@ int level_set_param(level_state *s, const char *name, double value)
 level_status level_step(level_state *s, const level_inputs *in,
     level_outputs *out)
 {
-    bool fault = false;
+    bool fault;
     level_outputs before;
     if (s->status != LEVEL_RUNNING) {
         *out = s->e;
@@ -323,13 +349,15 @@ level_status level_step(level_state *s, const level_inputs *in,
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
     s->trace_step = 0;
+    s->fault_cause = 0;
 
     /* 1. read every receptor */
-    s->r.h = rc_read_real(in->h, 0.0, 1.0, &fault);
-    s->r.float_ok = rc_read_bool(in->float_ok, &fault);
+    s->r.h = rc_read_real(s, 0, in->h, 0.0, 1.0);
+    s->r.float_ok = rc_read_bool(s, 1, in->float_ok);
+    fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 333 "level.c"
+#line 361 "level.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -350,7 +378,7 @@ level_status level_step(level_state *s, const level_inputs *in,
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
     if (!isfinite(s->e.valve)) {
         s->e.valve = before.valve;
-        s->fault = true;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
     }
     if (s->fault)
         rc_halt(s, LEVEL_FAULT, 0);
@@ -368,6 +396,36 @@ const char *level_message(const level_state *s)
     default:
         return NULL;
     }
+}
+
+const char *level_fault(const level_state *s)
+{
+    if (s->status != LEVEL_FAULT)
+        return NULL;
+    switch (s->fault_cause) {
+    case RC_FAULT_READING_0:
+        return "receptor h read a value outside its declared domain real [0 .. 1]";
+    case RC_FAULT_READING_1:
+        return "receptor float_ok read a value outside its declared domain bool";
+    case RC_FAULT_OVERFLOW_0:
+        return "an int result outside the 64-bit range";
+    case RC_FAULT_DIVISION_0:
+        return "an int division or remainder by zero";
+    case RC_FAULT_STEPS_0:
+        return "a steps count below 1";
+    case RC_FAULT_EFFECTOR_0:
+        return "effector valve would be infinite or NaN";
+    default:
+        return NULL;
+    }
+}
+
+int level_fault_receptor(const level_state *s)
+{
+    if (s->status == LEVEL_FAULT && s->fault_cause >= RC_FAULT_READING_0
+        && s->fault_cause < RC_FAULT_READING_0 + 2)
+        return s->fault_cause - RC_FAULT_READING_0;
+    return -1;
 }
 
 const char *level_task_name(int task)

@@ -60,7 +60,8 @@ typedef struct level_state {
     int8_t trace_reaction; /* reaction that executed a step, -1 none */
     uint8_t status;  /* a level_status */
     uint8_t halt;    /* which halt error message, 0 none */
-    bool fault;      /* a run-time fault (division by zero, bad step count) */
+    bool fault;      /* a run-time fault this period (int overflow, division by zero, ...) */
+    uint8_t fault_cause; /* why this period faults (level_fault names it), 0 none */
     struct { /* receptor readings of this period */
         double h;
         bool float_ok;
@@ -79,6 +80,13 @@ int level_set_param(level_state *s, const char *name, double value);
 /* Run one control period. After a halt, returns the same status and changes nothing. */
 level_status level_step(level_state *s, const level_inputs *in,
     level_outputs *out);
+
+/* After a halt with status fault, what faulted (a receptor and its domain, an int
+ * overflow, ...); NULL otherwise. */
+const char *level_fault(const level_state *s);
+
+/* After a halt on a fault reading, the receptor's index in level_inputs order; else -1. */
+int level_fault_receptor(const level_state *s);
 
 /* The message of a halt error, or NULL. */
 const char *level_message(const level_state *s);

@@ -9,6 +9,33 @@
 #define RC_NONE (-1)
 #define RC_FAULT (-2)
 
+enum { /* why a fault: doser_fault() names each one */
+    RC_FAULT_READING_0 = 1,
+    RC_FAULT_READING_1 = 2,
+    RC_FAULT_VIRTUAL_0 = 3,
+    RC_FAULT_OVERFLOW_0 = 4,
+    RC_FAULT_DIVISION_0 = 5,
+    RC_FAULT_STEPS_0 = 6,
+    RC_FAULT_EFFECTOR_0 = 7
+};
+
+
+/* A run-time fault: the period ends with status fault, and this is why (the first one
+ * of the period; it outranks a fault reading that a fault rule took care of). */
+static void rc_runtime_fault(doser_state *s, int cause)
+{
+    if (!s->fault)
+        s->fault_cause = (uint8_t)cause;
+    s->fault = true;
+}
+
+/* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
+static void rc_reading_fault(doser_state *s, int cause)
+{
+    if (s->fault_cause == 0)
+        s->fault_cause = (uint8_t)cause;
+}
+
 enum { /* tasks */
     RC_TASK_DOSE_TASK_0 = 0 /* dose_task */
 };
@@ -22,12 +49,12 @@ enum { /* reactions */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
-static inline bool rc_read_bool(double x, bool *fault)
+static inline bool rc_read_bool(doser_state *s, int receptor, double x)
 {
     if (x == 1.0)
         return true;
     if (x != 0.0)
-        *fault = true;
+        rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
 
@@ -42,7 +69,7 @@ static bool rc_r0_deliver(doser_state *s, doser_position *pos)
         const int64_t count = 10;
 #line 15 "spec.react"
         s->e.pump += (double)(s->p.dose / 10);
-#line 46 "doser.c"
+#line 73 "doser.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -71,14 +98,14 @@ static bool rc_r1_purge(doser_state *s, doser_position *pos)
     case 0: { /* step */
 #line 16 "spec.react"
         s->e.pump = s->e.pump;
-#line 75 "doser.c"
+#line 102 "doser.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 16 "spec.react"
         s->e.pump = s->e.pump;
-#line 82 "doser.c"
+#line 109 "doser.c"
         pos->item = 2;
         break;
     }
@@ -271,7 +298,7 @@ int doser_set_param(doser_state *s, const char *name, double value)
 doser_status doser_step(doser_state *s, const doser_inputs *in,
     doser_outputs *out)
 {
-    bool fault = false;
+    bool fault;
     doser_outputs before;
     if (s->status != DOSER_RUNNING) {
         *out = s->e;
@@ -282,15 +309,17 @@ doser_status doser_step(doser_state *s, const doser_inputs *in,
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
     s->trace_step = 0;
+    s->fault_cause = 0;
 
     /* 1. read every receptor */
-    s->r.bubble = rc_read_bool(in->bubble, &fault);
-    s->r.empty = rc_read_bool(in->empty, &fault);
+    s->r.bubble = rc_read_bool(s, 0, in->bubble);
+    s->r.empty = rc_read_bool(s, 1, in->empty);
+    fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 8 "spec.react"
     s->v.state = (((int64_t)s->r.empty << 1) | (int64_t)s->r.bubble);
-#line 294 "doser.c"
+#line 323 "doser.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -311,7 +340,7 @@ doser_status doser_step(doser_state *s, const doser_inputs *in,
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
     if (!isfinite(s->e.pump)) {
         s->e.pump = before.pump;
-        s->fault = true;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
     }
     if (s->fault)
         rc_halt(s, DOSER_FAULT, 0);
@@ -333,6 +362,38 @@ const char *doser_message(const doser_state *s)
     default:
         return NULL;
     }
+}
+
+const char *doser_fault(const doser_state *s)
+{
+    if (s->status != DOSER_FAULT)
+        return NULL;
+    switch (s->fault_cause) {
+    case RC_FAULT_READING_0:
+        return "receptor bubble read a value outside its declared domain bool";
+    case RC_FAULT_READING_1:
+        return "receptor empty read a value outside its declared domain bool";
+    case RC_FAULT_VIRTUAL_0:
+        return "virtual state is NaN or outside its declared range int [0 .. 3]";
+    case RC_FAULT_OVERFLOW_0:
+        return "an int result outside the 64-bit range";
+    case RC_FAULT_DIVISION_0:
+        return "an int division or remainder by zero";
+    case RC_FAULT_STEPS_0:
+        return "a steps count below 1";
+    case RC_FAULT_EFFECTOR_0:
+        return "effector pump would be infinite or NaN";
+    default:
+        return NULL;
+    }
+}
+
+int doser_fault_receptor(const doser_state *s)
+{
+    if (s->status == DOSER_FAULT && s->fault_cause >= RC_FAULT_READING_0
+        && s->fault_cause < RC_FAULT_READING_0 + 2)
+        return s->fault_cause - RC_FAULT_READING_0;
+    return -1;
 }
 
 const char *doser_task_name(int task)

@@ -60,7 +60,8 @@ typedef struct doser_state {
     int8_t trace_reaction; /* reaction that executed a step, -1 none */
     uint8_t status;  /* a doser_status */
     uint8_t halt;    /* which halt error message, 0 none */
-    bool fault;      /* a run-time fault (division by zero, bad step count) */
+    bool fault;      /* a run-time fault this period (int overflow, division by zero, ...) */
+    uint8_t fault_cause; /* why this period faults (doser_fault names it), 0 none */
     struct { /* receptor readings of this period */
         bool bubble;
         bool empty;
@@ -79,6 +80,13 @@ int doser_set_param(doser_state *s, const char *name, double value);
 /* Run one control period. After a halt, returns the same status and changes nothing. */
 doser_status doser_step(doser_state *s, const doser_inputs *in,
     doser_outputs *out);
+
+/* After a halt with status fault, what faulted (a receptor and its domain, an int
+ * overflow, ...); NULL otherwise. */
+const char *doser_fault(const doser_state *s);
+
+/* After a halt on a fault reading, the receptor's index in doser_inputs order; else -1. */
+int doser_fault_receptor(const doser_state *s);
 
 /* The message of a halt error, or NULL. */
 const char *doser_message(const doser_state *s);

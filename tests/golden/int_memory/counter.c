@@ -9,6 +9,33 @@
 #define RC_NONE (-1)
 #define RC_FAULT (-2)
 
+enum { /* why a fault: counter_fault() names each one */
+    RC_FAULT_READING_0 = 1,
+    RC_FAULT_READING_1 = 2,
+    RC_FAULT_VIRTUAL_0 = 3,
+    RC_FAULT_OVERFLOW_0 = 4,
+    RC_FAULT_DIVISION_0 = 5,
+    RC_FAULT_STEPS_0 = 6,
+    RC_FAULT_EFFECTOR_0 = 7
+};
+
+
+/* A run-time fault: the period ends with status fault, and this is why (the first one
+ * of the period; it outranks a fault reading that a fault rule took care of). */
+static void rc_runtime_fault(counter_state *s, int cause)
+{
+    if (!s->fault)
+        s->fault_cause = (uint8_t)cause;
+    s->fault = true;
+}
+
+/* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
+static void rc_reading_fault(counter_state *s, int cause)
+{
+    if (s->fault_cause == 0)
+        s->fault_cause = (uint8_t)cause;
+}
+
 enum { /* tasks */
     RC_TASK_TALLY_0 = 0 /* tally */
 };
@@ -22,39 +49,43 @@ enum { /* reactions */
 
 /* Int results outside int64, and int division by zero, are faults: the helper flags the
  * fault and gives 0, the step goes on, and the period ends with status fault. */
-static inline int64_t rc_ifault(counter_state *s)
+static inline int64_t rc_ifault(counter_state *s, int cause)
 {
-    s->fault = true;
+    rc_runtime_fault(s, cause);
     return 0;
 }
 
 static inline int64_t rc_iadd(counter_state *s, int64_t a, int64_t b)
 {
     if ((b > 0 && a > INT64_MAX - b) || (b < 0 && a < INT64_MIN - b))
-        return rc_ifault(s);
+        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
     return a + b;
 }
 
 static inline int64_t rc_idiv(counter_state *s, int64_t a, int64_t b)
 {
-    if (b == 0 || (b == -1 && a == INT64_MIN))
-        return rc_ifault(s);
+    if (b == 0)
+        return rc_ifault(s, RC_FAULT_DIVISION_0);
+    if (b == -1 && a == INT64_MIN)
+        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
     return a / b;
 }
 
 static inline int64_t rc_imod(counter_state *s, int64_t a, int64_t b)
 {
-    if (b == 0 || (b == -1 && a == INT64_MIN))
-        return rc_ifault(s);
+    if (b == 0)
+        return rc_ifault(s, RC_FAULT_DIVISION_0);
+    if (b == -1 && a == INT64_MIN)
+        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
     return a % b;
 }
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
-static inline int64_t rc_read_int(double x, double lo, double hi, bool *fault)
+static inline int64_t rc_read_int(counter_state *s, int receptor, double x, double lo, double hi)
 {
     if (!(x >= lo && x <= hi) || x != floor(x)) {
-        *fault = true;
+        rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
         return 0;
     }
     return (int64_t)x;
@@ -75,7 +106,7 @@ static bool rc_r0_add(counter_state *s, counter_position *pos)
         s->m.last = rc_imod(s, s->m.total, s->p.groups);
 #line 20 "spec.react"
         s->e.display = (double)rc_iadd(s, rc_idiv(s, s->m.total, s->p.groups), s->m.last);
-#line 79 "counter.c"
+#line 110 "counter.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -106,7 +137,7 @@ static bool rc_r1_split(counter_state *s, counter_position *pos)
         s->m.last = rc_imod(s, s->r.count, rc_iadd(s, s->r.divisor, 1));
 #line 23 "spec.react"
         s->e.display = (double)(s->v.per / 2);
-#line 110 "counter.c"
+#line 141 "counter.c"
         pos->item = 1;
         break;
     }
@@ -234,7 +265,7 @@ static int rc_classify_0(counter_state *s)
 #line 14 "spec.react"
     if (s->v.per >= 2)
         return RC_S0_many;
-#line 238 "counter.c"
+#line 269 "counter.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -294,7 +325,7 @@ int counter_set_param(counter_state *s, const char *name, double value)
 counter_status counter_step(counter_state *s, const counter_inputs *in,
     counter_outputs *out)
 {
-    bool fault = false;
+    bool fault;
     counter_outputs before;
     if (s->status != COUNTER_RUNNING) {
         *out = s->e;
@@ -305,15 +336,17 @@ counter_status counter_step(counter_state *s, const counter_inputs *in,
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
     s->trace_step = 0;
+    s->fault_cause = 0;
 
     /* 1. read every receptor */
-    s->r.count = rc_read_int(in->count, 0.0, 255.0, &fault);
-    s->r.divisor = rc_read_int(in->divisor, 0.0, 8.0, &fault);
+    s->r.count = rc_read_int(s, 0, in->count, 0.0, 255.0);
+    s->r.divisor = rc_read_int(s, 1, in->divisor, 0.0, 8.0);
+    fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.per = (s->r.count / 8);
-#line 317 "counter.c"
+#line 350 "counter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -334,7 +367,7 @@ counter_status counter_step(counter_state *s, const counter_inputs *in,
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
     if (!isfinite(s->e.display)) {
         s->e.display = before.display;
-        s->fault = true;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
     }
     if (s->fault)
         rc_halt(s, COUNTER_FAULT, 0);
@@ -350,6 +383,38 @@ const char *counter_message(const counter_state *s)
     default:
         return NULL;
     }
+}
+
+const char *counter_fault(const counter_state *s)
+{
+    if (s->status != COUNTER_FAULT)
+        return NULL;
+    switch (s->fault_cause) {
+    case RC_FAULT_READING_0:
+        return "receptor count read a value outside its declared domain int [0 .. 255]";
+    case RC_FAULT_READING_1:
+        return "receptor divisor read a value outside its declared domain int [0 .. 8]";
+    case RC_FAULT_VIRTUAL_0:
+        return "virtual per is NaN";
+    case RC_FAULT_OVERFLOW_0:
+        return "an int result outside the 64-bit range";
+    case RC_FAULT_DIVISION_0:
+        return "an int division or remainder by zero";
+    case RC_FAULT_STEPS_0:
+        return "a steps count below 1";
+    case RC_FAULT_EFFECTOR_0:
+        return "effector display would be infinite or NaN";
+    default:
+        return NULL;
+    }
+}
+
+int counter_fault_receptor(const counter_state *s)
+{
+    if (s->status == COUNTER_FAULT && s->fault_cause >= RC_FAULT_READING_0
+        && s->fault_cause < RC_FAULT_READING_0 + 2)
+        return s->fault_cause - RC_FAULT_READING_0;
+    return -1;
 }
 
 const char *counter_task_name(int task)

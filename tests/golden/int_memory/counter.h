@@ -61,7 +61,8 @@ typedef struct counter_state {
     int8_t trace_reaction; /* reaction that executed a step, -1 none */
     uint8_t status;  /* a counter_status */
     uint8_t halt;    /* which halt error message, 0 none */
-    bool fault;      /* a run-time fault (division by zero, bad step count) */
+    bool fault;      /* a run-time fault this period (int overflow, division by zero, ...) */
+    uint8_t fault_cause; /* why this period faults (counter_fault names it), 0 none */
     struct { /* receptor readings of this period */
         int64_t count;
         int64_t divisor;
@@ -80,6 +81,13 @@ int counter_set_param(counter_state *s, const char *name, double value);
 /* Run one control period. After a halt, returns the same status and changes nothing. */
 counter_status counter_step(counter_state *s, const counter_inputs *in,
     counter_outputs *out);
+
+/* After a halt with status fault, what faulted (a receptor and its domain, an int
+ * overflow, ...); NULL otherwise. */
+const char *counter_fault(const counter_state *s);
+
+/* After a halt on a fault reading, the receptor's index in counter_inputs order; else -1. */
+int counter_fault_receptor(const counter_state *s);
 
 /* The message of a halt error, or NULL. */
 const char *counter_message(const counter_state *s);

@@ -9,6 +9,34 @@
 #define RC_NONE (-1)
 #define RC_FAULT (-2)
 
+enum { /* why a fault: guard_fault() names each one */
+    RC_FAULT_READING_0 = 1,
+    RC_FAULT_READING_1 = 2,
+    RC_FAULT_VIRTUAL_0 = 3,
+    RC_FAULT_OVERFLOW_0 = 4,
+    RC_FAULT_DIVISION_0 = 5,
+    RC_FAULT_STEPS_0 = 6,
+    RC_FAULT_EFFECTOR_0 = 7,
+    RC_FAULT_EFFECTOR_1 = 8
+};
+
+
+/* A run-time fault: the period ends with status fault, and this is why (the first one
+ * of the period; it outranks a fault reading that a fault rule took care of). */
+static void rc_runtime_fault(guard_state *s, int cause)
+{
+    if (!s->fault)
+        s->fault_cause = (uint8_t)cause;
+    s->fault = true;
+}
+
+/* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
+static void rc_reading_fault(guard_state *s, int cause)
+{
+    if (s->fault_cause == 0)
+        s->fault_cause = (uint8_t)cause;
+}
+
 enum { /* tasks */
     RC_TASK_HOLD_0 = 0 /* hold */
 };
@@ -23,19 +51,19 @@ enum { /* reactions */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
-static inline bool rc_read_bool(double x, bool *fault)
+static inline bool rc_read_bool(guard_state *s, int receptor, double x)
 {
     if (x == 1.0)
         return true;
     if (x != 0.0)
-        *fault = true;
+        rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
 
-static inline double rc_read_real(double x, double lo, double hi, bool *fault)
+static inline double rc_read_real(guard_state *s, int receptor, double x, double lo, double hi)
 {
     if (!(x >= lo && x <= hi))
-        *fault = true;
+        rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return x;
 }
 
@@ -49,7 +77,7 @@ static bool rc_r0_regulate(guard_state *s, guard_position *pos)
     case 0: { /* repeat */
 #line 17 "spec.react"
         s->e.heater = (double)(s->v.warm ? 0 : 1);
-#line 53 "guard.c"
+#line 81 "guard.c"
         break;
     }
     default:
@@ -74,7 +102,7 @@ static bool rc_r1_close_up(guard_state *s, guard_position *pos)
     case 0: { /* step */
 #line 18 "spec.react"
         s->e.heater = (double)0;
-#line 78 "guard.c"
+#line 106 "guard.c"
         pos->item = 1;
         break;
     }
@@ -103,7 +131,7 @@ static bool rc_r2_cool(guard_state *s, guard_position *pos)
         s->e.heater = (double)0;
 #line 19 "spec.react"
         s->e.fan = (double)1;
-#line 107 "guard.c"
+#line 135 "guard.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -113,7 +141,7 @@ static bool rc_r2_cool(guard_state *s, guard_position *pos)
     case 1: { /* step */
 #line 19 "spec.react"
         s->e.fan = (double)0;
-#line 117 "guard.c"
+#line 145 "guard.c"
         pos->item = 2;
         break;
     }
@@ -250,7 +278,7 @@ static int rc_classify_0(guard_state *s)
 #line 13 "spec.react"
     if (s->r.door && (s->r.temp <= 40.0))
         return RC_S0_open;
-#line 254 "guard.c"
+#line 282 "guard.c"
     return RC_S0_burn; /* otherwise */
 }
 
@@ -311,31 +339,35 @@ int guard_set_param(guard_state *s, const char *name, double value)
 guard_status guard_step(guard_state *s, const guard_inputs *in,
     guard_outputs *out)
 {
-    bool fault = false;
+    bool fault;
+    guard_outputs before;
     if (s->status != GUARD_RUNNING) {
         *out = s->e;
         return (guard_status)s->status;
     }
+    before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
     s->trace_step = 0;
+    s->fault_cause = 0;
 
     /* 1. read every receptor */
-    s->r.door = rc_read_bool(in->door, &fault);
-    s->r.temp = rc_read_real(in->temp, -50.0, 150.0, &fault);
+    s->r.door = rc_read_bool(s, 0, in->door);
+    s->r.temp = rc_read_real(s, 1, in->temp, -50.0, 150.0);
+    fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 9 "spec.react"
     s->v.warm = (s->r.temp > (double)s->p.limit);
-#line 332 "guard.c"
+#line 364 "guard.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_HOLD_0:
 #line 10 "spec.react"
         if (s->r.temp < (double)(-40)) {
-#line 339 "guard.c"
+#line 371 "guard.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -354,9 +386,19 @@ guard_status guard_step(guard_state *s, const guard_inputs *in,
             break;
         }
     }
+    /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
+    if (!isfinite(s->e.heater)) {
+        s->e.heater = before.heater;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
+    }
+    if (!isfinite(s->e.fan)) {
+        s->e.fan = before.fan;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_1);
+    }
     if (s->fault)
         rc_halt(s, GUARD_FAULT, 0);
-    s->cycle++;
+    if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
+        s->cycle++;
     *out = s->e;
     return (guard_status)s->status;
 }
@@ -369,6 +411,40 @@ const char *guard_message(const guard_state *s)
     default:
         return NULL;
     }
+}
+
+const char *guard_fault(const guard_state *s)
+{
+    if (s->status != GUARD_FAULT)
+        return NULL;
+    switch (s->fault_cause) {
+    case RC_FAULT_READING_0:
+        return "receptor door read a value outside its declared domain bool";
+    case RC_FAULT_READING_1:
+        return "receptor temp read a value outside its declared domain real [-50 .. 150]";
+    case RC_FAULT_VIRTUAL_0:
+        return "virtual warm is NaN";
+    case RC_FAULT_OVERFLOW_0:
+        return "an int result outside the 64-bit range";
+    case RC_FAULT_DIVISION_0:
+        return "an int division or remainder by zero";
+    case RC_FAULT_STEPS_0:
+        return "a steps count below 1";
+    case RC_FAULT_EFFECTOR_0:
+        return "effector heater would be infinite or NaN";
+    case RC_FAULT_EFFECTOR_1:
+        return "effector fan would be infinite or NaN";
+    default:
+        return NULL;
+    }
+}
+
+int guard_fault_receptor(const guard_state *s)
+{
+    if (s->status == GUARD_FAULT && s->fault_cause >= RC_FAULT_READING_0
+        && s->fault_cause < RC_FAULT_READING_0 + 2)
+        return s->fault_cause - RC_FAULT_READING_0;
+    return -1;
 }
 
 const char *guard_task_name(int task)

@@ -61,7 +61,8 @@ typedef struct guard_state {
     int8_t trace_reaction; /* reaction that executed a step, -1 none */
     uint8_t status;  /* a guard_status */
     uint8_t halt;    /* which halt error message, 0 none */
-    bool fault;      /* a run-time fault (division by zero, bad step count) */
+    bool fault;      /* a run-time fault this period (int overflow, division by zero, ...) */
+    uint8_t fault_cause; /* why this period faults (guard_fault names it), 0 none */
     struct { /* receptor readings of this period */
         bool door;
         double temp;
@@ -80,6 +81,13 @@ int guard_set_param(guard_state *s, const char *name, double value);
 /* Run one control period. After a halt, returns the same status and changes nothing. */
 guard_status guard_step(guard_state *s, const guard_inputs *in,
     guard_outputs *out);
+
+/* After a halt with status fault, what faulted (a receptor and its domain, an int
+ * overflow, ...); NULL otherwise. */
+const char *guard_fault(const guard_state *s);
+
+/* After a halt on a fault reading, the receptor's index in guard_inputs order; else -1. */
+int guard_fault_receptor(const guard_state *s);
 
 /* The message of a halt error, or NULL. */
 const char *guard_message(const guard_state *s);

@@ -9,6 +9,32 @@
 #define RC_NONE (-1)
 #define RC_FAULT (-2)
 
+enum { /* why a fault: ranger_fault() names each one */
+    RC_FAULT_READING_0 = 1,
+    RC_FAULT_OVERFLOW_0 = 2,
+    RC_FAULT_DIVISION_0 = 3,
+    RC_FAULT_STEPS_0 = 4,
+    RC_FAULT_EFFECTOR_0 = 5,
+    RC_FAULT_EFFECTOR_1 = 6
+};
+
+
+/* A run-time fault: the period ends with status fault, and this is why (the first one
+ * of the period; it outranks a fault reading that a fault rule took care of). */
+static void rc_runtime_fault(ranger_state *s, int cause)
+{
+    if (!s->fault)
+        s->fault_cause = (uint8_t)cause;
+    s->fault = true;
+}
+
+/* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
+static void rc_reading_fault(ranger_state *s, int cause)
+{
+    if (s->fault_cause == 0)
+        s->fault_cause = (uint8_t)cause;
+}
+
 enum { /* tasks */
     RC_TASK_DRIVE_0 = 0 /* drive */
 };
@@ -24,10 +50,10 @@ enum { /* reactions */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
-static inline double rc_read_real(double x, double lo, double hi, bool *fault)
+static inline double rc_read_real(ranger_state *s, int receptor, double x, double lo, double hi)
 {
     if (!(x >= lo && x <= hi))
-        *fault = true;
+        rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return x;
 }
 
@@ -44,7 +70,7 @@ static bool rc_r0_cruise(ranger_state *s, ranger_position *pos)
         s->e.wheel.left += s->p.k * RC_DT;
 #line 14 "spec.react"
         s->e.wheel.right += s->p.k * RC_DT;
-#line 48 "ranger.c"
+#line 74 "ranger.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -75,7 +101,7 @@ static bool rc_r1_slow(ranger_state *s, ranger_position *pos)
         s->e.wheel.left += (s->p.k * RC_DT) / 2.0;
 #line 15 "spec.react"
         s->e.wheel.right += (s->p.k * RC_DT) / 2.0;
-#line 79 "ranger.c"
+#line 105 "ranger.c"
         pos->item = 1;
         break;
     }
@@ -102,7 +128,7 @@ static bool rc_r2_turn(ranger_state *s, ranger_position *pos)
         const int64_t count = 3;
 #line 16 "spec.react"
         s->e.wheel.left -= s->p.k * RC_DT;
-#line 106 "ranger.c"
+#line 132 "ranger.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -133,7 +159,7 @@ static bool rc_r3_back(ranger_state *s, ranger_position *pos)
         s->e.wheel.left -= (2.0 * s->p.k) * RC_DT;
 #line 17 "spec.react"
         s->e.wheel.right -= (2.0 * s->p.k) * RC_DT;
-#line 137 "ranger.c"
+#line 163 "ranger.c"
         pos->item = 1;
         break;
     }
@@ -346,7 +372,7 @@ int ranger_set_param(ranger_state *s, const char *name, double value)
 ranger_status ranger_step(ranger_state *s, const ranger_inputs *in,
     ranger_outputs *out)
 {
-    bool fault = false;
+    bool fault;
     ranger_outputs before;
     if (s->status != RANGER_RUNNING) {
         *out = s->e;
@@ -357,12 +383,14 @@ ranger_status ranger_step(ranger_state *s, const ranger_inputs *in,
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
     s->trace_step = 0;
+    s->fault_cause = 0;
 
     /* 1. read every receptor */
-    s->r.dist = rc_read_real(in->dist, 0.0, 4.0, &fault);
+    s->r.dist = rc_read_real(s, 0, in->dist, 0.0, 4.0);
+    fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 366 "ranger.c"
+#line 394 "ranger.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -383,11 +411,11 @@ ranger_status ranger_step(ranger_state *s, const ranger_inputs *in,
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
     if (!isfinite(s->e.wheel.left)) {
         s->e.wheel.left = before.wheel.left;
-        s->fault = true;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
     }
     if (!isfinite(s->e.wheel.right)) {
         s->e.wheel.right = before.wheel.right;
-        s->fault = true;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_1);
     }
     if (s->fault)
         rc_halt(s, RANGER_FAULT, 0);
@@ -403,6 +431,36 @@ const char *ranger_message(const ranger_state *s)
     default:
         return NULL;
     }
+}
+
+const char *ranger_fault(const ranger_state *s)
+{
+    if (s->status != RANGER_FAULT)
+        return NULL;
+    switch (s->fault_cause) {
+    case RC_FAULT_READING_0:
+        return "receptor dist read a value outside its declared domain real [0 .. 4]";
+    case RC_FAULT_OVERFLOW_0:
+        return "an int result outside the 64-bit range";
+    case RC_FAULT_DIVISION_0:
+        return "an int division or remainder by zero";
+    case RC_FAULT_STEPS_0:
+        return "a steps count below 1";
+    case RC_FAULT_EFFECTOR_0:
+        return "effector wheel.left would be infinite or NaN";
+    case RC_FAULT_EFFECTOR_1:
+        return "effector wheel.right would be infinite or NaN";
+    default:
+        return NULL;
+    }
+}
+
+int ranger_fault_receptor(const ranger_state *s)
+{
+    if (s->status == RANGER_FAULT && s->fault_cause >= RC_FAULT_READING_0
+        && s->fault_cause < RC_FAULT_READING_0 + 1)
+        return s->fault_cause - RC_FAULT_READING_0;
+    return -1;
 }
 
 const char *ranger_task_name(int task)

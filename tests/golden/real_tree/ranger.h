@@ -62,7 +62,8 @@ typedef struct ranger_state {
     int8_t trace_reaction; /* reaction that executed a step, -1 none */
     uint8_t status;  /* a ranger_status */
     uint8_t halt;    /* which halt error message, 0 none */
-    bool fault;      /* a run-time fault (division by zero, bad step count) */
+    bool fault;      /* a run-time fault this period (int overflow, division by zero, ...) */
+    uint8_t fault_cause; /* why this period faults (ranger_fault names it), 0 none */
     struct { /* receptor readings of this period */
         double dist;
     } r;
@@ -80,6 +81,13 @@ int ranger_set_param(ranger_state *s, const char *name, double value);
 /* Run one control period. After a halt, returns the same status and changes nothing. */
 ranger_status ranger_step(ranger_state *s, const ranger_inputs *in,
     ranger_outputs *out);
+
+/* After a halt with status fault, what faulted (a receptor and its domain, an int
+ * overflow, ...); NULL otherwise. */
+const char *ranger_fault(const ranger_state *s);
+
+/* After a halt on a fault reading, the receptor's index in ranger_inputs order; else -1. */
+int ranger_fault_receptor(const ranger_state *s);
 
 /* The message of a halt error, or NULL. */
 const char *ranger_message(const ranger_state *s);

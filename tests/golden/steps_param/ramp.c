@@ -8,6 +8,24 @@
 #define RC_DT 0.001 /* the control period dt, s */
 #define RC_NONE (-1)
 #define RC_FAULT (-2)
+
+enum { /* why a fault: ramp_fault() names each one */
+    RC_FAULT_OVERFLOW_0 = 1,
+    RC_FAULT_DIVISION_0 = 2,
+    RC_FAULT_STEPS_0 = 3,
+    RC_FAULT_EFFECTOR_0 = 4,
+    RC_FAULT_EFFECTOR_1 = 5
+};
+
+
+/* A run-time fault: the period ends with status fault, and this is why (the first one
+ * of the period; it outranks a fault reading that a fault rule took care of). */
+static void rc_runtime_fault(ramp_state *s, int cause)
+{
+    if (!s->fault)
+        s->fault_cause = (uint8_t)cause;
+    s->fault = true;
+}
 #define RC_K_base 3 /* const base */
 
 enum { /* tasks */
@@ -22,16 +40,16 @@ enum { /* reactions */
 
 /* Int results outside int64, and int division by zero, are faults: the helper flags the
  * fault and gives 0, the step goes on, and the period ends with status fault. */
-static inline int64_t rc_ifault(ramp_state *s)
+static inline int64_t rc_ifault(ramp_state *s, int cause)
 {
-    s->fault = true;
+    rc_runtime_fault(s, cause);
     return 0;
 }
 
 static inline int64_t rc_iadd(ramp_state *s, int64_t a, int64_t b)
 {
     if ((b > 0 && a > INT64_MAX - b) || (b < 0 && a < INT64_MIN - b))
-        return rc_ifault(s);
+        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
     return a + b;
 }
 
@@ -47,7 +65,7 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
     case 0: { /* steps n as i */
         const int64_t count = s->p.n;
         if (count < 1) { /* a steps count below 1 cannot run */
-            s->fault = true;
+            rc_runtime_fault(s, RC_FAULT_STEPS_0);
             return false;
         }
         const int64_t rc_l_i = (int64_t)pos->k + 1; /* i */
@@ -55,7 +73,7 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
         s->e.out_.pos = s->p.gain * (double)rc_l_i;
 #line 11 "spec.react"
         s->m.done = rc_iadd(s, s->m.done, 1);
-#line 59 "ramp.c"
+#line 77 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -67,7 +85,7 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
         const int64_t rc_l_j = (int64_t)pos->k + 1; /* j */
 #line 12 "spec.react"
         s->e.out_.vel = s->e.out_.vel + ((double)rc_l_j * s->p.gain);
-#line 71 "ramp.c"
+#line 89 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 2;
             pos->k = 0;
@@ -77,12 +95,12 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
     case 2: { /* steps n + base */
         const int64_t count = rc_iadd(s, s->p.n, RC_K_base);
         if (count < 1) { /* a steps count below 1 cannot run */
-            s->fault = true;
+            rc_runtime_fault(s, RC_FAULT_STEPS_0);
             return false;
         }
 #line 13 "spec.react"
         s->e.out_.pos -= s->p.gain;
-#line 86 "ramp.c"
+#line 104 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 3;
             pos->k = 0;
@@ -214,7 +232,7 @@ int ramp_set_param(ramp_state *s, const char *name, double value)
 ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
     ramp_outputs *out)
 {
-    bool fault = false;
+    bool fault;
     ramp_outputs before;
     if (s->status != RAMP_RUNNING) {
         *out = s->e;
@@ -225,12 +243,14 @@ ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
     s->trace_step = 0;
+    s->fault_cause = 0;
 
     /* 1. read every receptor */
     (void)in;
+    fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 234 "ramp.c"
+#line 254 "ramp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -251,11 +271,11 @@ ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
     if (!isfinite(s->e.out_.pos)) {
         s->e.out_.pos = before.out_.pos;
-        s->fault = true;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
     }
     if (!isfinite(s->e.out_.vel)) {
         s->e.out_.vel = before.out_.vel;
-        s->fault = true;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_1);
     }
     if (s->fault)
         rc_halt(s, RAMP_FAULT, 0);
@@ -271,6 +291,32 @@ const char *ramp_message(const ramp_state *s)
     default:
         return NULL;
     }
+}
+
+const char *ramp_fault(const ramp_state *s)
+{
+    if (s->status != RAMP_FAULT)
+        return NULL;
+    switch (s->fault_cause) {
+    case RC_FAULT_OVERFLOW_0:
+        return "an int result outside the 64-bit range";
+    case RC_FAULT_DIVISION_0:
+        return "an int division or remainder by zero";
+    case RC_FAULT_STEPS_0:
+        return "a steps count below 1";
+    case RC_FAULT_EFFECTOR_0:
+        return "effector out.pos would be infinite or NaN";
+    case RC_FAULT_EFFECTOR_1:
+        return "effector out.vel would be infinite or NaN";
+    default:
+        return NULL;
+    }
+}
+
+int ramp_fault_receptor(const ramp_state *s)
+{
+    (void)s; /* no receptors */
+    return -1;
 }
 
 const char *ramp_task_name(int task)

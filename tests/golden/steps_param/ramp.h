@@ -63,7 +63,8 @@ typedef struct ramp_state {
     int8_t trace_reaction; /* reaction that executed a step, -1 none */
     uint8_t status;  /* a ramp_status */
     uint8_t halt;    /* which halt error message, 0 none */
-    bool fault;      /* a run-time fault (division by zero, bad step count) */
+    bool fault;      /* a run-time fault this period (int overflow, division by zero, ...) */
+    uint8_t fault_cause; /* why this period faults (ramp_fault names it), 0 none */
     struct { /* receptor readings of this period */
         char unused_; /* C99 has no empty structs */
     } r;
@@ -81,6 +82,13 @@ int ramp_set_param(ramp_state *s, const char *name, double value);
 /* Run one control period. After a halt, returns the same status and changes nothing. */
 ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
     ramp_outputs *out);
+
+/* After a halt with status fault, what faulted (a receptor and its domain, an int
+ * overflow, ...); NULL otherwise. */
+const char *ramp_fault(const ramp_state *s);
+
+/* After a halt on a fault reading, the receptor's index in ramp_inputs order; else -1. */
+int ramp_fault_receptor(const ramp_state *s);
 
 /* The message of a halt error, or NULL. */
 const char *ramp_message(const ramp_state *s);

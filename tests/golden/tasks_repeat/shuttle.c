@@ -8,6 +8,32 @@
 #define RC_DT 0.002 /* the control period dt, s */
 #define RC_NONE (-1)
 #define RC_FAULT (-2)
+
+enum { /* why a fault: shuttle_fault() names each one */
+    RC_FAULT_READING_0 = 1,
+    RC_FAULT_READING_1 = 2,
+    RC_FAULT_OVERFLOW_0 = 3,
+    RC_FAULT_DIVISION_0 = 4,
+    RC_FAULT_STEPS_0 = 5,
+    RC_FAULT_EFFECTOR_0 = 6
+};
+
+
+/* A run-time fault: the period ends with status fault, and this is why (the first one
+ * of the period; it outranks a fault reading that a fault rule took care of). */
+static void rc_runtime_fault(shuttle_state *s, int cause)
+{
+    if (!s->fault)
+        s->fault_cause = (uint8_t)cause;
+    s->fault = true;
+}
+
+/* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
+static void rc_reading_fault(shuttle_state *s, int cause)
+{
+    if (s->fault_cause == 0)
+        s->fault_cause = (uint8_t)cause;
+}
 #define RC_K_speed 0.5 /* const speed */
 
 enum { /* tasks */
@@ -28,12 +54,12 @@ enum { /* reactions */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
-static inline bool rc_read_bool(double x, bool *fault)
+static inline bool rc_read_bool(shuttle_state *s, int receptor, double x)
 {
     if (x == 1.0)
         return true;
     if (x != 0.0)
-        *fault = true;
+        rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
 
@@ -47,7 +73,7 @@ static bool rc_r0_forward(shuttle_state *s, shuttle_position *pos)
     case 0: { /* repeat */
 #line 10 "spec.react"
         s->e.cart += RC_K_speed * RC_DT;
-#line 51 "shuttle.c"
+#line 77 "shuttle.c"
         break;
     }
     default:
@@ -67,7 +93,7 @@ static bool rc_r1_pause(shuttle_state *s, shuttle_position *pos)
         const int64_t count = 50;
 #line 13 "spec.react"
         s->e.cart += (double)0;
-#line 71 "shuttle.c"
+#line 97 "shuttle.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -90,7 +116,7 @@ static bool rc_r2_backward(shuttle_state *s, shuttle_position *pos)
     case 0: { /* repeat */
 #line 16 "spec.react"
         s->e.cart -= RC_K_speed * RC_DT;
-#line 94 "shuttle.c"
+#line 120 "shuttle.c"
         break;
     }
     default:
@@ -109,7 +135,7 @@ static bool rc_r3_tally(shuttle_state *s, shuttle_position *pos)
     case 0: { /* step */
 #line 19 "spec.react"
         s->m.trips += (double)1;
-#line 113 "shuttle.c"
+#line 139 "shuttle.c"
         pos->item = 1;
         break;
     }
@@ -297,7 +323,7 @@ int shuttle_set_param(shuttle_state *s, const char *name, double value)
 shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
     shuttle_outputs *out)
 {
-    bool fault = false;
+    bool fault;
     shuttle_outputs before;
     if (s->status != SHUTTLE_RUNNING) {
         *out = s->e;
@@ -308,20 +334,22 @@ shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
     s->trace_step = 0;
+    s->fault_cause = 0;
 
     /* 1. read every receptor */
-    s->r.at_end = rc_read_bool(in->at_end, &fault);
-    s->r.at_home = rc_read_bool(in->at_home, &fault);
+    s->r.at_end = rc_read_bool(s, 0, in->at_end);
+    s->r.at_home = rc_read_bool(s, 1, in->at_home);
+    fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 318 "shuttle.c"
+#line 346 "shuttle.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_OUT__0:
 #line 9 "spec.react"
         if (s->r.at_end) {
-#line 325 "shuttle.c"
+#line 353 "shuttle.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -329,7 +357,7 @@ shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
     case RC_TASK_BACK_2:
 #line 15 "spec.react"
         if (s->r.at_home) {
-#line 333 "shuttle.c"
+#line 361 "shuttle.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -360,7 +388,7 @@ shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
     if (!isfinite(s->e.cart)) {
         s->e.cart = before.cart;
-        s->fault = true;
+        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
     }
     if (s->fault)
         rc_halt(s, SHUTTLE_FAULT, 0);
@@ -376,6 +404,36 @@ const char *shuttle_message(const shuttle_state *s)
     default:
         return NULL;
     }
+}
+
+const char *shuttle_fault(const shuttle_state *s)
+{
+    if (s->status != SHUTTLE_FAULT)
+        return NULL;
+    switch (s->fault_cause) {
+    case RC_FAULT_READING_0:
+        return "receptor at_end read a value outside its declared domain bool";
+    case RC_FAULT_READING_1:
+        return "receptor at_home read a value outside its declared domain bool";
+    case RC_FAULT_OVERFLOW_0:
+        return "an int result outside the 64-bit range";
+    case RC_FAULT_DIVISION_0:
+        return "an int division or remainder by zero";
+    case RC_FAULT_STEPS_0:
+        return "a steps count below 1";
+    case RC_FAULT_EFFECTOR_0:
+        return "effector cart would be infinite or NaN";
+    default:
+        return NULL;
+    }
+}
+
+int shuttle_fault_receptor(const shuttle_state *s)
+{
+    if (s->status == SHUTTLE_FAULT && s->fault_cause >= RC_FAULT_READING_0
+        && s->fault_cause < RC_FAULT_READING_0 + 2)
+        return s->fault_cause - RC_FAULT_READING_0;
+    return -1;
 }
 
 const char *shuttle_task_name(int task)

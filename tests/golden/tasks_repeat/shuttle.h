@@ -60,7 +60,8 @@ typedef struct shuttle_state {
     int8_t trace_reaction; /* reaction that executed a step, -1 none */
     uint8_t status;  /* a shuttle_status */
     uint8_t halt;    /* which halt error message, 0 none */
-    bool fault;      /* a run-time fault (division by zero, bad step count) */
+    bool fault;      /* a run-time fault this period (int overflow, division by zero, ...) */
+    uint8_t fault_cause; /* why this period faults (shuttle_fault names it), 0 none */
     struct { /* receptor readings of this period */
         bool at_end;
         bool at_home;
@@ -79,6 +80,13 @@ int shuttle_set_param(shuttle_state *s, const char *name, double value);
 /* Run one control period. After a halt, returns the same status and changes nothing. */
 shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
     shuttle_outputs *out);
+
+/* After a halt with status fault, what faulted (a receptor and its domain, an int
+ * overflow, ...); NULL otherwise. */
+const char *shuttle_fault(const shuttle_state *s);
+
+/* After a halt on a fault reading, the receptor's index in shuttle_inputs order; else -1. */
+int shuttle_fault_receptor(const shuttle_state *s);
 
 /* The message of a halt error, or NULL. */
 const char *shuttle_message(const shuttle_state *s);
