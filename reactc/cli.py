@@ -14,10 +14,8 @@ import tempfile
 from pathlib import Path
 
 from . import __version__
-from .build import cached_binary, compile_to, make
 from .cnames import prefix_of
 from .driver import EXIT_OK, EXIT_SPEC, EXIT_USAGE, FrontEnd, UsageError, front_end
-from .emit import write_atomically
 
 
 def _checked(path: str) -> FrontEnd:
@@ -44,6 +42,8 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 def _compiled(args: argparse.Namespace) -> FrontEnd:
     """Check the spec and, when it has no errors, write its files to args.output."""
+    from .build import compile_to  # what goes past checking is imported only when needed
+
     fe = _checked(args.spec)
     if fe.model is not None:
         compile_to(fe, Path(args.output), not args.no_line)
@@ -55,6 +55,8 @@ def cmd_compile(args: argparse.Namespace) -> int:
 
 
 def cmd_build(args: argparse.Namespace) -> int:
+    from .build import make
+
     fe = _compiled(args)
     if fe.model is None:
         return EXIT_SPEC
@@ -65,6 +67,8 @@ def cmd_build(args: argparse.Namespace) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    from .build import cached_binary
+
     fe = _checked(args.spec)
     if fe.model is None:
         return EXIT_SPEC
@@ -148,6 +152,7 @@ def _parse_sets(pairs: list[str] | None) -> dict[str, float]:
 
 def cmd_interp(args: argparse.Namespace) -> int:
     from . import interp
+    from .emit import write_atomically
     from .lower import lower
 
     fe = _checked(args.spec)

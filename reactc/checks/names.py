@@ -3,7 +3,6 @@ allowed where it stands (a const expression names only consts, and so on)."""
 
 from __future__ import annotations
 
-import dataclasses
 import difflib
 from typing import Iterable, Iterator
 
@@ -186,16 +185,23 @@ def _check_body(model: Model, body: tuple[A.Assign, ...], context: str, diags: D
 MAX_NAME = 255
 
 
-def _idents(node: object) -> Iterator[A.Ident]:
-    """Every declared name (Ident) in the tree under node, in source order."""
-    if isinstance(node, A.Ident):
-        yield node
-    elif dataclasses.is_dataclass(node):
-        for f in dataclasses.fields(node):
-            yield from _idents(getattr(node, f.name))
-    elif isinstance(node, (list, tuple)):
-        for x in node:
-            yield from _idents(x)
+def _idents(spec: A.Spec) -> Iterator[A.Ident]:
+    """Every name the spec declares: the controller, declarations and components, tasks,
+    reactions, subspaces and step variables (a name used but not declared is reported
+    as undefined anyway)."""
+    yield spec.ident
+    for d in spec.decls:
+        if isinstance(d, A.Decl):
+            yield d.ident
+        if isinstance(d, A.Effector):
+            yield from d.components
+    for t in spec.tasks:
+        yield t.ident
+        for part in t.partitions:
+            yield from (r.ident for r in part.rules if r.ident is not None)
+        for r in t.reactions:
+            yield r.ident
+            yield from (item.var for item in r.items if item.var is not None)
 
 
 def _check_lengths(spec: A.Spec, diags: Diagnostics) -> None:
