@@ -83,7 +83,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     for kv in args.set or []:
         cmd += ["--set", kv]
     report, private = args.report, None
-    if report is None and args.backend == "sim":  # read back for the outcome line, then dropped
+    if report is None:  # read back for the outcome line, then dropped
         fd, private = tempfile.mkstemp(prefix="reactc-report-", suffix=".json")
         os.close(fd)
         report = private
@@ -120,17 +120,30 @@ def _run_binary(cmd: list[str]) -> int:
             signal.signal(s, handler)
 
 
+def outcome_line(report: dict) -> str:
+    """How a run ended, the same way for every backend: `outcome: grasped, no impact, 2938
+    periods`; an impact says when (`outcome: impact at 9.86 s, 4930 periods`) rather than
+    twice; a halt error or fault gives its message."""
+    outcome = report.get("outcome")
+    parts = [f"outcome: {outcome}"]
+    if outcome == "impact" and isinstance(report.get("impact_time"), (int, float)):
+        parts[0] += f" at {report['impact_time']:g} s"
+    elif "impact" in report:
+        parts.append("impact" if report["impact"] else "no impact")
+    if "cycles" in report:
+        n = report["cycles"]
+        parts.append(f"{n} period{'' if n == 1 else 's'}")
+    if report.get("message"):
+        parts.append(str(report["message"]))
+    return ", ".join(parts)
+
+
 def _summarise(report: str, trace: str | None, shown: bool) -> None:
     try:
         data = json.loads(Path(report).read_text())
     except (OSError, ValueError):
         return
-    parts = [f"outcome: {data.get('outcome')}"]
-    if "impact" in data:
-        parts.append("impact" if data["impact"] else "no impact")
-    if "cycles" in data:
-        parts.append(f"{data['cycles']} periods")
-    print(", ".join(parts))
+    print(outcome_line(data))
     if trace:
         print(f"trace: {trace}")
     if shown:

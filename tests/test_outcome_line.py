@@ -1,0 +1,34 @@
+"""Every way of running says how it ended, the same way: `reactc run` prints one outcome
+line for the replay backend as for the sim, and an impact says when, once."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from reactc.cli import outcome_line
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_the_line_for_each_kind_of_report() -> None:
+    assert outcome_line({"outcome": "grasped", "impact": False, "cycles": 2938}) == \
+        "outcome: grasped, no impact, 2938 periods"
+    assert outcome_line({"outcome": "impact", "impact": True, "impact_time": 10.206, "cycles": 15000}) == \
+        "outcome: impact at 10.206 s, 15000 periods"
+    assert outcome_line({"outcome": "halted_error", "halt": "error", "cycles": 1,
+                         "message": "too far"}) == "outcome: halted_error, 1 period, too far"
+    assert outcome_line({"outcome": "input_end", "halt": "none", "cycles": 40, "message": None}) == \
+        "outcome: input_end, 40 periods"
+
+
+def test_a_replay_run_prints_its_outcome_without_report(tmp_path: Path) -> None:
+    env = dict(os.environ, REACTC_CACHE=str(tmp_path / "cache"))
+    done = subprocess.run([sys.executable, "-m", "reactc", "run", str(ROOT / "examples/distance/distance.react"),
+                           "--backend", "replay", "--input", str(ROOT / "examples/distance/approach.csv")],
+                          capture_output=True, text=True, env=env)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == ["outcome: halted_ok, 61 periods"]
+    assert not list(Path(tmp_path).glob("reactc-report-*"))
