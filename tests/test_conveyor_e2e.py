@@ -174,3 +174,28 @@ def test_under_sanitizers(scenario: str, code: int, outcome: str, sanitized_bin:
         assert marker not in r.stderr, r.stderr
     assert r.report["outcome"] == outcome
     assert r.trace.read_bytes() == runs[scenario].trace.read_bytes()
+
+
+@pytest.mark.xdist_group("build-san")
+def test_batch_under_sanitizers(sanitized_bin: Path, conveyor_bin: Path, tmp_path: Path) -> None:
+    """The batch reader and the per-episode open/close of the sim, under ASan + UBSan: the
+    results equal the plain build's."""
+    env = dict(os.environ, ASAN_OPTIONS="detect_leaks=1", UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1")
+    batch = tmp_path / "b.csv"
+    batch.write_text("# offsets\r\ncalib.dx,cylinder.diameter,sim.seed\r\n0,0.04,1\n0.01,0.08,2\n-0.02,0.03,3\n")
+    outs = []
+    for binary in (sanitized_bin, conveyor_bin):
+        results = tmp_path / f"r{len(outs)}.csv"
+        done = subprocess.run([str(binary), "--scenario", str(SCENARIOS / "nominal.toml"), "--batch", str(batch),
+                               "--results", str(results)], capture_output=True, text=True, env=env, timeout=300)
+        assert done.returncode == 0, done.stderr
+        for marker in ("AddressSanitizer", "LeakSanitizer", "runtime error:", "SUMMARY:"):
+            assert marker not in done.stderr, done.stderr
+        outs.append(results.read_bytes())
+    assert outs[0] == outs[1]
+    bad = tmp_path / "bad.csv"
+    bad.write_text("calib.dx,sim.seed\n0,1\n0\n")
+    done = subprocess.run([str(sanitized_bin), "--batch", str(bad), "--results", str(tmp_path / "x.csv")],
+                          capture_output=True, text=True, env=env, timeout=300)
+    assert done.returncode == 2 and "bad.csv:3: 1 value for 2 columns" in done.stderr
+    assert "Sanitizer" not in done.stderr

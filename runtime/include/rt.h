@@ -105,6 +105,15 @@ typedef struct rt_options {
     double period;         /* controller period, seconds */
 } rt_options_t;
 
+/* How one run (one episode of a --batch) ended, as the backend judges it: a --results row.
+ * The sim's report says the same in its fields of the same names. */
+typedef struct rt_result {
+    const char *outcome;   /* the report's "outcome": grasped, impact, halted_ok ... */
+    int impact;            /* 1 or 0; -1 when the backend has no notion of one */
+    double impact_time;    /* s; NaN when there was none (or no notion) */
+    long settle_periods;   /* periods run on after the halt; -1 when the backend does not */
+} rt_result_t;
+
 /* A backend: one file implements one of these. `impl` is the backend's opaque handle.
  * Every function returns 0 or a negative RT_ERR_*, writing a one-line reason to err. */
 typedef struct rt_backend_ops {
@@ -128,6 +137,9 @@ typedef struct rt_backend_ops {
                  size_t errlen);
     /* Write the --report JSON (may be NULL: no report for this backend). */
     int (*report)(void *impl, FILE *f, rt_status_t status, int ran_out, long cycles);
+    /* Judge the run for --results (may be NULL: the generic outcome, no impact). Called at
+     * most once per open, instead of report, after the last period. */
+    int (*result)(void *impl, rt_status_t status, int ran_out, long cycles, rt_result_t *out);
     void (*close)(void *impl);
 } rt_backend_ops_t;
 

@@ -15,6 +15,8 @@ typedef struct rt_args {
     const char *input;
     const char *trace;
     const char *report;
+    const char *batch;   /* --batch F: run one episode per row of F */
+    const char *results; /* --results F: one row per episode of the batch */
     size_t n_sets;
     const char **sets; /* every --set NAME=VALUE in order, each known to contain '=' */
     int help;

@@ -440,5 +440,6 @@ const rt_backend_ops_t rt_backend_replay = {
     .read = replay_read,
     .write = replay_write,
     .report = NULL, /* no report of its own: the runtime writes the generic one */
+    .result = NULL, /* nor a judgement: the generic outcome */
     .close = replay_close,
 };

@@ -47,6 +47,8 @@ struct SimBackend {
     Rng rng;
     double command[kCommandSlots];
     long max_cycles;
+    bool judged;           // the run's end was judged (the world settled) once already
+    long settled;          // periods the world ran on after the halt
 };
 
 int fail(char* err, std::size_t errlen, int code, const std::string& why)
@@ -172,6 +174,7 @@ int sim_start(void* impl, double* initial_outputs, char* err, std::size_t errlen
     SimBackend* b = backend(impl);
     try {
         b->world.reset(new World(b->scenario, b->period));
+    b->judged = false;
     } catch (const std::bad_alloc&) {
         return fail(err, errlen, RT_ERR_USAGE, "out of memory");
     }
@@ -245,16 +248,43 @@ void write_numbers(FILE* f, const char* label, std::initializer_list<double> val
     std::fputc(']', f);
 }
 
+// After the last period: let the world settle after a halt (once, however often asked),
+// so that the report and a --results row judge the same world.
+const char* judge(SimBackend* b, rt_status_t status, int ran_out)
+{
+    World& w = *b->world;
+    const char* halt = rt_report_halt(ran_out ? RT_RUNNING : status);  // ran out: no halt
+    if (!b->judged) {
+        b->judged = true;
+        b->settled = 0;
+        if (std::strcmp(halt, "none") != 0 && b->scenario.settle != 0)
+            b->settled = w.settle(1.0);
+    }
+    return halt;
+}
+
+int sim_result(void* impl, rt_status_t status, int ran_out, long, rt_result_t* out)
+{
+    SimBackend* b = backend(impl);
+    if (!b->world)
+        return RT_ERR_USAGE;
+    const char* halt = judge(b, status, ran_out);
+    const World& w = *b->world;
+    out->outcome = outcome_name(w, halt);
+    out->impact = w.impact() ? 1 : 0;
+    out->impact_time = w.impact() ? w.impact_time() : std::nan("");
+    out->settle_periods = b->settled;
+    return RT_OK;
+}
+
 int sim_report(void* impl, FILE* f, rt_status_t status, int ran_out, long cycles)
 {
     SimBackend* b = backend(impl);
     if (!b->world)
         return RT_ERR_USAGE;
     World& w = *b->world;
-    const char* halt = rt_report_halt(ran_out ? RT_RUNNING : status);  // ran out: no halt
-    long settled = 0;
-    if (std::strcmp(halt, "none") != 0 && b->scenario.settle != 0)
-        settled = w.settle(1.0);
+    const char* halt = judge(b, status, ran_out);
+    const long settled = b->settled;
     const Eigen::Vector3d tip = w.gripper_pose().translation();
     const Cylinder& first = w.cylinder(0);
     std::fprintf(f, "{\n  \"backend\": \"sim\",\n  \"outcome\": \"%s\",\n", outcome_name(w, halt));
@@ -302,6 +332,7 @@ constexpr rt_backend_ops_t make_ops()
     ops.read = sim_read;
     ops.write = sim_write;
     ops.report = sim_report;
+    ops.result = sim_result;
     ops.close = sim_close;
     return ops;
 }

@@ -9,15 +9,18 @@
 /* The flag named by `flag` (without "--", possibly followed by "=value"), or NULL. */
 static const char **flag_slot(rt_args_t *args, const char *flag, size_t len)
 {
-    static const char *const names[] = {"backend", "scenario", "input", "trace", "report"};
-    const char **slots[5];
+    static const char *const names[] = {"backend", "scenario", "input",  "trace",
+                                        "report",  "batch",    "results"};
+    const char **slots[sizeof names / sizeof names[0]];
     size_t i;
     slots[0] = &args->backend;
     slots[1] = &args->scenario;
     slots[2] = &args->input;
     slots[3] = &args->trace;
     slots[4] = &args->report;
-    for (i = 0; i < 5; i++)
+    slots[5] = &args->batch;
+    slots[6] = &args->results;
+    for (i = 0; i < sizeof names / sizeof names[0]; i++)
         if (strlen(names[i]) == len && strncmp(names[i], flag, len) == 0)
             return slots[i];
     return NULL;
@@ -72,6 +75,25 @@ static int parse_flag(rt_args_t *args, int argc, char **argv, int *i, char *err,
     return RT_OK;
 }
 
+/* A batch writes --results, one row per episode; a trace or report is of one run. */
+static int check_combination(const rt_args_t *args, char *err, size_t errlen)
+{
+    if (args->help)
+        return RT_OK;
+    if ((args->batch == NULL) != (args->results == NULL)) {
+        snprintf(err, errlen, args->batch != NULL
+                                  ? "--batch needs --results F (one row per episode; - for stdout)"
+                                  : "--results is written by a --batch run; give --batch F too");
+        return RT_ERR_USAGE;
+    }
+    if (args->batch != NULL && (args->trace != NULL || args->report != NULL)) {
+        snprintf(err, errlen, "--%s is of one run; a --batch run writes --results only",
+                 args->trace != NULL ? "trace" : "report");
+        return RT_ERR_USAGE;
+    }
+    return RT_OK;
+}
+
 int rt_args_parse(rt_args_t *args, int argc, char **argv, char *err, size_t errlen)
 {
     int i;
@@ -93,7 +115,7 @@ int rt_args_parse(rt_args_t *args, int argc, char **argv, char *err, size_t errl
             return RT_ERR_USAGE;
         }
     }
-    return RT_OK;
+    return check_combination(args, err, errlen);
 }
 
 void rt_args_free(rt_args_t *args)
@@ -122,8 +144,10 @@ void rt_args_usage(FILE *f, const rt_controller_t *ctl, const rt_backend_ops_t *
 {
     size_t i;
     fprintf(f, "usage: %s [--backend NAME] [--scenario F] [--input F] [--trace F]\n", ctl->name);
-    fprintf(f, "       %*s [--report F] [--set NAME=VALUE]... [--help]\n\n", (int)strlen(ctl->name),
+    fprintf(f, "       %*s [--report F] [--set NAME=VALUE]... [--help]\n", (int)strlen(ctl->name),
             "");
+    fprintf(f, "       %s [--backend NAME] [--scenario F] [--set NAME=VALUE]... --batch F "
+               "--results F\n\n", ctl->name);
     fputs("backends:", f);
     for (i = 0; i < n_backends; i++)
         fprintf(f, " %s%s", backends[i]->name, i == 0 ? " (default)" : "");
@@ -134,6 +158,9 @@ void rt_args_usage(FILE *f, const rt_controller_t *ctl, const rt_backend_ops_t *
           "  --trace F         write one CSV row per period to F (- for stdout)\n"
           "  --report F        write a JSON summary of the run to F (- for stdout)\n"
           "  --set NAME=VALUE  set a param, or a backend setting (e.g. a scenario key)\n"
+          "  --batch F         run one episode per row of the CSV F (a header of --set names,\n"
+          "                    then their values), each from a fresh world and controller\n"
+          "  --results F       with --batch: one CSV row per episode (- for stdout)\n"
           "  --help            print this and exit\n"
           "\nexit status: 0 halt ok, 1 halt error, 2 usage or binding error, 3 fault,\n"
           "4 ran out of input or time, 5 stopped by SIGTERM or SIGINT\n",

@@ -4,11 +4,13 @@
 #include "rt.h"
 
 #include "rt_args.h"
+#include "rt_batch.h"
 #include "rt_file.h"
 #include "rt_report.h"
 #include "rt_trace.h"
 #include "rt_value.h"
 
+#include <math.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -76,6 +78,12 @@ typedef struct run {
     int ran_out;
     int stopped; /* the signal that stopped the run between two periods, or 0 */
     rt_step_info_t last;
+    rt_batch_t batch;     /* --batch: the episodes */
+    rt_afile_t results;   /* --batch: their --results */
+    int writing_results;
+    int batch_done;       /* every episode of the batch ran and --results is written */
+    const char *where;    /* "file:line" that errors are about, or NULL */
+    char where_text[ERR_LEN];
     char err[ERR_LEN];
 } run_t;
 
@@ -85,6 +93,8 @@ static int fail(const run_t *r, int rc, const char *fmt, ...)
 {
     va_list ap;
     fprintf(stderr, "%s: error: ", r->ctl->name);
+    if (r->where != NULL)
+        fprintf(stderr, "%s: ", r->where);
     va_start(ap, fmt);
     vfprintf(stderr, fmt, ap);
     va_end(ap);
@@ -180,33 +190,41 @@ static long find_param(const rt_controller_t *c, const char *name, size_t len)
     return -1;
 }
 
-static int apply_set(run_t *r, const char *set)
+/* Set key (a param of the controller, else a backend setting) to the text value; `shown`
+ * is how the setting is named in an error ("--set k=v", or "k=v" of a batch row). */
+static int apply_kv(run_t *r, const char *key, const char *value, const char *shown)
 {
-    const char *eq = strchr(set, '=');
-    size_t len = (size_t)(eq - set);
-    long p = find_param(r->ctl, set, len);
-    char key[256];
+    long p = find_param(r->ctl, key, strlen(key));
     if (p >= 0) {
         const rt_param_desc_t *d = &r->ctl->params[p];
-        if (rt_value_parse(d->kind, eq + 1, &r->param_values[p]) < 0)
-            return fail(r, RT_ERR_USAGE, "bad --set %s: param '%s' is %s, '%s' is not %s", set,
-                        d->name, rt_kind_name(d->kind), eq + 1,
+        if (rt_value_parse(d->kind, value, &r->param_values[p]) < 0)
+            return fail(r, RT_ERR_USAGE, "bad %s: param '%s' is %s, '%s' is not %s", shown,
+                        d->name, rt_kind_name(d->kind), value,
                         d->kind == RT_BOOL  ? "true, false, 0 or 1"
                         : d->kind == RT_INT ? "an integer"
                                             : "a finite number");
         r->param_given[p] = 1;
         return RT_OK;
     }
+    r->err[0] = '\0';
+    if (r->be->set == NULL || r->be->set(r->impl, key, value, r->err, sizeof r->err) < 0)
+        return fail(r, RT_ERR_USAGE,
+                    "bad %s: '%s' is not a param of %s nor a setting of backend '%s'%s%s",
+                    shown, key, r->ctl->name, r->be->name, r->err[0] ? ": " : "", r->err);
+    return RT_OK;
+}
+
+static int apply_set(run_t *r, const char *set)
+{
+    const char *eq = strchr(set, '=');
+    size_t len = (size_t)(eq - set);
+    char key[256], shown[ERR_LEN];
     if (len >= sizeof key)
         return fail(r, RT_ERR_USAGE, "bad --set %s: name too long", set);
     memcpy(key, set, len);
     key[len] = '\0';
-    r->err[0] = '\0';
-    if (r->be->set == NULL || r->be->set(r->impl, key, eq + 1, r->err, sizeof r->err) < 0)
-        return fail(r, RT_ERR_USAGE,
-                    "bad --set %s: '%s' is not a param of %s nor a setting of backend '%s'%s%s",
-                    set, key, r->ctl->name, r->be->name, r->err[0] ? ": " : "", r->err);
-    return RT_OK;
+    snprintf(shown, sizeof shown, "--set %s", set);
+    return apply_kv(r, key, eq + 1, shown);
 }
 
 static int apply_sets(run_t *r)
@@ -281,11 +299,84 @@ static int open_outputs(run_t *r)
     return RT_OK;
 }
 
+static int read_batch(run_t *r)
+{
+    int rc = rt_batch_read(&r->batch, r->args.batch, r->err, sizeof r->err);
+    return rc < 0 ? fail(r, rc, "%s", r->err) : RT_OK;
+}
+
+/* Point errors at row i of the batch: "F:line". */
+static void at_row(run_t *r, size_t i)
+{
+    snprintf(r->where_text, sizeof r->where_text, "%s:%ld", r->batch.path, r->batch.lines[i]);
+    r->where = r->where_text;
+}
+
+/* Apply row i's values over what --set gave (apply_sets first). */
+static int apply_row(run_t *r, size_t i)
+{
+    size_t k;
+    char shown[ERR_LEN];
+    for (k = 0; k < r->batch.n_keys; k++) {
+        const char *key = r->batch.keys[k], *value = rt_batch_value(&r->batch, i, k);
+        int rc;
+        snprintf(shown, sizeof shown, "%s=%s", key, value);
+        if ((rc = apply_kv(r, key, value, shown)) < 0)
+            return rc;
+    }
+    return RT_OK;
+}
+
+/* Every row is checked before the first episode runs, so a bad row at the end of a long
+ * batch costs nothing: each value is set on one open backend (a setting is checked where
+ * it is set), and each param value given is offered to a reset controller. */
+static int check_rows(run_t *r)
+{
+    size_t i, p;
+    int rc = open_backend(r);
+    if (rc < 0)
+        return rc;
+    for (i = 0; i < r->batch.n_rows && rc == RT_OK; i++) {
+        memset(r->param_given, 0, r->ctl->n_params > 0 ? r->ctl->n_params : 1);
+        r->where = NULL;
+        if ((rc = apply_sets(r)) < 0)
+            break;
+        at_row(r, i);
+        if ((rc = apply_row(r, i)) < 0)
+            break;
+        r->ctl->reset(r->state, r->initial); /* all zero: only the params' ranges matter */
+        for (p = 0; p < r->ctl->n_params && rc == RT_OK; p++)
+            if (r->param_given[p] && r->ctl->set_param(r->state, p, r->param_values[p]) < 0)
+                rc = fail(r, RT_ERR_USAGE, "%s rejects %s=%.17g (outside the param's declared range?)",
+                          r->ctl->name, r->ctl->params[p].name, r->param_values[p]);
+    }
+    r->where = NULL;
+    r->be->close(r->impl);
+    r->opened = 0;
+    return rc;
+}
+
+static const char results_header[] =
+    "row,exit,outcome,halt,impact,impact_time,cycles,settle_periods,message\n";
+
+static int open_results(run_t *r)
+{
+    if (rt_afile_open(&r->results, r->args.results, r->err, sizeof r->err) < 0)
+        return fail(r, RT_ERR_USAGE, "results: %s", r->err);
+    r->writing_results = 1;
+    fputs(results_header, r->results.f);
+    return RT_OK;
+}
+
 /* The start-up stages in DESIGN order; each returns RT_OK or the negative RT_ERR_* to stop
- * with (exit_code() maps it to the process exit code). */
+ * with (exit_code() maps it to the process exit code). A batch opens the backend once per
+ * episode, in run_batch. */
 static int (*const stages[])(run_t *) = {
     choose_backend, check_controller, allocate, open_backend,
     apply_sets,     bind_all,         start,    open_outputs,
+};
+static int (*const batch_stages[])(run_t *) = {
+    choose_backend, check_controller, allocate, read_batch, check_rows, open_results,
 };
 
 /* Everything up to the first period (or the --help text); RT_OK or a negative RT_ERR_*. */
@@ -299,11 +390,15 @@ static int prepare(run_t *r, int argc, char **argv)
         rt_args_usage(stdout, r->ctl, r->backends, r->n_backends);
         return RT_OK;
     }
-    for (i = 0; i < sizeof stages / sizeof stages[0]; i++) {
-        rc = stages[i](r);
-        if (rc < 0)
-            return rc;
+    if (r->args.batch != NULL) {
+        for (i = 0; i < sizeof batch_stages / sizeof batch_stages[0]; i++)
+            if ((rc = batch_stages[i](r)) < 0)
+                return rc;
+        return RT_OK;
     }
+    for (i = 0; i < sizeof stages / sizeof stages[0]; i++)
+        if ((rc = stages[i](r)) < 0)
+            return rc;
     return RT_OK;
 }
 
@@ -345,7 +440,7 @@ static int exit_code(const run_t *r, int rc)
         return RT_EXIT_STOPPED;
     if (rc < 0)
         return RT_EXIT_USAGE;
-    if (r->args.help)
+    if (r->args.help || r->batch_done)
         return RT_EXIT_HALT_OK;
     if (r->ran_out)
         return RT_EXIT_END;
@@ -393,26 +488,45 @@ static void summarize(const run_t *r)
             r->cycles == 1 ? "" : "s", (double)r->cycles * r->ctl->period);
 }
 
-/* The period loop and what follows it; RT_OK or a negative RT_ERR_*. An input error mid-run
- * is an error like any other, so it too leaves the --trace and --report files as they were.
- * So does a stop signal: the period in hand is finished, then the run ends, unfinished. */
-static int run_loop(run_t *r)
+/* Periods until the run ends; RT_OK or a negative RT_ERR_*. A stop signal lets the period in
+ * hand finish, then ends the run, unfinished (r->stopped). */
+static int run_periods(run_t *r)
 {
     long cycle;
-    int rc, more = 1;
+    int more = 1;
     r->status = RT_RUNNING;
+    r->ran_out = 0;
+    r->cycles = 0;
+    r->last = no_step;
     for (cycle = 0; more == 1; cycle++) {
         if (stop_signal != 0) {
             r->stopped = stop_signal;
-            fprintf(stderr, "%s: stopped by signal %d after %ld period%s (%g s)\n", r->ctl->name,
-                    r->stopped, r->cycles, r->cycles == 1 ? "" : "s",
-                    (double)r->cycles * r->ctl->period);
             return RT_OK;
         }
         more = period(r, cycle);
     }
-    if (more < 0)
-        return more;
+    return more < 0 ? more : RT_OK;
+}
+
+static void say_stopped(const run_t *r, const char *what)
+{
+    fprintf(stderr, "%s: stopped by signal %d after %ld period%s (%g s)%s\n", r->ctl->name,
+            r->stopped, r->cycles, r->cycles == 1 ? "" : "s", (double)r->cycles * r->ctl->period,
+            what);
+}
+
+/* The period loop and what follows it; RT_OK or a negative RT_ERR_*. An input error mid-run
+ * is an error like any other, so it too leaves the --trace and --report files as they were.
+ * So does a stop signal. */
+static int run_loop(run_t *r)
+{
+    int rc = run_periods(r);
+    if (rc < 0)
+        return rc;
+    if (r->stopped) {
+        say_stopped(r, "");
+        return RT_OK;
+    }
     if (r->tracing) {
         r->tracing = 0;
         if (rt_trace_commit(&r->trace, r->err, sizeof r->err) < 0)
@@ -424,6 +538,98 @@ static int run_loop(run_t *r)
     return RT_OK;
 }
 
+/* s as one CSV field: quoted (with "" for ") when it holds a comma, a quote or a line end. */
+static void csv_field(FILE *f, const char *s)
+{
+    if (strpbrk(s, ",\"\r\n") == NULL) {
+        fputs(s, f);
+        return;
+    }
+    fputc('"', f);
+    for (; *s != '\0'; s++) {
+        if (*s == '"')
+            fputc('"', f);
+        fputc(*s, f);
+    }
+    fputc('"', f);
+}
+
+/* The --results row of the episode just run (row is 1-based). Numbers are written as the
+ * report writes them, so a row and the report of the same run agree to the byte. */
+static int write_result(run_t *r, size_t row)
+{
+    FILE *f = r->results.f;
+    rt_status_t status = r->ran_out ? RT_RUNNING : r->status;
+    rt_result_t res;
+    res.outcome = rt_report_outcome(r->status, r->ran_out);
+    res.impact = -1;
+    res.impact_time = NAN;
+    res.settle_periods = -1;
+    if (r->be->result != NULL && r->be->result(r->impl, r->status, r->ran_out, r->cycles, &res) < 0)
+        return fail(r, RT_ERR_USAGE, "results: backend '%s' could not judge the run", r->be->name);
+    fprintf(f, "%lu,%d,", (unsigned long)row, exit_code(r, RT_OK));
+    csv_field(f, res.outcome);
+    fprintf(f, ",%s,%s,", rt_report_halt(status),
+            res.impact < 0 ? "" : res.impact ? "true" : "false");
+    if (!isnan(res.impact_time))
+        rt_report_json_number(f, res.impact_time);
+    fprintf(f, ",%ld,", r->cycles);
+    if (res.settle_periods >= 0)
+        fprintf(f, "%ld", res.settle_periods);
+    fputc(',', f);
+    if (status != RT_RUNNING && r->last.message != NULL)
+        csv_field(f, r->last.message);
+    fputc('\n', f);
+    return RT_OK;
+}
+
+/* One row of the batch, from a freshly opened backend and a reset controller: the row's
+ * values over the --set ones, then the periods, then its --results row. */
+static int episode(run_t *r, size_t i)
+{
+    int rc;
+    memset(r->param_given, 0, r->ctl->n_params > 0 ? r->ctl->n_params : 1);
+    r->where = NULL;
+    if ((rc = open_backend(r)) < 0 || (rc = apply_sets(r)) < 0)
+        return rc;
+    at_row(r, i);
+    if ((rc = apply_row(r, i)) < 0 || (rc = bind_all(r)) < 0 || (rc = start(r)) < 0 ||
+        (rc = run_periods(r)) < 0)
+        return rc;
+    if (!r->stopped && (rc = write_result(r, i + 1)) < 0)
+        return rc;
+    r->where = NULL;
+    r->be->close(r->impl);
+    r->opened = 0;
+    return RT_OK;
+}
+
+/* Every episode, then the --results file, whole; a stop signal or an error leaves it as it
+ * was (the caller's teardown removes the temp file). */
+static int run_batch(run_t *r)
+{
+    size_t i;
+    int rc;
+    for (i = 0; i < r->batch.n_rows; i++) {
+        if ((rc = episode(r, i)) < 0)
+            return rc;
+        if (r->stopped) {
+            char what[128];
+            snprintf(what, sizeof what, " in episode %lu of %lu; no results written",
+                     (unsigned long)(i + 1), (unsigned long)r->batch.n_rows);
+            say_stopped(r, what);
+            return RT_OK;
+        }
+    }
+    r->writing_results = 0;
+    if (rt_afile_commit(&r->results, r->err, sizeof r->err) < 0)
+        return fail(r, RT_ERR_USAGE, "results: %s", r->err);
+    r->batch_done = 1;
+    fprintf(stderr, "%s: %lu episode%s run\n", r->ctl->name, (unsigned long)r->batch.n_rows,
+            r->batch.n_rows == 1 ? "" : "s");
+    return RT_OK;
+}
+
 /* Whatever the run got to, leave no temp files and no open backend behind. */
 static void teardown(run_t *r)
 {
@@ -431,6 +637,9 @@ static void teardown(run_t *r)
         rt_trace_abort(&r->trace);
     if (r->reporting)
         rt_afile_abort(&r->report);
+    if (r->writing_results)
+        rt_afile_abort(&r->results);
+    rt_batch_free(&r->batch);
     if (r->opened)
         r->be->close(r->impl);
     free(r->inputs);
@@ -456,7 +665,7 @@ int rt_main(const rt_controller_t *ctl, void *state, const rt_backend_ops_t *con
     r.n_backends = n_backends;
     rc = prepare(&r, argc, argv);
     if (rc == RT_OK && !r.args.help)
-        rc = run_loop(&r);
+        rc = r.args.batch != NULL ? run_batch(&r) : run_loop(&r);
     teardown(&r);
     fflush(stdout);
     restore_stop_signals(&saved);
