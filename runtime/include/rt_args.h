@@ -20,6 +20,7 @@ typedef struct rt_args {
     size_t n_sets;
     const char **sets; /* every --set NAME=VALUE in order, each known to contain '=' */
     int help;
+    int settings; /* --settings: print the params and the backend's settings as JSON */
 } rt_args_t;
 
 /* Parse argv (both "--flag value" and "--flag=value"); 0 or RT_ERR_USAGE with err set. */

@@ -440,6 +440,7 @@ const rt_backend_ops_t rt_backend_replay = {
     .read = replay_read,
     .write = replay_write,
     .report = NULL, /* no report of its own: the runtime writes the generic one */
-    .result = NULL, /* nor a judgement: the generic outcome */
+    .result = NULL,   /* nor a judgement: the generic outcome */
+    .settings = NULL, /* its one setting, init.EFFECTOR, is a pattern, not a table */
     .close = replay_close,
 };

@@ -312,6 +312,12 @@ int sim_report(void* impl, FILE* f, rt_status_t status, int ran_out, long cycles
     return std::ferror(f) ? RT_ERR_USAGE : RT_OK;
 }
 
+int sim_settings(FILE* f)
+{
+    write_settings_json(f);
+    return std::ferror(f) ? RT_ERR_USAGE : RT_OK;
+}
+
 void sim_close(void* impl)
 {
     delete backend(impl);
@@ -333,6 +339,7 @@ constexpr rt_backend_ops_t make_ops()
     ops.write = sim_write;
     ops.report = sim_report;
     ops.result = sim_result;
+    ops.settings = sim_settings;
     ops.close = sim_close;
     return ops;
 }

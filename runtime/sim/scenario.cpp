@@ -498,4 +498,31 @@ void write_scenario_json(std::FILE* f, const Scenario& s, const char* indent)
     std::fputc('\n', f);
 }
 
+void write_settings_json(std::FILE* f)
+{
+    static const char* const kinds[] = {"real", "int", "bool", "string"};
+    const char* sep = "";
+    std::fputc('[', f);
+    for (const ParamSpec& p : param_table()) {
+        std::fprintf(f, "%s\n  {\"key\": ", sep);
+        rt_report_json_string(f, p.key.c_str());
+        std::fprintf(f, ", \"kind\": \"%s\"", kinds[static_cast<int>(p.kind)]);
+        if (p.kind != ParamKind::String) {
+            std::fputs(", \"default\": ", f);
+            rt_report_json_number(f, p.default_value);
+            std::fputs(", \"min\": ", f);
+            rt_report_json_number(f, p.min);
+            std::fputs(", \"max\": ", f);
+            rt_report_json_number(f, p.max);
+        }
+        std::fputs(", \"unit\": ", f);
+        rt_report_json_string(f, p.unit);
+        std::fputs(", \"meaning\": ", f);
+        rt_report_json_string(f, p.meaning);
+        std::fputc('}', f);
+        sep = ",";
+    }
+    std::fputs("\n]", f);
+}
+
 }  // namespace reactc_sim

@@ -62,6 +62,10 @@ static int parse_flag(rt_args_t *args, int argc, char **argv, int *i, char *err,
         args->help = 1;
         return RT_OK;
     }
+    if (len == 8 && strncmp(arg + 2, "settings", 8) == 0 && eq == NULL) {
+        args->settings = 1;
+        return RT_OK;
+    }
     if (slot == NULL && !(len == 3 && strncmp(arg + 2, "set", 3) == 0)) {
         snprintf(err, errlen, "unknown option '%.*s' (see --help)", (int)(len + 2), arg);
         return RT_ERR_USAGE;
@@ -78,7 +82,7 @@ static int parse_flag(rt_args_t *args, int argc, char **argv, int *i, char *err,
 /* A batch writes --results, one row per episode; a trace or report is of one run. */
 static int check_combination(const rt_args_t *args, char *err, size_t errlen)
 {
-    if (args->help)
+    if (args->help || args->settings)
         return RT_OK;
     if ((args->batch == NULL) != (args->results == NULL)) {
         snprintf(err, errlen, args->batch != NULL
@@ -161,6 +165,8 @@ void rt_args_usage(FILE *f, const rt_controller_t *ctl, const rt_backend_ops_t *
           "  --batch F         run one episode per row of the CSV F (a header of --set names,\n"
           "                    then their values), each from a fresh world and controller\n"
           "  --results F       with --batch: one CSV row per episode (- for stdout)\n"
+          "  --settings        print the params and the backend's settings (keys, kinds,\n"
+          "                    defaults, ranges) as JSON and exit\n"
           "  --help            print this and exit\n"
           "\nexit status: 0 halt ok, 1 halt error, 2 usage or binding error, 3 fault,\n"
           "4 ran out of input or time, 5 stopped by SIGTERM or SIGINT\n",

@@ -379,6 +379,36 @@ static int (*const batch_stages[])(run_t *) = {
     choose_backend, check_controller, allocate, read_batch, check_rows, open_results,
 };
 
+/* --settings: what --set (and a --batch header) can name, as JSON on stdout. */
+static int print_settings(run_t *r)
+{
+    const rt_controller_t *c = r->ctl;
+    size_t i;
+    int rc = choose_backend(r);
+    if (rc < 0)
+        return rc;
+    fputs("{\n  \"controller\": ", stdout);
+    rt_report_json_string(stdout, c->name);
+    fputs(",\n  \"backend\": ", stdout);
+    rt_report_json_string(stdout, r->be->name);
+    fputs(",\n  \"params\": [", stdout);
+    for (i = 0; i < c->n_params; i++) {
+        const rt_param_desc_t *p = &c->params[i];
+        fputs(i == 0 ? "\n    {\"key\": " : ",\n    {\"key\": ", stdout);
+        rt_report_json_string(stdout, p->name);
+        fprintf(stdout, ", \"kind\": \"%s\", \"default\": ", rt_kind_name(p->kind));
+        rt_report_json_number(stdout, p->default_value);
+        fputc('}', stdout);
+    }
+    fputs(c->n_params > 0 ? "\n  ],\n  \"settings\": " : "],\n  \"settings\": ", stdout);
+    if (r->be->settings == NULL)
+        fputs("[]", stdout);
+    else if (r->be->settings(stdout) < 0)
+        return fail(r, RT_ERR_USAGE, "backend '%s' could not list its settings", r->be->name);
+    fputs("\n}\n", stdout);
+    return RT_OK;
+}
+
 /* Everything up to the first period (or the --help text); RT_OK or a negative RT_ERR_*. */
 static int prepare(run_t *r, int argc, char **argv)
 {
@@ -390,6 +420,8 @@ static int prepare(run_t *r, int argc, char **argv)
         rt_args_usage(stdout, r->ctl, r->backends, r->n_backends);
         return RT_OK;
     }
+    if (r->args.settings)
+        return print_settings(r);
     if (r->args.batch != NULL) {
         for (i = 0; i < sizeof batch_stages / sizeof batch_stages[0]; i++)
             if ((rc = batch_stages[i](r)) < 0)
@@ -440,7 +472,7 @@ static int exit_code(const run_t *r, int rc)
         return RT_EXIT_STOPPED;
     if (rc < 0)
         return RT_EXIT_USAGE;
-    if (r->args.help || r->batch_done)
+    if (r->args.help || r->args.settings || r->batch_done)
         return RT_EXIT_HALT_OK;
     if (r->ran_out)
         return RT_EXIT_END;
@@ -664,7 +696,7 @@ int rt_main(const rt_controller_t *ctl, void *state, const rt_backend_ops_t *con
     r.backends = backends;
     r.n_backends = n_backends;
     rc = prepare(&r, argc, argv);
-    if (rc == RT_OK && !r.args.help)
+    if (rc == RT_OK && !r.args.help && !r.args.settings)
         rc = r.args.batch != NULL ? run_batch(&r) : run_loop(&r);
     teardown(&r);
     fflush(stdout);

@@ -228,3 +228,22 @@ def test_stop_signal_writes_no_results(conveyor: Path, tmp_path: Path) -> None:
     assert proc.returncode == 5, err
     assert "no results written" in err and "in episode 1 of 399" in err
     assert list(tmp_path.iterdir()) == [batch]
+
+
+def test_settings_lists_params_and_scenario_keys(conveyor: Path, tmp_path: Path) -> None:
+    """--settings names every key --set and a batch header take: the spec's params with their
+    defaults, and the sim's scenario keys with their kinds and ranges (the report's keys)."""
+    done = subprocess.run([str(conveyor), "--settings"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    listed = json.loads(done.stdout)
+    assert listed["controller"] == "conveyor_grasp" and listed["backend"] == "sim"
+    params = {p["key"]: p for p in listed["params"]}
+    assert params["delta_fast"] == {"key": "delta_fast", "kind": "real", "default": 1.1}
+    settings = {s["key"]: s for s in listed["settings"]}
+    report = tmp_path / "r.json"
+    subprocess.run([str(conveyor), "--set", "sim.max_time=0", "--report", str(report)], capture_output=True)
+    assert list(settings) == list(json.loads(report.read_text())["scenario"])
+    assert settings["barrier.noise"]["min"] == 0 and settings["barrier.noise"]["max"] == 1
+    assert settings["calib.dx"]["min"] == "-inf" and settings["sim.seed"]["kind"] == "int"
+    done = subprocess.run([str(conveyor), "--settings", "--backend", "replay"], capture_output=True, text=True)
+    assert done.returncode == 0 and json.loads(done.stdout)["settings"] == []
