@@ -14,6 +14,8 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q -e ".[dev]"
+	@$(PY) -m pip install -q -e ".[cluster]" || echo "warning: could not install the cluster extra" \
+	  "(Dask distributed); reactc sweep --scheduler and its test are unavailable"
 	touch $@
 
 venv: $(STAMP)

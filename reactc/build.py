@@ -18,13 +18,7 @@ from . import __version__
 from .driver import FrontEnd, UsageError
 from .emit import render, write_atomically
 from .lower import lower
-from .resources import runtime_dir, templates_dir
-
-
-def cache_root() -> Path:
-    base = os.environ.get("REACTC_CACHE") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "reactc")
-    return Path(base) / __version__
+from .resources import cache_root, runtime_dir, templates_dir
 
 
 def runtime_build_dir() -> Path:
@@ -86,7 +80,22 @@ def _cache_key(fe: FrontEnd) -> str:
     for t in sorted(templates_dir().iterdir()):
         h.update(t.name.encode())
         h.update(t.read_bytes())
+    h.update(_runtime_digest().encode())
     return h.hexdigest()[:16]
+
+
+def _runtime_digest() -> str:
+    """The runtime's sources, which a cached binary links: a change to them is a new build
+    (else a binary built before would run with the old runtime)."""
+    rt = runtime_dir()
+    h = hashlib.sha256()
+    for f in sorted(p for p in rt.rglob("*") if p.is_file() and p.suffix in (".c", ".h", ".cpp", ".hpp")
+                    and not p.relative_to(rt).parts[0].startswith("build")):
+        h.update(str(f.relative_to(rt)).encode())
+        h.update(b"\0")
+        h.update(f.read_bytes())
+    h.update((rt / "Makefile").read_bytes())
+    return h.hexdigest()
 
 
 def cached_binary(fe: FrontEnd, name: str) -> tuple[Path, bool]:

@@ -222,6 +222,39 @@ def cmd_refine(args: argparse.Namespace) -> int:
     return EXIT_OK if all(v.refines for v in verdicts) else EXIT_SPEC
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from . import sweep
+
+    if args.list_keys:
+        return _list_keys(args)
+    if args.output is None:
+        raise UsageError("sweep needs -o DIR, the directory for episodes.csv, summary.json and sweep.png")
+    o = sweep.Options(specs=args.specs, scenario=args.scenario, sets=args.set or [], vary=args.vary or [],
+                      jitter=args.jitter or [], sample=args.sample, runs=args.runs, seed=args.seed,
+                      jobs=args.jobs if args.jobs is not None else (os.cpu_count() or 1),
+                      scheduler=args.scheduler, output=args.output, resume=args.resume, json=args.json,
+                      success=args.success.split(","), plot=not args.no_plot, batch_size=args.batch_size)
+    return sweep.run(o)
+
+
+def _list_keys(args: argparse.Namespace) -> int:
+    """What --vary and --jitter can name: the first spec's params and the sim's keys."""
+    from .build import cached_binary
+    from .sweep import collect_keys
+
+    fe = _checked(args.specs[0])
+    if fe.model is None:
+        return EXIT_SPEC
+    binary, _ = cached_binary(fe, prefix_of(fe.model.spec.name))
+    keys = collect_keys(fe, binary, args.scenario, args.set or [])
+    for k in keys.values():
+        if k.kind == "string":
+            continue
+        where = "param" if k.is_param else "sim"
+        print(f"{k.name:<24} {where:<5} {k.kind:<4} {k.base:<10g} [{k.low:g}, {k.high:g}]")
+    return EXIT_OK
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="reactc", description="Compile reaction specs to C controllers.")
     p.add_argument("--version", action="version", version=f"reactc {__version__}")
@@ -261,6 +294,34 @@ def _parser() -> argparse.ArgumentParser:
     f.add_argument("--c", action="store_true", help="also compare the two generated controllers")
     f.set_defaults(func=cmd_refine)
 
+    w = sub.add_parser("sweep", help="run many simulated episodes; success and impact rates with intervals",
+                       description="Run each SPEC over the same simulated episodes: a grid (--vary KEY=LO:HI:N) "
+                       "or random sample (--vary KEY=LO:HI --sample N) of scenario keys or params, --runs "
+                       "episodes per point, each with its own world seed from --seed. Writes DIR/episodes.csv, "
+                       "summary.json and sweep.png.")
+    w.add_argument("specs", nargs="+", metavar="SPEC")
+    w.add_argument("--scenario", metavar="F", help="the base world (sim scenario file)")
+    w.add_argument("--set", action="append", metavar="KEY=VALUE", help="a param or scenario key for every episode")
+    w.add_argument("--vary", action="append", metavar="KEY=LO:HI[:N]",
+                   help="a grid of N values from LO to HI (several make the product), or a range for --sample")
+    w.add_argument("--sample", type=int, metavar="N", help="draw N points uniformly from the LO:HI ranges")
+    w.add_argument("--jitter", action="append", metavar="KEY=SIGMA",
+                   help="Gaussian noise on a key, drawn per episode (truncated to the key's range)")
+    w.add_argument("--runs", type=int, default=100, metavar="N", help="episodes per point (default 100)")
+    w.add_argument("--seed", type=int, default=1, metavar="S", help="fixes every world seed and draw (default 1)")
+    w.add_argument("--jobs", type=int, metavar="N", help="controller processes at once (default: the cores)")
+    w.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run the batches on a Dask cluster")
+    w.add_argument("--success", default="grasped", metavar="OUTCOME[,...]",
+                   help="outcomes that count as success (default grasped)")
+    w.add_argument("-o", "--output", metavar="DIR")
+    w.add_argument("--resume", action="store_true", help="finish an interrupted sweep in DIR")
+    w.add_argument("--json", action="store_true", help="print summary.json to stdout")
+    w.add_argument("--no-plot", action="store_true", help="do not draw sweep.png")
+    w.add_argument("--batch-size", type=int, default=250, metavar="N",
+                   help="episodes per controller process (default 250; a resumed sweep keeps its own)")
+    w.add_argument("--list-keys", action="store_true", help="list the keys --vary and --jitter take, and exit")
+    w.set_defaults(func=cmd_sweep)
+
     i = sub.add_parser("interp", help="run the reference interpreter on a replay input")
     i.add_argument("spec", metavar="SPEC")
     i.add_argument("--input", required=True, metavar="F")
@@ -286,6 +347,9 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_USAGE
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:  # stdout closed early (`reactc ... | head`): stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_USAGE
     except Exception as e:  # noqa: BLE001 - a compiler bug: say so, in one paragraph
         if os.environ.get("REACTC_TRACEBACK"):
             raise

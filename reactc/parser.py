@@ -52,10 +52,34 @@ class _Separators:
             prev = tok
 
 
+def _cached_lark(grammar: str, **options) -> lark.Lark:
+    """Lark with its analysed grammar kept between runs in the reactc cache, which saves
+    rebuilding the LALR tables (a third of a second) in every process. The file is named by
+    the grammar's and Lark's versions, so Lark never rewrites one in place, and it is
+    written under a private name first, then renamed: parallel runs see it whole or not."""
+    import hashlib
+    import os
+
+    from .resources import cache_root
+
+    digest = hashlib.sha256(f"{lark.__version__}\0{sorted(options)}\0{grammar}".encode()).hexdigest()[:16]
+    final = cache_root() / f"grammar-{digest}.lark-cache"
+    if final.is_file():
+        return lark.Lark(grammar, cache=str(final), **options)
+    try:
+        final.parent.mkdir(parents=True, exist_ok=True)
+        private = final.with_name(f".{final.name}.{os.getpid()}")
+        parser = lark.Lark(grammar, cache=str(private), **options)
+        os.replace(private, final)
+        return parser
+    except OSError:  # no writable cache: build the tables every time
+        return lark.Lark(grammar, **options)
+
+
 @cache
 def lark_parser() -> lark.Lark:
-    return lark.Lark(grammar_path().read_text(), parser="lalr", lexer="basic",
-                     propagate_positions=True, postlex=_Separators(), maybe_placeholders=True)
+    return _cached_lark(grammar_path().read_text(), parser="lalr", lexer="basic",
+                        propagate_positions=True, postlex=_Separators(), maybe_placeholders=True)
 
 
 def _tok_span(t: Token) -> Span:

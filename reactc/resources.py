@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import os
 from functools import cache
 from pathlib import Path
+
+from . import __version__
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -15,6 +18,14 @@ def data_dir(name: str) -> Path:
         if candidate.is_dir():
             return candidate
     raise AssertionError(f"reactc installation is broken: no '{name}' directory near {_PACKAGE}")
+
+
+def cache_root() -> Path:
+    """Where reactc keeps what it builds: $REACTC_CACHE, else $XDG_CACHE_HOME/reactc or
+    ~/.cache/reactc, one directory per reactc version."""
+    base = os.environ.get("REACTC_CACHE") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "reactc")
+    return Path(base) / __version__
 
 
 def grammar_path() -> Path:

@@ -238,12 +238,21 @@ def test_settings_lists_params_and_scenario_keys(conveyor: Path, tmp_path: Path)
     listed = json.loads(done.stdout)
     assert listed["controller"] == "conveyor_grasp" and listed["backend"] == "sim"
     params = {p["key"]: p for p in listed["params"]}
-    assert params["delta_fast"] == {"key": "delta_fast", "kind": "real", "default": 1.1}
+    assert params["delta_fast"] == {"key": "delta_fast", "kind": "real", "value": 1.1, "default": 1.1}
     settings = {s["key"]: s for s in listed["settings"]}
     report = tmp_path / "r.json"
     subprocess.run([str(conveyor), "--set", "sim.max_time=0", "--report", str(report)], capture_output=True)
     assert list(settings) == list(json.loads(report.read_text())["scenario"])
     assert settings["barrier.noise"]["min"] == 0 and settings["barrier.noise"]["max"] == 1
     assert settings["calib.dx"]["min"] == "-inf" and settings["sim.seed"]["kind"] == "int"
+    # the values once --scenario and --set are applied
+    done = subprocess.run([str(conveyor), "--scenario", str(SCENARIOS / "offset.toml"), "--set", "delta_fast=1.5",
+                           "--set", "barrier.noise=0.25", "--settings"], capture_output=True, text=True)
+    listed = json.loads(done.stdout)
+    values = {s["key"]: s["value"] for s in listed["settings"] + listed["params"]}
+    assert values["calib.dx"] == -0.007 and values["barrier.noise"] == 0.25 and values["delta_fast"] == 1.5
+    assert values["sim.name"] == "offset" and values["sim.settle"] is True
+    done = subprocess.run([str(conveyor), "--settings", "--set", "calib.dx=x"], capture_output=True, text=True)
+    assert done.returncode == 2 and "bad --set calib.dx=x" in done.stderr
     done = subprocess.run([str(conveyor), "--settings", "--backend", "replay"], capture_output=True, text=True)
     assert done.returncode == 0 and json.loads(done.stdout)["settings"] == []

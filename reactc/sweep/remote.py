@@ -1,0 +1,56 @@
+"""What a Dask worker runs for one batch: build the spec from its text (once per worker
+process and spec, into the worker machine's reactc cache), then run the batch through it.
+Only the standard library and reactc are imported, so any worker with reactc installed
+can run it."""
+
+from __future__ import annotations
+
+import hashlib
+import subprocess
+import tempfile
+import threading
+from pathlib import Path
+
+_built: dict[str, Path] = {}
+_lock = threading.Lock()
+
+
+def _binary(name: str, text: str) -> Path:
+    """The spec's binary on this worker: the spec text is written under the cache (by its
+    hash, so every batch of it shares one build), then built as `reactc run` would."""
+    from ..build import cache_root, cached_binary
+    from ..cnames import prefix_of
+    from ..driver import UsageError, front_end
+
+    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    with _lock:
+        if digest in _built:
+            return _built[digest]
+        where = cache_root() / "sweep-specs" / digest
+        where.mkdir(parents=True, exist_ok=True)
+        path = where / name
+        if not path.exists() or path.read_text() != text:
+            tmp = path.with_suffix(".tmp")
+            tmp.write_text(text)
+            tmp.replace(path)
+        fe = front_end(str(path))
+        if fe.model is None:
+            raise UsageError(f"{name} has errors on the worker (another reactc version?)")
+        binary, _ = cached_binary(fe, prefix_of(fe.model.spec.name))
+        _built[digest] = binary
+        return binary
+
+
+def run_batch(spec_name: str, spec_text: str, scenario: tuple[str, str] | None, sets: list[str],
+              batch: str, n_rows: int, what: str) -> str:
+    from .runner import batch_command, check_results
+
+    binary = _binary(spec_name, spec_text)
+    with tempfile.TemporaryDirectory(prefix="reactc-sweep-") as tmp:
+        scenario_path = None
+        if scenario is not None:
+            scenario_path = str(Path(tmp) / scenario[0])
+            Path(scenario_path).write_text(scenario[1])
+        done = subprocess.run(batch_command(binary, scenario_path, sets), input=batch,
+                              capture_output=True, text=True)
+    return check_results(done.stdout, n_rows, done.stderr, done.returncode, what)

@@ -1,0 +1,165 @@
+"""Running a sweep's batches: each batch is one controller process in --batch mode, fed its
+rows on stdin, its --results read from stdout. Locally a pool of `--jobs` such processes
+runs at once; with --scheduler, Dask distributed runs them on its workers, which build the
+spec from its text into their own cache (remote.py)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import threading
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterable
+
+from ..driver import UsageError
+
+
+@dataclass(frozen=True)
+class Job:
+    """One batch: which spec, which of its batches, and the CSV rows to feed it."""
+    spec: int
+    index: int
+    batch: str        # the --batch CSV text
+    n_rows: int
+
+
+@dataclass(frozen=True)
+class SpecBuild:
+    """A spec as a batch needs it: where its binary is here, and its text for remote workers."""
+    path: str
+    text: str
+    binary: Path
+
+
+class BatchFailed(UsageError):
+    pass
+
+
+def batch_command(binary: Path | str, scenario: str | None, sets: list[str]) -> list[str]:
+    cmd = [str(binary), "--backend", "sim"]
+    if scenario is not None:
+        cmd += ["--scenario", scenario]
+    for kv in sets:
+        cmd += ["--set", kv]
+    return cmd + ["--batch", "-", "--results", "-"]
+
+
+def check_results(text: str, job_rows: int, stderr: str, code: int, what: str) -> str:
+    if code != 0:
+        raise BatchFailed(f"{what}: the controller exited {code}:\n{stderr.strip()}")
+    lines = text.splitlines()
+    if not lines or not lines[0].startswith("row,exit,outcome,") or len(lines) - 1 < job_rows:
+        raise BatchFailed(f"{what}: the controller wrote {max(len(lines) - 1, 0)} result rows "
+                          f"for {job_rows} episodes:\n{stderr.strip()}")
+    return text
+
+
+class LocalPool:
+    """--jobs controller processes at once, each in a process group of its own so that a
+    terminal's Ctrl-C reaches reactc only; reactc then stops them (stop())."""
+
+    def __init__(self, specs: list[SpecBuild], scenario: str | None, sets: list[str], jobs: int):
+        self.specs, self.scenario, self.sets = specs, scenario, sets
+        self.pool = ThreadPoolExecutor(max_workers=jobs)
+        self.live: set[subprocess.Popen] = set()
+        self.lock = threading.Lock()
+        self.stopping = False
+
+    def _run(self, job: Job) -> str:
+        spec = self.specs[job.spec]
+        cmd = batch_command(spec.binary, self.scenario, self.sets)
+        with self.lock:
+            if self.stopping:
+                raise BatchFailed("stopped")
+            proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                    stderr=subprocess.PIPE, text=True, process_group=0)
+            self.live.add(proc)
+        try:
+            out, err = proc.communicate(job.batch)
+        finally:
+            with self.lock:
+                self.live.discard(proc)
+        return check_results(out, job.n_rows, err, proc.returncode, f"{spec.path}, batch {job.index + 1}")
+
+    def submit(self, job: Job) -> Future:
+        return self.pool.submit(self._run, job)
+
+    @staticmethod
+    def wait_any(futures: list) -> set:
+        return wait(futures, return_when=FIRST_COMPLETED)[0]
+
+    def stop(self) -> None:
+        with self.lock:
+            self.stopping = True
+            for proc in self.live:
+                try:
+                    proc.send_signal(signal.SIGTERM)
+                except ProcessLookupError:
+                    pass
+        self.pool.shutdown(wait=True, cancel_futures=True)
+
+    def close(self) -> None:
+        self.pool.shutdown(wait=True)
+
+
+class DaskPool:
+    """The batches as tasks of a Dask distributed cluster at `address`."""
+
+    def __init__(self, specs: list[SpecBuild], scenario: str | None, sets: list[str], address: str):
+        try:
+            from distributed import Client
+        except ImportError:
+            raise UsageError("--scheduler needs Dask distributed: pip install 'reactc[cluster]'") from None
+        from .remote import run_batch
+
+        self.run_batch = run_batch
+        try:
+            self.client = Client(address, timeout="10s")
+        except (OSError, TimeoutError) as e:
+            raise UsageError(f"--scheduler {address}: cannot connect: {e}") from None
+        self.specs = specs
+        self.scenario = None
+        if scenario is not None:
+            self.scenario = (os.path.basename(scenario), Path(scenario).read_text())
+        self.sets = sets
+
+    def submit(self, job: Job) -> Future:
+        spec = self.specs[job.spec]
+        return self.client.submit(self.run_batch, os.path.basename(spec.path), spec.text, self.scenario,
+                                  self.sets, job.batch, job.n_rows, f"{spec.path}, batch {job.index + 1}",
+                                  pure=False)
+
+    @staticmethod
+    def wait_any(futures: list) -> set:
+        from distributed import wait as dask_wait
+
+        return set(dask_wait(futures, return_when="FIRST_COMPLETED").done)
+
+    def stop(self) -> None:
+        self.client.close()
+
+    def close(self) -> None:
+        self.client.close()
+
+
+def run_jobs(pool, jobs: Iterable[Job], on_done: Callable[[Job, str], None], max_pending: int) -> None:
+    """Submit jobs, at most max_pending at a time, calling on_done(job, results) in the order
+    they finish. A failed batch stops the sweep (its error raised); so does Ctrl-C."""
+    pending: dict[Future, Job] = {}
+    todo = iter(jobs)
+    exhausted = False
+    while True:
+        while not exhausted and len(pending) < max_pending:
+            job = next(todo, None)
+            if job is None:
+                exhausted = True
+                break
+            pending[pool.submit(job)] = job
+        if not pending:
+            return
+        for f in pool.wait_any(list(pending)):
+            job = pending.pop(f)
+            on_done(job, f.result())
