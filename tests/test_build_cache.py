@@ -1,0 +1,48 @@
+"""What the build cache keys a binary on: the spec, the templates, and the runtime's
+sources (a binary built against an older runtime must not be reused); and the grammar
+table cache, which a parser run writes whole under a name of its own."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_cache_key_follows_the_runtime_sources(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from reactc import build
+    from reactc.driver import front_end
+
+    fe = front_end(str(ROOT / "examples" / "conveyor" / "conveyor.react"))
+    rt = tmp_path / "runtime"
+    shutil.copytree(ROOT / "runtime", rt, ignore=shutil.ignore_patterns("build*"))
+    monkeypatch.setattr(build, "runtime_dir", lambda: rt)
+    before = build._cache_key(fe)
+    assert build._cache_key(fe) == before
+    (rt / "build").mkdir()
+    (rt / "build" / "x.o.d").write_text("a build output")  # build outputs are not sources
+    assert build._cache_key(fe) == before
+    main = rt / "src" / "rt_main.c"
+    main.write_text(main.read_text() + "\n/* changed */\n")
+    assert build._cache_key(fe) != before
+
+
+def test_grammar_tables_are_cached_whole(tmp_path: Path) -> None:
+    env = {"REACTC_CACHE": str(tmp_path), "PATH": "/usr/bin:/bin"}
+    spec = str(ROOT / "examples" / "conveyor" / "conveyor.react")
+    for _ in range(2):
+        done = subprocess.run([sys.executable, "-m", "reactc", "check", spec], capture_output=True, text=True,
+                              env=env, cwd=ROOT)
+        assert done.returncode == 0 and done.stderr == "", done.stderr
+    (cached,) = [p for p in tmp_path.rglob("*") if p.is_file()]
+    assert cached.name.startswith("grammar-") and cached.name.endswith(".lark-cache")
+    # a damaged table file is not trusted: Lark rebuilds the tables and the check is the same
+    cached.write_bytes(cached.read_bytes()[:100])
+    done = subprocess.run([sys.executable, "-m", "reactc", "check", spec], capture_output=True, text=True,
+                          env=env, cwd=ROOT)
+    assert done.returncode == 0 and done.stdout.endswith("ok (3 tasks)\n") and done.stderr == ""
