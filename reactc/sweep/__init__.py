@@ -133,17 +133,14 @@ def _signature(o: Options, plan: Plan, texts: list[str], scenario_text: str | No
             "sample": o.sample, "runs": o.runs, "seed": o.seed, "batch_size": batch}
 
 
-def _jobs(plan: Plan, n_specs: int, batch_size: int) -> list[tuple[Job, list[tuple[int, int]]]]:
-    header = ",".join([*plan.columns, SEED_KEY])
-    episodes = [(p, r) for p in range(len(plan.points)) for r in range(plan.runs)]
+def _jobs(plan: Plan, n_specs: int, batch_size: int) -> list[tuple[Job, list[tuple[int, int, dict]]]]:
+    """The batches of every spec, each with its episodes as (point, run, --set texts); the
+    specs share the episodes (and their batch texts), so their worlds are the same."""
+    names = [*plan.columns, SEED_KEY]
+    header = ",".join(names)
+    episodes = [(p, r, episode_values(plan, p, r)) for p in range(len(plan.points)) for r in range(plan.runs)]
     chunks = [episodes[i:i + batch_size] for i in range(0, len(episodes), batch_size)]
-    texts = []
-    for chunk in chunks:
-        lines = [header]
-        for p, r in chunk:
-            values = episode_values(plan, p, r)
-            lines.append(",".join(values[c] for c in [*plan.columns, SEED_KEY]))
-        texts.append("\n".join(lines) + "\n")
+    texts = ["\n".join([header, *(",".join(v[c] for c in names) for _, _, v in chunk)]) + "\n" for chunk in chunks]
     return [(Job(s, i, texts[i], len(chunk)), chunk) for s in range(n_specs) for i, chunk in enumerate(chunks)]
 
 
@@ -181,7 +178,7 @@ def _prepare_work(o: Options, out: Path, signature: dict) -> Path:
 
 
 def _episodes_csv(plan: Plan, labels: list[str], results: dict[tuple[int, int], list[dict]],
-                  jobs: list[tuple[Job, list[tuple[int, int]]]]) -> tuple[str, dict]:
+                  jobs: list[tuple[Job, list[tuple[int, int, dict]]]]) -> tuple[str, dict]:
     """episodes.csv in (spec, point, run) order, and the rows of each (spec, point)."""
     out = io.StringIO()
     w = csv.writer(out, lineterminator="\n")
@@ -189,8 +186,7 @@ def _episodes_csv(plan: Plan, labels: list[str], results: dict[tuple[int, int], 
     per_point: dict[tuple[int, int], list[dict]] = {}
     for job, chunk in jobs:
         rows = results[(job.spec, job.index)]
-        for (p, r), row in zip(chunk, rows):
-            values = episode_values(plan, p, r)
+        for (p, r, values), row in zip(chunk, rows):
             w.writerow([labels[job.spec], p, r, values[SEED_KEY], *(values[c] for c in plan.columns),
                         *(row[c] for c in RESULT_COLUMNS)])
             per_point.setdefault((job.spec, p), []).append(row)

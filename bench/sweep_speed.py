@@ -1,0 +1,159 @@
+"""Sweep speed: episodes per second of `reactc sweep` against one process per episode and
+against what the world and controller alone can do.
+
+    python3 bench/sweep_speed.py [--repeat 3] [--runs 500] [--single 300]
+
+The workload is the README's sweep: the conveyor on nominal.toml, calib.dx over 21 points
+from -0.02 to 0.02, --runs episodes per point (10,500 at the default). Printed, each the
+median of --repeat runs, side by side in one run:
+
+- the sweep's wall time (the whole `reactc sweep` command) and episodes/s, --jobs 1 and 2;
+- one process per episode: the controller binary run once per episode (trace off, no
+  report), --single episodes drawn from the same rows, as the per-episode cost;
+- the bound: the world + controller's periods/s in the grasp phase (task grasp, reaction
+  B01 running, from a run of 10^6 periods) divided by the mean periods per episode;
+- the machine's own parallel scaling: two batch processes at once against one.
+
+Targets (issue 7): per-episode cost of the sweep <= 0.2 x one process per episode; 10,000
+episodes in < 10 s wall with --jobs 2; within 2 x of the bound.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+SPEC = ROOT / "examples" / "conveyor" / "conveyor.react"
+NOMINAL = ROOT / "examples" / "conveyor" / "scenarios" / "nominal.toml"
+REACTC = [sys.executable, "-m", "reactc"]
+
+
+def binary() -> Path:
+    sys.path.insert(0, str(ROOT))
+    from reactc.build import cached_binary
+    from reactc.driver import front_end
+
+    fe = front_end(str(SPEC))
+    return cached_binary(fe, "conveyor_grasp")[0]
+
+
+def timed(cmd: list[str], **kw) -> tuple[float, subprocess.CompletedProcess]:
+    start = time.perf_counter()
+    done = subprocess.run(cmd, capture_output=True, text=True, **kw)
+    elapsed = time.perf_counter() - start
+    if done.returncode != 0:
+        sys.exit(f"{' '.join(cmd[:4])}... exited {done.returncode}:\n{done.stderr}")
+    return elapsed, done
+
+
+def sweep_once(runs: int, jobs: int, out: Path) -> tuple[float, float, list[dict]]:
+    """Wall time of the whole command, the time its batches took (summary.json "seconds":
+    start-up, checking and writing the outputs left out), and the episodes."""
+    cmd = [*REACTC, "sweep", str(SPEC), "--scenario", str(NOMINAL), "--vary", "calib.dx=-0.02:0.02:21",
+           "--runs", str(runs), "--seed", "1", "--jobs", str(jobs), "--no-plot", "-o", str(out)]
+    elapsed, _ = timed(cmd, cwd=ROOT)
+    batches = json.loads((out / "summary.json").read_text())["seconds"]
+    with open(out / "episodes.csv", newline="") as f:
+        return elapsed, batches, list(csv.DictReader(f))
+
+
+def single_processes(exe: Path, episodes: list[dict], n: int) -> float:
+    """Seconds per episode, one process each (every len/n-th episode of the sweep)."""
+    picked = episodes[:: max(1, len(episodes) // n)][:n]
+    start = time.perf_counter()
+    for e in picked:
+        done = subprocess.run([str(exe), "--scenario", str(NOMINAL), "--set", f"calib.dx={e['calib.dx']}",
+                               "--set", f"sim.seed={e['seed']}"], capture_output=True)
+        if str(done.returncode) != e["exit"]:
+            sys.exit(f"a single run disagrees with the sweep's row {e}")
+    return (time.perf_counter() - start) / len(picked)
+
+
+def grasp_rate(exe: Path, periods: int = 1_000_000) -> float:
+    """Periods/s with the controller in task grasp: a calibration error the corrections cannot
+    remove (delta = 1), so B01 runs until sim.max_time."""
+    cmd = [str(exe), "--scenario", str(NOMINAL), "--set", "calib.dx=0.01", "--set", "delta_fast=1",
+           "--set", "delta_slow=1", "--set", f"sim.max_time={periods * 0.002!r}"]
+    start = time.perf_counter()
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    elapsed = time.perf_counter() - start
+    if done.returncode != 4 or f"after {periods} periods" not in done.stderr:
+        sys.exit(f"unexpected grasp-phase run: {done.stderr}")
+    return periods / elapsed
+
+
+def parallel_scaling(exe: Path, batch: str) -> float:
+    """Throughput of two batch processes at once over one alone (2.0 on two free cores)."""
+    def run(k: int) -> float:
+        start = time.perf_counter()
+        procs = [subprocess.Popen([str(exe), "--scenario", str(NOMINAL), "--batch", "-", "--results", "/dev/null"],
+                                  stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                  text=True) for _ in range(k)]
+        for p in procs:
+            p.stdin.write(batch)
+            p.stdin.close()
+        for p in procs:
+            p.wait()
+        return time.perf_counter() - start
+    one, two = run(1), run(2)
+    return 2 * one / two
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--runs", type=int, default=500, help="episodes per point (21 points)")
+    ap.add_argument("--single", type=int, default=300, help="episodes run one process each")
+    a = ap.parse_args()
+    exe = binary()
+    tmp = Path(tempfile.mkdtemp(prefix="sweep-speed-"))
+    walls: dict[int, list[float]] = {1: [], 2: []}
+    inner: dict[int, list[float]] = {1: [], 2: []}
+    episodes: list[dict] = []
+    singles, rates, scalings = [], [], []
+    for i in range(a.repeat):  # interleaved, so that a noisy neighbour hits every figure alike
+        for jobs in (1, 2):
+            out = tmp / f"j{jobs}-{i}"
+            wall, batches, episodes = sweep_once(a.runs, jobs, out)
+            walls[jobs].append(wall)
+            inner[jobs].append(batches)
+        singles.append(single_processes(exe, episodes, a.single))
+        rates.append(grasp_rate(exe))
+        rows = ["calib.dx,sim.seed"] + [f"{e['calib.dx']},{e['seed']}" for e in episodes[:2000]]
+        scalings.append(parallel_scaling(exe, "\n".join(rows) + "\n"))
+    n = len(episodes)
+    mean_periods = statistics.fmean(int(e["cycles"]) for e in episodes)
+    w1, w2 = statistics.median(walls[1]), statistics.median(walls[2])
+    b1, b2 = statistics.median(inner[1]), statistics.median(inner[2])
+    single = statistics.median(singles)
+    rate = statistics.median(rates)
+    bound1 = rate / mean_periods
+    scaling = statistics.median(scalings)
+    print(f"workload: {n} episodes (21 points x {a.runs} runs), mean {mean_periods:.0f} periods each; "
+          f"medians of {a.repeat} runs")
+    for jobs, w, b in ((1, w1, b1), (2, w2, b2)):
+        print(f"sweep --jobs {jobs}: {w:7.2f} s wall  {n / w:8.0f} episodes/s  {w / n * 1e3:.3f} ms/episode;"
+              f" its batches {b:.2f} s, {n / b:.0f} episodes/s")
+    print(f"one process per episode: {single * 1e3:.3f} ms/episode ({1 / single:.0f} episodes/s), "
+          f"{len(singles) and a.single} episodes")
+    print(f"grasp phase: {rate / 1e6:.2f} M periods/s -> bound {bound1:.0f} episodes/s on one core, "
+          f"{bound1 * scaling:.0f} on this machine's two ({scaling:.2f}x parallel scaling)")
+    print("targets:")
+    print(f"  per-episode cost, sweep --jobs 1 / one process each: {w1 / n / single:.3f} wall, "
+          f"{b1 / n / single:.3f} batches only (<= 0.2)")
+    print(f"  {n} episodes with --jobs 2: {w2:.2f} s wall ({10000 / n * w2:.2f} s per 10,000; < 10 s)")
+    print(f"  bound / sweep wall, --jobs 1: {bound1 / (n / w1):.2f} (<= 2); --jobs 2 against the machine's "
+          f"two-process bound: {bound1 * scaling / (n / w2):.2f} (<= 2)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
