@@ -222,3 +222,22 @@ def test_dask_local_cluster_gives_the_same_bytes(reference: Path, tmp_path: Path
                               capture_output=True, text=True, cwd=ROOT, timeout=600, env=env)
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "dask" / "episodes.csv").read_bytes() == (reference / "episodes.csv").read_bytes()
+
+
+def test_the_readme_sweep_command(runtime_build: Path, tmp_path: Path) -> None:
+    """README.md's sweep command, as written there, with fewer runs and another output."""
+    import re
+    import shlex
+
+    text = (ROOT / "README.md").read_text()
+    m = re.search(r"^ {4}\.venv/bin/reactc sweep (.*?)(?:\n\n)", text, re.S | re.M)
+    assert m, "README.md has no sweep command"
+    argv = shlex.split(m.group(1).replace("\\\n", " "))
+    assert argv[argv.index("--runs") + 1] == "500" and argv[argv.index("-o") + 1] == "out/sweep-dx"
+    argv[argv.index("--runs") + 1] = "5"
+    argv[argv.index("-o") + 1] = str(tmp_path / "dx")
+    done = sweep(*argv)
+    assert done.returncode == 0, done.stderr
+    assert len(rows(tmp_path / "dx" / "episodes.csv")) == 21 * 5
+    assert done.stdout.startswith("sweep: 21 points x 5 runs x 1 spec = 105 episodes")
+    assert "calib.dx=0.002 " in done.stdout and (tmp_path / "dx" / "sweep.png").is_file()
