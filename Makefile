@@ -6,7 +6,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.reactc-installed
 
-.PHONY: all venv runtime demo test bench clean tools fuzz fuzz-corpus analyze
+.PHONY: all venv runtime demo test bench clean tools graphviz fuzz fuzz-corpus analyze
 
 all: test
 
@@ -23,9 +23,18 @@ venv: $(STAMP)
 runtime: $(STAMP)
 	$(MAKE) -s -C runtime EIGEN_INC="$$($(PY) -m reactc.resources eigen)"
 
+# Graphviz's dot renders `reactc graph`'s SVG and PNG (its DOT output needs nothing).
+graphviz:
+	@command -v dot >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "installing graphviz for reactc graph"; \
+	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq graphviz) >/dev/null 2>&1 \
+	      || echo "warning: could not install graphviz; reactc graph writes .dot only"; \
+	  else echo "warning: Graphviz's dot not found; reactc graph writes .dot only (apt-get install graphviz)"; fi; }
+
 # clang is used by the strict-C tests, frama-c (Eva) by the analysis test; install them
 # where they are missing and we may.
-tools:
+tools: graphviz
 	@command -v clang >/dev/null 2>&1 || { \
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
 	    echo "installing clang for the strict-C tests"; \
@@ -43,7 +52,7 @@ tools:
 analyze: $(STAMP)
 	$(PY) tests/analysis/eva.py --out out/analysis examples/*/*.react
 
-demo: runtime
+demo: runtime graphviz
 	$(VENV)/bin/reactc check examples/conveyor/conveyor.react
 	$(VENV)/bin/reactc run examples/conveyor/conveyor.react --backend sim \
 	  --scenario examples/conveyor/scenarios/nominal.toml \

@@ -222,6 +222,21 @@ def cmd_refine(args: argparse.Namespace) -> int:
     return EXIT_OK if all(v.refines for v in verdicts) else EXIT_SPEC
 
 
+def cmd_graph(args: argparse.Namespace) -> int:
+    """The task graph (DOT, or SVG/PNG through Graphviz's dot) and a map of each partition
+    beside it. A spec whose partition is broken is still drawn, its gaps and overlaps in
+    red, and the exit is 1 as for `check`."""
+    from .pictures.render import graph_files
+
+    fe = _checked(args.spec)
+    written, notes = graph_files(fe, Path(args.output), maps=not args.no_maps)
+    for note in notes:
+        print(note, file=sys.stderr)
+    for path in written:
+        print(f"wrote {path}")
+    return EXIT_OK if fe.model is not None else EXIT_SPEC
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     from . import sweep
 
@@ -293,6 +308,14 @@ def _parser() -> argparse.ArgumentParser:
     f.add_argument("new", metavar="NEW")
     f.add_argument("--c", action="store_true", help="also compare the two generated controllers")
     f.set_defaults(func=cmd_refine)
+
+    g = sub.add_parser("graph", help="draw the task graph and the partitions (F.dot, F.svg or F.png)")
+    g.add_argument("spec", metavar="SPEC")
+    g.add_argument("-o", "--output", required=True, metavar="F",
+                   help="F.dot (DOT text), F.svg or F.png (rendered by Graphviz's dot); each partition's "
+                        "map goes beside it as F.TASK.partition.svg (.png)")
+    g.add_argument("--no-maps", action="store_true", help="draw the task graph only")
+    g.set_defaults(func=cmd_graph)
 
     w = sub.add_parser("sweep", help="run many simulated episodes; success and impact rates with intervals",
                        description="Run each SPEC over the same simulated episodes: a grid (--vary KEY=LO:HI:N) "
