@@ -32,8 +32,8 @@ graphviz:
 	      || echo "warning: could not install graphviz; reactc graph writes .dot only"; \
 	  else echo "warning: Graphviz's dot not found; reactc graph writes .dot only (apt-get install graphviz)"; fi; }
 
-# clang is used by the strict-C tests, frama-c (Eva) by the analysis test; install them
-# where they are missing and we may.
+# clang is used by the strict-C tests, frama-c (Eva) by the analysis test, chromium by the
+# report page's browser test; install them where they are missing and we may.
 tools: graphviz
 	@command -v clang >/dev/null 2>&1 || { \
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
@@ -47,6 +47,12 @@ tools: graphviz
 	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq frama-c-base) >/dev/null 2>&1 \
 	      || echo "warning: could not install frama-c-base; the Eva test is skipped"; \
 	  else echo "warning: frama-c not found; the Eva test is skipped"; fi; }
+	@command -v chromium >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "installing chromium for the report page's browser test"; \
+	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) >/dev/null 2>&1 \
+	      || echo "warning: could not install chromium; the browser test is skipped"; \
+	  else echo "warning: chromium not found; the browser test is skipped"; fi; }
 
 # Frama-C's Eva on every shipped example: alarms and unproven properties, per spec.
 analyze: $(STAMP)

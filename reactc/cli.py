@@ -237,6 +237,15 @@ def cmd_graph(args: argparse.Namespace) -> int:
     return EXIT_OK if fe.model is not None else EXIT_SPEC
 
 
+def cmd_report(args: argparse.Namespace) -> int:
+    from .pictures.report import write_report
+
+    fe = _checked(args.spec)
+    code = write_report(fe, Path(args.output), args.scenario, args.set or [])
+    print(f"wrote {args.output}")
+    return code
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     from . import sweep
 
@@ -316,6 +325,13 @@ def _parser() -> argparse.ArgumentParser:
                         "map goes beside it as F.TASK.partition.svg (.png)")
     g.add_argument("--no-maps", action="store_true", help="draw the task graph only")
     g.set_defaults(func=cmd_graph)
+
+    h = sub.add_parser("report", help="one self-contained HTML page: the spec, its graph, a sim run and its plots")
+    h.add_argument("spec", metavar="SPEC")
+    h.add_argument("--scenario", metavar="F")
+    h.add_argument("--set", action="append", metavar="KEY=VALUE")
+    h.add_argument("-o", "--output", required=True, metavar="F.html")
+    h.set_defaults(func=cmd_report)
 
     w = sub.add_parser("sweep", help="run many simulated episodes; success and impact rates with intervals",
                        description="Run each SPEC over the same simulated episodes: a grid (--vary KEY=LO:HI:N) "

@@ -1,0 +1,238 @@
+"""`reactc report`: one self-contained HTML page about a spec and a run of it in the sim:
+the spec with its check result, the task graph and partition maps, the run's outcome, the
+trace plot and the world picture. Everything is inline (SVG, PNG as data: URIs), and the
+page's Content-Security-Policy forbids loading anything, so it opens the same offline.
+Every text that comes from the spec, a path or a run goes through html.escape."""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import json
+import re
+import subprocess
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .. import __version__
+from ..driver import FrontEnd
+
+CSP = "default-src 'none'; img-src data:; style-src 'unsafe-inline'"
+
+STYLE = """
+body { font-family: Helvetica, Arial, sans-serif; margin: 2em auto; max-width: 1100px; color: #1f2328; }
+h1 { font-size: 1.5em; } h2 { font-size: 1.2em; border-bottom: 1px solid #d0d7de; padding-bottom: .2em; }
+pre { background: #f6f8fa; padding: .8em; overflow-x: auto; font-size: 12px; line-height: 1.35; }
+.ok { color: #1a7f37; } .bad { color: #cf222e; }
+table.facts td { padding: 2px 12px 2px 0; vertical-align: top; }
+.figure { margin: 1em 0; } .figure svg, .figure img { max-width: 100%; height: auto; }
+.ln { color: #8c959f; user-select: none; }
+"""
+
+
+@dataclass
+class Section:
+    title: str
+    body: str
+
+
+@dataclass
+class Page:
+    title: str
+    sections: list[Section] = field(default_factory=list)
+
+    def add(self, title: str, body: str) -> None:
+        self.sections.append(Section(title, body))
+
+    def html(self) -> str:
+        parts = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
+                 f'<meta http-equiv="Content-Security-Policy" content="{CSP}">',
+                 f"<title>{html.escape(self.title)}</title><style>{STYLE}</style></head><body>",
+                 f"<h1>{html.escape(self.title)}</h1>"]
+        for s in self.sections:
+            parts.append(f"<h2>{html.escape(s.title)}</h2>\n{s.body}")
+        parts.append(f"<p><small>reactc {html.escape(__version__)}</small></p></body></html>\n")
+        return "\n".join(parts)
+
+
+def inline_svg(svg: str) -> str:
+    """An SVG document as an element of the page: no XML prolog, DOCTYPE or comments."""
+    svg = re.sub(r"<\?xml[^>]*\?>", "", svg)
+    svg = re.sub(r"<!DOCTYPE[^>]*>", "", svg)
+    svg = re.sub(r"<!--.*?-->", "", svg, flags=re.S)
+    return f'<div class="figure">{svg.strip()}</div>'
+
+
+def png_img(data: bytes, alt: str) -> str:
+    return (f'<div class="figure"><img alt="{html.escape(alt)}" '
+            f'src="data:image/png;base64,{base64.b64encode(data).decode()}"></div>')
+
+
+def source_listing(fe: FrontEnd) -> str:
+    lines = fe.source.text.splitlines()
+    width = len(str(len(lines)))
+    body = "\n".join(f'<span class="ln">{i + 1:>{width}}</span>  {html.escape(t)}' for i, t in enumerate(lines))
+    return f"<pre>{body}</pre>"
+
+
+def diagnostics_text(fe: FrontEnd) -> str:
+    from ..diagnostics import render_all
+
+    return render_all(fe.source, fe.diags) if fe.diags.items else ""
+
+
+def facts_table(rows: list[tuple[str, str]]) -> str:
+    cells = "".join(f"<tr><td><b>{html.escape(k)}</b></td><td>{html.escape(v)}</td></tr>" for k, v in rows)
+    return f'<table class="facts">{cells}</table>'
+
+
+def figure_svg(fig) -> str:
+    import matplotlib.pyplot as plt
+
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", metadata={"Date": None})
+    plt.close(fig)
+    return inline_svg(buf.getvalue())
+
+
+def figure_png(fig, alt: str) -> str:
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100, metadata={"Software": None})
+    plt.close(fig)
+    return png_img(buf.getvalue(), alt)
+
+
+def spec_sections(page: Page, fe: FrontEnd) -> None:
+    """The spec, its check result, the graph and the partition maps."""
+    from ..diagnostics import Diagnostics
+    from ..parser import parse
+    from .graph import task_graph
+    from .maps import draw_partition, drawable_model
+    from .render import render_dot
+
+    diags = diagnostics_text(fe)
+    if fe.model is not None:
+        n = len(fe.model.spec.tasks)
+        verdict = (f'<p class="ok">{html.escape(fe.path)}: checks clean ({n} task{"s" if n != 1 else ""}'
+                   f'{", with warnings" if diags else ""}): every partition is proven disjoint and complete.</p>')
+    else:
+        verdict = f'<p class="bad">{html.escape(fe.path)}: the spec has errors.</p>'
+    page.add("Check", verdict + (f"<pre>{html.escape(diags)}</pre>" if diags else ""))
+    spec = fe.model.spec if fe.model is not None else parse(fe.source, Diagnostics())
+    if spec is not None:
+        dot = task_graph(spec, fe.source)
+        try:
+            graph = inline_svg(render_dot(dot, "svg").decode())
+        except Exception as e:  # no Graphviz: the DOT text, and why  # noqa: BLE001
+            graph = f"<p>{html.escape(str(e))}</p><pre>{html.escape(dot)}</pre>"
+        page.add("Task graph", graph)
+        model = fe.model if fe.model is not None else drawable_model(spec)
+        maps = []
+        for task in spec.tasks if model is not None else ():
+            if not task.partitions:
+                continue
+            d = draw_partition(model, task)
+            if d.figure is None:
+                maps.append(f"<p>task {html.escape(task.name)}: no map ({html.escape(d.reason)})</p>")
+            else:
+                maps.append(figure_svg(d.figure))
+        if maps:
+            page.add("Partitions", "\n".join(maps))
+    page.add("Spec", source_listing(fe))
+
+
+@dataclass
+class RunFiles:
+    trace: Path
+    report: Path
+    world: Path | None
+    code: int
+    stderr: str
+
+
+def run_in_sim(fe: FrontEnd, scenario: str | None, sets: list[str], where: Path, world: bool) -> RunFiles:
+    from ..build import cached_binary
+    from ..cnames import prefix_of
+
+    binary, _ = cached_binary(fe, prefix_of(fe.model.spec.name))
+    trace, report = where / "trace.csv", where / "report.json"
+    cmd = [str(binary), "--backend", "sim", "--trace", str(trace), "--report", str(report)]
+    if scenario is not None:
+        cmd += ["--scenario", scenario]
+    for kv in sets:
+        cmd += ["--set", kv]
+    world_path = where / "world.csv" if world else None
+    if world_path is not None:
+        cmd += ["--set", f"sim.world_trace={world_path}"]
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    return RunFiles(trace, report, world_path, done.returncode, done.stderr)
+
+
+def run_sections(page: Page, fe: FrontEnd, scenario: str | None, sets: list[str]) -> int:
+    """Run the spec in the sim and add the outcome, the trace plot and the world picture;
+    the binary's exit code."""
+    from ..cli import outcome_line
+    from ..driver import UsageError
+
+    with tempfile.TemporaryDirectory(prefix="reactc-report-") as tmp:
+        files = run_in_sim(fe, scenario, sets, Path(tmp), world=_has_world_trace())
+        if files.code == 2 or not files.report.exists():
+            raise UsageError(f"the run failed:\n{files.stderr.strip()}")
+        report = json.loads(files.report.read_text())
+        rows = [("outcome", outcome_line(report).removeprefix("outcome: ")),
+                ("scenario", scenario or "(the sim's defaults)"),
+                ("--set", " ".join(sets) or "(none)"),
+                ("exit code", str(files.code)),
+                ("halt", str(report.get("halt"))),
+                ("cycles", str(report.get("cycles")))]
+        if report.get("impact_time") is not None:
+            rows.append(("impact at", f"{report['impact_time']} s"))
+        summary = [ln for ln in files.stderr.splitlines() if ln.strip()]
+        page.add("Run in the simulator", facts_table(rows) +
+                 (f"<pre>{html.escape(chr(10).join(summary))}</pre>" if summary else ""))
+        plots = _plots(fe, files)
+        if plots:
+            page.add("What happened", "\n".join(plots))
+    return files.code
+
+
+def _has_world_trace() -> bool:
+    """Whether this reactc's sim writes a world trace (sim.world_trace)."""
+    try:
+        from .. import plot  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _plots(fe: FrontEnd, files: RunFiles) -> list[str]:
+    try:
+        from ..plot import trace_figure, world_figure
+    except ImportError:
+        return []
+    out = [figure_png(trace_figure(str(files.trace), report=str(files.report), spec=fe.path), "the trace")]
+    if files.world is not None and files.world.exists():
+        out.append(figure_png(world_figure(str(files.world), report=str(files.report)), "the world"))
+    return out
+
+
+def write_report(fe: FrontEnd, out: Path, scenario: str | None, sets: list[str]) -> int:
+    """Write the page; the exit code (1 for a spec with errors, else the run's exit code
+    folded to 0: the page says how the run ended)."""
+    from .render import _write
+
+    page = Page(f"reactc report: {fe.model.spec.name if fe.model is not None else fe.path}")
+    spec_sections(page, fe)
+    code = 1
+    if fe.model is not None:
+        run_sections(page, fe, scenario, sets)
+        code = 0
+    # the run first, then the spec: what happened matters most to a reader
+    order = {"Run in the simulator": 0, "What happened": 1, "Check": 2, "Task graph": 3, "Partitions": 4, "Spec": 5}
+    page.sections.sort(key=lambda s: order.get(s.title, 9))
+    _write(out, page.html().encode())
+    return code
