@@ -140,9 +140,10 @@ typedef struct rt_backend_ops {
     /* Judge the run for --results (may be NULL: the generic outcome, no impact). Called at
      * most once per open, instead of report, after the last period. */
     int (*result)(void *impl, rt_status_t status, int ran_out, long cycles, rt_result_t *out);
-    /* Write the backend's --set keys as a JSON array of {"key", "kind", "default", "min",
-     * "max", "unit", "meaning"} for --settings (may be NULL: no table). Needs no open. */
-    int (*settings)(FILE *f);
+    /* Write the backend's --set keys as a JSON array of {"key", "kind", "value", "default",
+     * "min", "max", "unit", "meaning"} for --settings (may be NULL: no table); "value" is
+     * the key's value once --scenario and --set are applied. */
+    int (*settings)(void *impl, FILE *f);
     void (*close)(void *impl);
 } rt_backend_ops_t;
 

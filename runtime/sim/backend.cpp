@@ -312,9 +312,9 @@ int sim_report(void* impl, FILE* f, rt_status_t status, int ran_out, long cycles
     return std::ferror(f) ? RT_ERR_USAGE : RT_OK;
 }
 
-int sim_settings(FILE* f)
+int sim_settings(void* impl, FILE* f)
 {
-    write_settings_json(f);
+    write_settings_json(f, backend(impl)->scenario);
     return std::ferror(f) ? RT_ERR_USAGE : RT_OK;
 }
 

@@ -498,7 +498,7 @@ void write_scenario_json(std::FILE* f, const Scenario& s, const char* indent)
     std::fputc('\n', f);
 }
 
-void write_settings_json(std::FILE* f)
+void write_settings_json(std::FILE* f, const Scenario& s)
 {
     static const char* const kinds[] = {"real", "int", "bool", "string"};
     const char* sep = "";
@@ -506,7 +506,13 @@ void write_settings_json(std::FILE* f)
     for (const ParamSpec& p : param_table()) {
         std::fprintf(f, "%s\n  {\"key\": ", sep);
         rt_report_json_string(f, p.key.c_str());
-        std::fprintf(f, ", \"kind\": \"%s\"", kinds[static_cast<int>(p.kind)]);
+        std::fprintf(f, ", \"kind\": \"%s\", \"value\": ", kinds[static_cast<int>(p.kind)]);
+        if (p.kind == ParamKind::String)
+            rt_report_json_string(f, s.name.c_str());
+        else if (p.kind == ParamKind::Bool)
+            std::fputs(value_of(s, p) != 0 ? "true" : "false", f);
+        else
+            rt_report_json_number(f, value_of(s, p));
         if (p.kind != ParamKind::String) {
             std::fputs(", \"default\": ", f);
             rt_report_json_number(f, p.default_value);

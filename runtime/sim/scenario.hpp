@@ -65,9 +65,9 @@ bool load_scenario(Scenario& s, const char* path, std::string& err);
 // Write `"key": value` pairs of every parameter, one per line, comma separated.
 void write_scenario_json(std::FILE* f, const Scenario& s, const char* indent);
 
-// Write every key as a JSON array of {"key", "kind", "default", "min", "max", "unit",
-// "meaning"} (a string key has no default or range).
-void write_settings_json(std::FILE* f);
+// Write every key as a JSON array of {"key", "kind", "value" (its value in s), "default",
+// "min", "max", "unit", "meaning"} (a string key has no default or range).
+void write_settings_json(std::FILE* f, const Scenario& s);
 
 }  // namespace reactc_sim
 

@@ -379,13 +379,18 @@ static int (*const batch_stages[])(run_t *) = {
     choose_backend, check_controller, allocate, read_batch, check_rows, open_results,
 };
 
-/* --settings: what --set (and a --batch header) can name, as JSON on stdout. */
+/* --settings: what --set (and a --batch header) can name, as JSON on stdout, each with its
+ * value once --scenario and --set are applied. */
 static int print_settings(run_t *r)
 {
     const rt_controller_t *c = r->ctl;
     size_t i;
-    int rc = choose_backend(r);
-    if (rc < 0)
+    int rc;
+    if ((rc = choose_backend(r)) < 0 || (rc = check_controller(r)) < 0 || (rc = allocate(r)) < 0)
+        return rc;
+    /* A backend without a table is not opened (replay would need its --input for nothing),
+     * so its params show their defaults. */
+    if (r->be->settings != NULL && ((rc = open_backend(r)) < 0 || (rc = apply_sets(r)) < 0))
         return rc;
     fputs("{\n  \"controller\": ", stdout);
     rt_report_json_string(stdout, c->name);
@@ -396,14 +401,16 @@ static int print_settings(run_t *r)
         const rt_param_desc_t *p = &c->params[i];
         fputs(i == 0 ? "\n    {\"key\": " : ",\n    {\"key\": ", stdout);
         rt_report_json_string(stdout, p->name);
-        fprintf(stdout, ", \"kind\": \"%s\", \"default\": ", rt_kind_name(p->kind));
+        fprintf(stdout, ", \"kind\": \"%s\", \"value\": ", rt_kind_name(p->kind));
+        rt_report_json_number(stdout, r->param_given[i] ? r->param_values[i] : p->default_value);
+        fputs(", \"default\": ", stdout);
         rt_report_json_number(stdout, p->default_value);
         fputc('}', stdout);
     }
     fputs(c->n_params > 0 ? "\n  ],\n  \"settings\": " : "],\n  \"settings\": ", stdout);
     if (r->be->settings == NULL)
         fputs("[]", stdout);
-    else if (r->be->settings(stdout) < 0)
+    else if (r->be->settings(r->impl, stdout) < 0)
         return fail(r, RT_ERR_USAGE, "backend '%s' could not list its settings", r->be->name);
     fputs("\n}\n", stdout);
     return RT_OK;
