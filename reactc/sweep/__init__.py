@@ -85,10 +85,41 @@ def _number(v: object) -> float:
     return float(v)
 
 
+def _scenario_max_time(scenario: str | None, default: object) -> object:
+    """sim.max_time as the scenario file gives it (a subset of TOML, read the same by tomllib)."""
+    import tomllib
+
+    if scenario is None:
+        return default
+    try:
+        return tomllib.loads(Path(scenario).read_text()).get("sim", {}).get("max_time", default)
+    except (OSError, tomllib.TOMLDecodeError):  # the binary read it: this does not happen
+        return default
+
+
+def _set_value(text: str) -> object:
+    """A --set value as TOML reads it (the binary's value syntax; a bare word is a string)."""
+    import tomllib
+
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def _base(value: object) -> float:
+    return 1.0 if value is True else 0.0 if value is False else _number(value)
+
+
 def collect_keys(fe, binary: Path, scenario: str | None, sets: list[str]) -> dict[str, Key]:
     """Every name a sweep may move: the spec's params (kind, declared range) and the sim's
-    scenario keys (kind, range), each with the value the scenario and --set give it, as the
-    binary's --settings lists them."""
+    scenario keys (kind, range), as the binary's --settings lists them, each with the value
+    the scenario and --set give it.
+
+    --settings lists only the defaults and checks neither the scenario nor the --set values,
+    so the binary also runs the base world for no time at all (sim.max_time=0): that refuses
+    what a batch would refuse, and its report's `scenario` holds every sim key's value as the
+    binary read it. A param's value is its last --set, or its default."""
     from ..lower import lower
 
     cmd = [str(binary), "--backend", "sim"]
@@ -96,16 +127,24 @@ def collect_keys(fe, binary: Path, scenario: str | None, sets: list[str]) -> dic
         cmd += ["--scenario", scenario]
     for kv in sets:
         cmd += ["--set", kv]
-    listed = _binary_json([*cmd, "--settings"], "the scenario or a --set value is refused")
+    refused = "the scenario or a --set value is refused"
+    listed = _binary_json([*cmd, "--settings"], refused)
+    world = _binary_json([*cmd, "--set", "sim.max_time=0", "--report", "-"], refused)["scenario"]
+    given = {}
+    for kv in sets:
+        name, _, text = kv.partition("=")
+        given[name.strip()] = _set_value(text.strip())
     keys: dict[str, Key] = {}
     for s in listed["settings"]:
         if s["kind"] == "string":
             keys[s["key"]] = Key(s["key"], "string", 0.0)
             continue
-        value = s["value"]
-        base = 1.0 if value is True else 0.0 if value is False else _number(value)
-        keys[s["key"]] = Key(s["key"], s["kind"], base, _number(s["min"]), _number(s["max"]))
-    values = {p["key"]: _number(p["value"]) for p in listed["params"]}
+        if s["key"] == "sim.max_time":  # which the zero-time run replaced
+            value = given.get("sim.max_time", _scenario_max_time(scenario, s["default"]))
+        else:
+            value = world[s["key"]]
+        keys[s["key"]] = Key(s["key"], s["kind"], _base(value), _number(s["min"]), _number(s["max"]))
+    values = {p["key"]: _base(given.get(p["key"], p["default"])) for p in listed["params"]}
     for p in lower(fe.model, fe.path, fe.source.text).params:
         low = p.lo_value if p.lo_value is not None else -math.inf
         high = p.hi_value if p.hi_value is not None else math.inf

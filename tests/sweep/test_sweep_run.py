@@ -210,6 +210,23 @@ def test_list_keys(runtime_build: Path) -> None:
     assert lines["delta_fast"][1:4] == ["param", "real", "1.1"] and lines["delta_fast"][4:] == ["[1,", "2]"]
 
 
+def test_base_values_come_from_the_scenario_and_set(runtime_build: Path, tmp_path: Path) -> None:
+    """The binary's --settings lists only defaults: a key's base value (what --list-keys shows
+    and what --jitter draws about) must still be the scenario's or the last --set's."""
+    offset = str(ROOT / "examples" / "conveyor" / "scenarios" / "offset.toml")
+    done = sweep(str(SPEC), "--scenario", offset, "--set", "delta_fast=1.3", "--set", "sim.max_time=12",
+                 "--set", "cylinder.y=0.05", "--set", "cylinder.y=0.07", "--list-keys")
+    assert done.returncode == 0, done.stderr
+    lines = {line.split()[0]: line.split()[3] for line in done.stdout.splitlines()}
+    assert (lines["calib.yaw"], lines["delta_fast"], lines["sim.max_time"], lines["cylinder.y"]) == \
+        ("0.02", "1.3", "12", "0.07")
+    assert lines["calib.dz"] == "0" and lines["delta_slow"] == "0.9"  # defaults where nothing is given
+    done = sweep(str(SPEC), "--scenario", offset, "--jitter", "calib.dx=1e-6", "--runs", "4", "--no-plot",
+                 "-o", str(tmp_path / "j"))
+    assert done.returncode == 0, done.stderr
+    assert all(abs(float(e["calib.dx"]) + 0.007) < 1e-5 for e in rows(tmp_path / "j" / "episodes.csv"))
+
+
 @pytest.mark.cluster
 def test_dask_local_cluster_gives_the_same_bytes(reference: Path, tmp_path: Path) -> None:
     distributed = pytest.importorskip("distributed")
