@@ -6,7 +6,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.reactc-installed
 
-.PHONY: all venv runtime demo test bench clean tools fuzz fuzz-corpus analyze
+.PHONY: all venv runtime demo test bench results clean tools fuzz fuzz-corpus analyze
 
 all: test
 
@@ -73,6 +73,11 @@ fuzz-corpus:
 
 bench: runtime
 	$(PY) bench/check_scale.py
+
+# The robustness curves of docs/results.md: reactive against open-loop, 1,000 episodes per
+# point (about 5 minutes on two cores). One study: $(PY) bench/results.py --study NAME.
+results: runtime
+	$(PY) bench/results.py
 
 clean:
 	rm -rf runtime/build examples/*/build out .pytest_cache
