@@ -103,6 +103,8 @@ typedef struct rt_options {
     const char *scenario;  /* --scenario F or NULL */
     const char *input;     /* --input F or NULL */
     double period;         /* controller period, seconds */
+    int batch;             /* nonzero in a --batch run: the backend is opened once to check
+                            * the rows, then once per episode, and finish is never called */
 } rt_options_t;
 
 /* How one run (one episode of a --batch) ended, as the backend judges it: a --results row.
@@ -144,6 +146,11 @@ typedef struct rt_backend_ops {
      * "max", "unit", "meaning"} for --settings (may be NULL: no table). Needs no open. */
     int (*settings)(FILE *f);
     void (*close)(void *impl);
+    /* The run ended as a run ends (a halt, a fault, RT_END) and its trace is written: commit
+     * what the backend writes of its own, e.g. the sim's world trace (may be NULL). Called at
+     * most once per open, before the report; never after an error or a stop signal, nor in a
+     * --batch, so close must drop anything uncommitted. */
+    int (*finish)(void *impl, char *err, size_t errlen);
 } rt_backend_ops_t;
 
 /* Run a controller binary: parse argv, open the chosen backend, bind, loop, trace,

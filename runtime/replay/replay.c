@@ -443,4 +443,5 @@ const rt_backend_ops_t rt_backend_replay = {
     .result = NULL,   /* nor a judgement: the generic outcome */
     .settings = NULL, /* its one setting, init.EFFECTOR, is a pattern, not a table */
     .close = replay_close,
+    .finish = NULL, /* it writes nothing of its own */
 };

@@ -1,7 +1,9 @@
 // backend.cpp - the world as an rt_backend_ops_t: channels, scenario, period I/O, report.
 #include "rt_sim.h"
 
+#include "rt_file.h"
 #include "rt_report.h"
+#include "rt_value.h"
 
 #include "rng.hpp"
 #include "scenario.hpp"
@@ -49,7 +51,16 @@ struct SimBackend {
     long max_cycles;
     bool judged;           // the run's end was judged (the world settled) once already
     long settled;          // periods the world ran on after the halt
+    bool in_batch;         // opened by a --batch run: no world trace
+    bool world_tracing;    // world_file is open (sim.world_trace), committed by finish
+    rt_afile_t world_file;
 };
+
+// The world trace (sim.world_trace): the ground truth of each period, as its sensors read it.
+const char kWorldHeader[] =
+    "t,belt,cylinder_x,cylinder_y,cylinder_z,cylinder_r,held,tip_x,tip_y,tip_z,opening,"
+    "rear_tip_x,rear_tip_y,rear_root_x,rear_root_y,front_tip_x,front_tip_y,front_root_x,"
+    "front_root_y,G1,G2,G3,G4,impact\n";
 
 int fail(char* err, std::size_t errlen, int code, const std::string& why)
 {
@@ -61,6 +72,16 @@ int fail(char* err, std::size_t errlen, int code, const std::string& why)
 SimBackend* backend(void* impl)
 {
     return static_cast<SimBackend*>(impl);
+}
+
+// A world trace is one run's: a batch would open (and drop) one per episode, so it refuses.
+int refuse_world_trace_in_batch(const SimBackend* b, char* err, std::size_t errlen)
+{
+    if (b->in_batch && !b->scenario.world_trace.empty())
+        return fail(err, errlen, RT_ERR_USAGE,
+                    "sim.world_trace is written by a single run, not by a --batch; "
+                    "run the episode alone to trace its world");
+    return RT_OK;
 }
 
 Command to_command(const double* slots)
@@ -81,9 +102,12 @@ int sim_open(void** impl, const rt_options_t* opt, char* err, std::size_t errlen
         b->scenario = default_scenario();
         b->period = opt->period;
         b->max_cycles = 0;
+        b->in_batch = opt->batch != 0;
         std::string why;
         if (opt->scenario != nullptr && !load_scenario(b->scenario, opt->scenario, why))
             return fail(err, errlen, RT_ERR_INPUT, why);
+        if (const int rc = refuse_world_trace_in_batch(b.get(), err, errlen))
+            return rc;
         *impl = b.release();
         return RT_OK;
     } catch (const std::bad_alloc&) {
@@ -98,7 +122,7 @@ int sim_set(void* impl, const char* key, const char* value, char* err, std::size
         bool unknown = false;
         if (!set_param(backend(impl)->scenario, key, value, why, unknown))
             return fail(err, errlen, RT_ERR_USAGE, why);
-        return RT_OK;
+        return refuse_world_trace_in_batch(backend(impl), err, errlen);
     } catch (const std::bad_alloc&) {
         return fail(err, errlen, RT_ERR_USAGE, "out of memory");
     }
@@ -169,15 +193,29 @@ long cycle_limit(double max_time, double period)
     return cycles < past_long ? static_cast<long>(cycles) : LONG_MAX;
 }
 
+// Create the world trace's temp file (committed by finish, dropped by close) and its header.
+int open_world_trace(SimBackend* b, char* err, std::size_t errlen)
+{
+    char why[1024] = "";
+    if (rt_afile_open(&b->world_file, b->scenario.world_trace.c_str(), why, sizeof why) < 0)
+        return fail(err, errlen, RT_ERR_USAGE, std::string("world trace: ") + why);
+    b->world_tracing = true;
+    std::fputs(kWorldHeader, b->world_file.f);
+    return RT_OK;
+}
+
 int sim_start(void* impl, double* initial_outputs, char* err, std::size_t errlen)
 {
     SimBackend* b = backend(impl);
     try {
         b->world.reset(new World(b->scenario, b->period));
-    b->judged = false;
+        b->judged = false;
     } catch (const std::bad_alloc&) {
         return fail(err, errlen, RT_ERR_USAGE, "out of memory");
     }
+    if (!b->world_tracing && !b->scenario.world_trace.empty())
+        if (const int rc = open_world_trace(b, err, errlen))
+            return rc;
     b->rng = Rng(static_cast<std::uint64_t>(b->scenario.seed));
     b->max_cycles = cycle_limit(b->scenario.max_time, b->period);
     const Command& init = b->world->initial_command();
@@ -213,12 +251,51 @@ int sim_read(void* impl, long cycle, double, double* inputs, char*, std::size_t)
     return RT_OK;
 }
 
+void put_number(std::FILE* f, double v)
+{
+    char text[RT_VALUE_TEXT_MAX];
+    rt_value_format_real(text, v);
+    std::fputc(',', f);
+    std::fputs(text, f);
+}
+
+// The world trace's row of period t up to its impact column: the world as the period's
+// sensors read it, before its command moves anything.
+void put_world_state(std::FILE* f, const World& w, double t)
+{
+    char text[RT_VALUE_TEXT_MAX];
+    const Cylinder& cyl = w.cylinder(0);
+    const Eigen::Vector3d tip = w.gripper_pose().translation();
+    const Fingers fingers = w.fingers();
+    const SensorTruth& truth = w.truth();
+    rt_value_format_real(text, t);
+    std::fputs(text, f);
+    for (double v : {w.belt_position(), cyl.base.x(), cyl.base.y(), cyl.base.z(), cyl.radius})
+        put_number(f, v);
+    std::fputs(cyl.held ? ",1" : ",0", f);
+    for (double v : {tip.x(), tip.y(), tip.z(), w.opening()})
+        put_number(f, v);
+    for (const Segment& bar : {fingers.rear_bar, fingers.front_bar})
+        for (double v : {bar.from.x(), bar.from.y(), bar.to.x(), bar.to.y()})
+            put_number(f, v);
+    for (bool g : {truth.g1, truth.g2, truth.g3, truth.g4})
+        std::fputs(g ? ",1" : ",0", f);
+}
+
 int sim_write(void* impl, long cycle, double t, const double* outputs, char*, std::size_t)
 {
     SimBackend* b = backend(impl);
     for (const EffectorBinding& e : b->effectors)
         b->command[e.command] = outputs[e.slot];
+    if (!b->world_tracing) {
+        b->world->advance(to_command(b->command), cycle, t);
+        return RT_OK;
+    }
+    std::FILE* f = b->world_file.f;
+    put_world_state(f, *b->world, t);
     b->world->advance(to_command(b->command), cycle, t);
+    const bool impact_now = b->world->impact() && b->world->impact_cycle() == cycle;
+    std::fputs(impact_now ? ",1\n" : ",0\n", f);
     return RT_OK;
 }
 
@@ -318,9 +395,26 @@ int sim_settings(FILE* f)
     return std::ferror(f) ? RT_ERR_USAGE : RT_OK;
 }
 
+// The run ended as a run ends: the world trace goes into place.
+int sim_finish(void* impl, char* err, std::size_t errlen)
+{
+    SimBackend* b = backend(impl);
+    if (!b->world_tracing)
+        return RT_OK;
+    b->world_tracing = false;
+    char why[1024] = "";
+    if (rt_afile_commit(&b->world_file, why, sizeof why) < 0)
+        return fail(err, errlen, RT_ERR_USAGE, std::string("world trace: ") + why);
+    return RT_OK;
+}
+
+// Anything not committed (an error, a stop signal) is dropped: no world trace, no temp file.
 void sim_close(void* impl)
 {
-    delete backend(impl);
+    SimBackend* b = backend(impl);
+    if (b->world_tracing)
+        rt_afile_abort(&b->world_file);
+    delete b;
 }
 
 // C++17 has no designated initialisers (C++20 does), so the table is filled field by field:
@@ -341,6 +435,7 @@ constexpr rt_backend_ops_t make_ops()
     ops.result = sim_result;
     ops.settings = sim_settings;
     ops.close = sim_close;
+    ops.finish = sim_finish;
     return ops;
 }
 

@@ -27,7 +27,12 @@ const char* const kStringSubset =
 ParamSpec global(const char* key, ParamKind kind, double def, double lo, double hi,
                  const char* unit, const char* meaning, double Scenario::*field)
 {
-    return ParamSpec{key, kind, def, lo, hi, unit, meaning, field, -1, nullptr};
+    return ParamSpec{key, kind, def, lo, hi, unit, meaning, field, -1, nullptr, nullptr};
+}
+
+ParamSpec string_key(const char* key, const char* meaning, std::string Scenario::*field)
+{
+    return ParamSpec{key, ParamKind::String, 0, 0, 0, "-", meaning, nullptr, -1, nullptr, field};
 }
 
 // Cylinder k (0-based) is `cylinder.*` for k == 0, else `cylinder<k+1>.*`.
@@ -36,23 +41,22 @@ void add_cylinder_keys(std::vector<ParamSpec>& table, int k)
     static const double x0_default[kMaxCylinders] = {0.15, -0.35, -0.85, -1.35};
     const std::string prefix = k == 0 ? "cylinder." : "cylinder" + std::to_string(k + 1) + ".";
     table.push_back({prefix + "diameter", ParamKind::Real, 0.04, 1e-4, 1.0, "m",
-                     "diameter", nullptr, k, &CylinderSpec::diameter});
+                     "diameter", nullptr, k, &CylinderSpec::diameter, nullptr});
     table.push_back({prefix + "height", ParamKind::Real, 0.06, 1e-4, 1.0, "m",
-                     "height above the belt", nullptr, k, &CylinderSpec::height});
+                     "height above the belt", nullptr, k, &CylinderSpec::height, nullptr});
     table.push_back({prefix + "x0", ParamKind::Real, x0_default[k], -kInf, kInf, "m",
                      "center x when the belt is at 0 (x = x0 + belt position)", nullptr, k,
-                     &CylinderSpec::x0});
+                     &CylinderSpec::x0, nullptr});
     table.push_back({prefix + "y", ParamKind::Real, 0.06, -kInf, kInf, "m",
                      "lateral center y (distance from the belt edge)", nullptr, k,
-                     &CylinderSpec::y});
+                     &CylinderSpec::y, nullptr});
 }
 
 std::vector<ParamSpec> build_table()
 {
     using K = ParamKind;
     std::vector<ParamSpec> t;
-    t.push_back({"sim.name", K::String, 0, 0, 0, "-", "a label copied to the report", nullptr,
-                 -1, nullptr});
+    t.push_back(string_key("sim.name", "a label copied to the report", &Scenario::name));
     t.push_back(global("sim.seed", K::Int, 1, 0, 9007199254740992.0, "-",
                        "seed of every random draw (noise, dropouts)", &Scenario::seed));
     t.push_back(global("sim.max_time", K::Real, 30, 0, kInf, "s",
@@ -62,6 +66,10 @@ std::vector<ParamSpec> build_table()
                        "after a halt, run the world on the last command (at most 1 s) "
                        "before judging the lift",
                        &Scenario::settle));
+    t.push_back(string_key("sim.world_trace",
+                           "write the world's ground truth, one CSV row per period, to this "
+                           "path (\"\": none; not in a --batch)",
+                           &Scenario::world_trace));
     t.push_back(global("barrier.x_g1", K::Real, 0.2, -kInf, kInf, "m",
                        "x of barrier G1 (a beam across the belt)", &Scenario::x_g1));
     t.push_back(global("barrier.l", K::Real, 0.1, -kInf, kInf, "m",
@@ -380,12 +388,13 @@ bool set_param(Scenario& s, const std::string& key, const std::string& text, std
         return false;
     }
     if (p->kind == ParamKind::String) {
-        if (!parse_quoted(text, s.name)) {
+        std::string& slot = s.*p->text;
+        if (!parse_quoted(text, slot)) {
             if (!text.empty() && (text[0] == '"' || text[0] == '\'')) {
                 err = "bad string for " + key + ": " + text + " (" + kStringSubset + ")";
                 return false;
             }
-            s.name = text;  // --set sim.name=label needs no quotes (a file does: load_scenario)
+            slot = text;  // --set sim.name=label needs no quotes (a file does: load_scenario)
         }
         return true;
     }
@@ -489,7 +498,7 @@ void write_scenario_json(std::FILE* f, const Scenario& s, const char* indent)
         std::fprintf(f, "%s\n%s\"%s\": ", first ? "" : ",", indent, p.key.c_str());
         first = false;
         if (p.kind == ParamKind::String)
-            rt_report_json_string(f, s.name.c_str());
+            rt_report_json_string(f, (s.*p.text).c_str());
         else if (p.kind == ParamKind::Bool)
             std::fputs(value_of(s, p) != 0 ? "true" : "false", f);
         else

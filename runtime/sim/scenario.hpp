@@ -20,6 +20,7 @@ struct CylinderSpec {
 // Every parameter of a run; the table in scenario.cpp gives each one's key and default.
 struct Scenario {
     std::string name;
+    std::string world_trace;  // path of the world trace CSV, or "" for none
     double seed, max_time, settle;
     double x_g1, l, theta, beam_height, beam_noise, beam_dropout;
     double slip, ripple, ripple_freq;
@@ -34,8 +35,8 @@ struct Scenario {
 
 enum class ParamKind { Real, Int, Bool, String };
 
-// One documented key. Exactly one of `field` (global) or `cylinder_field` (with
-// `cylinder` its index) locates the value; String keys use neither.
+// One documented key. Exactly one of `field` (global), `cylinder_field` (with `cylinder`
+// its index) or, for a String key, `text` locates the value.
 struct ParamSpec {
     std::string key;
     ParamKind kind;
@@ -46,6 +47,7 @@ struct ParamSpec {
     double Scenario::*field;
     int cylinder;
     double CylinderSpec::*cylinder_field;
+    std::string Scenario::*text;
 };
 
 // The keys in documentation order.

@@ -71,12 +71,12 @@ public:
     const Eigen::Isometry3d& gripper_pose() const { return pose_; }
     int cylinder_count() const { return n_cylinders_; }
     const Cylinder& cylinder(int k) const { return cylinders_[k]; }
+    Fingers fingers() const;
 
 private:
     void move_belt(double conveyor, double t);
     void move_robot(const Command& c);
     void update_pose();
-    Fingers fingers() const;
     bool near_gripper(const Cylinder& cyl) const;
     bool embraces(const Cylinder& cyl, const Fingers& f) const;
     void update_cylinder(Cylinder& cyl, long cycle, double t);

@@ -173,6 +173,7 @@ static int open_backend(run_t *r)
     opt.scenario = r->args.scenario;
     opt.input = r->args.input;
     opt.period = r->ctl->period;
+    opt.batch = r->args.batch != NULL;
     r->err[0] = '\0';
     rc = r->be->open(&r->impl, &opt, r->err, sizeof r->err);
     if (rc < 0)
@@ -564,6 +565,9 @@ static int run_loop(run_t *r)
         if (rt_trace_commit(&r->trace, r->err, sizeof r->err) < 0)
             return fail(r, RT_ERR_USAGE, "trace: %s", r->err);
     }
+    r->err[0] = '\0';
+    if (r->be->finish != NULL && r->be->finish(r->impl, r->err, sizeof r->err) < 0)
+        return fail(r, RT_ERR_USAGE, "backend '%s': %s", r->be->name, r->err);
     if (r->reporting && (rc = write_report(r)) < 0)
         return rc;
     summarize(r);

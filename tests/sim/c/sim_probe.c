@@ -5,7 +5,8 @@
  * Script lines: `N dconveyor x y z a b c gripper` run N periods, each adding dconveyor to
  * the conveyor command and commanding that robot pose and opening; `#` lines are skipped.
  * Prints one line per period, "cycle t" and the bound receptors' readings; at the end the
- * report (as if the controller halted ok). Errors: "error: ..." on stderr, exit 2.
+ * report (as if the controller halted ok); a sim.world_trace=F is committed (finish) before it.
+ * Errors: "error: ..." on stderr, exit 2.
  */
 #include "rt.h"
 #include "rt_sim.h"
@@ -43,7 +44,7 @@ int main(int argc, char **argv)
     char receptor_list[256] = "G1,G2,G3,G4", effector_list[256] = "conveyor,robot,gripper";
     char *receptors[MAX_CHANNELS], *effectors[MAX_CHANNELS];
     const char *report = NULL;
-    rt_options_t opt = {NULL, NULL, 0.002};
+    rt_options_t opt = {NULL, NULL, 0.002, 0};
     double out[N_OUT], in[MAX_CHANNELS];
     char err[1024] = "", line[512];
     void *impl = NULL;
@@ -117,6 +118,8 @@ int main(int argc, char **argv)
         }
     }
 done:
+    if (be->finish(impl, err, sizeof err) < 0)
+        return die("finish", err);
     if (report != NULL) {
         FILE *f = fopen(report, "w");
         if (f == NULL || be->report(impl, f, RT_HALT_OK, 0, cycle) < 0)
