@@ -5,8 +5,9 @@
 One core (the process pins itself to CPU 0). The world is the nominal scenario with the
 cylinder placed where it never arrives (cylinder.x0 = -1e9), so the controller stays in
 task `measure` and every period runs: sim read, controller step, sim write (belt, robot
-axes, cylinder/barrier geometry). Trace off and trace on (to a temporary file) are each
-the median of --runs runs; wall time of the whole process, start-up included.
+axes, cylinder/barrier geometry). Trace off, trace on and world trace on (the sim's
+sim.world_trace, trace off), each to a temporary file, are each the median of --runs runs;
+wall time of the whole process, start-up included.
 """
 
 from __future__ import annotations
@@ -36,24 +37,27 @@ def build() -> None:
                     f"EIGEN_INC={eigen_include() or ''}"], check=True)
 
 
-def one_run(periods: int, trace: Path | None) -> float:
+def one_run(periods: int, trace: Path | None, world: Path | None) -> float:
     """Seconds of wall time for one run of `periods` periods."""
     cmd = [str(EXE), "--backend", "sim", "--scenario", str(NOMINAL),
            "--set", f"sim.max_time={periods * PERIOD!r}", "--set", "cylinder.x0=-1e9"]
     if trace is not None:
         cmd += ["--trace", str(trace)]
+    if world is not None:
+        cmd += ["--set", f"sim.world_trace={world}"]
     start = time.perf_counter()
     done = subprocess.run(cmd, capture_output=True, text=True)
     elapsed = time.perf_counter() - start
     if done.returncode != 4 or f"after {periods} periods" not in done.stderr:
         sys.exit(f"unexpected run: exit {done.returncode}: {done.stderr.strip()}")
-    if trace is not None:
-        trace.unlink()
+    for written in (trace, world):
+        if written is not None:
+            written.unlink()
     return elapsed
 
 
-def median_rate(periods: int, runs: int, trace: Path | None) -> float:
-    return periods / statistics.median(one_run(periods, trace) for _ in range(runs))
+def median_rate(periods: int, runs: int, trace: Path | None, world: Path | None = None) -> float:
+    return periods / statistics.median(one_run(periods, trace, world) for _ in range(runs))
 
 
 def main() -> int:
@@ -68,10 +72,13 @@ def main() -> int:
     off = median_rate(args.periods, args.runs, None)
     with tempfile.TemporaryDirectory() as tmp:
         on = median_rate(args.trace_periods, args.runs, Path(tmp) / "trace.csv")
+        world = median_rate(args.trace_periods, args.runs, None, Path(tmp) / "world.csv")
     print(f"trace off: {off / 1e6:8.2f} M periods/s  ({args.periods} periods, "
           f"median of {args.runs})")
     print(f"trace on:  {on / 1e6:8.2f} M periods/s  ({args.trace_periods} periods, "
           f"median of {args.runs})")
+    print(f"world on:  {world / 1e6:8.2f} M periods/s  ({args.trace_periods} periods, "
+          f"median of {args.runs}; sim.world_trace, trace off)")
     print(f"trace off / trace on: {off / on:.1f}x")
     print(f"target >= {TARGET / 1e6:g} M periods/s trace off: {'met' if off >= TARGET else 'MISSED'}")
     return 0 if off >= TARGET else 1
