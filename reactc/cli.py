@@ -69,6 +69,8 @@ def cmd_build(args: argparse.Namespace) -> int:
 def cmd_run(args: argparse.Namespace) -> int:
     from .build import cached_binary
 
+    if args.world is not None and args.backend != "sim":
+        raise UsageError("--world writes the sim's world trace; it needs --backend sim")
     fe = _checked(args.spec)
     if fe.model is None:
         return EXIT_SPEC
@@ -82,20 +84,22 @@ def cmd_run(args: argparse.Namespace) -> int:
             cmd += [f"--{flag}", value]
     for kv in args.set or []:
         cmd += ["--set", kv]
+    if args.world is not None:  # after the --set flags: it wins over one of the same key
+        cmd += ["--set", f"sim.world_trace={args.world}"]
     report, private = args.report, None
     if report is None:  # read back for the outcome line, then dropped
         fd, private = tempfile.mkstemp(prefix="reactc-report-", suffix=".json")
         os.close(fd)
         report = private
     try:
-        for path in (args.trace, args.report):
+        for path in (args.trace, args.report, args.world):
             if path and os.path.dirname(path):
                 os.makedirs(os.path.dirname(path), exist_ok=True)
         if report is not None:
             cmd += ["--report", report]
         code = _run_binary(cmd)
         if report is not None and code != EXIT_USAGE:
-            _summarise(report, args.trace, shown=args.report is not None)
+            _summarise(report, args.trace, args.world, shown=args.report is not None)
     finally:
         if private is not None:
             os.unlink(private)
@@ -138,7 +142,7 @@ def outcome_line(report: dict) -> str:
     return ", ".join(parts)
 
 
-def _summarise(report: str, trace: str | None, shown: bool) -> None:
+def _summarise(report: str, trace: str | None, world: str | None, shown: bool) -> None:
     try:
         data = json.loads(Path(report).read_text())
     except (OSError, ValueError):
@@ -146,6 +150,8 @@ def _summarise(report: str, trace: str | None, shown: bool) -> None:
     print(outcome_line(data))
     if trace:
         print(f"trace: {trace}")
+    if world:
+        print(f"world trace: {world}")
     if shown:
         print(f"report: {report}")
 
@@ -286,6 +292,7 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--trace", metavar="F")
     r.add_argument("--report", metavar="F")
     r.add_argument("--set", action="append", metavar="NAME=VALUE")
+    r.add_argument("--world", metavar="F", help="the sim's world trace: one row of ground truth per period")
     r.set_defaults(func=cmd_run)
 
     f = sub.add_parser("refine", help="prove that NEW's partitions refine OLD's (exit 0 yes, 1 no)")

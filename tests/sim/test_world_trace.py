@@ -8,12 +8,13 @@ import csv
 import math
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
 import pytest
 
-from .conftest import SCENARIOS, run_controller
+from .conftest import CONVEYOR, ROOT, SCENARIOS, run_controller
 
 COLUMNS = ["t", "belt", "cylinder_x", "cylinder_y", "cylinder_z", "cylinder_r", "held",
            "tip_x", "tip_y", "tip_z", "opening", "rear_tip_x", "rear_tip_y", "rear_root_x",
@@ -162,3 +163,20 @@ def test_a_stopped_run_leaves_no_world(handwritten: Path, tmp_path: Path, signo:
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 5, err
     assert leftovers(out) == []
+
+
+def test_reactc_run_world_sets_the_key(runtime_build: Path, tmp_path: Path) -> None:
+    world = tmp_path / "out" / "w.csv"  # its directory is made, as for --trace
+    done = subprocess.run([sys.executable, "-m", "reactc", "run", str(CONVEYOR / "conveyor.react"),
+                           "--scenario", str(SCENARIOS / "nominal.toml"), "--set", "sim.max_time=0.1",
+                           "--world", str(world)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 4, done.stderr
+    assert f"world trace: {world}" in done.stdout
+    header, rows = read_world(world)
+    assert header == COLUMNS and len(rows) == 50
+    done = subprocess.run([sys.executable, "-m", "reactc", "run", str(ROOT / "examples" / "distance" / "distance.react"),
+                           "--backend", "replay", "--input", str(ROOT / "examples" / "distance" / "approach.csv"),
+                           "--world", str(tmp_path / "w2.csv")], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2
+    assert "--world writes the sim's world trace; it needs --backend sim" in done.stderr
+    assert not (tmp_path / "w2.csv").exists()
