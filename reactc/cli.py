@@ -194,6 +194,16 @@ def cmd_interp(args: argparse.Namespace) -> int:
     return code
 
 
+def cmd_plot(args: argparse.Namespace) -> int:
+    from .plot import plot
+
+    plot(args.trace, args.output, report=args.report, world=args.world, spec=args.spec, only=args.only,
+         window=args.time)
+    if not args.quiet:
+        print(f"plot: {args.output}")
+    return EXIT_OK
+
+
 def cmd_refine(args: argparse.Namespace) -> int:
     """Exit 0 when NEW refines OLD, 1 when it does not, 2 for usage (a spec with errors)."""
     from .build import render_files
@@ -294,6 +304,23 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--set", action="append", metavar="NAME=VALUE")
     r.add_argument("--world", metavar="F", help="the sim's world trace: one row of ground truth per period")
     r.set_defaults(func=cmd_run)
+
+    g = sub.add_parser("plot", help="draw a run's trace: panels against time, halts, the impact, the world",
+                       description="Draw TRACE as stacked panels against time: the task, subspace and "
+                       "reaction of each period as bands, bool columns as 0/1 bands, the others as "
+                       "curves; the halt and impact from --report; the gripper against the cylinder "
+                       "from the sim's --world trace. docs/plot.md says how columns are told apart.")
+    g.add_argument("trace", metavar="TRACE.csv")
+    g.add_argument("--report", metavar="R.json", help="the run's report: its halt, outcome and impact")
+    g.add_argument("--world", metavar="W.csv", help="the run's world trace (--set sim.world_trace=W.csv)")
+    g.add_argument("--spec", metavar="SPEC", help="the spec the trace is of: the exact kind of each column")
+    g.add_argument("--only", metavar="NAME[,NAME...]",
+                   help="these panels, in this order: columns, task, subspace, reaction, world:x, "
+                   "world:y, world:top")
+    g.add_argument("--time", metavar="T0:T1", help="only the periods from T0 to T1 s (either may be left out)")
+    g.add_argument("-o", "--output", required=True, metavar="F.png|F.svg")
+    g.add_argument("-q", "--quiet", action="store_true")
+    g.set_defaults(func=cmd_plot)
 
     f = sub.add_parser("refine", help="prove that NEW's partitions refine OLD's (exit 0 yes, 1 no)")
     f.add_argument("old", metavar="OLD")

@@ -38,7 +38,7 @@ def show_field(text: str) -> str:
     return "".join(out) + ("..." if len(text) > SHOWN_MAX else "")
 
 
-def _lines(f, path: str) -> Iterator[tuple[int, str]]:
+def read_lines(f, path: str) -> Iterator[tuple[int, str]]:
     """(line number, text) without "\n" or "\r\n"; bytes as latin-1, one char per byte."""
     number = 0
     while True:
@@ -62,7 +62,7 @@ def read_replay(path: str | Path, channels: Iterable[str]) -> Iterator[dict[str,
     channels = list(channels)
     where = str(path)
     with open(path, "rb") as f:
-        lines = _lines(f, where)
+        lines = read_lines(f, where)
         first = next(lines, None)
         if first is None or first[1] == "":
             raise InputError(f"{where}:1: no header line; expected a trace CSV")
