@@ -174,8 +174,9 @@ def test_reactc_run_world_sets_the_key(runtime_build: Path, tmp_path: Path) -> N
     assert f"world trace: {world}" in done.stdout
     header, rows = read_world(world)
     assert header == COLUMNS and len(rows) == 50
-    done = subprocess.run([sys.executable, "-m", "reactc", "run", str(ROOT / "examples" / "distance" / "distance.react"),
-                           "--backend", "replay", "--input", str(ROOT / "examples" / "distance" / "approach.csv"),
+    distance = ROOT / "examples" / "distance"
+    done = subprocess.run([sys.executable, "-m", "reactc", "run", str(distance / "distance.react"),
+                           "--backend", "replay", "--input", str(distance / "approach.csv"),
                            "--world", str(tmp_path / "w2.csv")], capture_output=True, text=True, timeout=300)
     assert done.returncode == 2
     assert "--world writes the sim's world trace; it needs --backend sim" in done.stderr
