@@ -69,6 +69,8 @@ def cmd_build(args: argparse.Namespace) -> int:
 def cmd_run(args: argparse.Namespace) -> int:
     from .build import cached_binary
 
+    if args.world is not None and args.backend != "sim":
+        raise UsageError("--world writes the sim's world trace; it needs --backend sim")
     fe = _checked(args.spec)
     if fe.model is None:
         return EXIT_SPEC
@@ -82,20 +84,22 @@ def cmd_run(args: argparse.Namespace) -> int:
             cmd += [f"--{flag}", value]
     for kv in args.set or []:
         cmd += ["--set", kv]
+    if args.world is not None:  # after the --set flags: it wins over one of the same key
+        cmd += ["--set", f"sim.world_trace={args.world}"]
     report, private = args.report, None
     if report is None:  # read back for the outcome line, then dropped
         fd, private = tempfile.mkstemp(prefix="reactc-report-", suffix=".json")
         os.close(fd)
         report = private
     try:
-        for path in (args.trace, args.report):
+        for path in (args.trace, args.report, args.world):
             if path and os.path.dirname(path):
                 os.makedirs(os.path.dirname(path), exist_ok=True)
         if report is not None:
             cmd += ["--report", report]
         code = _run_binary(cmd)
         if report is not None and code != EXIT_USAGE:
-            _summarise(report, args.trace, shown=args.report is not None)
+            _summarise(report, args.trace, args.world, shown=args.report is not None)
     finally:
         if private is not None:
             os.unlink(private)
@@ -138,7 +142,7 @@ def outcome_line(report: dict) -> str:
     return ", ".join(parts)
 
 
-def _summarise(report: str, trace: str | None, shown: bool) -> None:
+def _summarise(report: str, trace: str | None, world: str | None, shown: bool) -> None:
     try:
         data = json.loads(Path(report).read_text())
     except (OSError, ValueError):
@@ -146,6 +150,8 @@ def _summarise(report: str, trace: str | None, shown: bool) -> None:
     print(outcome_line(data))
     if trace:
         print(f"trace: {trace}")
+    if world:
+        print(f"world trace: {world}")
     if shown:
         print(f"report: {report}")
 
@@ -186,6 +192,16 @@ def cmd_interp(args: argparse.Namespace) -> int:
         except OSError as e:
             raise UsageError(f"cannot write {args.trace}: {e}") from None
     return code
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    from .plot import plot
+
+    plot(args.trace, args.output, report=args.report, world=args.world, spec=args.spec, only=args.only,
+         window=args.time)
+    if not args.quiet:
+        print(f"plot: {args.output}")
+    return EXIT_OK
 
 
 def cmd_refine(args: argparse.Namespace) -> int:
@@ -310,7 +326,25 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--trace", metavar="F")
     r.add_argument("--report", metavar="F")
     r.add_argument("--set", action="append", metavar="NAME=VALUE")
+    r.add_argument("--world", metavar="F", help="the sim's world trace: one row of ground truth per period")
     r.set_defaults(func=cmd_run)
+
+    g = sub.add_parser("plot", help="draw a run's trace: panels against time, halts, the impact, the world",
+                       description="Draw TRACE as stacked panels against time: the task, subspace and "
+                       "reaction of each period as bands, bool columns as 0/1 bands, the others as "
+                       "curves; the halt and impact from --report; the gripper against the cylinder "
+                       "from the sim's --world trace. docs/plot.md says how columns are told apart.")
+    g.add_argument("trace", metavar="TRACE.csv")
+    g.add_argument("--report", metavar="R.json", help="the run's report: its halt, outcome and impact")
+    g.add_argument("--world", metavar="W.csv", help="the run's world trace (--set sim.world_trace=W.csv)")
+    g.add_argument("--spec", metavar="SPEC", help="the spec the trace is of: the exact kind of each column")
+    g.add_argument("--only", metavar="NAME[,NAME...]",
+                   help="these panels, in this order: columns, task, subspace, reaction, world:x, "
+                   "world:y, world:top")
+    g.add_argument("--time", metavar="T0:T1", help="only the periods from T0 to T1 s (either may be left out)")
+    g.add_argument("-o", "--output", required=True, metavar="F.png|F.svg")
+    g.add_argument("-q", "--quiet", action="store_true")
+    g.set_defaults(func=cmd_plot)
 
     f = sub.add_parser("refine", help="prove that NEW's partitions refine OLD's (exit 0 yes, 1 no)")
     f.add_argument("old", metavar="OLD")

@@ -37,8 +37,11 @@ def page(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_page_holds_every_part(page: Path) -> None:
     text = page.read_text()
-    for part in ("Run in the simulator", "Check", "Task graph", "Partitions", "Spec"):
+    for part in ("Run in the simulator", "What happened", "Check", "Task graph", "Partitions", "Spec"):
         assert f"<h2>{part}</h2>" in text
+    # the trace plot and the last task with the world's truth, as inline PNGs
+    assert text.count('src="data:image/png;base64,') == 2
+    assert "The last task up close" in text
     assert "grasped, no impact, 2938 periods" in text
     assert "checks clean (3 tasks)" in text
     assert text.count("<svg") >= 2  # the graph and the partition map, inline

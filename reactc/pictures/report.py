@@ -179,7 +179,7 @@ def run_sections(page: Page, fe: FrontEnd, scenario: str | None, sets: list[str]
     from ..driver import UsageError
 
     with tempfile.TemporaryDirectory(prefix="reactc-report-") as tmp:
-        files = run_in_sim(fe, scenario, sets, Path(tmp), world=_has_world_trace())
+        files = run_in_sim(fe, scenario, sets, Path(tmp), world=True)
         if files.code == 2 or not files.report.exists():
             raise UsageError(f"the run failed:\n{files.stderr.strip()}")
         report = json.loads(files.report.read_text())
@@ -200,23 +200,34 @@ def run_sections(page: Page, fe: FrontEnd, scenario: str | None, sets: list[str]
     return files.code
 
 
-def _has_world_trace() -> bool:
-    """Whether this reactc's sim writes a world trace (sim.world_trace)."""
-    try:
-        from .. import plot  # noqa: F401
-    except ImportError:
-        return False
-    return True
+def _last_task_window(trace: Path) -> str | None:
+    """T0:T1 from the first period of the run's last task to its end (the grasp, for the
+    conveyor), or None when the run has one task."""
+    import csv
+
+    with open(trace, newline="") as f:
+        rows = [(r["t"], r["task"]) for r in csv.DictReader(f)]
+    if not rows or rows[0][1] == rows[-1][1]:
+        return None
+    last = rows[-1][1]
+    start = next(t for t, task in rows if task == last)
+    return f"{start}:{rows[-1][0]}"
 
 
 def _plots(fe: FrontEnd, files: RunFiles) -> list[str]:
-    try:
-        from ..plot import trace_figure, world_figure
-    except ImportError:
-        return []
-    out = [figure_png(trace_figure(str(files.trace), report=str(files.report), spec=fe.path), "the trace")]
-    if files.world is not None and files.world.exists():
-        out.append(figure_png(world_figure(str(files.world), report=str(files.report)), "the world"))
+    """The whole run against time, then its last task up close with the world's truth."""
+    from .. import plot
+
+    world = str(files.world) if files.world is not None and files.world.exists() else None
+    out = []
+    fig = plot.figure(str(files.trace), report=str(files.report), world=world, spec=fe.path)
+    out.append(png_img(plot.render(fig, "png"), "the run against time"))
+    window = _last_task_window(files.trace)
+    if world is not None and window is not None:
+        fig = plot.figure(str(files.trace), report=str(files.report), world=world, spec=fe.path,
+                          only="task,reaction,world:x,world:y,world:top", window=window)
+        out.append("<p>The last task up close: the finger tips against the cylinder, in its frame.</p>")
+        out.append(png_img(plot.render(fig, "png"), "the last task and the world"))
     return out
 
 
