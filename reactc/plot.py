@@ -16,14 +16,13 @@ from __future__ import annotations
 import io
 import json
 import math
-import os
 import re
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
 
 from .driver import UsageError
+from .files import write_whole
 from .replay import InputError, is_replay_number, read_lines, show_field
 
 FIXED = ("t", "task", "subspace", "reaction", "step")
@@ -600,25 +599,6 @@ def _stable_clip_ids(svg: bytes) -> bytes:
         return m.group(1) + name
 
     return _CLIP_ID.sub(rename, svg)
-
-
-def write_whole(path: str, data: bytes) -> None:
-    """Write the file whole or not at all: a temp file beside it, renamed over it."""
-    target = Path(path)
-    try:
-        target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    except OSError as e:
-        raise UsageError(f"cannot write {path}: {e.strerror or e}") from None
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, target)
-    except OSError as e:
-        raise UsageError(f"cannot write {path}: {e.strerror or e}") from None
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def plot(trace: str, output: str, report: str | None = None, world: str | None = None,

@@ -3,32 +3,16 @@ and each partition's map rendered by matplotlib, all written whole (temp file + 
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
-import tempfile
 from pathlib import Path
 
 from ..diagnostics import Diagnostics
 from ..driver import FrontEnd, UsageError
+from ..files import write_whole
 from ..parser import parse
 
 FORMATS = (".dot", ".svg", ".png")
-
-
-def _write(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.fchmod(fd, 0o666 & ~umask)  # as open() would have made it, not mkstemp's 0600
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
 
 
 def render_dot(dot: str, fmt: str) -> bytes:
@@ -64,7 +48,7 @@ def graph_files(fe: FrontEnd, out: Path, maps: bool = True) -> tuple[list[Path],
             notes.append(f"{fe.path}: the partitions are not drawn until the errors above are fixed")
         else:
             drawings = [draw_partition(model, t) for t in spec.tasks if t.partitions]
-    _write(out, data)
+    write_whole(out, data)
     written.append(out)
     ext = ".png" if suffix == ".png" else ".svg"
     for d in drawings:
@@ -79,7 +63,7 @@ def graph_files(fe: FrontEnd, out: Path, maps: bool = True) -> tuple[list[Path],
         d.figure.savefig(buf, format=ext[1:], dpi=110, metadata={"Date": None} if ext == ".svg" else {"Software": None})
         plt.close(d.figure)
         path = out.with_name(f"{out.stem}.{d.task}.partition{ext}")
-        _write(path, buf.getvalue())
+        write_whole(path, buf.getvalue())
         written.append(path)
         if d.broken:
             notes.append(f"{path}: gaps and overlaps in red" +

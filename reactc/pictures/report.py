@@ -234,7 +234,7 @@ def _plots(fe: FrontEnd, files: RunFiles) -> list[str]:
 def write_report(fe: FrontEnd, out: Path, scenario: str | None, sets: list[str]) -> int:
     """Write the page; the exit code (1 for a spec with errors, else the run's exit code
     folded to 0: the page says how the run ended)."""
-    from .render import _write
+    from ..files import write_whole
 
     page = Page(f"reactc report: {fe.model.spec.name if fe.model is not None else fe.path}")
     spec_sections(page, fe)
@@ -245,5 +245,5 @@ def write_report(fe: FrontEnd, out: Path, scenario: str | None, sets: list[str])
     # the run first, then the spec: what happened matters most to a reader
     order = {"Run in the simulator": 0, "What happened": 1, "Check": 2, "Task graph": 3, "Partitions": 4, "Spec": 5}
     page.sections.sort(key=lambda s: order.get(s.title, 9))
-    _write(out, page.html().encode())
+    write_whole(out, page.html())
     return code

@@ -149,9 +149,9 @@ def _parse_results(text: str) -> list[dict[str, str]]:
 
 
 def _write_text_atomically(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
+    from ..files import write_whole
+
+    write_whole(path, text)
 
 
 def _prepare_work(o: Options, out: Path, signature: dict) -> Path:
@@ -336,9 +336,9 @@ def run(o: Options) -> int:
     try:
         write_atomically(files, out)
         if png is not None:
-            stage = out / ".sweep.png.tmp"
-            stage.write_bytes(png)
-            stage.replace(out / "sweep.png")
+            from ..files import write_whole
+
+            write_whole(out / "sweep.png", png)
     except OSError as e:
         raise UsageError(f"cannot write {out}: {e}") from None
     shutil.rmtree(work, ignore_errors=True)
