@@ -77,6 +77,17 @@ def single_processes(exe: Path, episodes: list[dict], n: int) -> float:
     return (time.perf_counter() - start) / len(picked)
 
 
+def reactc_runs(episodes: list[dict], n: int) -> float:
+    """Seconds per episode as a user would run them one by one: `reactc run` each (the
+    build cache warm, the report read back for the outcome line)."""
+    picked = episodes[:: max(1, len(episodes) // n)][:n]
+    start = time.perf_counter()
+    for e in picked:
+        subprocess.run([*REACTC, "run", str(SPEC), "--scenario", str(NOMINAL), "--set", f"calib.dx={e['calib.dx']}",
+                        "--set", f"sim.seed={e['seed']}"], capture_output=True, cwd=ROOT, check=True)
+    return (time.perf_counter() - start) / len(picked)
+
+
 def grasp_rate(exe: Path, periods: int = 1_000_000) -> float:
     """Periods/s with the controller in task grasp: a calibration error the corrections cannot
     remove (delta = 1), so B01 runs until sim.max_time."""
@@ -118,7 +129,7 @@ def main() -> int:
     walls: dict[int, list[float]] = {1: [], 2: []}
     inner: dict[int, list[float]] = {1: [], 2: []}
     episodes: list[dict] = []
-    singles, rates, scalings = [], [], []
+    singles, rates, scalings, runs = [], [], [], []
     for i in range(a.repeat):  # interleaved, so that a noisy neighbour hits every figure alike
         for jobs in (1, 2):
             out = tmp / f"j{jobs}-{i}"
@@ -126,6 +137,7 @@ def main() -> int:
             walls[jobs].append(wall)
             inner[jobs].append(batches)
         singles.append(single_processes(exe, episodes, a.single))
+        runs.append(reactc_runs(episodes, 20))
         rates.append(grasp_rate(exe))
         rows = ["calib.dx,sim.seed"] + [f"{e['calib.dx']},{e['seed']}" for e in episodes[:2000]]
         scalings.append(parallel_scaling(exe, "\n".join(rows) + "\n"))
@@ -134,6 +146,7 @@ def main() -> int:
     w1, w2 = statistics.median(walls[1]), statistics.median(walls[2])
     b1, b2 = statistics.median(inner[1]), statistics.median(inner[2])
     single = statistics.median(singles)
+    per_run = statistics.median(runs)
     rate = statistics.median(rates)
     bound1 = rate / mean_periods
     scaling = statistics.median(scalings)
@@ -144,11 +157,12 @@ def main() -> int:
               f" its batches {b:.2f} s, {n / b:.0f} episodes/s")
     print(f"one process per episode: {single * 1e3:.3f} ms/episode ({1 / single:.0f} episodes/s), "
           f"{len(singles) and a.single} episodes")
+    print(f"one `reactc run` per episode: {per_run * 1e3:.1f} ms/episode, 20 episodes")
     print(f"grasp phase: {rate / 1e6:.2f} M periods/s -> bound {bound1:.0f} episodes/s on one core, "
           f"{bound1 * scaling:.0f} on this machine's two ({scaling:.2f}x parallel scaling)")
     print("targets:")
     print(f"  per-episode cost, sweep --jobs 1 / one process each: {w1 / n / single:.3f} wall, "
-          f"{b1 / n / single:.3f} batches only (<= 0.2)")
+          f"{b1 / n / single:.3f} batches only (<= 0.2); against one `reactc run` each: {w1 / n / per_run:.4f}")
     print(f"  {n} episodes with --jobs 2: {w2:.2f} s wall ({10000 / n * w2:.2f} s per 10,000; < 10 s)")
     print(f"  bound / sweep wall, --jobs 1: {bound1 / (n / w1):.2f} (<= 2); --jobs 2 against the machine's "
           f"two-process bound: {bound1 * scaling / (n / w2):.2f} (<= 2)")
