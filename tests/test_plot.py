@@ -198,7 +198,9 @@ def test_every_examples_trace_plots(runtime_build: Path, tmp_path: Path, spec: P
     trace, report = tmp_path / "t.csv", tmp_path / "r.json"
     done = run_reactc("run", str(spec), *how, "--trace", str(trace), "--report", str(report))
     assert trace.exists(), done.stderr
-    for extra in ([], ["--spec", str(spec)]):
+    # with --spec (the kinds from the spec) for every example; by the values alone (no
+    # --spec) once, for the conveyor (test_columns_told_apart_without_and_with_the_spec covers the rules)
+    for extra in ([["--spec", str(spec)]] + ([[]] if spec.stem == "conveyor" else [])):
         out = tmp_path / "plot.png"
         done = run_reactc("plot", str(trace), "--report", str(report), *extra, "-o", str(out))
         assert done.returncode == 0, done.stderr
