@@ -207,6 +207,9 @@ int open_world_trace(SimBackend* b, char* err, std::size_t errlen)
 int sim_start(void* impl, double* initial_outputs, char* err, std::size_t errlen)
 {
     SimBackend* b = backend(impl);
+    const std::string invalid = check_scenario(b->scenario);
+    if (!invalid.empty())
+        return fail(err, errlen, RT_ERR_USAGE, invalid);
     try {
         b->world.reset(new World(b->scenario, b->period));
         b->judged = false;
@@ -264,7 +267,7 @@ void put_number(std::FILE* f, double v)
 void put_world_state(std::FILE* f, const World& w, double t)
 {
     char text[RT_VALUE_TEXT_MAX];
-    const Cylinder& cyl = w.cylinder(0);
+    const Cylinder cyl = w.cylinder(0);
     const Eigen::Vector3d tip = w.gripper_pose().translation();
     const Fingers fingers = w.fingers();
     const SensorTruth& truth = w.truth();
@@ -309,7 +312,33 @@ const char* outcome_name(const World& w, const char* halt)
         return "fault";
     if (std::strcmp(halt, "ok") != 0)
         return "timeout";
+    if (w.line())  // a production line is judged by its picks
+        return w.picks() == w.cylinder_count() ? "all_picked"
+               : w.picks() > 0                 ? "picked_some"
+                                               : "missed";
     return w.grasped() ? "grasped" : "missed";
+}
+
+// A line run's counts (only when the line's keys are in use): picks at the place, drops
+// elsewhere, cylinders hit, and picks per minute of the controller's simulated time.
+void write_line(FILE* f, const World& w, long cycles, double period)
+{
+    const double minutes = static_cast<double>(cycles) * period / 60.0;
+    std::fprintf(f, "  \"cylinders\": %d,\n  \"picks\": %ld,\n", w.cylinder_count(), w.picks());
+    std::fprintf(f, "  \"drops\": %ld,\n  \"impacts\": %ld,\n", w.drops(), w.impacts());
+    std::fprintf(f, "  \"picks_per_minute\": ");
+    if (minutes > 0)
+        rt_report_json_number(f, static_cast<double>(w.picks()) / minutes);
+    else
+        std::fputs("null", f);
+    std::fputs(",\n  \"pick_times\": [", f);
+    const char* sep = "";
+    for (double t : w.pick_times()) {
+        std::fputs(sep, f);
+        rt_report_json_number(f, t);
+        sep = ", ";
+    }
+    std::fputs("],\n", f);
 }
 
 // `label` then [a, b, c], each a JSON number (or "inf"/"nan": a controller can command those).
@@ -363,7 +392,7 @@ int sim_report(void* impl, FILE* f, rt_status_t status, int ran_out, long cycles
     const char* halt = judge(b, status, ran_out);
     const long settled = b->settled;
     const Eigen::Vector3d tip = w.gripper_pose().translation();
-    const Cylinder& first = w.cylinder(0);
+    const Cylinder first = w.cylinder(0);
     std::fprintf(f, "{\n  \"backend\": \"sim\",\n  \"outcome\": \"%s\",\n", outcome_name(w, halt));
     std::fprintf(f, "  \"impact\": %s,\n  \"grasped\": %s,\n  \"halt\": \"%s\",\n",
                  w.impact() ? "true" : "false", w.grasped() ? "true" : "false", halt);
@@ -376,6 +405,8 @@ int sim_report(void* impl, FILE* f, rt_status_t status, int ran_out, long cycles
         std::fprintf(f, "  \"impact_time\": null,\n  \"impact_cycle\": null,\n");
     }
     std::fprintf(f, "  \"settle_periods\": %ld,\n", settled);
+    if (w.line())
+        write_line(f, w, cycles, b->period);
     std::fprintf(f, "  \"final\": {\"belt\": ");
     rt_report_json_number(f, w.belt_position());
     write_numbers(f, ", \"gripper\": ", {tip.x(), tip.y(), tip.z()});

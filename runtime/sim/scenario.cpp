@@ -17,6 +17,8 @@ namespace reactc_sim {
 namespace {
 
 const double kInf = HUGE_VAL;
+const double kPi = 3.14159265358979323846;
+const double kMaxStream = 100000;
 
 // What the scenario reader takes of TOML, said in its errors (and runtime/sim/README.md).
 const char* const kNumberSubset =
@@ -95,6 +97,18 @@ std::vector<ParamSpec> build_table()
                        &Scenario::cylinder_count));
     for (int k = 0; k < kMaxCylinders; k++)
         add_cylinder_keys(t, k);
+    t.push_back(global("stream.count", K::Int, 0, 0, kMaxStream, "-",
+                       "cylinders in a stream of cylinder.* copies, the first at cylinder.x0 "
+                       "(0: no stream, cylinder.count rides)",
+                       &Scenario::stream_count));
+    t.push_back(global("stream.spacing", K::Real, 0.3, 1e-4, kInf, "m",
+                       "distance from each stream cylinder's center to the next one's, "
+                       "behind it (at least cylinder.diameter)",
+                       &Scenario::stream_spacing));
+    t.push_back(global("stream.jitter", K::Real, 0, 0, kInf, "m",
+                       "each spacing is longer by a uniform draw from [0, jitter), "
+                       "fixed by sim.seed",
+                       &Scenario::stream_jitter));
     t.push_back(global("gripper.init", K::Real, 0.06, 0, kInf, "m",
                        "initial jaw opening (the gripper effector's initial value)",
                        &Scenario::gripper_init));
@@ -115,6 +129,18 @@ std::vector<ParamSpec> build_table()
     t.push_back(global("grasp.lift", K::Real, 0.05, 0, kInf, "m",
                        "lift threshold: grasped once raised by half of it while held",
                        &Scenario::grasp_lift));
+    t.push_back(global("place.x", K::Real, 0.5, -kInf, kInf, "m",
+                       "where a held cylinder's base center is put down: x", &Scenario::place_x));
+    t.push_back(global("place.y", K::Real, -0.15, -kInf, kInf, "m", "y", &Scenario::place_y));
+    t.push_back(global("place.z", K::Real, 0, -kInf, kInf, "m",
+                       "z: the height of the surface it stands on", &Scenario::place_z));
+    t.push_back(global("place.tolerance", K::Real, 0.01, 0, kInf, "m",
+                       "a release with the base within this of the place (in x-y and in z) "
+                       "is a pick",
+                       &Scenario::place_tolerance));
+    t.push_back(global("place.tilt", K::Real, 0.05, 0, kPi, "rad",
+                       "upright: the cylinder's axis within this of vertical at the release",
+                       &Scenario::place_tilt));
     t.push_back(global("robot.init.x", K::Real, 0.3, -kInf, kInf, "m",
                        "initial commanded pose (believed conveyor frame)", &Scenario::init_x));
     t.push_back(global("robot.init.y", K::Real, -0.05, -kInf, kInf, "m", "finger tip y",
@@ -420,6 +446,8 @@ bool set_param(Scenario& s, const std::string& key, const std::string& text, std
         return false;
     }
     *locate(s, *p) = v;
+    if (is_line_key(key))
+        s.line_given = true;
     return true;
 }
 
@@ -491,10 +519,32 @@ bool load_scenario(Scenario& s, const char* path, std::string& err)
     return true;
 }
 
+bool is_line_key(const std::string& key)
+{
+    return key.compare(0, 7, "stream.") == 0 || key.compare(0, 6, "place.") == 0;
+}
+
+bool line_in_use(const Scenario& s)
+{
+    return s.line_given;
+}
+
+std::string check_scenario(const Scenario& s)
+{
+    if (s.stream_count > 1 && s.stream_spacing < s.cylinders[0].diameter)
+        return "stream.spacing = " + shortest(s.stream_spacing) +
+               " is less than cylinder.diameter = " + shortest(s.cylinders[0].diameter) +
+               ": the stream's cylinders would overlap";
+    return "";
+}
+
 void write_scenario_json(std::FILE* f, const Scenario& s, const char* indent)
 {
     bool first = true;
+    const bool line = line_in_use(s);
     for (const ParamSpec& p : param_table()) {
+        if (!line && is_line_key(p.key))
+            continue;
         std::fprintf(f, "%s\n%s\"%s\": ", first ? "" : ",", indent, p.key.c_str());
         first = false;
         if (p.kind == ParamKind::String)

@@ -26,8 +26,11 @@ struct Scenario {
     double slip, ripple, ripple_freq;
     double cylinder_count;
     CylinderSpec cylinders[kMaxCylinders];
+    double stream_count, stream_spacing, stream_jitter;  // a stream of cylinder.* copies
     double gripper_init, max_opening, finger_length, sensor_range, sensor_noise;
     double grasp_tolerance, grasp_lift;
+    double place_x, place_y, place_z, place_tolerance, place_tilt;
+    bool line_given;  // a stream.* or place.* key was given (file or --set)
     double init_x, init_y, init_z, init_a, init_b, init_c;
     double vmax, amax;
     double calib_dx, calib_dy, calib_dz, calib_yaw;
@@ -64,7 +67,17 @@ bool set_param(Scenario& s, const std::string& key, const std::string& text, std
 // Read a scenario file of `key = value` lines over s; errors are "file:line: reason".
 bool load_scenario(Scenario& s, const char* path, std::string& err);
 
-// Write `"key": value` pairs of every parameter, one per line, comma separated.
+// The production line's keys (stream.*, place.*): a world uses them when any of them is
+// given, in the scenario file or by --set. Then the world counts picks at the place, and the report says so; otherwise
+// the report is what it was before these keys existed (they are left out of it).
+bool is_line_key(const std::string& key);
+bool line_in_use(const Scenario& s);
+
+// A reason the world cannot be built from s ("" if it can): stream cylinders that overlap.
+std::string check_scenario(const Scenario& s);
+
+// Write `"key": value` pairs of every parameter, one per line, comma separated (the line's
+// keys only when line_in_use).
 void write_scenario_json(std::FILE* f, const Scenario& s, const char* indent);
 
 // Write every key as a JSON array of {"key", "kind", "value" (its value in s), "default",

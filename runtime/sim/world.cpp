@@ -1,6 +1,8 @@
 // world.cpp - ground-truth physics of the conveyor world, one period at a time.
 #include "world.hpp"
 
+#include "rng.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -9,6 +11,7 @@ namespace reactc_sim {
 namespace {
 
 const double kPi = 3.14159265358979323846;
+const std::uint64_t kStreamSalt = 0x53545245414D4A49ull;  // "STREAMJI": the jitter's draws
 
 // Follow `target` as fast as the limits allow, braking in time so as not to overshoot.
 // A target the axis can reach this period is reached exactly: steady tracking has no lag.
@@ -35,8 +38,8 @@ Eigen::Vector2d plane(const Eigen::Vector3d& p)
 
 World::World(const Scenario& s, double period)
     : scenario_(s), period_(period), belt_(0), time_(0), opening_(0), previous_opening_(0),
-      n_cylinders_(static_cast<int>(s.cylinder_count)), impact_(false), impact_cycle_(-1),
-      impact_time_(0)
+      impact_(false), impact_cycle_(-1), impact_time_(0), line_(line_in_use(s)), drops_(0),
+      impacts_(0)
 {
     initial_.conveyor = 0;
     const double init[kRobotAxes] = {s.init_x, s.init_y, s.init_z, s.init_a, s.init_b, s.init_c};
@@ -59,19 +62,45 @@ World::World(const Scenario& s, double period)
     g2_ = Beam{Eigen::Vector2d(s.x_g1 + s.l, 0),
                Eigen::Vector2d(std::cos(s.theta), std::sin(s.theta))};
 
-    for (int k = 0; k < n_cylinders_; k++) {
-        const CylinderSpec& spec = s.cylinders[k];
-        Cylinder& c = cylinders_[k];
+    // A stream is stream.count copies of cylinder.*, the first at cylinder.x0, each next one
+    // stream.spacing (plus its jitter) behind; its own random source keeps the noise as it was.
+    const bool stream = s.stream_count >= 1;
+    const int n = static_cast<int>(stream ? s.stream_count : s.cylinder_count);
+    Rng jitter(static_cast<std::uint64_t>(s.seed) ^ kStreamSalt);
+    double x0 = s.cylinders[0].x0;
+    cylinders_.resize(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; k++) {
+        const CylinderSpec& spec = s.cylinders[stream ? 0 : k];
+        if (stream && k > 0)
+            x0 -= s.stream_spacing + (s.stream_jitter > 0 ? s.stream_jitter * jitter.uniform() : 0);
+        Cylinder& c = cylinders_[static_cast<std::size_t>(k)];
         c.radius = spec.diameter / 2;
         c.height = spec.height;
-        c.x0 = spec.x0;
+        c.x0 = stream ? x0 : spec.x0;
         c.y = spec.y;
-        c.base = Eigen::Vector3d(spec.x0, spec.y, 0);
+        c.base = Eigen::Vector3d(c.x0, c.y, 0);
         c.held = false;
         c.base_in_gripper.setZero();
         c.held_at_z = 0;
         c.lifted = false;
+        c.axis_in_gripper = Eigen::Vector3d::UnitZ();
+        c.on_belt = true;
+        c.placed = false;
+        c.hit = false;
     }
+    max_radius_ = 0;
+    min_y_ = max_y_ = cylinders_[0].y;
+    for (const Cylinder& c : cylinders_) {
+        max_radius_ = std::max(max_radius_, c.radius);
+        min_y_ = std::min(min_y_, c.y);
+        max_y_ = std::max(max_y_, c.y);
+    }
+    belt_order_.resize(cylinders_.size());
+    for (std::size_t k = 0; k < belt_order_.size(); k++)
+        belt_order_[k] = static_cast<int>(k);
+    std::stable_sort(belt_order_.begin(), belt_order_.end(),
+                     [this](int a, int b) { return cylinders_[a].x0 > cylinders_[b].x0; });
+    find_active();
     sense();
 }
 
@@ -82,8 +111,10 @@ void World::advance(const Command& c, long cycle, double t)
     previous_opening_ = opening_;
     opening_ = std::clamp(c.gripper, 0.0, scenario_.max_opening);
     update_pose();
-    for (int k = 0; k < n_cylinders_; k++)
-        update_cylinder(cylinders_[k], cycle, t);
+    find_active();
+    for (int k : active_)
+        update_cylinder(cylinders_[static_cast<std::size_t>(k)], cycle, t);
+    update_belt_order();
     last_ = c;
     time_ = t + period_;
     sense();
@@ -107,10 +138,88 @@ long World::settle(double seconds)
 
 bool World::grasped() const
 {
-    for (int k = 0; k < n_cylinders_; k++)
-        if (cylinders_[k].held && cylinders_[k].lifted)
+    for (int k : held_)
+        if (cylinders_[static_cast<std::size_t>(k)].held &&
+            cylinders_[static_cast<std::size_t>(k)].lifted)
             return true;
     return false;
+}
+
+Cylinder World::cylinder(int k) const
+{
+    Cylinder c = cylinders_[static_cast<std::size_t>(k)];
+    if (c.on_belt)
+        c.base = Eigen::Vector3d(c.x0 + belt_, c.y, 0);
+    return c;
+}
+
+// The cylinders that can matter this period: on the belt within reach of G1, of G2 (at any
+// y a belt cylinder has had) or of the gripper, and the held ones; every other one is
+// provably out of every test of update_cylinder and sense. By index, as the loops always ran.
+void World::find_active()
+{
+    active_.clear();
+    const Eigen::Vector3d tip = pose_.translation();
+    const double dx = g2_.direction.x(), dy = g2_.direction.y();  // dy = sin(theta) > 0
+    const double a = g2_.origin.x() + min_y_ * dx / dy, b = g2_.origin.x() + max_y_ * dx / dy;
+    const double reach = max_radius_ + opening_ / 2 +
+                         std::max(scenario_.finger_length, scenario_.sensor_range) + 1e-3;
+    const double windows[3][2] = {{scenario_.x_g1 - max_radius_, scenario_.x_g1 + max_radius_},
+                                  {std::min(a, b) - max_radius_ / dy,
+                                   std::max(a, b) + max_radius_ / dy},
+                                  {tip.x() - reach, tip.x() + reach}};
+    bool finite = std::isfinite(belt_);
+    for (const auto& w : windows)
+        finite = finite && std::isfinite(w[0]) && std::isfinite(w[1]);
+    if (!finite) {  // an infinite or NaN belt, pose or beam: test them all, as ever
+        for (std::size_t k = 0; k < cylinders_.size(); k++)
+            if (!cylinders_[k].placed)
+                active_.push_back(static_cast<int>(k));
+        return;
+    }
+    for (const auto& w : windows)
+        add_window(w[0], w[1]);
+    active_.insert(active_.end(), held_.begin(), held_.end());
+    std::sort(active_.begin(), active_.end());
+    active_.erase(std::unique(active_.begin(), active_.end()), active_.end());
+}
+
+// The belt cylinders whose center x lies in [lo, hi] (widened by a micrometre).
+void World::add_window(double lo, double hi)
+{
+    const double margin = 1e-6;
+    const double top = hi - belt_ + margin, bottom = lo - belt_ - margin;
+    auto it = std::lower_bound(belt_order_.begin(), belt_order_.end(), top,
+                               [this](int k, double v) { return cylinders_[k].x0 > v; });
+    for (; it != belt_order_.end() && cylinders_[*it].x0 >= bottom; ++it)
+        active_.push_back(*it);
+}
+
+// After update_cylinder: a cylinder the jaws closed on leaves the belt, one released off
+// the place drops back onto it (in x0 order), one placed leaves the world.
+void World::update_belt_order()
+{
+    held_.clear();
+    for (int k : active_) {
+        Cylinder& c = cylinders_[static_cast<std::size_t>(k)];
+        if (c.held)
+            held_.push_back(k);
+        if (c.held && c.on_belt) {
+            belt_order_.erase(std::find(belt_order_.begin(), belt_order_.end(), k));
+            c.on_belt = false;
+        } else if (!c.held && !c.on_belt && !c.placed) {
+            const auto at = std::lower_bound(
+                belt_order_.begin(), belt_order_.end(), k, [this](int i, int j) {
+                    const double xi = cylinders_[i].x0, xj = cylinders_[j].x0;
+                    return xi > xj || (xi == xj && i < j);
+                });
+            belt_order_.insert(at, k);
+            c.on_belt = true;
+            max_radius_ = std::max(max_radius_, c.radius);
+            min_y_ = std::min(min_y_, c.y);
+            max_y_ = std::max(max_y_, c.y);
+        }
+    }
 }
 
 // The belt moves by the commanded increment, less slip, modulated by the ripple.
@@ -193,14 +302,32 @@ bool World::embraces(const Cylinder& cyl, const Fingers& f) const
            local.y() >= -scenario_.finger_length;
 }
 
+// Released upright with its base within place.tolerance of the place (x-y, and z).
+bool World::at_place(const Cylinder& cyl) const
+{
+    const Scenario& s = scenario_;
+    const Eigen::Vector3d axis = pose_.linear() * cyl.axis_in_gripper;
+    const double off = std::hypot(cyl.base.x() - s.place_x, cyl.base.y() - s.place_y);
+    return off <= s.place_tolerance && std::abs(cyl.base.z() - s.place_z) <= s.place_tolerance &&
+           axis.z() >= std::cos(s.place_tilt);
+}
+
 void World::update_cylinder(Cylinder& cyl, long cycle, double t)
 {
+    if (cyl.placed)
+        return;
     if (cyl.held)
         cyl.base = pose_ * cyl.base_in_gripper;
     else
         cyl.base = Eigen::Vector3d(cyl.x0 + belt_, cyl.y, 0);
     if (cyl.held && opening_ > 2 * cyl.radius + scenario_.grasp_tolerance) {
-        cyl.held = cyl.lifted = false;  // released: it drops back onto the belt
+        cyl.held = cyl.lifted = false;
+        if (line_ && at_place(cyl)) {  // a pick: the line takes it away
+            cyl.placed = true;
+            pick_times_.push_back(t);
+            return;
+        }
+        drops_++;  // released elsewhere: it drops back onto the belt
         cyl.x0 = cyl.base.x() - belt_;
         cyl.y = cyl.base.y();
         cyl.base.z() = 0;
@@ -217,12 +344,18 @@ void World::update_cylinder(Cylinder& cyl, long cycle, double t)
         cyl.held = true;
         cyl.base_in_gripper = pose_.inverse() * cyl.base;
         cyl.held_at_z = pose_.translation().z();
+        cyl.axis_in_gripper = pose_.linear().transpose() * Eigen::Vector3d::UnitZ();
         return;
     }
     const Disk disk{plane(cyl.base), cyl.radius};
     const bool below_top = f.tip_z < cyl.base.z() + cyl.height;
-    if (!impact_ && below_top &&
-        (segment_cuts_disk(f.rear_bar, disk) || segment_cuts_disk(f.front_bar, disk))) {
+    const bool hit = below_top &&
+                     (segment_cuts_disk(f.rear_bar, disk) || segment_cuts_disk(f.front_bar, disk));
+    if (hit && !cyl.hit) {
+        cyl.hit = true;
+        impacts_++;
+    }
+    if (!impact_ && hit) {
         impact_ = true;
         impact_cycle_ = cycle;
         impact_time_ = t;
@@ -234,8 +367,10 @@ void World::sense()
     truth_ = SensorTruth{false, false, false, false};
     bool fingers_known = false;
     Fingers f{};
-    for (int k = 0; k < n_cylinders_; k++) {
-        const Cylinder& cyl = cylinders_[k];
+    for (int k : active_) {
+        const Cylinder& cyl = cylinders_[static_cast<std::size_t>(k)];
+        if (cyl.placed)
+            continue;
         const Disk disk{plane(cyl.base), cyl.radius};
         if (cyl.base.z() < scenario_.beam_height) {
             truth_.g1 = truth_.g1 || beam_cuts_disk(g1_, disk);

@@ -8,6 +8,8 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 
+#include <vector>
+
 namespace reactc_sim {
 
 constexpr int kRobotAxes = 6;  // x y z a b c
@@ -34,6 +36,10 @@ struct Cylinder {
     Eigen::Vector3d base_in_gripper;  // while held: `base` in the gripper frame
     double held_at_z;                 // gripper height when the jaws closed
     bool lifted;                      // held and raised by half the lift threshold
+    Eigen::Vector3d axis_in_gripper;  // while held: its axis (up) in the gripper frame
+    bool on_belt;                     // riding the belt (not held, not placed)
+    bool placed;                      // released upright at the place: taken away
+    bool hit;                         // a finger has hit it (each cylinder counts once)
 };
 
 // What the four real sensors would read this period, before noise.
@@ -69,9 +75,18 @@ public:
     double belt_position() const { return belt_; }
     double opening() const { return opening_; }
     const Eigen::Isometry3d& gripper_pose() const { return pose_; }
-    int cylinder_count() const { return n_cylinders_; }
-    const Cylinder& cylinder(int k) const { return cylinders_[k]; }
+    int cylinder_count() const { return static_cast<int>(cylinders_.size()); }
+    // Cylinder k as it stands now (a cylinder on the belt is kept up to date only near the
+    // barriers and the gripper; this computes its position).
+    Cylinder cylinder(int k) const;
     Fingers fingers() const;
+
+    // The production line (line_in_use): releases at the place, elsewhere, and hits.
+    bool line() const { return line_; }
+    long picks() const { return static_cast<long>(pick_times_.size()); }
+    const std::vector<double>& pick_times() const { return pick_times_; }
+    long drops() const { return drops_; }
+    long impacts() const { return impacts_; }
 
 private:
     void move_belt(double conveyor, double t);
@@ -79,7 +94,11 @@ private:
     void update_pose();
     bool near_gripper(const Cylinder& cyl) const;
     bool embraces(const Cylinder& cyl, const Fingers& f) const;
+    bool at_place(const Cylinder& cyl) const;
     void update_cylinder(Cylinder& cyl, long cycle, double t);
+    void find_active();
+    void add_window(double lo, double hi);
+    void update_belt_order();
     void sense();
 
     Scenario scenario_;
@@ -93,12 +112,20 @@ private:
     double rotation_abc_[3];
     Eigen::Isometry3d pose_;  // true gripper pose in the conveyor frame
     Beam g1_, g2_;
-    int n_cylinders_;
-    Cylinder cylinders_[kMaxCylinders];
+    std::vector<Cylinder> cylinders_;
+    // The cylinders on the belt by x0, largest first (ties by index): those near a barrier
+    // or the gripper are found by bisection, so a long stream costs no more per period.
+    std::vector<int> belt_order_;
+    std::vector<int> held_;    // indices of the held cylinders
+    std::vector<int> active_;  // this period's cylinders that can matter, by index
+    double max_radius_, min_y_, max_y_;  // over every cylinder that rode the belt
     SensorTruth truth_;
     bool impact_;
     long impact_cycle_;
     double impact_time_;
+    bool line_;
+    std::vector<double> pick_times_;
+    long drops_, impacts_;
 };
 
 }  // namespace reactc_sim

@@ -352,8 +352,9 @@ def test_scenario_strings_and_comments(handwritten: Path, tmp_path: Path) -> Non
 
 
 def test_readme_documents_every_key(handwritten: Path, tmp_path: Path) -> None:
-    keys = set(run_controller(handwritten, tmp_path, "--set", "sim.max_time=0.002")
-               .report["scenario"])
+    # a line key given, so that the report lists the stream.* and place.* keys too
+    keys = set(run_controller(handwritten, tmp_path, "--set", "sim.max_time=0.002",
+                              "--set", "stream.count=0").report["scenario"])
     readme = (ROOT / "runtime" / "sim" / "README.md").read_text()
     table = readme.split("| key | default | unit | meaning |")[1]
     documented = {line.split("`")[1] for line in table.splitlines() if line.startswith("| `")}
