@@ -127,13 +127,26 @@ def _run_binary(cmd: list[str]) -> int:
 def outcome_line(report: dict) -> str:
     """How a run ended, the same way for every backend: `outcome: grasped, no impact, 2938
     periods`; an impact says when (`outcome: impact at 9.86 s, 4930 periods`) rather than
-    twice; a halt error or fault gives its message."""
+    twice; a halt error or fault gives its message. A line run of the sim says its picks,
+    drops, impacts and picks per minute (`outcome: all_picked, 10/10 picked, 0 drops, no
+    impact, 8.7 picks/min, 34492 periods`)."""
     outcome = report.get("outcome")
     parts = [f"outcome: {outcome}"]
+    line = isinstance(report.get("picks"), int)  # the sim's line run: picks at the place
+    if line:
+        of = f"/{report['cylinders']}" if isinstance(report.get("cylinders"), int) else ""
+        parts.append(f"{report['picks']}{of} picked")
+        if isinstance(report.get("drops"), int):
+            parts.append(f"{report['drops']} drop{'' if report['drops'] == 1 else 's'}")
     if outcome == "impact" and isinstance(report.get("impact_time"), (int, float)):
         parts[0] += f" at {report['impact_time']:g} s"
-    elif "impact" in report:
+    elif "impact" in report and not (line and isinstance(report.get("impacts"), int)):
         parts.append("impact" if report["impact"] else "no impact")
+    if line and isinstance(report.get("impacts"), int):
+        n = report["impacts"]
+        parts.append("no impact" if n == 0 else f"{n} impact{'' if n == 1 else 's'}")
+    if line and isinstance(report.get("picks_per_minute"), (int, float)):
+        parts.append(f"{report['picks_per_minute']:.3g} picks/min")
     if "cycles" in report:
         n = report["cycles"]
         parts.append(f"{n} period{'' if n == 1 else 's'}")

@@ -32,3 +32,12 @@ def test_a_replay_run_prints_its_outcome_without_report(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr
     assert done.stdout.splitlines() == ["outcome: halted_ok, 61 periods"]
     assert not list(Path(tmp_path).glob("reactc-report-*"))
+
+
+def test_the_line_of_a_production_line() -> None:
+    rep = {"outcome": "all_picked", "impact": False, "cycles": 34492, "cylinders": 10, "picks": 10,
+           "drops": 0, "impacts": 0, "picks_per_minute": 8.69766902470138}
+    assert outcome_line(rep) == "outcome: all_picked, 10/10 picked, 0 drops, no impact, 8.7 picks/min, 34492 periods"
+    rep = {"outcome": "impact", "impact": True, "impact_time": 12.5, "cycles": 9000, "cylinders": 4, "picks": 1,
+           "drops": 1, "impacts": 2, "picks_per_minute": 3.333}
+    assert outcome_line(rep) == "outcome: impact at 12.5 s, 1/4 picked, 1 drop, 2 impacts, 3.33 picks/min, 9000 periods"
