@@ -1,13 +1,16 @@
 """Simulator speed: periods per second of the handwritten controller + the conveyor world.
 
     python3 bench/sim_speed.py [--runs 5] [--periods 10000000] [--trace-periods 500000]
+                               [--stream N]
 
 One core (the process pins itself to CPU 0). The world is the nominal scenario with the
 cylinder placed where it never arrives (cylinder.x0 = -1e9), so the controller stays in
 task `measure` and every period runs: sim read, controller step, sim write (belt, robot
 axes, cylinder/barrier geometry). Trace off, trace on and world trace on (the sim's
 sim.world_trace, trace off), each to a temporary file, are each the median of --runs runs;
-wall time of the whole process, start-up included.
+wall time of the whole process, start-up included. --stream N puts a stream of N
+cylinders (stream.count, 0.05 m apart) behind the far one instead: the world still tests only
+those near the barriers and the gripper, so the rate should barely change.
 """
 
 from __future__ import annotations
@@ -37,10 +40,13 @@ def build() -> None:
                     f"EIGEN_INC={eigen_include() or ''}"], check=True)
 
 
+STREAM: list[str] = []  # --stream N: the --set arguments of the stream
+
+
 def one_run(periods: int, trace: Path | None, world: Path | None) -> float:
     """Seconds of wall time for one run of `periods` periods."""
     cmd = [str(EXE), "--backend", "sim", "--scenario", str(NOMINAL),
-           "--set", f"sim.max_time={periods * PERIOD!r}", "--set", "cylinder.x0=-1e9"]
+           "--set", f"sim.max_time={periods * PERIOD!r}", "--set", "cylinder.x0=-1e9", *STREAM]
     if trace is not None:
         cmd += ["--trace", str(trace)]
     if world is not None:
@@ -65,7 +71,10 @@ def main() -> int:
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--periods", type=int, default=10_000_000)
     ap.add_argument("--trace-periods", type=int, default=500_000)
+    ap.add_argument("--stream", type=int, default=0, help="a stream of N cylinders (stream.count)")
     args = ap.parse_args()
+    if args.stream:
+        STREAM.extend(["--set", f"stream.count={args.stream}", "--set", "stream.spacing=0.05"])
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     build()
