@@ -242,7 +242,9 @@ def test_settings_lists_params_and_scenario_keys(conveyor: Path, tmp_path: Path)
     settings = {s["key"]: s for s in listed["settings"]}
     report = tmp_path / "r.json"
     subprocess.run([str(conveyor), "--set", "sim.max_time=0", "--report", str(report)], capture_output=True)
-    assert list(settings) == list(json.loads(report.read_text())["scenario"])
+    # a run that is not a line run reports every key but the stream's and the place's
+    line_keys = [k for k in settings if k.startswith(("stream.", "place."))]
+    assert line_keys and [k for k in settings if k not in line_keys] == list(json.loads(report.read_text())["scenario"])
     assert settings["barrier.noise"]["min"] == 0 and settings["barrier.noise"]["max"] == 1
     assert settings["calib.dx"]["min"] == "-inf" and settings["sim.seed"]["kind"] == "int"
     # the values once --scenario and --set are applied
