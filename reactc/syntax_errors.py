@@ -13,7 +13,7 @@ import lark
 from lark import Token
 
 from . import ast as A
-from .diagnostics import Diagnostics
+from .diagnostics import Diagnostics, Note
 from .source import Span
 
 MAX_SYNTAX_ERRORS = 20
@@ -69,6 +69,46 @@ def _expected_list(expected: set[str]) -> str:
 
 
 
+# Words that start something a block cannot hold where the parser met them: met while a
+# '{' is open, they mean that brace was not closed.
+_OPENS_ELSEWHERE = {"main", "reaction", "task", "partition", "const", "param", "effector", "receptor",
+                    "memory", "virtual", "on", "period"}
+
+
+def _open_braces(text: str, end: int) -> list[int]:
+    """Offsets of the '{' still open at offset end (comments and strings skipped)."""
+    stack: list[int] = []
+    skip = [(m.start(), m.end()) for m in _SKIPPED.finditer(text, 0, end)]
+    i, k = 0, 0
+    while i < end:
+        if k < len(skip) and skip[k][0] == i:
+            i = skip[k][1]
+            k += 1
+            continue
+        if k < len(skip) and skip[k][0] < i:
+            k += 1
+            continue
+        if text[i] == "{":
+            stack.append(i)
+        elif text[i] == "}" and stack:
+            stack.pop()
+        i += 1
+    return stack
+
+
+def _unclosed_note(text: str, tok: Token) -> list[Note]:
+    """A note at the innermost '{' left open, when tok (a declaration's or block's first
+    word, or the end of the file) shows that it should have been closed."""
+    if tok.type != "$END" and str(tok) not in _OPENS_ELSEWHERE:
+        return []
+    end = len(text) if tok.type == "$END" else tok.start_pos
+    stack = _open_braces(text, end)
+    if not stack:
+        return []
+    span = _span_at(text, stack[-1], 1)
+    return [Note(f"this '{{' (line {span.line}) is not closed: is a '}}' missing before here?", span)]
+
+
 def _syntax_error(text: str, e: lark.exceptions.UnexpectedInput, diags: Diagnostics) -> None:
     """A syntax error in words a user knows, at the offending token or character."""
     if isinstance(e, lark.exceptions.UnexpectedToken):
@@ -83,7 +123,12 @@ def _syntax_error(text: str, e: lark.exceptions.UnexpectedInput, diags: Diagnost
         if set(e.expected) == {"NAME"} and re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", word) and tok.type != "NAME":
             diags.error(span, f"'{word}' is a reserved word and cannot be used as a name")
             return
-        diags.error(span, f"unexpected {_found(tok)}; expected {_expected_list(e.expected)}")
+        line = text.split("\n")[span.line - 1] if span.line - 1 < len(text.split("\n")) else ""
+        if "NAME" in e.expected and re.match(r"\s*period\b", line) and tok.type in ("_SEP", "$END"):
+            diags.error(span, "the period needs a unit after the number: ms, s or us (e.g. 'period 20 ms')")
+            return
+        diags.error(span, f"unexpected {_found(tok)}; expected {_expected_list(e.expected)}",
+                    *_unclosed_note(text, tok))
     elif isinstance(e, lark.exceptions.UnexpectedCharacters):
         ch = text[e.pos_in_stream] if e.pos_in_stream < len(text) else "?"
         shown = repr(ch)[1:-1]
