@@ -75,6 +75,52 @@ def _declare(model: Model, diags: Diagnostics) -> None:
         tasks[task.name] = task
     if not spec.tasks:
         diags.error(spec.ident.span, "the controller has no task; it would do nothing")
+    _check_trace_columns(spec, diags)
+
+
+_FIXED_COLUMNS = ("t", "task", "subspace", "reaction", "step")
+
+
+def _check_trace_columns(spec: A.Spec, diags: Diagnostics) -> None:
+    """Every trace column has its own name: a receptor's channel, a virtual or an effector
+    (component) named like a fixed column or like another column would make the trace
+    ambiguous to read back (replay takes the first column of a name)."""
+    columns: dict[str, tuple[str, A.Node]] = {}
+    declared: set[str] = set()  # a name declared twice is reported as such, once
+    fresh = []
+    for d in spec.decls:
+        if isinstance(d, (A.Receptor, A.Virtual, A.Effector)) and d.name not in declared:
+            fresh.append(d)
+        if hasattr(d, "ident"):
+            declared.add(d.ident.name)
+
+    def claim(column: str, what: str, node: A.Node) -> None:
+        if column in _FIXED_COLUMNS:
+            diags.error(node.span, f"{what} would be the trace column '{column}', which every trace "
+                        f"already has ({', '.join(_FIXED_COLUMNS)}); rename it")
+            return
+        if column in columns:
+            first, where = columns[column]
+            diags.error(node.span, f"{what} would be the trace column '{column}', like {first}",
+                        Note(f"{first} is declared here", where.span))
+            return
+        columns[column] = (what, node)
+
+    for r in (d for d in fresh if isinstance(d, A.Receptor)):
+        channel = r.channel or r.name
+        claim(channel, f"the receptor '{r.name}'" + (f" (channel '{channel}')" if r.channel else ""), r.ident)
+    for v in (d for d in fresh if isinstance(d, A.Virtual)):
+        claim(v.name, f"the virtual '{v.name}'", v.ident)
+    for e in (d for d in fresh if isinstance(d, A.Effector)):
+        if e.components:
+            listed: set[str] = set()
+            for c in e.components:
+                if c.name in listed:  # listed twice: reported as such
+                    continue
+                listed.add(c.name)
+                claim(f"{e.name}.{c.name}", f"the effector component '{e.name}.{c.name}'", c)
+        else:
+            claim(e.name, f"the effector '{e.name}'", e.ident)
 
 
 def check_use(model: Model, e: A.Expr, context: str, diags: Diagnostics,
@@ -134,8 +180,8 @@ def _check_field(model: Model, x: A.Field, allowed: set[str], why: str, diags: D
         return
     comps = [c.name for c in sym.decl.components]  # type: ignore[attr-defined]
     if x.component not in comps:
-        diags.error(x.span, f"effector '{x.base}' has no component '{x.component}'",
-                    *_suggest(x.component, comps))
+        diags.error(x.span, f"effector '{x.base}' has no component '{x.component}' "
+                    f"(its components: {' '.join(comps)})", *_suggest(x.component, comps))
         return
     if "effector" not in allowed:
         diags.error(x.span, f"the effector '{x.base}' cannot be used here; {why}")
@@ -169,8 +215,8 @@ def check_target(model: Model, st: A.Assign, diags: Diagnostics, memory_only: bo
     elif st.component is not None and not comps:
         diags.error(st.component.span, f"'{name}' has no components")
     elif st.component is not None and st.component.name not in comps:
-        diags.error(st.component.span, f"effector '{name}' has no component '{st.component.name}'",
-                    *_suggest(st.component.name, comps))
+        diags.error(st.component.span, f"effector '{name}' has no component '{st.component.name}' "
+                    f"(its components: {' '.join(comps)})", *_suggest(st.component.name, comps))
 
 
 def _check_body(model: Model, body: tuple[A.Assign, ...], context: str, diags: Diagnostics,
