@@ -9,6 +9,7 @@
 #include "scenario.hpp"
 #include "world.hpp"
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
 #include <cstdio>
@@ -23,8 +24,12 @@ namespace reactc_sim {
 
 namespace {
 
-enum Sensor { kG1, kG2, kG3, kG4, kSensors };
-const char* const kSensorNames[kSensors] = {"G1", "G2", "G3", "G4"};
+enum Sensor { kG1, kG2, kG3, kG4, kD3, kD4, kSensors };
+const char* const kSensorNames[kSensors] = {"G1", "G2", "G3", "G4", "D3", "D4"};
+// D3/D4 noise has its own stream, drawn only when one of them is bound, so the G1..G4
+// draws (and every trace of a controller that reads only them) stay as they were.
+const std::uint64_t kDistanceStream = 0x6A09E667F3BCC909ull;
+const double kTwoPi = 6.28318530717958647692;
 
 // Command slots: conveyor, robot x y z a b c, gripper.
 const int kConveyorSlot = 0, kRobotSlot = 1, kGripperSlot = 1 + kRobotAxes, kCommandSlots = 8;
@@ -47,6 +52,8 @@ struct SimBackend {
     std::vector<EffectorBinding> effectors;
     std::unique_ptr<World> world;
     Rng rng;
+    Rng distance_rng;      // D3/D4 noise and dropout
+    bool distances_bound;  // D3 or D4 is bound: compute and draw them
     double command[kCommandSlots];
     long max_cycles;
     bool judged;           // the run's end was judged (the world settled) once already
@@ -128,17 +135,23 @@ int sim_set(void* impl, const char* key, const char* value, char* err, std::size
     }
 }
 
-int sim_bind_receptor(void* impl, const char* channel, rt_kind_t, std::size_t slot, char* err,
+int sim_bind_receptor(void* impl, const char* channel, rt_kind_t kind, std::size_t slot, char* err,
                       std::size_t errlen)
 try {
     for (int s = 0; s < kSensors; s++)
         if (std::strcmp(channel, kSensorNames[s]) == 0) {
+            const bool distance = s == kD3 || s == kD4;
+            if (distance && kind != RT_REAL)
+                return fail(err, errlen, RT_ERR_BIND,
+                            std::string("receptor channel '") + channel +
+                                "' is a distance in m: declare it real");
             backend(impl)->receptors.push_back(ReceptorBinding{slot, static_cast<Sensor>(s)});
+            backend(impl)->distances_bound = backend(impl)->distances_bound || distance;
             return RT_OK;
         }
     return fail(err, errlen, RT_ERR_BIND,
                 std::string("the sim has no receptor channel '") + channel +
-                    "' (available: G1 G2 G3 G4)");
+                    "' (available: G1 G2 G3 G4 D3 D4)");
 } catch (const std::bad_alloc&) {  // no exception may cross into the C runtime
     return fail(err, errlen, RT_ERR_BIND, "out of memory");
 }
@@ -217,6 +230,7 @@ int sim_start(void* impl, double* initial_outputs, char* err, std::size_t errlen
         if (const int rc = open_world_trace(b, err, errlen))
             return rc;
     b->rng = Rng(static_cast<std::uint64_t>(b->scenario.seed));
+    b->distance_rng = Rng(static_cast<std::uint64_t>(b->scenario.seed) ^ kDistanceStream);
     b->max_cycles = cycle_limit(b->scenario.max_time, b->period);
     const Command& init = b->world->initial_command();
     b->command[kConveyorSlot] = init.conveyor;
@@ -226,6 +240,30 @@ int sim_start(void* impl, double* initial_outputs, char* err, std::size_t errlen
     for (const EffectorBinding& e : b->effectors)
         initial_outputs[e.slot] = b->command[e.command];
     return RT_OK;
+}
+
+// Standard normal draw (Box-Muller, one of the pair): two uniforms, always two.
+double gaussian(Rng& rng)
+{
+    const double u1 = rng.uniform(), u2 = rng.uniform();
+    return std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(kTwoPi * u2);
+}
+
+// D3 then D4: truth saturated at the range; a dropout reads the range, else Gaussian noise is
+// added and the reading clamped to [0, range]. Draws from distance_rng, in that order.
+void read_distances(SimBackend& b, double* out)
+{
+    const Scenario& s = b.scenario;
+    const double range = s.distance_range;
+    b.world->distances(range, out[0], out[1]);
+    for (int i = 0; i < 2; i++) {
+        if (b.distance_rng.chance(s.distance_dropout)) {
+            out[i] = range;
+            continue;
+        }
+        if (s.distance_noise > 0.0)
+            out[i] = std::clamp(out[i] + s.distance_noise * gaussian(b.distance_rng), 0.0, range);
+    }
 }
 
 // Noise in a fixed order (G1 dropout, G1 flip, G2 ..., G3 flip, G4 flip): a seed fixes it.
@@ -246,8 +284,11 @@ int sim_read(void* impl, long cycle, double, double* inputs, char*, std::size_t)
     for (int i = kG3; i <= kG4; i++)
         if (b->rng.chance(s.sensor_noise))
             reading[i] = !reading[i];
+    double distance[2] = {0.0, 0.0};
+    if (b->distances_bound)
+        read_distances(*b, distance);
     for (const ReceptorBinding& r : b->receptors)
-        inputs[r.slot] = reading[r.sensor] ? 1.0 : 0.0;
+        inputs[r.slot] = r.sensor >= kD3 ? distance[r.sensor - kD3] : reading[r.sensor] ? 1.0 : 0.0;
     return RT_OK;
 }
 

@@ -5,6 +5,8 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace reactc_sim {
 
@@ -49,6 +51,22 @@ inline bool beam_cuts_disk(const Beam& b, const Disk& d)
     const Eigen::Vector2d r = d.center - b.origin;
     const double across = r.x() * b.direction.y() - r.y() * b.direction.x();
     return std::abs(across) < d.radius;
+}
+
+// How far from `origin` along the unit vector `direction` the ray first meets the disk:
+// 0 when origin lies inside it, +inf when the ray passes it by (or it lies behind).
+inline double ray_to_disk(const Eigen::Vector2d& origin, const Eigen::Vector2d& direction,
+                          const Disk& d)
+{
+    const Eigen::Vector2d r = d.center - origin;
+    const double r2 = d.radius * d.radius;
+    if (r.squaredNorm() < r2)
+        return 0.0;
+    const double along = r.x() * direction.x() + r.y() * direction.y();
+    const double across = r.x() * direction.y() - r.y() * direction.x();
+    if (along <= 0.0 || std::abs(across) >= d.radius)
+        return std::numeric_limits<double>::infinity();
+    return along - std::sqrt(r2 - across * across);
 }
 
 }  // namespace reactc_sim

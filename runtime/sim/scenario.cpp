@@ -109,6 +109,15 @@ std::vector<ParamSpec> build_table()
                        &Scenario::sensor_range));
     t.push_back(global("gripper.sensor_noise", K::Real, 0, 0, 1, "1/period",
                        "probability that a G3/G4 reading flips", &Scenario::sensor_noise));
+    t.push_back(global("gripper.distance_range", K::Real, 0.03, 0, kInf, "m",
+                       "D3/D4 read the distance along the line of sight, saturated at this",
+                       &Scenario::distance_range));
+    t.push_back(global("gripper.distance_noise", K::Real, 0, 0, kInf, "m",
+                       "standard deviation of the Gaussian noise on a D3/D4 reading",
+                       &Scenario::distance_noise));
+    t.push_back(global("gripper.distance_dropout", K::Real, 0, 0, 1, "1/period",
+                       "probability that a D3/D4 reading is lost (reads the range)",
+                       &Scenario::distance_dropout));
     t.push_back(global("grasp.tolerance", K::Real, 0.002, 0, kInf, "m",
                        "jaws commanded to <= diameter + this close around a cylinder",
                        &Scenario::grasp_tolerance));

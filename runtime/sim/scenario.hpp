@@ -27,6 +27,7 @@ struct Scenario {
     double cylinder_count;
     CylinderSpec cylinders[kMaxCylinders];
     double gripper_init, max_opening, finger_length, sensor_range, sensor_noise;
+    double distance_range, distance_noise, distance_dropout;  // D3/D4
     double grasp_tolerance, grasp_lift;
     double init_x, init_y, init_z, init_a, init_b, init_c;
     double vmax, amax;

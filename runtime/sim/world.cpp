@@ -229,6 +229,29 @@ void World::update_cylinder(Cylinder& cyl, long cycle, double t)
     }
 }
 
+// A cylinder is seen by D3/D4 as by G3/G4: the tips below its top and not below its base.
+void World::distances(double range, double& rear, double& front) const
+{
+    rear = front = range;
+    const double half = opening_ / 2;
+    const Eigen::Vector3d rear_tip = pose_ * Eigen::Vector3d(-half, 0, 0);
+    const Eigen::Vector3d front_tip = pose_ * Eigen::Vector3d(half, 0, 0);
+    const Eigen::Vector3d axis = pose_.linear() * Eigen::Vector3d::UnitY();
+    Eigen::Vector2d sight = plane(axis);
+    if (sight.squaredNorm() == 0.0)
+        return;  // the fingers point straight up or down: nothing ahead in the belt plane
+    sight.normalize();
+    const double tip_z = std::min(rear_tip.z(), front_tip.z());
+    for (int k = 0; k < n_cylinders_; k++) {
+        const Cylinder& cyl = cylinders_[k];
+        if (!(tip_z < cyl.base.z() + cyl.height && tip_z >= cyl.base.z()))
+            continue;
+        const Disk disk{plane(cyl.base), cyl.radius};
+        rear = std::min(rear, ray_to_disk(plane(rear_tip), sight, disk));
+        front = std::min(front, ray_to_disk(plane(front_tip), sight, disk));
+    }
+}
+
 void World::sense()
 {
     truth_ = SensorTruth{false, false, false, false};

@@ -72,6 +72,9 @@ public:
     int cylinder_count() const { return n_cylinders_; }
     const Cylinder& cylinder(int k) const { return cylinders_[k]; }
     Fingers fingers() const;
+    // What D3 (rear) and D4 (front) would read before noise: from each finger tip along
+    // the gripper's +Y to the nearest cylinder it can see, at most `range`.
+    void distances(double range, double& rear, double& front) const;
 
 private:
     void move_belt(double conveyor, double t);

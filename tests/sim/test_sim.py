@@ -185,7 +185,7 @@ def test_calibration_error_moves_the_fingers_into_view(sim_probe: Path, tmp_path
 
 @pytest.mark.parametrize("flag, value, message", [
     ("--receptors", "G1,G5",
-     "no receptor channel 'G5' (available: G1 G2 G3 G4)"),
+     "no receptor channel 'G5' (available: G1 G2 G3 G4 D3 D4)"),
     ("--effectors", "conveyor,arm,gripper",
      "no effector channel 'arm' (available: conveyor robot gripper)"),
 ])

@@ -4,7 +4,8 @@
  *             [KEY=VALUE]... < script
  * Script lines: `N dconveyor x y z a b c gripper` run N periods, each adding dconveyor to
  * the conveyor command and commanding that robot pose and opening; `#` lines are skipped.
- * Prints one line per period, "cycle t" and the bound receptors' readings; at the end the
+ * Prints one line per period, "cycle t" and the bound receptors' readings (a channel named
+ * D... is bound as a real, the others as bools); at the end the
  * report (as if the controller halted ok); a sim.world_trace=F is committed (finish) before it.
  * Errors: "error: ..." on stderr, exit 2.
  */
@@ -78,7 +79,8 @@ int main(int argc, char **argv)
     n_rec = split(receptor_list, receptors);
     n_eff = split(effector_list, effectors);
     for (i = 0; i < n_rec; i++)
-        if (be->bind_receptor(impl, receptors[i], RT_BOOL, i, err, sizeof err) < 0)
+        if (be->bind_receptor(impl, receptors[i], receptors[i][0] == 'D' ? RT_REAL : RT_BOOL, i,
+                              err, sizeof err) < 0)
             return die("bind", err);
     for (i = 0; i < n_eff; i++) {
         int robot = strcmp(effectors[i], "robot") == 0;
@@ -107,7 +109,7 @@ int main(int argc, char **argv)
                 goto done;
             printf("%ld %.17g", cycle, t);
             for (i = 0; i < n_rec; i++)
-                printf(" %g", in[i]);
+                printf(" %.17g", in[i]);
             printf("\n");
             out[0] += dconv;
             for (i = 0; i < 6; i++)
