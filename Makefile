@@ -83,8 +83,8 @@ fuzz: $(STAMP)
 	  -artifact_prefix=out/fuzz/ $(if $(FUZZ_TIME),-max_total_time=$(FUZZ_TIME))
 
 fuzz-corpus:
-	for f in examples/*/*.react tests/diagnostics/*.react tests/golden/*/spec.react; do \
-	  cp "$$f" tests/fuzz/corpus/"$$(echo "$$f" | tr / _)"; done
+	for f in examples/*/*.react examples/*/*/*.react tests/diagnostics/*.react tests/golden/*/spec.react; do \
+	  [ -L "$$f" ] || cp "$$f" tests/fuzz/corpus/"$$(echo "$$f" | tr / _)"; done
 
 bench: runtime
 	$(PY) bench/check_scale.py

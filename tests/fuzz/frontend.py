@@ -24,7 +24,8 @@ class FrontEndBug(AssertionError):
 
 def seed_specs() -> list[Path]:
     """The specs the fuzzers start from: examples, diagnostics cases, golden specs."""
-    return sorted(ROOT.glob("examples/*/*.react")) + sorted(ROOT.glob("tests/diagnostics/*.react")) \
+    return sorted(ROOT.glob("examples/*/*.react")) + sorted(ROOT.glob("examples/*/*/*.react")) \
+        + sorted(ROOT.glob("tests/diagnostics/*.react")) \
         + sorted(ROOT.glob("tests/golden/*/spec.react"))
 
 
