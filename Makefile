@@ -6,7 +6,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.reactc-installed
 
-.PHONY: all venv runtime demo test bench results clean tools graphviz fuzz fuzz-corpus analyze
+.PHONY: all venv runtime demo test bench results refinement clean tools graphviz fuzz fuzz-corpus analyze
 
 all: test
 
@@ -93,6 +93,11 @@ bench: runtime
 # point (about 5 minutes on two cores). One study: $(PY) bench/results.py --study NAME.
 results: runtime
 	$(PY) bench/results.py
+
+# docs/refinement.md: v1, v2 and v3 of the conveyor on identical worlds, 200 episodes per
+# point (500 on noisy.toml). One study: $(PY) bench/refinement.py --study NAME.
+refinement: runtime
+	$(PY) bench/refinement.py
 
 clean:
 	rm -rf runtime/build examples/*/build out .pytest_cache
