@@ -80,6 +80,9 @@ public:
     // barriers and the gripper; this computes its position).
     Cylinder cylinder(int k) const;
     Fingers fingers() const;
+    // What D3 (rear) and D4 (front) would read before noise: from each finger tip along
+    // the gripper's +Y to the nearest cylinder it can see, at most `range`.
+    void distances(double range, double& rear, double& front) const;
 
     // The production line (line_in_use): releases at the place, elsewhere, and hits.
     bool line() const { return line_; }
