@@ -359,7 +359,7 @@ def _run(interp: "Interpreter", c: ir.Controller, input_path: str | Path, trace:
         interp.set_param(name, value)
     if trace is not None:
         trace.write(",".join(interp.header()) + "\n")
-    for raw in read_replay(input_path, [r.channel for r in c.receptors]):
+    for raw in read_replay(input_path, [r.channel for r in c.receptors], c.period):
         t = interp.cycle * c.period
         status = interp.step(raw)
         if trace is not None:

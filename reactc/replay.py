@@ -56,12 +56,40 @@ def read_lines(f, path: str) -> Iterator[tuple[int, str]]:
         yield number, line.decode("latin-1")
 
 
-def read_replay(path: str | Path, channels: Iterable[str]) -> Iterator[dict[str, float]]:
+def shortest(v: float) -> str:
+    """v as the shortest of %.15g and %.17g that reads back as v (replay.c, the report)."""
+    text = f"{v:.15g}"
+    return text if float(text) == v else f"{v:.17g}"
+
+
+def _no_column(where: str, ch: str, header: list[str]) -> InputError:
+    spaced = next((h for h in header if h.strip(" \t") == ch), None)
+    if spaced is not None:
+        return InputError(f"replay input {where} has no column '{ch}' (its header has '{spaced}': the columns "
+                          "are split at commas only, so no space may follow one)")
+    return InputError(f"replay input {where} has no column '{ch}'")
+
+
+def _time_warning(where: str, number: int, text: str, cycle: int, period: float) -> str | None:
+    """The warning for a row whose t is not its period's within half a period, or None
+    (replay.c check_time, which says it once on stderr and replays on)."""
+    t = cycle * period
+    if is_replay_number(text) and abs(float(text) - t) <= period / 2:  # a t that is no number is off too
+        return None
+    return (f"replay: warning: {where}:{number}: t = {show_field(text)}, but this row is period {cycle}, at "
+            f"t = {shortest(t)} (the controller's period is {shortest(period)} s): was the log recorded at "
+            "another rate, or are rows missing? Replaying one row per period.")
+
+
+def read_replay(path: str | Path, channels: Iterable[str], period: float | None = None) -> Iterator[dict[str, float]]:
     """Rows of a trace CSV as {channel: value}, one per period, checked as the replay backend
-    checks them: lazily, so a run that halts early never sees the rows after its halt."""
+    checks them: lazily, so a run that halts early never sees the rows after its halt. With
+    the controller's period, each row's t is checked against it. "-" is stdin."""
+    import sys
+
     channels = list(channels)
     where = str(path)
-    with open(path, "rb") as f:
+    with (open(sys.stdin.fileno(), "rb", closefd=False) if where == "-" else open(path, "rb")) as f:
         lines = read_lines(f, where)
         first = next(lines, None)
         if first is None or first[1] == "":
@@ -71,9 +99,10 @@ def read_replay(path: str | Path, channels: Iterable[str]) -> Iterator[dict[str,
             raise InputError(f"{where}:1: the header has no 't' column; expected a trace CSV")
         for ch in channels:
             if ch not in header:
-                raise InputError(f"replay input {where} has no column '{ch}'")
+                raise _no_column(where, ch, header)
         index = {ch: header.index(ch) for ch in channels}
-        blank = 0
+        t_index = header.index("t")
+        blank, cycle, warned = 0, 0, False
         for number, line in lines:
             if line == "":
                 blank = blank or number
@@ -84,6 +113,12 @@ def read_replay(path: str | Path, channels: Iterable[str]) -> Iterator[dict[str,
             if len(fields) != len(header):
                 raise InputError(f"{where}:{number}: row has {len(fields)} fields, "
                                  f"the header has {len(header)}")
+            if period is not None and not warned:
+                warning = _time_warning(where, number, fields[t_index], cycle, period)
+                if warning is not None:
+                    print(warning, file=sys.stderr)
+                    warned = True
+            cycle += 1
             values = {}
             for ch, i in index.items():
                 if not is_replay_number(fields[i]):

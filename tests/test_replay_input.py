@@ -98,7 +98,9 @@ CASES = [
     ("blank-header", b"\nt,b,x\n", bad(1, "no header line; expected a trace CSV")),
     ("header-without-t", b"time,b,x\n0,0,1\n",
      bad(1, "the header has no 't' column; expected a trace CSV")),
-    ("header-space-after-comma", b"t, b,x\n0,0,1\n", "replay input <in> has no column 'b'"),
+    ("header-space-after-comma", b"t, b,x\n0,0,1\n",
+     "replay input <in> has no column 'b' (its header has ' b': the columns are split at commas only, "
+     "so no space may follow one)"),
     ("missing-column", b"t,b\n0,0\n", "replay input <in> has no column 'x'"),
     ("other-columns", b"t,note,x,b\n0,hi,3,1\n", [(1.0, 3.0)]),
     ("long-line-fits", H + b"0,0," + b"1" * (LONG - 4) + b"\n", ok(INF)),

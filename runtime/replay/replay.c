@@ -4,6 +4,7 @@
 #include "rt_replay.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -37,6 +38,9 @@ typedef struct replay {
     size_t n_outputs;
     initial_t initial[RT_REPLAY_MAX_INIT];
     size_t n_initial;
+    size_t t_column;  /* the header's `t` */
+    double period;    /* the controller's, s: each row's t is checked against it */
+    int warned;       /* a row's t disagreed with its period: said once, on stderr */
 } replay_t;
 
 /* Split line at commas in place; returns the field count, storing at most max of them. */
@@ -109,7 +113,7 @@ static void replay_close(void *impl)
     replay_t *r = impl;
     if (r == NULL)
         return;
-    if (r->f != NULL)
+    if (r->f != NULL && r->f != stdin)
         fclose(r->f);
     free(r->line);
     free(r->header);
@@ -161,6 +165,7 @@ static int read_header(replay_t *r, char *err, size_t errlen)
                  r->path);
         return RT_ERR_INPUT;
     }
+    r->t_column = t_column;
     return RT_OK;
 }
 
@@ -180,7 +185,8 @@ static int replay_open(void **impl, const rt_options_t *opt, char *err, size_t e
         return RT_ERR_USAGE;
     }
     r->path = opt->input;
-    r->f = fopen(opt->input, "r");
+    r->period = opt->period;
+    r->f = strcmp(opt->input, "-") == 0 ? stdin : fopen(opt->input, "r");
     if (r->f == NULL) {
         snprintf(err, errlen, "cannot read '%s': %s", opt->input, strerror(errno));
         replay_close(r);
@@ -241,6 +247,21 @@ static int replay_bind_receptor(void *impl, const char *channel, rt_kind_t kind,
     size_t column;
     (void)kind; /* every column is read as a double; the trace wrote it as one */
     if (!find_column(r, channel, &column)) {
+        size_t i;
+        for (i = 0; i < r->n_columns; i++) { /* ' ir_left': a space after a comma */
+            const char *a = r->names[i], *z = a + strlen(a);
+            while (*a == ' ' || *a == '\t')
+                a++;
+            while (z > a && (z[-1] == ' ' || z[-1] == '\t'))
+                z--;
+            if ((size_t)(z - a) == strlen(channel) && strncmp(a, channel, (size_t)(z - a)) == 0) {
+                snprintf(err, errlen,
+                         "replay input %s has no column '%s' (its header has '%s': the columns "
+                         "are split at commas only, so no space may follow one)",
+                         r->path, channel, r->names[i]);
+                return RT_ERR_BIND;
+            }
+        }
         snprintf(err, errlen, "replay input %s has no column '%s'", r->path, channel);
         return RT_ERR_BIND;
     }
@@ -398,15 +419,48 @@ static int parse_bound(replay_t *r, double *inputs, char *err, size_t errlen)
     return RT_OK;
 }
 
-/* One row per period, whatever its `t` says: the runtime keeps time. */
+/* v as the shortest of %.15g and %.17g that reads back as v (as the report writes it). */
+static void shortest(char *buf, size_t len, double v)
+{
+    snprintf(buf, len, "%.15g", v);
+    if (strtod(buf, NULL) != v)
+        snprintf(buf, len, "%.17g", v);
+}
+
+/* A row's t should be the period it is read for, within half a period: a log recorded at
+ * another rate, or with rows missing, replays at the wrong times. The first row that is
+ * off is named in a warning on stderr (once), and the replay goes on, one row per period. */
+static int check_time(replay_t *r, long cycle, double t, char *err, size_t errlen)
+{
+    const char *text = r->fields[r->t_column];
+    char shown[4 * RT_REPLAY_SHOWN_MAX + 8], expected[40], period[40];
+    double row_t;
+    (void)err;
+    (void)errlen;
+    if (r->warned)
+        return RT_OK;
+    row_t = is_replay_number(text) ? strtod(text, NULL) : NAN; /* a t that is no number is off too */
+    if (fabs(row_t - t) <= r->period / 2)
+        return RT_OK;
+    r->warned = 1;
+    show_field(shown, sizeof shown, text);
+    shortest(expected, sizeof expected, t);
+    shortest(period, sizeof period, r->period);
+    fprintf(stderr,
+            "replay: warning: %s:%ld: t = %s, but this row is period %ld, at t = %s (the "
+            "controller's period is %s s): was the log recorded at another rate, or are rows "
+            "missing? Replaying one row per period.\n",
+            r->path, r->line_no, shown, cycle, expected, period);
+    return RT_OK;
+}
+
+/* One row per period; its `t` is checked against the runtime's clock. */
 static int replay_read(void *impl, long cycle, double t, double *inputs, char *err,
                        size_t errlen)
 {
     replay_t *r = impl;
     size_t n;
     int rc = next_row(r, err, errlen);
-    (void)cycle;
-    (void)t;
     if (rc != RT_OK)
         return rc;
     n = split(r->line, r->fields, r->n_columns);
@@ -415,6 +469,8 @@ static int replay_read(void *impl, long cycle, double t, double *inputs, char *e
                  r->line_no, (unsigned long)n, (unsigned long)r->n_columns);
         return RT_ERR_INPUT;
     }
+    if ((rc = check_time(r, cycle, t, err, errlen)) < 0)
+        return rc;
     return parse_bound(r, inputs, err, errlen);
 }
 

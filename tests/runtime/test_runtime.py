@@ -25,10 +25,24 @@ def write_input(tmp_path: Path, rows: list[str], header: str = "t,SPD,CMD",
     return path
 
 
+def timed(rows: list[str], period: float = 0.25) -> list[str]:
+    """rows with a t of "0" given the time of their period (a replay warns when a row's t
+    is not its period's): ["0,1,0", "0,2,0"] -> ["0,1,0", "0.25,2,0"]."""
+    out, n = [], 0
+    for row in rows:
+        if row and row.split(",")[0] == "0":
+            row = f"{n * period!r}," + row.split(",", 1)[1] if n else row
+        if row:
+            n += 1
+        out.append(row)
+    return out
+
+
 def replay(binary: Path, tmp_path: Path, rows: list[str], *extra: str,
            header: str = "t,SPD,CMD") -> tuple[subprocess.CompletedProcess[str], str]:
-    """Run echo on rows via replay with a trace; returns the process and the trace text."""
-    src = write_input(tmp_path, rows, header)
+    """Run echo on rows via replay with a trace; returns the process and the trace text.
+    A row whose t is "0" is given its period's time."""
+    src = write_input(tmp_path, timed(rows), header)
     trace = tmp_path / "trace.csv"
     done = run(binary, "--input", str(src), "--trace", str(trace), *extra)
     return done, trace.read_text() if trace.exists() else ""
@@ -260,11 +274,11 @@ def test_replay_accepts_crlf_blank_tail_and_ignores_other_columns(echo_bin: Path
 
 
 @pytest.mark.parametrize("rows, header, expected", [
-    (["0,1,0", "0,abc,0"], "t,SPD,CMD", ":3: column 'SPD': 'abc' is not a number"),
-    (["0,1,0", "0,1,"], "t,SPD,CMD", ":3: column 'CMD': '' is not a number"),
-    (["0,1,0", "0,1"], "t,SPD,CMD", ":3: row has 2 fields, the header has 3"),
+    (["0,1,0", "0.25,abc,0"], "t,SPD,CMD", ":3: column 'SPD': 'abc' is not a number"),
+    (["0,1,0", "0.25,1,"], "t,SPD,CMD", ":3: column 'CMD': '' is not a number"),
+    (["0,1,0", "0.25,1"], "t,SPD,CMD", ":3: row has 2 fields, the header has 3"),
     (["0,1,0,9"], "t,SPD,CMD", ":2: row has 4 fields, the header has 3"),
-    (["0,1,0", "", "0,1,0"], "t,SPD,CMD", ":3: blank line inside the trace"),
+    (["0,1,0", "", "0.25,1,0"], "t,SPD,CMD", ":3: blank line inside the trace"),
     (["0,1,0"], "time,SPD,CMD", ":1: the header has no 't' column; expected a trace CSV"),
 ])
 def test_malformed_replay_input(echo_bin: Path, tmp_path: Path, rows: list[str], header: str,
@@ -275,6 +289,20 @@ def test_malformed_replay_input(echo_bin: Path, tmp_path: Path, rows: list[str],
     assert done.stderr.startswith("echo: error: ")
     assert f"{path}{expected}\n" in done.stderr
     assert trace == ""
+
+
+def test_replay_warns_once_when_t_is_not_the_period(echo_bin: Path, tmp_path: Path) -> None:
+    """A log recorded every 0.1 s, replayed by a controller of period 0.25 s: the first row
+    that is off by more than half a period is named, once, and the replay goes on."""
+    done, trace = replay(echo_bin, tmp_path, ["0,1,0", "0.1,2,0", "0.2,3,0"])
+    path = tmp_path / "in.csv"
+    warnings = [line for line in done.stderr.splitlines() if line.startswith("replay: warning:")]
+    assert warnings == [f"replay: warning: {path}:3: t = 0.1, but this row is period 1, at t = 0.25 (the "
+                        "controller's period is 0.25 s): was the log recorded at another rate, or are rows "
+                        "missing? Replaying one row per period."]
+    assert len(trace.splitlines()) == 4  # header and three periods, as before
+    done, _ = replay(echo_bin, tmp_path, ["0,1,0", "0.25,2,0", "0.5000001,3,0"])
+    assert "warning" not in done.stderr
 
 
 def test_replay_rejects_overlong_line(echo_bin: Path, tmp_path: Path) -> None:
