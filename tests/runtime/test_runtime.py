@@ -478,3 +478,12 @@ def test_makefiles_find_eigen_through_reactc_resources(repo_root: Path, tmp_path
                               capture_output=True, text=True)
         assert done.returncode == 0, done.stderr
         assert f"-isystem {eigen} " in done.stdout
+
+
+def test_replay_reads_stdin(echo_bin: Path, tmp_path: Path) -> None:
+    src = write_input(tmp_path, timed(["0,1,0", "0,2,0"]), "t,SPD,CMD")
+    done = subprocess.run([str(echo_bin), "--input", "-", "--trace", "-", "--set", "limit=9"],
+                          input=src.read_text(), capture_output=True, text=True)
+    assert done.returncode == 4, done.stderr
+    assert done.stdout.splitlines()[0].startswith("t,task,")
+    assert len(done.stdout.splitlines()) == 3
