@@ -414,6 +414,10 @@ def _parser() -> argparse.ArgumentParser:
     i.add_argument("--trace", metavar="F")
     i.add_argument("--set", action="append", metavar="NAME=VALUE")
     i.set_defaults(func=cmd_interp)
+
+    # The embedded targets: build --target, run --target, size (reactc/cli_embedded.py).
+    from .cli_embedded import add_commands
+    add_commands(sub)
     return p
 
 

@@ -1,0 +1,53 @@
+/* hx.h - the bare-metal replay harness: a trace CSV in through semihosting, one step of the
+ * controller per row, the trace out again in the host binary's --trace format, and the
+ * cost of every step in instructions (docs/embedded.md). The controller side is the
+ * generated <name>_embedded.c; nothing here knows a controller. */
+#ifndef REACTC_HX_H
+#define REACTC_HX_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Kinds of a virtual column, as rt.h numbers them (rt_kind_t). */
+enum { HX_REAL = 0, HX_INT = 1, HX_BOOL = 2 };
+
+/* What one period did, for its trace row. */
+typedef struct hx_step_info {
+    const char *task;
+    const char *subspace;
+    const char *reaction;
+    long step;
+} hx_step_info;
+
+/* Statuses a step returns, as <name>_status numbers them. */
+enum { HX_RUNNING = 0, HX_HALT_OK = 1, HX_HALT_ERROR = 2, HX_FAULT = 3 };
+
+typedef struct hx_controller {
+    double period;                         /* s */
+    size_t n_receptors;
+    const char *const *receptor_channels;  /* trace column of each input slot */
+    size_t n_virtuals;
+    const char *const *virtual_names;
+    const unsigned char *virtual_kinds;    /* HX_REAL, HX_INT or HX_BOOL */
+    size_t n_outputs;
+    const char *const *output_names;       /* "conveyor", "robot.x", ... */
+    void *state;
+    void (*reset)(void *state, const double *initial);
+    /* A param by its spec name (set.NAME=VALUE on the command line); 0, or -1. */
+    int (*set_param)(void *state, const char *name, double value);
+    /* One period; returns an HX_* status. Only this call is counted. */
+    int (*step)(void *state, const double *inputs, double *outputs, double *virtuals);
+    void (*info)(const void *state, hx_step_info *info);
+} hx_controller;
+
+/* Run the replay the semihosting command line asks for, then exit through semihosting with
+ * the host binary's exit code (0 halt ok, 1 halt error, 2 usage, 3 fault, 4 out of input). */
+int hx_main(const hx_controller *ctl);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,109 @@
+{% extends "banner.j2" %}
+{% block body %}
+/* Binds the controller {{ c.name }} to the bare-metal replay harness (runtime/embedded/hx.h):
+ * the flat arrays of one trace row to the controller's structs and back. Written by
+ * `reactc build --target`, not by `reactc compile`. */
+#include "{{ c.prefix }}.h"
+
+#include "hx.h"
+
+static void rc_reset(void *state, const double *initial)
+{
+    {{ c.prefix }}_outputs o;
+{% for col in outputs %}
+    o.{{ col.c }} = initial[{{ loop.index0 }}];
+{% endfor %}
+{% if not outputs %}
+    (void)initial;
+    o.unused_ = 0;
+{% endif %}
+    {{ c.prefix }}_reset(({{ c.prefix }}_state *)state, &o);
+}
+
+static int rc_set_param(void *state, const char *name, double value)
+{
+    return {{ c.prefix }}_set_param(({{ c.prefix }}_state *)state, name, value);
+}
+
+static int rc_step(void *state, const double *inputs, double *outputs, double *virtuals)
+{
+    {{ c.prefix }}_state *s = ({{ c.prefix }}_state *)state;
+    {{ c.prefix }}_inputs in;
+    {{ c.prefix }}_outputs out;
+    {{ c.prefix }}_status status;
+{% for r in c.receptors %}
+    in.{{ r.field }} = inputs[{{ loop.index0 }}];
+{% endfor %}
+{% if not c.receptors %}
+    (void)inputs;
+    in.unused_ = 0;
+{% endif %}
+    status = {{ c.prefix }}_step(s, &in, &out);
+{% for col in outputs %}
+    outputs[{{ loop.index0 }}] = out.{{ col.c }};
+{% endfor %}
+{% if not outputs %}
+    (void)outputs;
+{% endif %}
+{% for v in c.virtual_columns %}
+    virtuals[{{ loop.index0 }}] = {{ "(double)" if v.ty != "real" }}s->v.{{ v.field }};
+{% endfor %}
+{% if not c.virtual_columns %}
+    (void)virtuals;
+{% endif %}
+    return (int)status;
+}
+
+static void rc_info(const void *state, hx_step_info *info)
+{
+    const {{ c.prefix }}_state *s = (const {{ c.prefix }}_state *)state;
+    info->task = {{ c.prefix }}_task_name(s->trace_task);
+    info->subspace = {{ c.prefix }}_subspace_name(s->trace_task, s->trace_subspace);
+    info->reaction = {{ c.prefix }}_reaction_name(s->trace_reaction);
+    info->step = (long)s->trace_step;
+}
+
+int main(void)
+{
+    static const char *const receptors[] = {
+{% for r in c.receptors %}
+        {{ r.channel_c }},
+{% endfor %}
+        0
+    };
+    static const char *const virtual_names[] = {
+{% for v in c.virtual_columns %}
+        {{ v.name_c }},
+{% endfor %}
+        0
+    };
+    static const unsigned char virtual_kinds[] = {
+{% for v in c.virtual_columns %}
+        {{ hx_kinds[v.ty] }},
+{% endfor %}
+        0
+    };
+    static const char *const output_names[] = {
+{% for col in output_names %}
+        {{ col }},
+{% endfor %}
+        0
+    };
+    static {{ c.prefix }}_state state;
+    hx_controller ctl;
+    ctl.period = {{ c.period_c }};
+    ctl.n_receptors = {{ c.receptors | length }};
+    ctl.receptor_channels = receptors;
+    ctl.n_virtuals = {{ c.virtual_columns | length }};
+    ctl.virtual_names = virtual_names;
+    ctl.virtual_kinds = virtual_kinds;
+    ctl.n_outputs = {{ outputs | length }};
+    ctl.output_names = output_names;
+    ctl.state = &state;
+    ctl.reset = rc_reset;
+    ctl.set_param = rc_set_param;
+    ctl.step = rc_step;
+    ctl.info = rc_info;
+    return hx_main(&ctl);
+}
+{% endblock %}
