@@ -174,3 +174,12 @@ def test_semantics_case_on_qemu(case_name: str, tmp_path: Path) -> None:
     run = embedded.run_qemu(embedded.target("cortex-m4"), elf, inp, trace, target_sets(case.sets))
     assert run.code == case.exit, run.stderr
     assert trace.read_text() == out.getvalue()
+
+
+@needs_arm
+def test_footprint_bench_prints_the_table() -> None:
+    done = subprocess.run([sys.executable, str(ROOT / "bench" / "footprint.py"), "--no-qemu"],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert "| conveyor | cortex-m4 |" in done.stdout and "| handwritten | cortex-m4 |" in done.stdout
+    assert "generated/handwritten text" in done.stdout

@@ -1,0 +1,118 @@
+"""The controller's footprint (docs/embedded.md): for the conveyor and the 1,000-subspace
+spec of bench/compile_scale.py, on the host and on cortex-m4 at -Os: text, rodata, state and
+stack bytes, and on cortex-m4 (QEMU, -icount) the max and median instructions per step over a
+whole replay; examples/conveyor/handwritten.c is the denominator of the ratios.
+
+    .venv/bin/python bench/footprint.py [--no-qemu]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import random
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
+
+from compile_scale import spec as scale_spec  # noqa: E402
+
+from reactc import embedded  # noqa: E402
+from reactc.build import cached_binary, compile_to  # noqa: E402
+from reactc.cnames import prefix_of  # noqa: E402
+from reactc.driver import front_end  # noqa: E402
+
+CONVEYOR = ROOT / "examples" / "conveyor" / "conveyor.react"
+HANDWRITTEN = ROOT / "examples" / "conveyor" / "handwritten.c"
+TARGETS = ["host", "cortex-m4"]
+
+
+def conveyor_input(work: Path) -> tuple[Path, list[str]]:
+    """The sim's nominal run, recorded on the host: the replay input and its starting pose."""
+    fe = front_end(str(CONVEYOR))
+    binary, _ = cached_binary(fe, "conveyor_grasp")
+    trace, report = work / "conveyor.csv", work / "conveyor.json"
+    subprocess.run([str(binary), "--backend", "sim", "--scenario",
+                    str(ROOT / "examples" / "conveyor" / "scenarios" / "nominal.toml"),
+                    "--trace", str(trace), "--report", str(report)], check=True, capture_output=True)
+    sc = json.loads(report.read_text())["scenario"]
+    pose = [f"init.robot.{k}={float(sc[f'robot.init.{k}'])!r}" for k in "xyzabc"]
+    return trace, pose + [f"init.gripper={float(sc['gripper.init'])!r}"]
+
+
+def scale_input(work: Path, n: int, rows: int = 2000) -> Path:
+    """Random readings for the scale spec: every bit pattern and distance, fixed seed."""
+    width = max(1, (n // 2 - 1).bit_length())
+    rng = random.Random(1)
+    f = work / "scale.csv"
+    lines = [",".join(["t"] + [f"b{i}" for i in range(width)] + ["d"])]
+    for r in range(rows):
+        lines.append(",".join([str(r)] + [str(rng.randint(0, 1)) for _ in range(width)]
+                              + [repr(rng.uniform(0, n - n // 2 + 1))]))
+    f.write_text("\n".join(lines) + "\n")
+    return f
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--no-qemu", action="store_true", help="sizes only: no instruction counts")
+    args = ap.parse_args()
+    qemu = not args.no_qemu and shutil.which("qemu-system-arm") is not None
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="footprint-") as tmp:
+        work = Path(tmp)
+        scale = work / "scale1000.react"
+        scale.write_text(scale_spec(1000))
+        inputs = {"conveyor": conveyor_input(work), "scale1000": (scale_input(work, 1000), [])}
+        for label, path in (("conveyor", CONVEYOR), ("scale1000", scale)):
+            fe = front_end(str(path))
+            assert fe.model is not None, label
+            name = prefix_of(fe.model.spec.name)
+            for tname in TARGETS:
+                t = embedded.target(tname)
+                d = work / f"{label}-{tname}"
+                compile_to(fe, d, False)
+                s = embedded.measure(t, d, name)
+                row = dict(spec=label, target=tname, text=s.text, step_text=s.step_text, rodata=s.rodata,
+                           state=s.state, stack=s.stack, linked_text=s.linked_text, max=None, at=None,
+                           median=None)
+                if qemu and t.machine:
+                    elf = embedded.build_target(fe, d / "image", tname, False)["elf"]
+                    inp, sets = inputs[label]
+                    run = embedded.run_qemu(t, elf, inp, None, sets)
+                    row["max"], row["at"] = run.worst
+                    row["median"] = run.median
+                rows.append(row)
+        for tname in TARGETS:
+            d = work / f"handwritten-{tname}"
+            d.mkdir()
+            s = embedded.measure(embedded.target(tname), d, "conveyor", c_file=HANDWRITTEN, step="conveyor_step")
+            rows.append(dict(spec="handwritten", target=tname, text=s.text, step_text=s.step_text,
+                             rodata=s.rodata, state=None, stack=s.stack, linked_text=None, max=None, at=None,
+                             median=None))
+
+    def cell(v: object) -> str:
+        return "-" if v is None else f"{v:g}" if isinstance(v, float) else str(v)
+
+    cols = ["spec", "target", "text", "step_text", "rodata", "state", "stack", "linked_text", "max", "at", "median"]
+    print("| " + " | ".join(cols) + " |")
+    print("|" + "---|" * len(cols))
+    for r in rows:
+        print("| " + " | ".join(cell(r[c]) for c in cols) + " |")
+    print()
+    for tname in TARGETS:
+        g = next(r for r in rows if r["spec"] == "conveyor" and r["target"] == tname)
+        h = next(r for r in rows if r["spec"] == "handwritten" and r["target"] == tname)
+        print(f"{tname}: generated/handwritten text {g['text'] / h['text']:.2f} (target <= 1.2), "
+              f"step's text {g['step_text'] / h['step_text']:.2f}; state {g['state']} B (target <= 256); "
+              f"step's text {g['step_text']} B (target <= 2048 on cortex-m4)")
+
+
+if __name__ == "__main__":
+    main()
