@@ -6,7 +6,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.reactc-installed
 
-.PHONY: all venv runtime demo test bench results refinement clean tools graphviz fuzz fuzz-corpus analyze
+.PHONY: all venv runtime demo test bench footprint results refinement clean tools graphviz fuzz fuzz-corpus analyze
 
 all: test
 
@@ -32,8 +32,9 @@ graphviz:
 	      || echo "warning: could not install graphviz; reactc graph writes .dot only"; \
 	  else echo "warning: Graphviz's dot not found; reactc graph writes .dot only (apt-get install graphviz)"; fi; }
 
-# clang is used by the strict-C tests, frama-c (Eva) by the analysis test, chromium by the
-# report page's browser test; install them where they are missing and we may.
+# clang is used by the strict-C tests, frama-c (Eva) by the analysis test, the Cortex-M
+# toolchain and QEMU by the embedded tests (docs/embedded.md), chromium by the report page's
+# browser test; install them where they are missing and we may.
 tools: graphviz
 	@command -v clang >/dev/null 2>&1 || { \
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
@@ -47,6 +48,13 @@ tools: graphviz
 	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq frama-c-base) >/dev/null 2>&1 \
 	      || echo "warning: could not install frama-c-base; the Eva test is skipped"; \
 	  else echo "warning: frama-c not found; the Eva test is skipped"; fi; }
+	@{ command -v arm-none-eabi-gcc >/dev/null 2>&1 && command -v qemu-system-arm >/dev/null 2>&1; } || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "installing gcc-arm-none-eabi, newlib and qemu-system-arm for the embedded tests"; \
+	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq gcc-arm-none-eabi \
+	      libnewlib-arm-none-eabi qemu-system-arm) >/dev/null 2>&1 \
+	      || echo "warning: could not install the Cortex-M toolchain or QEMU; the qemu tests are skipped"; \
+	  else echo "warning: arm-none-eabi-gcc or qemu-system-arm not found; the embedded and qemu tests are skipped"; fi; }
 	@command -v chromium >/dev/null 2>&1 || { \
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
 	    echo "installing chromium for the report page's browser test"; \
@@ -88,6 +96,10 @@ fuzz-corpus:
 
 bench: runtime
 	$(PY) bench/check_scale.py
+
+# docs/embedded.md's table: text, rodata, state, stack, instructions per step (host, cortex-m4).
+footprint: runtime
+	$(PY) bench/footprint.py
 
 # The robustness curves of docs/results.md: reactive against open-loop, 1,000 episodes per
 # point (about 5 minutes on two cores). One study: $(PY) bench/results.py --study NAME.

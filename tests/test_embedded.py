@@ -183,3 +183,12 @@ def test_footprint_bench_prints_the_table() -> None:
     assert done.returncode == 0, done.stderr
     assert "| conveyor | cortex-m4 |" in done.stdout and "| handwritten | cortex-m4 |" in done.stdout
     assert "generated/handwritten text" in done.stdout
+
+
+def test_embedded_doc_names_what_exists() -> None:
+    doc = (ROOT / "docs" / "embedded.md").read_text()
+    for f in embedded.HARNESS + ["mps2.ld", "hx.h"]:
+        assert (ROOT / "runtime" / "embedded" / f).is_file()
+        assert f"`{f}`" in doc or f == "hx.h"
+    for t in embedded.TARGETS:
+        assert f"`{t}`" in doc
