@@ -66,9 +66,22 @@ def cmd_build(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _check_run_flags(args: argparse.Namespace) -> None:
+    """Flags that the chosen backend would ignore, or that say another backend was meant."""
+    if args.input is not None and args.backend == "sim":
+        raise UsageError(f"--input {args.input} is a trace to replay, which the sim backend does not read; "
+                         "did you mean --backend replay?")
+    if args.scenario is not None and args.backend == "replay":
+        raise UsageError(f"--scenario {args.scenario} sets up the sim's world, which the replay backend does not "
+                         "have; replay reads --input F.csv (did you mean --backend sim?)")
+    if args.backend == "replay" and args.input is None:
+        raise UsageError("--backend replay needs --input F.csv, a trace to replay (or - for stdin)")
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     from .build import cached_binary
 
+    _check_run_flags(args)
     if args.world is not None and args.backend != "sim":
         raise UsageError("--world writes the sim's world trace; it needs --backend sim")
     fe = _checked(args.spec)
