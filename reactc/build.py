@@ -18,7 +18,7 @@ from . import __version__
 from .driver import FrontEnd, UsageError
 from .emit import render, write_atomically
 from .lower import lower
-from .resources import cache_root, runtime_dir, templates_dir
+from .resources import cache_root, eigen_include, mujoco_paths, runtime_dir, templates_dir
 
 
 def runtime_build_dir() -> Path:
@@ -81,6 +81,9 @@ def _cache_key(fe: FrontEnd) -> str:
         h.update(t.name.encode())
         h.update(t.read_bytes())
     h.update(_runtime_digest().encode())
+    # Where Eigen and MuJoCo are is in the generated Makefile: installing the reactc[mujoco]
+    # extra (or removing it) is a new build, with the backend linked in (or left out).
+    h.update(repr((eigen_include(), mujoco_paths())).encode())
     return h.hexdigest()[:16]
 
 

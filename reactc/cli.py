@@ -78,7 +78,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     if built:
         print(f"reactc: compiled {args.spec} and built {binary}", file=sys.stderr)
     cmd = [str(binary), "--backend", args.backend]
-    for flag in ("scenario", "input", "trace"):
+    if args.model is not None and args.backend != "mujoco":
+        raise UsageError("--model is the mujoco backend's MJCF model; it needs --backend mujoco")
+    for flag in ("model", "scenario", "input", "trace"):
         value = getattr(args, flag)
         if value is not None:
             cmd += [f"--{flag}", value]
@@ -333,7 +335,8 @@ def _parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("run", help="build into a cache and run against a backend")
     r.add_argument("spec", metavar="SPEC")
-    r.add_argument("--backend", default="sim", choices=["sim", "replay"])
+    r.add_argument("--backend", default="sim", choices=["sim", "replay", "mujoco"])
+    r.add_argument("--model", metavar="F.xml", help="the mujoco backend's MJCF model (docs/mujoco.md)")
     r.add_argument("--scenario", metavar="F")
     r.add_argument("--input", metavar="F")
     r.add_argument("--trace", metavar="F")

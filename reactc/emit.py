@@ -13,7 +13,7 @@ import jinja2
 
 from . import ir
 from .cnames import make_value
-from .resources import eigen_include, runtime_dir, templates_dir
+from .resources import eigen_include, mujoco_paths, runtime_dir, templates_dir
 
 _KINDS = {"bool": "RT_BOOL", "int": "RT_INT", "real": "RT_REAL"}
 
@@ -56,9 +56,12 @@ def render(c: ir.Controller, runtime_build: str | None = None) -> dict[str, str]
     """Every file of the controller, by file name, as text. Pure and reproducible."""
     env = _env()
     rt = runtime_dir()
+    mujoco = mujoco_paths()
     ctx = dict(c=c, kinds=_KINDS, outputs=output_columns(c), runtime_dir=make_value(str(rt)),
                runtime_build=make_value(runtime_build or str(rt / "build")),
-               eigen_inc=make_value(str(eigen_include() or "")))
+               eigen_inc=make_value(str(eigen_include() or "")),
+               mujoco_inc=make_value(str(mujoco[0]) if mujoco else ""),
+               mujoco_lib=make_value(str(mujoco[1]) if mujoco else ""))
     files = {}
     for template, name in (("controller.h", f"{c.prefix}.h"), ("controller.c", f"{c.prefix}.c"),
                            ("main.c", "main.c"), ("Makefile", "Makefile")):

@@ -61,11 +61,44 @@ def eigen_include() -> Path | None:
     return None
 
 
-if __name__ == "__main__":  # `python -m reactc.resources eigen`: how the Makefiles find Eigen
+def mujoco_paths() -> tuple[Path, Path] | None:
+    """MuJoCo's C headers and shared library, from the `reactc[mujoco]` extra (the
+    mujoco-core wheel: mujoco/include/mujoco/mujoco.h and mujoco/libmujoco.so.*): (include
+    dir, lib dir), or None when it is not installed. The package is located, never imported
+    (its Python bindings are not needed to build or run the C backend)."""
+    import importlib.util
+
+    try:
+        spec = importlib.util.find_spec("mujoco")
+    except (ImportError, ValueError):
+        return None
+    if spec is None or not spec.submodule_search_locations:
+        return None
+    for location in spec.submodule_search_locations:
+        pkg = Path(location)
+        inc = pkg / "include"
+        if (inc / "mujoco" / "mujoco.h").is_file() and any(pkg.glob("libmujoco.so*")):
+            return inc, pkg
+    return None
+
+
+def mujoco_library(lib_dir: Path) -> Path | None:
+    """The shared library in lib_dir to link (the wheel ships only the versioned file)."""
+    found = sorted(lib_dir.glob("libmujoco.so*"))
+    return found[0] if found else None
+
+
+if __name__ == "__main__":  # `python -m reactc.resources eigen|mujoco`: how the Makefiles find them
     import sys
 
-    if sys.argv[1:] != ["eigen"]:
-        sys.exit("usage: python -m reactc.resources eigen")
-    found = eigen_include()
-    if found is not None:
-        print(found)
+    if sys.argv[1:] == ["eigen"]:
+        found = eigen_include()
+        if found is not None:
+            print(found)
+    elif sys.argv[1:] == ["mujoco"]:  # two lines, include dir then lib dir, or nothing
+        paths = mujoco_paths()
+        if paths is not None:
+            print(paths[0])
+            print(paths[1])
+    else:
+        sys.exit("usage: python -m reactc.resources eigen|mujoco")

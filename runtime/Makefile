@@ -4,7 +4,8 @@
 # installed read-only copy builds fine with BUILD pointing elsewhere.
 # Controllers link as: cc main.o ctl.o -L$(BUILD) -lreactc_rt [-lreactc_sim -lstdc++] -lm
 # (the sim writes its report with rt_report.o, which rt_main.o already pulls in; a program
-# without rt_main lists -lreactc_rt after -lreactc_sim)
+# without rt_main lists -lreactc_rt after -lreactc_sim). With MuJoCo, -lreactc_mujoco comes
+# before -lreactc_rt, followed by the wheel's libmujoco.so.* and -Wl,-rpath to its directory.
 
 HERE := $(patsubst %/,%,$(dir $(abspath $(lastword $(MAKEFILE_LIST)))))
 
@@ -34,18 +35,29 @@ ifeq ($(strip $(EIGEN_INC)),)
 override EIGEN_INC := $(firstword $(wildcard /usr/include/eigen3 /usr/local/include/eigen3))
 endif
 
+MUJOCO_INC ?=
+# Not given: the reactc[mujoco] extra's headers (`python -m reactc.resources mujoco`, whose
+# first line is the include dir), else none, and the MuJoCo backend is not built.
+ifeq ($(strip $(MUJOCO_INC)),)
+override MUJOCO_INC := $(firstword $(shell cd $(HERE)/.. && $(PYTHON) -m reactc.resources mujoco 2>/dev/null))
+endif
+
 CFLAGS_RT := -std=c99 -O2 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror \
              $(SANFLAGS) -I$(HERE)/include
 CXXFLAGS_SIM := -std=c++17 -O2 -Wall -Wextra -Wpedantic -Werror $(SANFLAGS) \
                 $(if $(EIGEN_INC),-isystem $(EIGEN_INC)) -I$(HERE)/include
+CXXFLAGS_MUJOCO := -std=c++17 -O2 -Wall -Wextra -Wpedantic -Werror $(SANFLAGS) \
+                   -isystem $(MUJOCO_INC) -I$(HERE)/include
 DEPFLAGS = -MMD -MP -MF $(@:.o=.d)
 
 RT_SRC := $(sort $(wildcard $(HERE)/src/*.c $(HERE)/replay/*.c))
 SIM_SRC := $(sort $(wildcard $(HERE)/sim/*.cpp))
 RT_OBJ := $(patsubst $(HERE)/%.c,$(BUILD)/%.o,$(RT_SRC))
 SIM_OBJ := $(patsubst $(HERE)/%.cpp,$(BUILD)/%.o,$(SIM_SRC))
+MUJOCO_SRC := $(sort $(wildcard $(HERE)/mujoco/*.cpp))
+MUJOCO_OBJ := $(patsubst $(HERE)/%.cpp,$(BUILD)/%.o,$(MUJOCO_SRC))
 
-.PHONY: all rt sim clean
+.PHONY: all rt sim mujoco clean
 .DELETE_ON_ERROR:
 
 # Without Eigen (EIGEN_INC empty) the C runtime must still build: the sim is attempted and a
@@ -59,6 +71,13 @@ all: rt sim
 endif
 rt: $(BUILD)/libreactc_rt.a
 sim: $(BUILD)/libreactc_sim.a
+mujoco: $(BUILD)/libreactc_mujoco.a
+
+# The MuJoCo backend only where its headers are (the reactc[mujoco] extra); without them a
+# controller is built without it and says so when --backend mujoco is asked.
+ifneq ($(strip $(MUJOCO_INC)),)
+all: mujoco
+endif
 
 # `ar rcs` of no objects is a valid empty archive, so -lreactc_sim links before sim/ exists.
 # The archive is rebuilt from scratch so that a deleted source leaves no stale member.
@@ -69,6 +88,14 @@ $(BUILD)/libreactc_rt.a: $(RT_OBJ)
 $(BUILD)/libreactc_sim.a: $(SIM_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
+
+$(BUILD)/libreactc_mujoco.a: $(MUJOCO_OBJ)
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+
+$(BUILD)/mujoco/%.o: $(HERE)/mujoco/%.cpp
+	@mkdir -p $(@D)
+	$(CXX) $(CXXFLAGS_MUJOCO) $(DEPFLAGS) -c $< -o $@
 
 $(BUILD)/%.o: $(HERE)/%.c
 	@mkdir -p $(@D)
@@ -81,4 +108,4 @@ $(BUILD)/%.o: $(HERE)/%.cpp
 clean:
 	rm -rf $(BUILD)
 
--include $(RT_OBJ:.o=.d) $(SIM_OBJ:.o=.d)
+-include $(RT_OBJ:.o=.d) $(SIM_OBJ:.o=.d) $(MUJOCO_OBJ:.o=.d)

@@ -6,6 +6,11 @@
 RC_RUNTIME ?= {{ runtime_dir }}
 RC_BUILD ?= {{ runtime_build }}
 EIGEN_INC ?= {{ eigen_inc }}
+# The MuJoCo backend (--backend mujoco), where the reactc[mujoco] extra was found when this
+# was compiled; empty: built without it. The wheel's library is linked with an rpath, so the
+# binary runs without LD_LIBRARY_PATH.
+MUJOCO_INC ?= {{ mujoco_inc }}
+MUJOCO_LIB ?= {{ mujoco_lib }}
 CC ?= cc
 CFLAGS ?= -std=c99 -O2 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror
 LDLIBS ?= -lreactc_rt -lreactc_sim -lstdc++ -lm
@@ -26,11 +31,18 @@ all: {{ c.prefix }}
 # under -j. make reads the libraries' mtimes again after it, so a warm make relinks the
 # controller only if one of them really changed.
 RC_LIBS := $(RC_BUILD)/libreactc_rt.a $(RC_BUILD)/libreactc_sim.a
+RC_MUJOCO_DEF :=
+RC_MUJOCO_LIBS :=
+ifneq ($(strip $(MUJOCO_INC)),)
+RC_LIBS += $(RC_BUILD)/libreactc_mujoco.a
+RC_MUJOCO_DEF := -DRC_HAVE_MUJOCO
+RC_MUJOCO_LIBS := -lreactc_mujoco $(firstword $(wildcard $(MUJOCO_LIB)/libmujoco.so*)) -Wl,-rpath,$(MUJOCO_LIB)
+endif
 
 runtime: $(RC_LIBS)
 
-$(RC_BUILD)/libreactc_rt.% $(RC_BUILD)/libreactc_sim.%: FORCE
-	@$(MAKE) --no-print-directory -s -C $(RC_RUNTIME) BUILD=$(RC_BUILD) EIGEN_INC=$(EIGEN_INC) SAN=$(SAN)
+$(RC_BUILD)/libreactc_rt.% $(RC_BUILD)/libreactc_sim.% $(RC_BUILD)/libreactc_mujoco.%: FORCE
+	@$(MAKE) --no-print-directory -s -C $(RC_RUNTIME) BUILD=$(RC_BUILD) EIGEN_INC=$(EIGEN_INC) MUJOCO_INC=$(MUJOCO_INC) SAN=$(SAN)
 
 {{ c.prefix }}.o: {{ c.prefix }}.c {{ c.prefix }}.h
 	$(CC) $(CFLAGS) -c {{ c.prefix }}.c -o $@
@@ -44,7 +56,7 @@ backends.h: FORCE
 	@if cmp -s $@.tmp $@; then rm -f $@.tmp; else mv $@.tmp $@; fi
 
 main.o: main.c {{ c.prefix }}.h backends.h
-	$(CC) $(CFLAGS) -DRC_BACKENDS_H -I$(RC_RUNTIME)/include -c main.c -o $@
+	$(CC) $(CFLAGS) -DRC_BACKENDS_H $(RC_MUJOCO_DEF) -I$(RC_RUNTIME)/include -c main.c -o $@
 
 define backend_rule
 $(basename $(notdir $(1))).o: $(1)
@@ -53,7 +65,7 @@ endef
 $(foreach src,$(BACKEND_SRC),$(eval $(call backend_rule,$(src))))
 
 {{ c.prefix }}: {{ c.prefix }}.o main.o $(BACKEND_OBJ) $(RC_LIBS)
-	$(CC) $(CFLAGS) -o $@ {{ c.prefix }}.o main.o $(BACKEND_OBJ) -L$(RC_BUILD) $(LDLIBS)
+	$(CC) $(CFLAGS) -o $@ {{ c.prefix }}.o main.o $(BACKEND_OBJ) -L$(RC_BUILD) $(RC_MUJOCO_LIBS) $(LDLIBS)
 
 clean:
 	rm -f {{ c.prefix }} {{ c.prefix }}.o main.o backends.h $(BACKEND_OBJ)

@@ -21,6 +21,14 @@
 #ifndef RC_EXTRA_BACKENDS
 #define RC_EXTRA_BACKENDS
 #endif
+/* The MuJoCo backend, when the Makefile found the reactc[mujoco] extra (RC_HAVE_MUJOCO);
+ * without it, --backend mujoco is refused with how to get it. */
+#ifdef RC_HAVE_MUJOCO
+#include "rt_mujoco.h"
+#define RC_MUJOCO_BACKEND , &rt_backend_mujoco
+#else
+#define RC_MUJOCO_BACKEND
+#endif
 
 static void rc_ctl_reset(void *state, const double *initial)
 {
@@ -155,7 +163,7 @@ int main(int argc, char **argv)
 {% endfor %}
         {NULL, RT_REAL, 0.0}
     };
-    static const rt_backend_ops_t *const backends[] = {&rt_backend_sim, &rt_backend_replay RC_EXTRA_BACKENDS};
+    static const rt_backend_ops_t *const backends[] = {&rt_backend_sim, &rt_backend_replay RC_MUJOCO_BACKEND RC_EXTRA_BACKENDS};
     rt_controller_t ctl;
     rc_instance state;
 

@@ -105,6 +105,7 @@ typedef struct rt_options {
     double period;         /* controller period, seconds */
     int batch;             /* nonzero in a --batch run: the backend is opened once to check
                             * the rows, then once per episode, and finish is never called */
+    const char *model;     /* --model F or NULL: the world's model (the mujoco backend's MJCF) */
 } rt_options_t;
 
 /* How one run (one episode of a --batch) ended, as the backend judges it: a --results row.

@@ -17,6 +17,7 @@ typedef struct rt_args {
     const char *report;
     const char *batch;   /* --batch F: run one episode per row of F */
     const char *results; /* --results F: one row per episode of the batch */
+    const char *model;   /* --model F: the world's model file (the mujoco backend's MJCF) */
     size_t n_sets;
     const char **sets; /* every --set NAME=VALUE in order, each known to contain '=' */
     int help;

@@ -10,7 +10,7 @@
 static const char **flag_slot(rt_args_t *args, const char *flag, size_t len)
 {
     static const char *const names[] = {"backend", "scenario", "input",  "trace",
-                                        "report",  "batch",    "results"};
+                                        "report",  "batch",    "results", "model"};
     const char **slots[sizeof names / sizeof names[0]];
     size_t i;
     slots[0] = &args->backend;
@@ -20,6 +20,7 @@ static const char **flag_slot(rt_args_t *args, const char *flag, size_t len)
     slots[4] = &args->report;
     slots[5] = &args->batch;
     slots[6] = &args->results;
+    slots[7] = &args->model;
     for (i = 0; i < sizeof names / sizeof names[0]; i++)
         if (strlen(names[i]) == len && strncmp(names[i], flag, len) == 0)
             return slots[i];
@@ -147,7 +148,7 @@ void rt_args_usage(FILE *f, const rt_controller_t *ctl, const rt_backend_ops_t *
                    size_t n_backends)
 {
     size_t i;
-    fprintf(f, "usage: %s [--backend NAME] [--scenario F] [--input F] [--trace F]\n", ctl->name);
+    fprintf(f, "usage: %s [--backend NAME] [--model F] [--scenario F] [--input F] [--trace F]\n", ctl->name);
     fprintf(f, "       %*s [--report F] [--set NAME=VALUE]... [--help]\n", (int)strlen(ctl->name),
             "");
     fprintf(f, "       %s [--backend NAME] [--scenario F] [--set NAME=VALUE]... --batch F "
@@ -157,7 +158,8 @@ void rt_args_usage(FILE *f, const rt_controller_t *ctl, const rt_backend_ops_t *
         fprintf(f, " %s%s", backends[i]->name, i == 0 ? " (default)" : "");
     fputs("\n\noptions:\n"
           "  --backend NAME    the world to run against\n"
-          "  --scenario F      scenario file (sim backend)\n"
+          "  --model F         model file of the world (mujoco backend: an MJCF .xml)\n"
+          "  --scenario F      scenario file (sim and mujoco backends)\n"
           "  --input F         trace CSV to replay (replay backend)\n"
           "  --trace F         write one CSV row per period to F (- for stdout)\n"
           "  --report F        write a JSON summary of the run to F (- for stdout)\n"

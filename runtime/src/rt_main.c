@@ -120,6 +120,10 @@ static int choose_backend(run_t *r)
     for (i = 0; i < r->n_backends; i++)
         fprintf(stderr, " %s", r->backends[i]->name);
     fputs(")\n", stderr);
+    if (strcmp(r->args.backend, "mujoco") == 0) /* optional: linked only where it was found */
+        fprintf(stderr, "%s: note: this controller was built without the MuJoCo backend; "
+                        "pip install 'reactc[mujoco]' and rebuild it (reactc build, or reactc run, "
+                        "which rebuilds)\n", r->ctl->name);
     return RT_ERR_USAGE;
 }
 
@@ -174,6 +178,7 @@ static int open_backend(run_t *r)
     opt.input = r->args.input;
     opt.period = r->ctl->period;
     opt.batch = r->args.batch != NULL;
+    opt.model = r->args.model;
     r->err[0] = '\0';
     rc = r->be->open(&r->impl, &opt, r->err, sizeof r->err);
     if (rc < 0)

@@ -44,7 +44,7 @@ int main(int argc, char **argv)
     char receptor_list[256] = "G1,G2,G3,G4", effector_list[256] = "conveyor,robot,gripper";
     char *receptors[MAX_CHANNELS], *effectors[MAX_CHANNELS];
     const char *report = NULL;
-    rt_options_t opt = {NULL, NULL, 0.002, 0};
+    rt_options_t opt = {NULL, NULL, 0.002, 0, NULL};
     double out[N_OUT], in[MAX_CHANNELS];
     char err[1024] = "", line[512];
     void *impl = NULL;
