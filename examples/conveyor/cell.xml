@@ -43,7 +43,7 @@
     <!-- The belt: a slab 3 m long, 0.3 m wide, its top face at z = 0, on a slide joint along
          X that the backend drives to the commanded position (the conveyor effector). -->
     <body name="belt" pos="0 0 0">
-      <joint name="conveyor" type="slide" axis="1 0 0"/>
+      <joint name="conveyor" type="slide" axis="1 0 0" armature="1000"/>
       <geom name="belt" type="box" size="1.5 0.15 0.01" pos="0.5 0.15 -0.01" mass="50"
             rgba="0.25 0.25 0.25 1"/>
     </body>
@@ -63,35 +63,39 @@
 
     <!-- The robot: six axes in the conveyor frame (X Y Z, then Z-Y-X Euler angles a b c
          about the finger tips), each joint's position equal to its commanded coordinate
-         (ref = its initial value). The tips start at (0.3, -0.05, 0.1), off the belt. -->
+         (ref = its initial value). The tips start at (0.3, -0.05, 0.1), off the belt. The
+         backend drives these joints to the commands; their armature makes them the stiff
+         axes of a position-controlled robot, which a held cylinder's weight does not move. -->
     <body name="robot_x" pos="0.3 0 0">
-      <joint name="robot.x" type="slide" axis="1 0 0" ref="0.3"/>
+      <joint name="robot.x" type="slide" axis="1 0 0" ref="0.3" armature="1000"/>
       <body name="robot_y" pos="0 -0.05 0">
-        <joint name="robot.y" type="slide" axis="0 1 0" ref="-0.05"/>
+        <joint name="robot.y" type="slide" axis="0 1 0" ref="-0.05" armature="1000"/>
         <body name="robot_z" pos="0 0 0.1">
-          <joint name="robot.z" type="slide" axis="0 0 1" ref="0.1"/>
+          <joint name="robot.z" type="slide" axis="0 0 1" ref="0.1" armature="1000"/>
           <body name="robot_a">
-            <joint name="robot.a" type="hinge" axis="0 0 1"/>
+            <joint name="robot.a" type="hinge" axis="0 0 1" armature="1000"/>
             <body name="robot_b">
-              <joint name="robot.b" type="hinge" axis="0 1 0"/>
+              <joint name="robot.b" type="hinge" axis="0 1 0" armature="1000"/>
               <body name="gripper">
-                <joint name="robot.c" type="hinge" axis="1 0 0"/>
+                <joint name="robot.c" type="hinge" axis="1 0 0" armature="1000"/>
                 <geom name="palm" type="box" size="0.045 0.005 0.005" pos="0 -0.05 0.045"
                       mass="0.5" rgba="0.5 0.5 0.6 1"/>
                 <!-- Two fingers, bars along Y reaching back 50 mm from their tips (the body
                      origin's y), 40 mm tall from the tip height up, 2 mm thick; each on a
-                     slide along X whose position is its x (rear at -opening/2). -->
+                     slide along X whose position is its x (rear at -opening/2). G3 and G4
+                     sit on the tips' inner sides, 0.5 mm inside the jaw, looking along +Y:
+                     what they see ahead the finger's face would hit. -->
                 <body name="finger_rear" pos="-0.03 0 0">
                   <joint name="jaw_rear" type="slide" axis="1 0 0" ref="-0.03" damping="5"/>
                   <geom name="finger_rear" type="box" condim="4" size="0.001 0.025 0.02" pos="0 -0.025 0.02"
                         mass="0.2" rgba="0.7 0.7 0.7 1"/>
-                  <site name="G3" pos="0 0 0.005" zaxis="0 1 0" size="0.002"/>
+                  <site name="G3" pos="0.0015 0 0.005" zaxis="0 1 0" size="0.002"/>
                 </body>
                 <body name="finger_front" pos="0.03 0 0">
                   <joint name="jaw_front" type="slide" axis="1 0 0" ref="0.03" damping="5"/>
                   <geom name="finger_front" type="box" condim="4" size="0.001 0.025 0.02" pos="0 -0.025 0.02"
                         mass="0.2" rgba="0.7 0.7 0.7 1"/>
-                  <site name="G4" pos="0 0 0.005" zaxis="0 1 0" size="0.002"/>
+                  <site name="G4" pos="-0.0015 0 0.005" zaxis="0 1 0" size="0.002"/>
                 </body>
               </body>
             </body>

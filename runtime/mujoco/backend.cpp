@@ -64,10 +64,21 @@ struct Scenario {
     std::vector<std::pair<std::string, std::string>> given;  // key, value text, in order
 };
 
+// A reason is one line: MuJoCo's XML errors come over several, which are joined with "; ".
 int fail(char* err, std::size_t errlen, int code, const std::string& why)
 {
+    std::string line;
+    for (char c : why) {
+        if (c == '\n' || c == '\r') {
+            if (!line.empty() && line.back() == ':') line += ' ';
+            else if (!line.empty() && line.back() != ' ') line += "; ";
+        } else {
+            line += c;
+        }
+    }
+    while (!line.empty() && (line.back() == ' ' || line.back() == ';')) line.pop_back();
     if (errlen > 0)
-        std::snprintf(err, errlen, "%s", why.c_str());
+        std::snprintf(err, errlen, "%s", line.c_str());
     return code;
 }
 
@@ -159,8 +170,15 @@ std::string set_key(Scenario& s, const std::string& key, const std::string& text
     else if (key == "mujoco.timestep") why = number(s.timestep, 0, true);
     else if (key == "drive.vmax") why = number(s.vmax, 0, true);
     else if (key == "drive.amax") why = number(s.amax, 0, true);
-    else if (key == "outcome.impact") { ImpactRule r; why = parse_impact(text, r); s.impact_text = text; }
-    else if (key == "outcome.success") { Condition c; why = parse_success(text, c); s.success_text = text; }
+    else if (key == "outcome.impact") {  // "none": no impact rule, whatever the model says
+        ImpactRule r;
+        why = text == "none" ? "" : parse_impact(text, r);
+        s.impact_text = text;
+    } else if (key == "outcome.success") {
+        Condition c;
+        why = text == "none" ? "" : parse_success(text, c);
+        s.success_text = text;
+    }
     else if (starts(key, "init.", rest)) why = number(s.init[rest], -INFINITY, false);
     else if (starts(key, "offset.", rest)) why = number(s.offset[rest], -INFINITY, false);
     else if (starts(key, "min.", rest)) why = number(s.lo[rest], -INFINITY, false);
@@ -558,6 +576,21 @@ void mocap_set_angles(Backend* b, int id, const double abc[3])
     mju_mulQuat(b->d->mocap_quat + 4 * id, t, qc);
 }
 
+// What an actuator is commanded before the controller says: a position servo (affine bias,
+// -kp) holds where it stands (its length, within its control range); any other, 0.
+double initial_control(const mjModel* m, mjData* d, int id)
+{
+    if (m->actuator_biastype[id] != mjBIAS_AFFINE || m->actuator_biasprm[id * mjNBIAS + 1] == 0)
+        return 0;
+    mj_forward(m, d);
+    double v = d->actuator_length[id];
+    if (m->actuator_ctrllimited[id]) {
+        v = std::fmax(v, m->actuator_ctrlrange[2 * id]);
+        v = std::fmin(v, m->actuator_ctrlrange[2 * id + 1]);
+    }
+    return v;
+}
+
 std::string resolve(Backend* b)
 {
     const mjModel* m = b->m;
@@ -585,7 +618,7 @@ std::string resolve(Backend* b)
     const std::string impact = !b->sc.impact_text.empty() ? b->sc.impact_text : text_field(m, "outcome.impact");
     const std::string success = !b->sc.success_text.empty() ? b->sc.success_text : text_field(m, "outcome.success");
     b->impact_rule = ImpactRule();
-    if (!impact.empty()) {
+    if (!impact.empty() && impact != "none") {
         std::string why = parse_impact(impact, b->impact_rule);
         if (!why.empty()) return "outcome.impact '" + impact + "': " + why;
         b->in_a.assign(m->ngeom, 0);
@@ -605,7 +638,7 @@ std::string resolve(Backend* b)
         }
     }
     b->has_success = false;
-    if (!success.empty()) {
+    if (!success.empty() && success != "none") {
         std::string why = parse_success(success, b->success);
         if (!why.empty()) return "outcome.success '" + success + "': " + why;
         const std::string body = b->success.lhs.substr(0, b->success.lhs.size() - 2);
@@ -648,7 +681,8 @@ try {
         auto off = b->sc.offset.find(e.channel);
         const double offset = off != b->sc.offset.end() ? off->second : 0;
         double v = 0;
-        if (e.sink == Sink::Actuator) v = init != b->sc.init.end() ? init->second : d->ctrl[e.id];
+        if (e.sink == Sink::Actuator)
+            v = init != b->sc.init.end() ? init->second : initial_control(m, d, e.id);
         else if (e.sink == Sink::Joint) {  // the true joint stands at the command + offset
             double& q = d->qpos[m->jnt_qposadr[e.id]];
             if (init != b->sc.init.end()) q = init->second + offset;
