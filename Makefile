@@ -16,6 +16,8 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install -q -e ".[dev]"
 	@$(PY) -m pip install -q -e ".[cluster]" || echo "warning: could not install the cluster extra" \
 	  "(Dask distributed); reactc sweep --scheduler and its test are unavailable"
+	@$(PY) -m pip install -q -e ".[mujoco]" || echo "warning: could not install the mujoco extra" \
+	  "(MuJoCo's headers and library); --backend mujoco and its tests are unavailable"
 	touch $@
 
 venv: $(STAMP)
