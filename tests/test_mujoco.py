@@ -248,3 +248,28 @@ def test_bad_models_are_clear_errors(bins: dict[str, Path], tmp_path: Path, case
     expected = {"missing": "cannot read model", "malformed": f"model {model}",
                 "not_mjcf": f"model {model}", "no_model": "needs --model"}[case]
     assert expected in done.stderr, done.stderr
+
+
+@pytest.mark.xdist_group("mujoco")
+def test_deterministic(bins: dict[str, Path], tmp_path: Path) -> None:
+    traces = []
+    for i in range(2):
+        trace = tmp_path / f"t{i}.csv"
+        done = run(bins["conveyor"], "--model", str(CELL), "--scenario", str(SCENARIOS / "offset.toml"),
+                   "--trace", str(trace))
+        assert done.returncode == 0, done.stderr
+        traces.append(trace.read_bytes())
+    assert traces[0] == traces[1]
+
+
+def test_reactc_run_with_the_cell(runtime_build: Path) -> None:
+    """The issue's command, through reactc run (its build cache, --backend mujoco, --model)."""
+    done = subprocess.run([sys.executable, "-m", "reactc", "run", str(CONVEYOR / "conveyor.react"),
+                           "--backend", "mujoco", "--model", str(CELL),
+                           "--scenario", str(SCENARIOS / "nominal.toml")],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("outcome: grasped, no impact, ")
+    done = subprocess.run([sys.executable, "-m", "reactc", "run", str(CONVEYOR / "conveyor.react"),
+                           "--model", str(CELL)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2 and "needs --backend mujoco" in done.stderr
