@@ -811,6 +811,7 @@ int mj_write(void* impl, long cycle, double t, const double* outputs, char*, std
     Backend* b = backend(impl);
     double raw[2] = {0, 0};
     Effector* xy[2] = {nullptr, nullptr};
+    Effector* yaw = nullptr;
     for (Effector& e : b->effectors) {
         double v = outputs[e.slot];
         if (b->impact_rule.has_until && e.channel == b->impact_rule.until.lhs &&
@@ -821,6 +822,7 @@ int mj_write(void* impl, long cycle, double t, const double* outputs, char*, std
         if (hi != b->sc.hi.end() && v > hi->second) v = hi->second;
         if (e.channel == "robot.x") { xy[0] = &e; raw[0] = v; }
         if (e.channel == "robot.y") { xy[1] = &e; raw[1] = v; }
+        if (e.channel == "robot.a") yaw = &e;
         auto off = b->sc.offset.find(e.channel);
         e.cmd = v + (off != b->sc.offset.end() ? off->second : 0);
     }
@@ -828,6 +830,7 @@ int mj_write(void* impl, long cycle, double t, const double* outputs, char*, std
         const double c = std::cos(b->sc.calib_yaw), s = std::sin(b->sc.calib_yaw);
         xy[0]->cmd += c * raw[0] - s * raw[1] - raw[0];
         xy[1]->cmd += s * raw[0] + c * raw[1] - raw[1];
+        if (yaw != nullptr) yaw->cmd += b->sc.calib_yaw;  // the gripper turns with the frame
     }
     advance(b, cycle, t);
     return RT_OK;
