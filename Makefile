@@ -6,7 +6,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.reactc-installed
 
-.PHONY: all venv runtime demo test bench footprint results refinement clean tools graphviz fuzz fuzz-corpus analyze
+.PHONY: all venv runtime demo test test-core bench footprint results refinement clean tools graphviz fuzz fuzz-corpus analyze
 
 all: test
 
@@ -81,6 +81,12 @@ PYTEST_XDIST ?= -n auto --dist loadgroup
 
 test: runtime tools
 	$(PY) -m pytest $(PYTEST_XDIST) $(PYTEST_ARGS)
+
+# The core suite alone: without the tests of the extras (MuJoCo, the cross toolchain and
+# QEMU, the browser, Dask) and the long analyses (Eva, coverage-guided fuzzing).
+EXTRAS := mujoco or qemu or browser or cluster or analysis
+test-core: runtime
+	$(PY) -m pytest $(PYTEST_XDIST) -m "not ($(EXTRAS))" $(PYTEST_ARGS)
 
 # Coverage-guided fuzzing of the front end (atheris): unbounded, or FUZZ_TIME seconds.
 # New inputs go to out/fuzz/corpus, crashes to out/fuzz/crash-*; tests/fuzz/corpus is the

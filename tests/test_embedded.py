@@ -28,8 +28,16 @@ pytestmark = pytest.mark.xdist_group("test_embedded")
 
 INSTALL = ("apt-get install gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm; `make test` "
            "installs them where it runs as root with apt")
-needs_arm = pytest.mark.skipif(shutil.which("arm-none-eabi-gcc") is None,
-                               reason=f"the cross compiler arm-none-eabi-gcc is not installed ({INSTALL})")
+_no_arm = pytest.mark.skipif(shutil.which("arm-none-eabi-gcc") is None,
+                             reason=f"the cross compiler arm-none-eabi-gcc is not installed ({INSTALL})")
+# A cross toolchain is an extra: these tests carry the `qemu` mark with the emulator's,
+# so the core suite (-m "not qemu") leaves them out.
+NEEDS_ARM = [pytest.mark.qemu, _no_arm]
+
+
+def needs_arm(test):
+    return pytest.mark.qemu(_no_arm(test))
+
 
 def _skip_without_qemu() -> None:
     if shutil.which("arm-none-eabi-gcc") is None or shutil.which("qemu-system-arm") is None:
@@ -69,8 +77,8 @@ def test_build_target_writes_object_and_image(tmp_path: Path) -> None:
     assert nm.stdout.strip() == ""
 
 
-@pytest.mark.parametrize("tname", ["host", pytest.param("cortex-m4", marks=needs_arm),
-                                   pytest.param("cortex-m0", marks=needs_arm)])
+@pytest.mark.parametrize("tname", ["host", pytest.param("cortex-m4", marks=NEEDS_ARM),
+                                   pytest.param("cortex-m0", marks=NEEDS_ARM)])
 def test_size_of_the_conveyor(tname: str) -> None:
     done = subprocess.run([sys.executable, "-m", "reactc", "size", str(SPEC), "--target", tname, "--json"],
                           capture_output=True, text=True)

@@ -16,6 +16,7 @@ sys.path.insert(0, str(ROOT / "tests" / "analysis"))
 import eva  # noqa: E402
 
 
+@pytest.mark.analysis
 @pytest.mark.skipif(shutil.which("frama-c") is None,
                     reason="frama-c is not installed (apt-get install frama-c-base; make test does it as root)")
 def test_conveyor_has_no_eva_alarm(tmp_path: Path) -> None:

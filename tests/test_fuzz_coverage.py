@@ -16,6 +16,7 @@ FUZZER = ROOT / "tests" / "fuzz" / "fuzz_frontend.py"
 RUNS = 300  # about 20 s on one core
 
 
+@pytest.mark.analysis
 @pytest.mark.skipif(importlib.util.find_spec("atheris") is None,
                     reason="atheris is not installed (pip install '.[dev]' on Python 3.11)")
 def test_bounded_coverage_guided_run_finds_nothing(tmp_path: Path) -> None:
