@@ -14,8 +14,14 @@ import tempfile
 from pathlib import Path
 
 from . import __version__
-from .cnames import prefix_of
 from .driver import EXIT_OK, EXIT_SPEC, EXIT_USAGE, FrontEnd, UsageError, front_end
+
+
+def prefix_of(name: str) -> str:
+    """The controller's C prefix (cnames, imported only by the commands that build)."""
+    from .cnames import prefix_of as prefix
+
+    return prefix(name)
 
 
 def _checked(path: str) -> FrontEnd:
