@@ -23,6 +23,7 @@ extern "C" {
 #define RT_EXIT_FAULT 3
 #define RT_EXIT_END 4
 #define RT_EXIT_STOPPED 5 /* SIGTERM or SIGINT: the period in hand finished, outputs dropped */
+#define RT_EXIT_OVERRUN 6 /* --realtime --max-overruns N: the Nth overrun halted the run */
 
 /* Kind of a channel value; all values travel as double (bool as 0/1). */
 typedef enum rt_kind { RT_BOOL = 0, RT_INT = 1, RT_REAL = 2 } rt_kind_t;

@@ -22,6 +22,10 @@ typedef struct rt_args {
     const char **sets; /* every --set NAME=VALUE in order, each known to contain '=' */
     int help;
     int settings; /* --settings: print the params and the backend's settings as JSON */
+    int realtime; /* --realtime: wake on absolute deadlines (Linux) */
+    long priority;     /* --priority N: SCHED_FIFO priority, or -1 */
+    long cpu;          /* --cpu K: the one CPU to run on, or -1 */
+    long max_overruns; /* --max-overruns N: halt (exit 6) after N overruns, or -1 */
 } rt_args_t;
 
 /* Parse argv (both "--flag value" and "--flag=value"); 0 or RT_ERR_USAGE with err set. */

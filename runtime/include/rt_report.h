@@ -26,6 +26,11 @@ void rt_report_json_number(FILE *f, double v);
 void rt_report_write_generic(FILE *f, rt_status_t status, int ran_out, long cycles,
                              const char *message);
 
+/* The same object without its closing "}\n", for the runtime to add fields (a --realtime
+ * run's "realtime"); outcome and halt are written as given. */
+void rt_report_write_generic_fields(FILE *f, const char *outcome, const char *halt,
+                                    long cycles, const char *message);
+
 #ifdef __cplusplus
 }
 #endif

@@ -51,6 +51,27 @@ static int add_set(rt_args_t *args, const char *value, char *err, size_t errlen)
     return RT_OK;
 }
 
+/* --priority N, --cpu K or --max-overruns N (len: the flag's length without "--"). */
+static int parse_count(rt_args_t *args, int argc, char **argv, int *i, const char *eq,
+                       size_t len, char *err, size_t errlen)
+{
+    const char *flag = argv[*i];
+    const char *value = flag_value(argc, argv, i, eq, err, errlen);
+    long *slot = len == 3 ? &args->cpu : len == 8 ? &args->priority : &args->max_overruns;
+    char *end = NULL;
+    long n;
+    if (value == NULL)
+        return RT_ERR_USAGE;
+    n = strtol(value, &end, 10);
+    if (end == value || *end != '\0' || n < (len == 12 ? 1 : 0)) {
+        snprintf(err, errlen, "bad --%.*s '%s': expected %s", (int)len, flag + 2, value,
+                 len == 12 ? "a count of at least 1" : "a number from 0");
+        return RT_ERR_USAGE;
+    }
+    *slot = n;
+    return RT_OK;
+}
+
 /* One "--..." argument at argv[*i]. */
 static int parse_flag(rt_args_t *args, int argc, char **argv, int *i, char *err, size_t errlen)
 {
@@ -67,6 +88,14 @@ static int parse_flag(rt_args_t *args, int argc, char **argv, int *i, char *err,
         args->settings = 1;
         return RT_OK;
     }
+    if (len == 8 && strncmp(arg + 2, "realtime", 8) == 0 && eq == NULL) {
+        args->realtime = 1;
+        return RT_OK;
+    }
+    if ((len == 8 && strncmp(arg + 2, "priority", 8) == 0) ||
+        (len == 3 && strncmp(arg + 2, "cpu", 3) == 0) ||
+        (len == 12 && strncmp(arg + 2, "max-overruns", 12) == 0))
+        return parse_count(args, argc, argv, i, eq, len, err, errlen);
     if (slot == NULL && !(len == 3 && strncmp(arg + 2, "set", 3) == 0)) {
         snprintf(err, errlen, "unknown option '%.*s' (see --help)", (int)(len + 2), arg);
         return RT_ERR_USAGE;
@@ -96,6 +125,15 @@ static int check_combination(const rt_args_t *args, char *err, size_t errlen)
                  args->trace != NULL ? "trace" : "report");
         return RT_ERR_USAGE;
     }
+    if (!args->realtime && (args->priority >= 0 || args->cpu >= 0 || args->max_overruns >= 0)) {
+        snprintf(err, errlen, "--%s is of a --realtime run; give --realtime too",
+                 args->priority >= 0 ? "priority" : args->cpu >= 0 ? "cpu" : "max-overruns");
+        return RT_ERR_USAGE;
+    }
+    if (args->realtime && args->batch != NULL) {
+        snprintf(err, errlen, "--realtime is of one run, not of a --batch");
+        return RT_ERR_USAGE;
+    }
     return RT_OK;
 }
 
@@ -103,6 +141,7 @@ int rt_args_parse(rt_args_t *args, int argc, char **argv, char *err, size_t errl
 {
     int i;
     memset(args, 0, sizeof *args);
+    args->priority = args->cpu = args->max_overruns = -1;
     args->sets = malloc(sizeof *args->sets * (size_t)(argc > 0 ? argc : 1));
     if (args->sets == NULL) {
         snprintf(err, errlen, "out of memory");
@@ -151,6 +190,8 @@ void rt_args_usage(FILE *f, const rt_controller_t *ctl, const rt_backend_ops_t *
     fprintf(f, "usage: %s [--backend NAME] [--model F] [--scenario F] [--input F] [--trace F]\n", ctl->name);
     fprintf(f, "       %*s [--report F] [--set NAME=VALUE]... [--help]\n", (int)strlen(ctl->name),
             "");
+    fprintf(f, "       %*s [--realtime [--priority N] [--cpu K] [--max-overruns N]]\n",
+            (int)strlen(ctl->name), "");
     fprintf(f, "       %s [--backend NAME] [--scenario F] [--set NAME=VALUE]... --batch F "
                "--results F\n\n", ctl->name);
     fputs("backends:", f);
@@ -169,9 +210,16 @@ void rt_args_usage(FILE *f, const rt_controller_t *ctl, const rt_backend_ops_t *
           "  --results F       with --batch: one CSV row per episode (- for stdout)\n"
           "  --settings        print the params and the backend's settings (keys, kinds,\n"
           "                    defaults, ranges) as JSON and exit\n"
+          "  --realtime        wake each period on its absolute deadline (CLOCK_MONOTONIC,\n"
+          "                    Linux); an overrun skips to the next future deadline\n"
+          "  --priority N      with --realtime: run SCHED_FIFO at priority N (needs the\n"
+          "                    privilege: root, CAP_SYS_NICE or an rtprio limit)\n"
+          "  --cpu K           with --realtime: run on CPU K only\n"
+          "  --max-overruns N  with --realtime: halt after N overruns (exit 6)\n"
           "  --help            print this and exit\n"
           "\nexit status: 0 halt ok, 1 halt error, 2 usage or binding error, 3 fault,\n"
-          "4 ran out of input or time, 5 stopped by SIGTERM or SIGINT\n",
+          "4 ran out of input or time, 5 stopped by SIGTERM or SIGINT, 6 too many\n"
+          "overruns (--max-overruns)\n",
           f);
     usage_params(f, ctl);
 }

@@ -6,6 +6,7 @@
 #include "rt_args.h"
 #include "rt_batch.h"
 #include "rt_file.h"
+#include "rt_realtime.h"
 #include "rt_report.h"
 #include "rt_trace.h"
 #include "rt_value.h"
@@ -78,6 +79,9 @@ typedef struct run {
     int ran_out;
     int stopped; /* the signal that stopped the run between two periods, or 0 */
     rt_step_info_t last;
+    rt_realtime_t rt;     /* --realtime: deadlines, lateness, overruns */
+    int realtime;         /* rt is set up */
+    int overrun_halt;     /* --max-overruns: the last period was the Nth overrun */
     rt_batch_t batch;     /* --batch: the episodes */
     rt_afile_t results;   /* --batch: their --results */
     int writing_results;
@@ -305,6 +309,19 @@ static int open_outputs(run_t *r)
     return RT_OK;
 }
 
+/* Last of the stages, so the scheduling class and affinity apply to the loop only. */
+static int setup_realtime(run_t *r)
+{
+    if (!r->args.realtime)
+        return RT_OK;
+    r->err[0] = '\0';
+    if (rt_realtime_setup(&r->rt, r->ctl->period, r->args.priority, r->args.cpu, r->err,
+                          sizeof r->err) < 0)
+        return fail(r, RT_ERR_USAGE, "%s", r->err);
+    r->realtime = 1;
+    return RT_OK;
+}
+
 static int read_batch(run_t *r)
 {
     int rc = rt_batch_read(&r->batch, r->args.batch, r->err, sizeof r->err);
@@ -379,7 +396,7 @@ static int open_results(run_t *r)
  * episode, in run_batch. */
 static int (*const stages[])(run_t *) = {
     choose_backend, check_controller, allocate, open_backend,
-    apply_sets,     bind_all,         start,    open_outputs,
+    apply_sets,     bind_all,         start,    open_outputs, setup_realtime,
 };
 static int (*const batch_stages[])(run_t *) = {
     choose_backend, check_controller, allocate, read_batch, check_rows, open_results,
@@ -455,7 +472,10 @@ static int period(run_t *r, long cycle)
 {
     const rt_controller_t *c = r->ctl;
     double t = (double)cycle * c->period; /* computed, never accumulated: no drift */
-    int rc = r->be->read(r->impl, cycle, t, r->inputs, r->err, sizeof r->err);
+    int rc;
+    if (r->realtime && rt_realtime_wait(&r->rt, r->err, sizeof r->err) < 0)
+        return fail(r, RT_ERR_USAGE, "%s", r->err);
+    rc = r->be->read(r->impl, cycle, t, r->inputs, r->err, sizeof r->err);
     if (rc == RT_END) {
         r->ran_out = 1;
         return 0;
@@ -470,6 +490,11 @@ static int period(run_t *r, long cycle)
         return fail(r, rc, "%s", r->err);
     if (r->tracing)
         rt_trace_row(&r->trace, t, &r->last, r->inputs, r->virtuals, r->outputs);
+    if (r->realtime && rt_realtime_end_period(&r->rt) && r->args.max_overruns > 0 &&
+        r->rt.overruns >= r->args.max_overruns && r->status == RT_RUNNING && rc != RT_END) {
+        r->overrun_halt = 1;
+        return 0;
+    }
     if (r->status != RT_RUNNING)
         return 0;
     if (rc == RT_END) /* the backend's time is up after applying this period's outputs */
@@ -487,6 +512,8 @@ static int exit_code(const run_t *r, int rc)
         return RT_EXIT_USAGE;
     if (r->args.help || r->args.settings || r->batch_done)
         return RT_EXIT_HALT_OK;
+    if (r->overrun_halt)
+        return RT_EXIT_OVERRUN;
     if (r->ran_out)
         return RT_EXIT_END;
     switch (r->status) {
@@ -508,8 +535,30 @@ static int write_report(run_t *r)
     if (r->be->report != NULL) {
         if (r->be->report(r->impl, f, r->status, r->ran_out, r->cycles) < 0)
             return fail(r, RT_ERR_USAGE, "report: backend '%s' could not write it", r->be->name);
-    } else {
+    } else if (!r->realtime) {
         rt_report_write_generic(f, r->status, r->ran_out, r->cycles, r->last.message);
+    } else {
+        rt_realtime_stats_t st;
+        rt_realtime_stats(&r->rt, &st);
+        rt_report_write_generic_fields(
+            f, r->overrun_halt ? "overrun" : rt_report_outcome(r->status, r->ran_out),
+            rt_report_halt(r->ran_out || r->overrun_halt ? RT_RUNNING : r->status), r->cycles,
+            r->last.message);
+        fprintf(f, ", \"realtime\": {\"period_us\": ");
+        rt_report_json_number(f, r->ctl->period * 1e6);
+        fprintf(f, ", \"periods\": %ld, \"jitter_us\": {\"median\": ", st.periods);
+        rt_report_json_number(f, st.median_us);
+        fputs(", \"p99\": ", f);
+        rt_report_json_number(f, st.p99_us);
+        fputs(", \"max\": ", f);
+        rt_report_json_number(f, st.max_us);
+        fprintf(f, "}, \"overruns\": %ld, \"skipped_deadlines\": %ld, \"max_overruns\": ",
+                st.overruns, st.skipped);
+        if (r->args.max_overruns > 0)
+            fprintf(f, "%ld", r->args.max_overruns);
+        else
+            fputs("null", f);
+        fputs("}}\n", f);
     }
     r->reporting = 0;
     if (rt_afile_commit(&r->report, r->err, sizeof r->err) < 0)
@@ -520,7 +569,8 @@ static int write_report(run_t *r)
 static void summarize(const run_t *r)
 {
     const char *name = r->ctl->name;
-    const char *what = r->ran_out                  ? "ran out of input or time"
+    const char *what = r->overrun_halt             ? "halted by overruns"
+                       : r->ran_out                ? "ran out of input or time"
                        : r->status == RT_HALT_OK    ? "halt ok"
                        : r->status == RT_HALT_ERROR ? "halt error"
                                                     : "fault";
@@ -531,6 +581,14 @@ static void summarize(const run_t *r)
         fprintf(stderr, "%s: fault: %s\n", name, r->last.message);
     fprintf(stderr, "%s: %s after %ld period%s (%g s)\n", name, what, r->cycles,
             r->cycles == 1 ? "" : "s", (double)r->cycles * r->ctl->period);
+    if (r->realtime) {
+        rt_realtime_stats_t st;
+        rt_realtime_stats(&r->rt, &st);
+        fprintf(stderr, "%s: realtime: wake-up lateness median %g us, p99 %g us, max %g us; "
+                        "%ld overrun%s (%ld deadline%s skipped)\n",
+                name, st.median_us, st.p99_us, st.max_us, st.overruns,
+                st.overruns == 1 ? "" : "s", st.skipped, st.skipped == 1 ? "" : "s");
+    }
 }
 
 /* Periods until the run ends; RT_OK or a negative RT_ERR_*. A stop signal lets the period in
@@ -696,6 +754,7 @@ static void teardown(run_t *r)
     free(r->virtuals);
     free(r->param_values);
     free(r->param_given);
+    rt_realtime_free(&r->rt);
     rt_args_free(&r->args);
 }
 

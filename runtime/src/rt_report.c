@@ -102,12 +102,19 @@ void rt_report_json_number(FILE *f, double v)
     }
 }
 
+void rt_report_write_generic_fields(FILE *f, const char *outcome, const char *halt,
+                                    long cycles, const char *message)
+{
+    fprintf(f, "{\"outcome\": \"%s\", \"halt\": \"%s\", \"cycles\": %ld, \"message\": ",
+            outcome, halt, cycles);
+    rt_report_json_string(f, message);
+}
+
 void rt_report_write_generic(FILE *f, rt_status_t status, int ran_out, long cycles,
                              const char *message)
 {
-    fprintf(f, "{\"outcome\": \"%s\", \"halt\": \"%s\", \"cycles\": %ld, \"message\": ",
-            rt_report_outcome(status, ran_out), rt_report_halt(ran_out ? RT_RUNNING : status),
-            cycles);
-    rt_report_json_string(f, message);
+    rt_report_write_generic_fields(f, rt_report_outcome(status, ran_out),
+                                   rt_report_halt(ran_out ? RT_RUNNING : status), cycles,
+                                   message);
     fputs("}\n", f);
 }

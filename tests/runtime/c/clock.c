@@ -1,5 +1,11 @@
-/* clock.c - a test backend: SPD = cycle / 2, CMD = 0, for `--set n=N` periods. */
+/* clock.c - a test backend: SPD = cycle / 2, CMD = 0, for `--set n=N` periods; with
+ * `--set slow_us=U` (and `--set slow_every=E`, default 1) every Eth read sleeps U us, a
+ * slow input for the --realtime overrun tests. */
+#define _POSIX_C_SOURCE 200809L /* nanosleep */
+
 #include "clock.h"
+
+#include <time.h>
 
 #include <stdlib.h>
 #include <string.h>
@@ -8,6 +14,7 @@
 
 typedef struct clock {
     long n;
+    long slow_us, slow_every;
     long written;
     int is_speed[MAX_SLOTS]; /* per input slot: SPD (1) or CMD (0) */
     size_t n_outputs;
@@ -22,6 +29,7 @@ static int clock_open(void **impl, const rt_options_t *opt, char *err, size_t er
         return RT_ERR_USAGE;
     }
     c->n = 3;
+    c->slow_every = 1;
     *impl = c;
     return RT_OK;
 }
@@ -30,13 +38,17 @@ static int clock_set(void *impl, const char *key, const char *value, char *err, 
 {
     clock_backend_t *c = impl;
     char *end = NULL;
-    if (strcmp(key, "n") != 0) {
+    long *slot = strcmp(key, "n") == 0            ? &c->n
+                 : strcmp(key, "slow_us") == 0    ? &c->slow_us
+                 : strcmp(key, "slow_every") == 0 ? &c->slow_every
+                                                  : NULL;
+    if (slot == NULL) {
         snprintf(err, errlen, "clock has no setting '%s'", key);
         return RT_ERR_USAGE;
     }
-    c->n = strtol(value, &end, 10);
-    if (end == value || *end != '\0' || c->n < 0) {
-        snprintf(err, errlen, "clock: n must be a count, not '%s'", value);
+    *slot = strtol(value, &end, 10);
+    if (end == value || *end != '\0' || *slot < (slot == &c->slow_every ? 1 : 0)) {
+        snprintf(err, errlen, "clock: %s must be a count, not '%s'", key, value);
         return RT_ERR_USAGE;
     }
     return RT_OK;
@@ -91,6 +103,13 @@ static int clock_read(void *impl, long cycle, double t, double *inputs, char *er
     (void)errlen;
     if (cycle >= c->n)
         return RT_END;
+    if (c->slow_us > 0 && cycle % c->slow_every == 0) {
+        struct timespec ts;
+        ts.tv_sec = (time_t)(c->slow_us / 1000000);
+        ts.tv_nsec = (c->slow_us % 1000000) * 1000;
+        while (nanosleep(&ts, &ts) != 0)
+            ;
+    }
     for (i = 0; i < MAX_SLOTS && i < 2; i++)
         inputs[i] = c->is_speed[i] ? (double)cycle / 2.0 : 0.0;
     return RT_OK;

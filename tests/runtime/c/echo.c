@@ -133,8 +133,12 @@ static rt_status_t echo_step(void *state, const double *in, double *out, double 
     return s->count >= s->limit ? RT_HALT_OK : RT_RUNNING;
 }
 
+#ifndef ECHO_PERIOD
+#define ECHO_PERIOD 0.25 /* seconds; test_realtime.py builds a 2 ms variant */
+#endif
+
 static const rt_controller_t echo = {
-    "echo",       0.25,     2, receptors,      3,        virtuals, 2, effectors, 4,
+    "echo",       ECHO_PERIOD,     2, receptors,      3,        virtuals, 2, effectors, 4,
     3,            params,   echo_reset,        echo_set_param,     echo_step,
 };
 
