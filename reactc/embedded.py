@@ -126,8 +126,11 @@ def build_target(fe: FrontEnd, out_dir: Path, tname: str, line_directives: bool 
 def link_harness(t: Target, d: Path, name: str) -> Path:
     hx = runtime_dir() / "embedded"
     elf = d / f"{name}.elf"
-    srcs = [str(hx / s) for s in HARNESS] + [str(d / f"{name}_embedded.c"), str(d / f"{name}.c")]
-    _run([t.cc, *t.flags, *STRICT, "-Os", "-ffunction-sections", "-fdata-sections", f"-I{hx}", f"-I{d}",
+    rt = runtime_dir()
+    srcs = [str(hx / s) for s in HARNESS] + [str(rt / "src" / "rt_value.c"), str(d / f"{name}_embedded.c"),
+                                             str(d / f"{name}.c")]
+    _run([t.cc, *t.flags, *STRICT, "-Os", "-ffunction-sections", "-fdata-sections", f"-I{hx}",
+          f"-I{rt / 'include'}", f"-I{d}",
           "--specs=nano.specs", "-nostartfiles", "-T", str(hx / "mps2.ld"), "-Wl,--gc-sections",
           "-u", "_printf_float", *srcs, "-lm", "-o", str(elf)], f"linking the {t.name} harness")
     return elf

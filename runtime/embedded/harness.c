@@ -8,6 +8,7 @@
  * with -icount, ticks are a fixed multiple of instructions; the calibration line measures it:
  * "# empty E loop N L" is an empty measurement (E ticks) and a loop of N instructions (L). */
 #include "hx.h"
+#include "rt_value.h"
 #include "semihost.h"
 
 #include <math.h>
@@ -20,7 +21,7 @@
 #define HX_MAX_COLUMNS 512
 #define HX_MAX_SLOTS 256
 #define HX_MAX_INIT 64
-#define HX_TEXT 32        /* RT_VALUE_TEXT_MAX */
+#define HX_TEXT RT_VALUE_TEXT_MAX
 #define HX_EXIT_USAGE 2
 #define HX_EXIT_END 4
 
@@ -92,33 +93,17 @@ static void say_error(const char *fmt, const char *a, const char *b)
         sh_write(h, text, strlen(text));
 }
 
-/* ---- the trace's number format (rt_value.c) ------------------------------------------- */
+/* ---- the trace's number format: the host runtime's own (rt_value.c, linked in) ------- */
 
-static int format_special(char *buf, double v)
+/* The harness's kinds as the runtime's (hx.h numbers them in another order). */
+static rt_kind_t rt_kind(int kind)
 {
-    if (isnan(v)) {
-        strcpy(buf, "nan");
-        return 1;
-    }
-    if (isinf(v)) {
-        strcpy(buf, v > 0 ? "inf" : "-inf");
-        return 1;
-    }
-    return 0;
+    return kind == HX_BOOL ? RT_BOOL : kind == HX_INT ? RT_INT : RT_REAL;
 }
 
 static void format_value(char *buf, int kind, double v)
 {
-    if (format_special(buf, v))
-        return;
-    if (kind == HX_BOOL) {
-        strcpy(buf, v != 0.0 ? "1" : "0");
-    } else if (kind == HX_INT) {
-        double whole = trunc(v) + 0.0;
-        snprintf(buf, HX_TEXT, fabs(whole) < 1e18 ? "%.0f" : "%.17g", whole);
-    } else {
-        snprintf(buf, HX_TEXT, "%.17g", v);
-    }
+    rt_value_format(buf, rt_kind(kind), v);
 }
 
 static void put_value(out_t *o, int kind, double v)
