@@ -11,7 +11,6 @@
 #include "rt_value.h"
 #include "semihost.h"
 
-#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
