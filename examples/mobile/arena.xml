@@ -39,10 +39,10 @@
     <site name="goal" type="cylinder" size="0.08 0.002" pos="2.0 0 0.002" rgba="0.1 0.8 0.1 1"/>
 
     <!-- The base starts at (0.3, 0) facing +X. Each joint's position is its coordinate
-         (ref = the initial value); the large armature keeps contact forces from pushing
+         (0 at the start, so the pose is measured from the start, (0.3, 0) in the world); the large armature keeps contact forces from pushing
          the driven axes between substeps. -->
     <body name="base_x" pos="0.3 0 0">
-      <joint name="base.x" type="slide" axis="1 0 0" ref="0.3" armature="1000"/>
+      <joint name="base.x" type="slide" axis="1 0 0" armature="1000"/>
       <body name="base_y">
         <joint name="base.y" type="slide" axis="0 1 0" armature="1000"/>
         <body name="chassis" pos="0 0 0.05">
