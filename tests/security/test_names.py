@@ -32,6 +32,7 @@ INCLUDE = ROOT / "runtime" / "include"
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Wshadow", "-Werror"]
 CXX = ["-std=c++17", "-Wall", "-Wextra", "-Werror"]
 IDENT = re.compile(r"\b[A-Za-z_][A-Za-z0-9_]*\b")
+TRACE_COLUMNS = {"t", "task", "subspace", "reaction", "step"}
 KEYWORDS = set(re.findall(r'"([A-Za-z_][A-Za-z0-9_]*)"', (ROOT / "grammar" / "react.lark").read_text()))
 SAMPLE_SPECS = 24
 # C++17's keywords and alternative tokens, written out here rather than taken from
@@ -151,7 +152,9 @@ def pool(tmp_path_factory: pytest.TempPathFactory) -> list[str]:
     tmp = tmp_path_factory.mktemp("names")
     raw = generated_names(tmp) | header_names() | predefined_macros(tmp) | CXX17
     every = {v for n in raw for v in variants(n)}
-    usable = sorted(n for n in every if n not in KEYWORDS and n not in BUILTINS)
+    # the trace's own columns (t, subspace) are refused as receptor, virtual and effector
+    # names by the checker, so that no two columns share a name: they are no case here
+    usable = sorted(n for n in every if n not in KEYWORDS and n not in BUILTINS and n not in TRACE_COLUMNS)
     return usable
 
 
