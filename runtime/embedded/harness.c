@@ -233,48 +233,6 @@ static size_t split(char *line, char **out, size_t max)
     }
 }
 
-static int is_digit(char c)
-{
-    return c >= '0' && c <= '9';
-}
-
-static const char *skip_digits(const char *p)
-{
-    while (is_digit(*p))
-        p++;
-    return p;
-}
-
-static int is_replay_number(const char *s)
-{
-    const char *p = s;
-    if (*p == '+' || *p == '-')
-        p++;
-    if (strcmp(p, "nan") == 0 || strcmp(p, "inf") == 0)
-        return 1;
-    if (is_digit(*p)) {
-        p = skip_digits(p);
-        if (*p == '.') {
-            if (!is_digit(p[1]))
-                return 0;
-            p = skip_digits(p + 1);
-        }
-    } else if (*p == '.' && is_digit(p[1])) {
-        p = skip_digits(p + 1);
-    } else {
-        return 0;
-    }
-    if (*p == 'e' || *p == 'E') {
-        p++;
-        if (*p == '+' || *p == '-')
-            p++;
-        if (!is_digit(*p))
-            return 0;
-        p = skip_digits(p);
-    }
-    return *p == '\0';
-}
-
 /* ---- the command line ---------------------------------------------------------------- */
 
 typedef struct init {
@@ -460,7 +418,7 @@ int hx_main(const hx_controller *c)
         }
         for (i = 0; i < c->n_receptors; i++) {
             const char *text_in = fields[column_of[i]];
-            if (!is_replay_number(text_in)) {
+            if (!rt_value_is_number(text_in)) {
                 say_error("%s:%s: a receptor field is not a number", in_path, where);
                 return HX_EXIT_USAGE;
             }

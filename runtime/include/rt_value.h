@@ -20,6 +20,11 @@ void rt_value_format(char buf[RT_VALUE_TEXT_MAX], rt_kind_t kind, double v);
 /* Parse text as a value of kind (bool true/false/0/1, int decimal, real finite); 0 or RT_ERR_USAGE. */
 int rt_value_parse(rt_kind_t kind, const char *text, double *out);
 
+/* Whether text is a replay number (docs/replay-input.md): [+-]?(D+(.D+)?|.D+)([eE][+-]?D+)?
+ * with D a digit 0-9, or [+-]?nan or [+-]?inf exactly: what the trace writer prints, and
+ * not the spaces, hex, "infinity", "nan(...)" or "5." that strtod would also take. */
+int rt_value_is_number(const char *text);
+
 /* The kind's name as the language spells it ("bool", "int", "real"). */
 const char *rt_kind_name(rt_kind_t kind);
 

@@ -3,6 +3,8 @@
  * row is split at every ',' (no CSV quoting), and a field is a number only in one syntax. */
 #include "rt_replay.h"
 
+#include "rt_value.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -335,51 +337,6 @@ static int next_row(replay_t *r, char *err, size_t errlen)
     }
 }
 
-static int is_digit(char c)
-{
-    return c >= '0' && c <= '9';
-}
-
-static const char *skip_digits(const char *p)
-{
-    while (is_digit(*p))
-        p++;
-    return p;
-}
-
-/* A replay number: [+-]?(D+(.D+)?|.D+)([eE][+-]?D+)? with D a digit 0-9, or [+-]?nan or
- * [+-]?inf exactly. Checked before strtod, which would also take spaces, hex, "infinity",
- * "nan(...)" and "5.", none of which the trace writer prints. */
-static int is_replay_number(const char *s)
-{
-    const char *p = s;
-    if (*p == '+' || *p == '-')
-        p++;
-    if (strcmp(p, "nan") == 0 || strcmp(p, "inf") == 0)
-        return 1;
-    if (is_digit(*p)) {
-        p = skip_digits(p);
-        if (*p == '.') {
-            if (!is_digit(p[1]))
-                return 0;
-            p = skip_digits(p + 1);
-        }
-    } else if (*p == '.' && is_digit(p[1])) {
-        p = skip_digits(p + 1);
-    } else {
-        return 0;
-    }
-    if (*p == 'e' || *p == 'E') {
-        p++;
-        if (*p == '+' || *p == '-')
-            p++;
-        if (!is_digit(*p))
-            return 0;
-        p = skip_digits(p);
-    }
-    return *p == '\0';
-}
-
 /* How a refused field is quoted in the error: its first RT_REPLAY_SHOWN_MAX bytes, then
  * "..." if there are more; printable ASCII as is except a backslash (doubled), any other
  * byte as \xHH. So the message is short, plain ASCII, and the same from reactc/replay.py. */
@@ -407,7 +364,7 @@ static int parse_bound(replay_t *r, double *inputs, char *err, size_t errlen)
     for (i = 0; i < r->n_bindings; i++) {
         const char *text = r->fields[r->bindings[i].column];
         char shown[4 * RT_REPLAY_SHOWN_MAX + 8];
-        if (!is_replay_number(text)) {
+        if (!rt_value_is_number(text)) {
             show_field(shown, sizeof shown, text);
             snprintf(err, errlen, "%s:%ld: column '%s': '%s' is not a number", r->path,
                      r->line_no, r->names[r->bindings[i].column], shown);
@@ -439,7 +396,7 @@ static int check_time(replay_t *r, long cycle, double t, char *err, size_t errle
     (void)errlen;
     if (r->warned)
         return RT_OK;
-    row_t = is_replay_number(text) ? strtod(text, NULL) : NAN; /* a t that is no number is off too */
+    row_t = rt_value_is_number(text) ? strtod(text, NULL) : NAN; /* a t that is no number is off too */
     if (fabs(row_t - t) <= r->period / 2)
         return RT_OK;
     r->warned = 1;

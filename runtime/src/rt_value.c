@@ -121,3 +121,45 @@ const char *rt_kind_name(rt_kind_t kind)
         return "real";
     }
 }
+
+static int is_digit(char c)
+{
+    return c >= '0' && c <= '9';
+}
+
+static const char *skip_digits(const char *p)
+{
+    while (is_digit(*p))
+        p++;
+    return p;
+}
+
+int rt_value_is_number(const char *text)
+{
+    const char *p = text;
+    if (*p == '+' || *p == '-')
+        p++;
+    if (strcmp(p, "nan") == 0 || strcmp(p, "inf") == 0)
+        return 1;
+    if (is_digit(*p)) {
+        p = skip_digits(p);
+        if (*p == '.') {
+            if (!is_digit(p[1]))
+                return 0;
+            p = skip_digits(p + 1);
+        }
+    } else if (*p == '.' && is_digit(p[1])) {
+        p = skip_digits(p + 1);
+    } else {
+        return 0;
+    }
+    if (*p == 'e' || *p == 'E') {
+        p++;
+        if (*p == '+' || *p == '-')
+            p++;
+        if (!is_digit(*p))
+            return 0;
+        p = skip_digits(p);
+    }
+    return *p == '\0';
+}
