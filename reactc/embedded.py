@@ -253,7 +253,9 @@ def measure(t: Target, d: Path, name: str, c_file: Path | None = None, step: str
             s.functions[sym] = size
     s.text = sum(s.functions.values())
     for sec, size in _sections(t, obj):
-        if sec.startswith(".rodata"):
+        # .data.rel.ro holds const tables with pointers in them (the param names), which a
+        # position-independent host build relocates once at load time: read-only, so rodata.
+        if sec.startswith((".rodata", ".data.rel.ro")):
             s.rodata += size
         elif sec.startswith(".data"):
             s.data += size

@@ -4,6 +4,7 @@
 #include "{{ c.prefix }}.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #define RC_DT {{ c.period_c }} /* the control period dt, s */
@@ -56,6 +57,21 @@ enum { /* reactions */
 {% endfor %}
 };
 
+{% if outputs %}
+/* Where each effector component is in {{ c.prefix }}_outputs, in declaration order: the
+ * step checks them in one loop, and RC_FAULT_EFFECTOR_0 + i is the fault of the ith. */
+static const size_t rc_output_at[{{ outputs | length }}] = {
+{% for col in outputs %}
+    offsetof({{ c.prefix }}_outputs, {{ col.c }}){{ "," if not loop.last }}
+{% endfor %}
+};
+
+static double *rc_output({{ c.prefix }}_outputs *e, size_t i)
+{
+    return (double *)(void *)((char *)e + rc_output_at[i]);
+}
+
+{% endif %}
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 {% if "rc_now" in c.helpers %}
 
@@ -156,11 +172,16 @@ static inline int64_t rc_imod({{ c.prefix }}_state *s, int64_t a, int64_t b)
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 {% if "rc_read_bool" in c.helpers %}
 
+/* 1.0 reads true, 0.0 and -0.0 read false, anything else is a fault reading. The test is
+ * on the bits, the same as x == 1.0 and x != 0.0 but with no floating-point compare, which
+ * a target without a double-precision FPU would make a library call. */
 static inline bool rc_read_bool({{ c.prefix }}_state *s, int receptor, double x)
 {
-    if (x == 1.0)
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    if (bits == UINT64_C(0x3ff0000000000000))
         return true;
-    if (x != 0.0)
+    if ((bits << 1) != 0u)
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
@@ -452,37 +473,72 @@ void {{ c.prefix }}_reset({{ c.prefix }}_state *s, const {{ c.prefix }}_outputs 
     rc_enter(s, 0);
 }
 
+{% if c.params %}
+{% set kinds = c.params | map(attribute="ty") | unique | list %}
+/* The params set_param may change: the name, where the value is in the state, its type,
+ * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * pointers, so that the table holds no address to relocate and stays read-only data. */
+typedef struct {
+    char name[{{ c.params | map(attribute="name") | map("length") | max + 1 }}];
+    size_t at;
+    uint8_t type;
+    double lo, hi;
+} rc_param;
+
+enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
+
+static const rc_param rc_params[{{ c.params | length }}] = {
+{% for v in c.params %}
+    {{ "{" }}{{ v.name_c }}, offsetof({{ c.prefix }}_state, p.{{ v.field }}), RC_PARAM_{{ v.ty | upper }}, {{ v.lo if v.lo is not none else "1.0" }}, {{ v.hi if v.hi is not none else "0.0" }}{{ "}" }}{{ "," if not loop.last }}
+{% endfor %}
+};
+
 int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double value)
 {
-{% for v in c.params %}
-    if (strcmp(name, {{ v.name_c }}) == 0) {
-{% if v.lo is not none %}
-        if (!(value >= {{ v.lo }} && value <= {{ v.hi }}))
+    size_t i;
+    for (i = 0; i < {{ c.params | length }}u; i++) {
+        const rc_param *d = &rc_params[i];
+        void *field = (char *)s + d->at;
+        if (strcmp(name, d->name) != 0)
+            continue;
+        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
             return -1; /* outside the declared range */
+{% if "bool" in kinds %}
+        if (d->type == RC_PARAM_BOOL) {
+            if (value != 0.0 && value != 1.0)
+                return -1;
+            *(bool *)field = value == 1.0;
+            return 0;
+        }
 {% endif %}
-{% if v.ty == "bool" %}
-        if (value != 0.0 && value != 1.0)
-            return -1;
-        s->p.{{ v.field }} = value == 1.0;
-{% elif v.ty == "int" %}
-        if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
-            return -1;
-        s->p.{{ v.field }} = (int64_t)value;
-{% else %}
+{% if "int" in kinds %}
+        if (d->type == RC_PARAM_INT) {
+            if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
+                return -1;
+            *(int64_t *)field = (int64_t)value;
+            return 0;
+        }
+{% endif %}
+{% if "real" in kinds %}
         if (isnan(value))
             return -1;
-        s->p.{{ v.field }} = value;
-{% endif %}
+        *(double *)field = value;
         return 0;
-    }
-{% endfor %}
-{% if not c.params %}
-    (void)name;
+{% else %}
+        return -1;
 {% endif %}
-    (void)s;
-    (void)value;
+    }
     return -1;
 }
+{% else %}
+int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double value)
+{
+    (void)s;
+    (void)name;
+    (void)value;
+    return -1; /* the spec declares no param */
+}
+{% endif %}
 
 {{ c.prefix }}_status {{ c.prefix }}_step({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in,
     {{ c.prefix }}_outputs *out)
@@ -551,13 +607,21 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
             break;
         }
     }
+{% if outputs %}
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-{% for col in outputs %}
-    if (!isfinite(s->e.{{ col.c }})) {
-        s->e.{{ col.c }} = before.{{ col.c }};
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_{{ loop.index0 }});
+    {
+        size_t i;
+        for (i = 0; i < {{ outputs | length }}u; i++) {
+            double *now = rc_output(&s->e, i);
+            if (!isfinite(*now)) {
+                *now = *rc_output(&before, i);
+                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
+            }
+        }
     }
-{% endfor %}
+{% else %}
+    (void)before;
+{% endif %}
     if (s->fault)
         rc_halt(s, {{ c.upper }}_FAULT, 0);
 {% for r in c.edge_receptors %}

@@ -3,6 +3,7 @@
 #include "sorter.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #define RC_DT 0.01 /* the control period dt, s */
@@ -49,15 +50,32 @@ enum { /* reactions */
     RC_R3_stop = 3 /* stop of task sort */
 };
 
+/* Where each effector component is in sorter_outputs, in declaration order: the
+ * step checks them in one loop, and RC_FAULT_EFFECTOR_0 + i is the fault of the ith. */
+static const size_t rc_output_at[2] = {
+    offsetof(sorter_outputs, belt),
+    offsetof(sorter_outputs, flap)
+};
+
+static double *rc_output(sorter_outputs *e, size_t i)
+{
+    return (double *)(void *)((char *)e + rc_output_at[i]);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
+/* 1.0 reads true, 0.0 and -0.0 read false, anything else is a fault reading. The test is
+ * on the bits, the same as x == 1.0 and x != 0.0 but with no floating-point compare, which
+ * a target without a double-precision FPU would make a library call. */
 static inline bool rc_read_bool(sorter_state *s, int receptor, double x)
 {
-    if (x == 1.0)
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    if (bits == UINT64_C(0x3ff0000000000000))
         return true;
-    if (x != 0.0)
+    if ((bits << 1) != 0u)
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
@@ -73,7 +91,7 @@ static bool rc_r0_run(sorter_state *s, sorter_position *pos)
         const int64_t count = 500;
 #line 18 "spec.react"
         s->e.belt += s->p.speed * RC_DT;
-#line 77 "sorter.c"
+#line 95 "sorter.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -102,14 +120,14 @@ static bool rc_r1_push_left(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 19 "spec.react"
         s->e.flap = (double)(-1);
-#line 106 "sorter.c"
+#line 124 "sorter.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 19 "spec.react"
         s->e.flap = (double)0;
-#line 113 "sorter.c"
+#line 131 "sorter.c"
         pos->item = 2;
         break;
     }
@@ -135,14 +153,14 @@ static bool rc_r2_push_right(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 20 "spec.react"
         s->e.flap = (double)1;
-#line 139 "sorter.c"
+#line 157 "sorter.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 20 "spec.react"
         s->e.flap = (double)0;
-#line 146 "sorter.c"
+#line 164 "sorter.c"
         pos->item = 2;
         break;
     }
@@ -168,7 +186,7 @@ static bool rc_r3_stop(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 21 "spec.react"
         s->e.belt = s->e.belt;
-#line 172 "sorter.c"
+#line 190 "sorter.c"
         pos->item = 1;
         break;
     }
@@ -370,16 +388,37 @@ void sorter_reset(sorter_state *s, const sorter_outputs *initial)
     rc_enter(s, 0);
 }
 
+/* The params set_param may change: the name, where the value is in the state, its type,
+ * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * pointers, so that the table holds no address to relocate and stays read-only data. */
+typedef struct {
+    char name[6];
+    size_t at;
+    uint8_t type;
+    double lo, hi;
+} rc_param;
+
+enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
+
+static const rc_param rc_params[1] = {
+    {"speed", offsetof(sorter_state, p.speed), RC_PARAM_REAL, 1.0, 0.0}
+};
+
 int sorter_set_param(sorter_state *s, const char *name, double value)
 {
-    if (strcmp(name, "speed") == 0) {
+    size_t i;
+    for (i = 0; i < 1u; i++) {
+        const rc_param *d = &rc_params[i];
+        void *field = (char *)s + d->at;
+        if (strcmp(name, d->name) != 0)
+            continue;
+        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
-        s->p.speed = value;
+        *(double *)field = value;
         return 0;
     }
-    (void)s;
-    (void)value;
     return -1;
 }
 
@@ -408,7 +447,7 @@ sorter_status sorter_step(sorter_state *s, const sorter_inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.v = (((int64_t)s->r.a << 2) | ((int64_t)s->r.b << 1) | (int64_t)s->r.c);
-#line 412 "sorter.c"
+#line 451 "sorter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -427,13 +466,15 @@ sorter_status sorter_step(sorter_state *s, const sorter_inputs *in,
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    if (!isfinite(s->e.belt)) {
-        s->e.belt = before.belt;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
-    }
-    if (!isfinite(s->e.flap)) {
-        s->e.flap = before.flap;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_1);
+    {
+        size_t i;
+        for (i = 0; i < 2u; i++) {
+            double *now = rc_output(&s->e, i);
+            if (!isfinite(*now)) {
+                *now = *rc_output(&before, i);
+                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
+            }
+        }
     }
     if (s->fault)
         rc_halt(s, SORTER_FAULT, 0);

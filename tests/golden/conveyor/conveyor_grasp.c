@@ -3,6 +3,7 @@
 #include "conveyor_grasp.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #define RC_DT 0.002 /* the control period dt, s */
@@ -63,6 +64,24 @@ enum { /* reactions */
     RC_R5_B11 = 5 /* B11 of task grasp */
 };
 
+/* Where each effector component is in conveyor_grasp_outputs, in declaration order: the
+ * step checks them in one loop, and RC_FAULT_EFFECTOR_0 + i is the fault of the ith. */
+static const size_t rc_output_at[8] = {
+    offsetof(conveyor_grasp_outputs, conveyor),
+    offsetof(conveyor_grasp_outputs, robot.x),
+    offsetof(conveyor_grasp_outputs, robot.y),
+    offsetof(conveyor_grasp_outputs, robot.z),
+    offsetof(conveyor_grasp_outputs, robot.a),
+    offsetof(conveyor_grasp_outputs, robot.b),
+    offsetof(conveyor_grasp_outputs, robot.c),
+    offsetof(conveyor_grasp_outputs, gripper)
+};
+
+static double *rc_output(conveyor_grasp_outputs *e, size_t i)
+{
+    return (double *)(void *)((char *)e + rc_output_at[i]);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* time: seconds since the start, computed (never accumulated) from the period count. */
@@ -72,11 +91,16 @@ static inline double rc_fmax(double a, double b) { return b > a ? b : a; }
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
+/* 1.0 reads true, 0.0 and -0.0 read false, anything else is a fault reading. The test is
+ * on the bits, the same as x == 1.0 and x != 0.0 but with no floating-point compare, which
+ * a target without a double-precision FPU would make a library call. */
 static inline bool rc_read_bool(conveyor_grasp_state *s, int receptor, double x)
 {
-    if (x == 1.0)
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    if (bits == UINT64_C(0x3ff0000000000000))
         return true;
-    if (x != 0.0)
+    if ((bits << 1) != 0u)
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
@@ -91,7 +115,7 @@ static bool rc_r0_wait(conveyor_grasp_state *s, conveyor_grasp_position *pos)
     case 0: { /* repeat */
 #line 54 "spec.react"
         s->e.conveyor += s->p.w * RC_DT;
-#line 95 "conveyor_grasp.c"
+#line 119 "conveyor_grasp.c"
         break;
     }
     default:
@@ -124,7 +148,7 @@ static bool rc_r1_move(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.z += rc_fmin(rc_fmax(s->p.h_g - s->e.robot.z, (-s->p.v_a) * RC_DT), s->p.v_a * RC_DT);
 #line 69 "spec.react"
         s->e.gripper = s->m.d + s->p.eps;
-#line 128 "conveyor_grasp.c"
+#line 152 "conveyor_grasp.c"
         break;
     }
     default:
@@ -154,7 +178,7 @@ static bool rc_r2_B00(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.x += s->p.w * RC_DT;
 #line 88 "spec.react"
         s->e.robot.y += s->m.d / (double)(RC_K_i_T - 2);
-#line 158 "conveyor_grasp.c"
+#line 182 "conveyor_grasp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -168,14 +192,14 @@ static bool rc_r2_B00(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.x += s->p.w * RC_DT;
 #line 93 "spec.react"
         s->e.gripper = s->m.d;
-#line 172 "conveyor_grasp.c"
+#line 196 "conveyor_grasp.c"
         pos->item = 2;
         break;
     }
     case 2: { /* atomic step */
 #line 95 "spec.react"
         s->e.robot.z += s->p.h_l;
-#line 179 "conveyor_grasp.c"
+#line 203 "conveyor_grasp.c"
         pos->item = 3;
         break;
     }
@@ -202,7 +226,7 @@ static bool rc_r3_B01(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.conveyor += s->p.w * RC_DT;
 #line 99 "spec.react"
         s->e.robot.x += (s->p.delta_fast * s->p.w) * RC_DT;
-#line 206 "conveyor_grasp.c"
+#line 230 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -230,7 +254,7 @@ static bool rc_r4_B10(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.conveyor += s->p.w * RC_DT;
 #line 101 "spec.react"
         s->e.robot.x += (s->p.delta_slow * s->p.w) * RC_DT;
-#line 234 "conveyor_grasp.c"
+#line 258 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -256,7 +280,7 @@ static bool rc_r5_B11(conveyor_grasp_state *s, conveyor_grasp_position *pos)
     case 0: { /* step */
 #line 103 "spec.react"
         s->e.robot.z += s->p.h_l;
-#line 260 "conveyor_grasp.c"
+#line 284 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -521,90 +545,46 @@ void conveyor_grasp_reset(conveyor_grasp_state *s, const conveyor_grasp_outputs 
     rc_enter(s, 0);
 }
 
+/* The params set_param may change: the name, where the value is in the state, its type,
+ * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * pointers, so that the table holds no address to relocate and stays read-only data. */
+typedef struct {
+    char name[11];
+    size_t at;
+    uint8_t type;
+    double lo, hi;
+} rc_param;
+
+enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
+
+static const rc_param rc_params[10] = {
+    {"x_G1", offsetof(conveyor_grasp_state, p.x_G1), RC_PARAM_REAL, 0.0, 10.0},
+    {"l", offsetof(conveyor_grasp_state, p.l), RC_PARAM_REAL, 0.01, 2.0},
+    {"theta", offsetof(conveyor_grasp_state, p.theta), RC_PARAM_REAL, 0.1, 1.5},
+    {"w", offsetof(conveyor_grasp_state, p.w), RC_PARAM_REAL, 0.001, 1.0},
+    {"h_g", offsetof(conveyor_grasp_state, p.h_g), RC_PARAM_REAL, 0.0, 1.0},
+    {"h_l", offsetof(conveyor_grasp_state, p.h_l), RC_PARAM_REAL, 0.0, 1.0},
+    {"eps", offsetof(conveyor_grasp_state, p.eps), RC_PARAM_REAL, 0.0, 0.1},
+    {"delta_fast", offsetof(conveyor_grasp_state, p.delta_fast), RC_PARAM_REAL, 1.0, 2.0},
+    {"delta_slow", offsetof(conveyor_grasp_state, p.delta_slow), RC_PARAM_REAL, 0.0, 1.0},
+    {"v_a", offsetof(conveyor_grasp_state, p.v_a), RC_PARAM_REAL, 0.001, 2.0}
+};
+
 int conveyor_grasp_set_param(conveyor_grasp_state *s, const char *name, double value)
 {
-    if (strcmp(name, "x_G1") == 0) {
-        if (!(value >= 0.0 && value <= 10.0))
+    size_t i;
+    for (i = 0; i < 10u; i++) {
+        const rc_param *d = &rc_params[i];
+        void *field = (char *)s + d->at;
+        if (strcmp(name, d->name) != 0)
+            continue;
+        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
             return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
-        s->p.x_G1 = value;
+        *(double *)field = value;
         return 0;
     }
-    if (strcmp(name, "l") == 0) {
-        if (!(value >= 0.01 && value <= 2.0))
-            return -1; /* outside the declared range */
-        if (isnan(value))
-            return -1;
-        s->p.l = value;
-        return 0;
-    }
-    if (strcmp(name, "theta") == 0) {
-        if (!(value >= 0.1 && value <= 1.5))
-            return -1; /* outside the declared range */
-        if (isnan(value))
-            return -1;
-        s->p.theta = value;
-        return 0;
-    }
-    if (strcmp(name, "w") == 0) {
-        if (!(value >= 0.001 && value <= 1.0))
-            return -1; /* outside the declared range */
-        if (isnan(value))
-            return -1;
-        s->p.w = value;
-        return 0;
-    }
-    if (strcmp(name, "h_g") == 0) {
-        if (!(value >= 0.0 && value <= 1.0))
-            return -1; /* outside the declared range */
-        if (isnan(value))
-            return -1;
-        s->p.h_g = value;
-        return 0;
-    }
-    if (strcmp(name, "h_l") == 0) {
-        if (!(value >= 0.0 && value <= 1.0))
-            return -1; /* outside the declared range */
-        if (isnan(value))
-            return -1;
-        s->p.h_l = value;
-        return 0;
-    }
-    if (strcmp(name, "eps") == 0) {
-        if (!(value >= 0.0 && value <= 0.1))
-            return -1; /* outside the declared range */
-        if (isnan(value))
-            return -1;
-        s->p.eps = value;
-        return 0;
-    }
-    if (strcmp(name, "delta_fast") == 0) {
-        if (!(value >= 1.0 && value <= 2.0))
-            return -1; /* outside the declared range */
-        if (isnan(value))
-            return -1;
-        s->p.delta_fast = value;
-        return 0;
-    }
-    if (strcmp(name, "delta_slow") == 0) {
-        if (!(value >= 0.0 && value <= 1.0))
-            return -1; /* outside the declared range */
-        if (isnan(value))
-            return -1;
-        s->p.delta_slow = value;
-        return 0;
-    }
-    if (strcmp(name, "v_a") == 0) {
-        if (!(value >= 0.001 && value <= 2.0))
-            return -1; /* outside the declared range */
-        if (isnan(value))
-            return -1;
-        s->p.v_a = value;
-        return 0;
-    }
-    (void)s;
-    (void)value;
     return -1;
 }
 
@@ -664,14 +644,14 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
     s->v.x_t = ((s->p.x_G1 + (s->p.w * (rc_now(s) - s->m.t_p1))) - (s->m.d / 2.0));
 #line 49 "spec.react"
     s->v.v = (((int64_t)s->r.G3 << 1) | (int64_t)s->r.G4);
-#line 668 "conveyor_grasp.c"
+#line 648 "conveyor_grasp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_MEASURE_0:
 #line 52 "spec.react"
         if (s->m.t_k2 >= 0.0) {
-#line 675 "conveyor_grasp.c"
+#line 655 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -679,7 +659,7 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
     case RC_TASK_APPROACH_1:
 #line 61 "spec.react"
         if (((fabs((s->e.robot.x + (s->p.w * RC_DT)) - s->v.x_t) < RC_K_tol) && (fabs(s->e.robot.y - (s->m.y - (s->m.d / 2.0))) < RC_K_tol)) && (fabs(s->e.robot.z - s->p.h_g) < RC_K_tol)) {
-#line 683 "conveyor_grasp.c"
+#line 663 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -705,37 +685,15 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    if (!isfinite(s->e.conveyor)) {
-        s->e.conveyor = before.conveyor;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
-    }
-    if (!isfinite(s->e.robot.x)) {
-        s->e.robot.x = before.robot.x;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_1);
-    }
-    if (!isfinite(s->e.robot.y)) {
-        s->e.robot.y = before.robot.y;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_2);
-    }
-    if (!isfinite(s->e.robot.z)) {
-        s->e.robot.z = before.robot.z;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_3);
-    }
-    if (!isfinite(s->e.robot.a)) {
-        s->e.robot.a = before.robot.a;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_4);
-    }
-    if (!isfinite(s->e.robot.b)) {
-        s->e.robot.b = before.robot.b;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_5);
-    }
-    if (!isfinite(s->e.robot.c)) {
-        s->e.robot.c = before.robot.c;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_6);
-    }
-    if (!isfinite(s->e.gripper)) {
-        s->e.gripper = before.gripper;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_7);
+    {
+        size_t i;
+        for (i = 0; i < 8u; i++) {
+            double *now = rc_output(&s->e, i);
+            if (!isfinite(*now)) {
+                *now = *rc_output(&before, i);
+                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
+            }
+        }
     }
     if (s->fault)
         rc_halt(s, CONVEYOR_GRASP_FAULT, 0);

@@ -3,6 +3,7 @@
 #include "press.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #define RC_DT 0.001 /* the control period dt, s */
@@ -45,6 +46,18 @@ enum { /* reactions */
     RC_R1_retract = 1 /* retract of task work */
 };
 
+/* Where each effector component is in press_outputs, in declaration order: the
+ * step checks them in one loop, and RC_FAULT_EFFECTOR_0 + i is the fault of the ith. */
+static const size_t rc_output_at[2] = {
+    offsetof(press_outputs, ram),
+    offsetof(press_outputs, clamp__)
+};
+
+static double *rc_output(press_outputs *e, size_t i)
+{
+    return (double *)(void *)((char *)e + rc_output_at[i]);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* time: seconds since the start, computed (never accumulated) from the period count. */
@@ -52,11 +65,16 @@ static inline double rc_now(const press_state *s) { return (double)s->cycle * RC
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
+/* 1.0 reads true, 0.0 and -0.0 read false, anything else is a fault reading. The test is
+ * on the bits, the same as x == 1.0 and x != 0.0 but with no floating-point compare, which
+ * a target without a double-precision FPU would make a library call. */
 static inline bool rc_read_bool(press_state *s, int receptor, double x)
 {
-    if (x == 1.0)
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    if (bits == UINT64_C(0x3ff0000000000000))
         return true;
-    if (x != 0.0)
+    if ((bits << 1) != 0u)
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
@@ -72,7 +90,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         const int64_t count = 20;
 #line 21 "spec.react"
         s->e.ram += s->p.depth / 20.0;
-#line 76 "press.c"
+#line 94 "press.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -82,7 +100,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
     case 1: { /* atomic step */
 #line 22 "spec.react"
         s->e.clamp__ = (double)1;
-#line 86 "press.c"
+#line 104 "press.c"
         pos->item = 2;
         break;
     }
@@ -91,7 +109,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         const int64_t rc_l_i = (int64_t)pos->k + 1; /* i */
 #line 23 "spec.react"
         s->e.ram = s->p.depth + ((double)rc_l_i * 0.001);
-#line 95 "press.c"
+#line 113 "press.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 3;
             pos->k = 0;
@@ -103,7 +121,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         s->e.clamp__ = (double)0;
 #line 24 "spec.react"
         s->e.ram = (double)0;
-#line 107 "press.c"
+#line 125 "press.c"
         pos->item = 4;
         break;
     }
@@ -128,14 +146,14 @@ static bool rc_r1_retract(press_state *s, press_position *pos)
     case 0: { /* atomic step */
 #line 26 "spec.react"
         s->e.ram = (double)0;
-#line 132 "press.c"
+#line 150 "press.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 26 "spec.react"
         s->e.clamp__ = (double)0;
-#line 139 "press.c"
+#line 157 "press.c"
         pos->item = 2;
         break;
     }
@@ -262,7 +280,7 @@ static int rc_classify_0(press_state *s)
 #line 18 "spec.react"
     if (s->r.guard_open)
         return RC_S0_unsafe;
-#line 266 "press.c"
+#line 284 "press.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -307,16 +325,37 @@ void press_reset(press_state *s, const press_outputs *initial)
     rc_enter(s, 0);
 }
 
+/* The params set_param may change: the name, where the value is in the state, its type,
+ * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * pointers, so that the table holds no address to relocate and stays read-only data. */
+typedef struct {
+    char name[6];
+    size_t at;
+    uint8_t type;
+    double lo, hi;
+} rc_param;
+
+enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
+
+static const rc_param rc_params[1] = {
+    {"depth", offsetof(press_state, p.depth), RC_PARAM_REAL, 1.0, 0.0}
+};
+
 int press_set_param(press_state *s, const char *name, double value)
 {
-    if (strcmp(name, "depth") == 0) {
+    size_t i;
+    for (i = 0; i < 1u; i++) {
+        const rc_param *d = &rc_params[i];
+        void *field = (char *)s + d->at;
+        if (strcmp(name, d->name) != 0)
+            continue;
+        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
-        s->p.depth = value;
+        *(double *)field = value;
         return 0;
     }
-    (void)s;
-    (void)value;
     return -1;
 }
 
@@ -363,7 +402,7 @@ press_status press_step(press_state *s, const press_inputs *in,
 #line 14 "spec.react"
         s->m.width = (double)0;
     }
-#line 367 "press.c"
+#line 406 "press.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -382,13 +421,15 @@ press_status press_step(press_state *s, const press_inputs *in,
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    if (!isfinite(s->e.ram)) {
-        s->e.ram = before.ram;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
-    }
-    if (!isfinite(s->e.clamp__)) {
-        s->e.clamp__ = before.clamp__;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_1);
+    {
+        size_t i;
+        for (i = 0; i < 2u; i++) {
+            double *now = rc_output(&s->e, i);
+            if (!isfinite(*now)) {
+                *now = *rc_output(&before, i);
+                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
+            }
+        }
     }
     if (s->fault)
         rc_halt(s, PRESS_FAULT, 0);

@@ -3,6 +3,7 @@
 #include "level.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #define RC_DT 0.02 /* the control period dt, s */
@@ -45,15 +46,31 @@ enum { /* reactions */
     RC_R2_safe = 2 /* safe of task fill */
 };
 
+/* Where each effector component is in level_outputs, in declaration order: the
+ * step checks them in one loop, and RC_FAULT_EFFECTOR_0 + i is the fault of the ith. */
+static const size_t rc_output_at[1] = {
+    offsetof(level_outputs, valve)
+};
+
+static double *rc_output(level_outputs *e, size_t i)
+{
+    return (double *)(void *)((char *)e + rc_output_at[i]);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
+/* 1.0 reads true, 0.0 and -0.0 read false, anything else is a fault reading. The test is
+ * on the bits, the same as x == 1.0 and x != 0.0 but with no floating-point compare, which
+ * a target without a double-precision FPU would make a library call. */
 static inline bool rc_read_bool(level_state *s, int receptor, double x)
 {
-    if (x == 1.0)
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    if (bits == UINT64_C(0x3ff0000000000000))
         return true;
-    if (x != 0.0)
+    if ((bits << 1) != 0u)
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
@@ -76,7 +93,7 @@ static bool rc_r0_open(level_state *s, level_position *pos)
         const int64_t count = 100;
 #line 15 "spec.react"
         s->e.valve += s->p.rate;
-#line 80 "level.c"
+#line 97 "level.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -105,7 +122,7 @@ static bool rc_r1_shut(level_state *s, level_position *pos)
     case 0: { /* step */
 #line 16 "spec.react"
         s->e.valve = (double)0;
-#line 109 "level.c"
+#line 126 "level.c"
         pos->item = 1;
         break;
     }
@@ -131,14 +148,14 @@ static bool rc_r2_safe(level_state *s, level_position *pos)
     case 0: { /* step */
 #line 17 "spec.react"
         s->e.valve = (double)0;
-#line 135 "level.c"
+#line 152 "level.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 17 "spec.react"
         s->e.valve = (double)0;
-#line 142 "level.c"
+#line 159 "level.c"
         pos->item = 2;
         break;
     }
@@ -278,7 +295,7 @@ static int rc_classify_0(level_state *s)
 #line 12 "spec.react"
     if (!s->r.float_ok)
         return RC_S0_stuck;
-#line 282 "level.c"
+#line 299 "level.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -322,16 +339,37 @@ void level_reset(level_state *s, const level_outputs *initial)
     rc_enter(s, 0);
 }
 
+/* The params set_param may change: the name, where the value is in the state, its type,
+ * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * pointers, so that the table holds no address to relocate and stays read-only data. */
+typedef struct {
+    char name[5];
+    size_t at;
+    uint8_t type;
+    double lo, hi;
+} rc_param;
+
+enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
+
+static const rc_param rc_params[1] = {
+    {"rate", offsetof(level_state, p.rate), RC_PARAM_REAL, 1.0, 0.0}
+};
+
 int level_set_param(level_state *s, const char *name, double value)
 {
-    if (strcmp(name, "rate") == 0) {
+    size_t i;
+    for (i = 0; i < 1u; i++) {
+        const rc_param *d = &rc_params[i];
+        void *field = (char *)s + d->at;
+        if (strcmp(name, d->name) != 0)
+            continue;
+        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
-        s->p.rate = value;
+        *(double *)field = value;
         return 0;
     }
-    (void)s;
-    (void)value;
     return -1;
 }
 
@@ -357,7 +395,7 @@ level_status level_step(level_state *s, const level_inputs *in,
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 361 "level.c"
+#line 399 "level.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -376,9 +414,15 @@ level_status level_step(level_state *s, const level_inputs *in,
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    if (!isfinite(s->e.valve)) {
-        s->e.valve = before.valve;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
+    {
+        size_t i;
+        for (i = 0; i < 1u; i++) {
+            double *now = rc_output(&s->e, i);
+            if (!isfinite(*now)) {
+                *now = *rc_output(&before, i);
+                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
+            }
+        }
     }
     if (s->fault)
         rc_halt(s, LEVEL_FAULT, 0);

@@ -3,6 +3,7 @@
 #include "doser.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #define RC_DT 0.1 /* the control period dt, s */
@@ -45,15 +46,31 @@ enum { /* reactions */
     RC_R1_purge = 1 /* purge of task dose_task */
 };
 
+/* Where each effector component is in doser_outputs, in declaration order: the
+ * step checks them in one loop, and RC_FAULT_EFFECTOR_0 + i is the fault of the ith. */
+static const size_t rc_output_at[1] = {
+    offsetof(doser_outputs, pump)
+};
+
+static double *rc_output(doser_outputs *e, size_t i)
+{
+    return (double *)(void *)((char *)e + rc_output_at[i]);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
+/* 1.0 reads true, 0.0 and -0.0 read false, anything else is a fault reading. The test is
+ * on the bits, the same as x == 1.0 and x != 0.0 but with no floating-point compare, which
+ * a target without a double-precision FPU would make a library call. */
 static inline bool rc_read_bool(doser_state *s, int receptor, double x)
 {
-    if (x == 1.0)
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    if (bits == UINT64_C(0x3ff0000000000000))
         return true;
-    if (x != 0.0)
+    if ((bits << 1) != 0u)
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
@@ -69,7 +86,7 @@ static bool rc_r0_deliver(doser_state *s, doser_position *pos)
         const int64_t count = 10;
 #line 15 "spec.react"
         s->e.pump += (double)(s->p.dose / 10);
-#line 73 "doser.c"
+#line 90 "doser.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -98,14 +115,14 @@ static bool rc_r1_purge(doser_state *s, doser_position *pos)
     case 0: { /* step */
 #line 16 "spec.react"
         s->e.pump = s->e.pump;
-#line 102 "doser.c"
+#line 119 "doser.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 16 "spec.react"
         s->e.pump = s->e.pump;
-#line 109 "doser.c"
+#line 126 "doser.c"
         pos->item = 2;
         break;
     }
@@ -282,16 +299,40 @@ void doser_reset(doser_state *s, const doser_outputs *initial)
     rc_enter(s, 0);
 }
 
+/* The params set_param may change: the name, where the value is in the state, its type,
+ * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * pointers, so that the table holds no address to relocate and stays read-only data. */
+typedef struct {
+    char name[5];
+    size_t at;
+    uint8_t type;
+    double lo, hi;
+} rc_param;
+
+enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
+
+static const rc_param rc_params[1] = {
+    {"dose", offsetof(doser_state, p.dose), RC_PARAM_INT, 1.0, 0.0}
+};
+
 int doser_set_param(doser_state *s, const char *name, double value)
 {
-    if (strcmp(name, "dose") == 0) {
-        if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
-            return -1;
-        s->p.dose = (int64_t)value;
-        return 0;
+    size_t i;
+    for (i = 0; i < 1u; i++) {
+        const rc_param *d = &rc_params[i];
+        void *field = (char *)s + d->at;
+        if (strcmp(name, d->name) != 0)
+            continue;
+        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+            return -1; /* outside the declared range */
+        if (d->type == RC_PARAM_INT) {
+            if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
+                return -1;
+            *(int64_t *)field = (int64_t)value;
+            return 0;
+        }
+        return -1;
     }
-    (void)s;
-    (void)value;
     return -1;
 }
 
@@ -319,7 +360,7 @@ doser_status doser_step(doser_state *s, const doser_inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 8 "spec.react"
     s->v.state = (((int64_t)s->r.empty << 1) | (int64_t)s->r.bubble);
-#line 323 "doser.c"
+#line 364 "doser.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -338,9 +379,15 @@ doser_status doser_step(doser_state *s, const doser_inputs *in,
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    if (!isfinite(s->e.pump)) {
-        s->e.pump = before.pump;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
+    {
+        size_t i;
+        for (i = 0; i < 1u; i++) {
+            double *now = rc_output(&s->e, i);
+            if (!isfinite(*now)) {
+                *now = *rc_output(&before, i);
+                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
+            }
+        }
     }
     if (s->fault)
         rc_halt(s, DOSER_FAULT, 0);

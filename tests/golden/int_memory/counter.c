@@ -3,6 +3,7 @@
 #include "counter.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #define RC_DT 0.001 /* the control period dt, s */
@@ -44,6 +45,17 @@ enum { /* reactions */
     RC_R0_add = 0, /* add of task tally */
     RC_R1_split = 1 /* split of task tally */
 };
+
+/* Where each effector component is in counter_outputs, in declaration order: the
+ * step checks them in one loop, and RC_FAULT_EFFECTOR_0 + i is the fault of the ith. */
+static const size_t rc_output_at[1] = {
+    offsetof(counter_outputs, display)
+};
+
+static double *rc_output(counter_outputs *e, size_t i)
+{
+    return (double *)(void *)((char *)e + rc_output_at[i]);
+}
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
@@ -106,7 +118,7 @@ static bool rc_r0_add(counter_state *s, counter_position *pos)
         s->m.last = rc_imod(s, s->m.total, s->p.groups);
 #line 20 "spec.react"
         s->e.display = (double)rc_iadd(s, rc_idiv(s, s->m.total, s->p.groups), s->m.last);
-#line 110 "counter.c"
+#line 122 "counter.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -137,7 +149,7 @@ static bool rc_r1_split(counter_state *s, counter_position *pos)
         s->m.last = rc_imod(s, s->r.count, rc_iadd(s, s->r.divisor, 1));
 #line 23 "spec.react"
         s->e.display = (double)(s->v.per / 2);
-#line 141 "counter.c"
+#line 153 "counter.c"
         pos->item = 1;
         break;
     }
@@ -265,7 +277,7 @@ static int rc_classify_0(counter_state *s)
 #line 14 "spec.react"
     if (s->v.per >= 2)
         return RC_S0_many;
-#line 269 "counter.c"
+#line 281 "counter.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -309,16 +321,40 @@ void counter_reset(counter_state *s, const counter_outputs *initial)
     rc_enter(s, 0);
 }
 
+/* The params set_param may change: the name, where the value is in the state, its type,
+ * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * pointers, so that the table holds no address to relocate and stays read-only data. */
+typedef struct {
+    char name[7];
+    size_t at;
+    uint8_t type;
+    double lo, hi;
+} rc_param;
+
+enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
+
+static const rc_param rc_params[1] = {
+    {"groups", offsetof(counter_state, p.groups), RC_PARAM_INT, 1.0, 0.0}
+};
+
 int counter_set_param(counter_state *s, const char *name, double value)
 {
-    if (strcmp(name, "groups") == 0) {
-        if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
-            return -1;
-        s->p.groups = (int64_t)value;
-        return 0;
+    size_t i;
+    for (i = 0; i < 1u; i++) {
+        const rc_param *d = &rc_params[i];
+        void *field = (char *)s + d->at;
+        if (strcmp(name, d->name) != 0)
+            continue;
+        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+            return -1; /* outside the declared range */
+        if (d->type == RC_PARAM_INT) {
+            if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
+                return -1;
+            *(int64_t *)field = (int64_t)value;
+            return 0;
+        }
+        return -1;
     }
-    (void)s;
-    (void)value;
     return -1;
 }
 
@@ -346,7 +382,7 @@ counter_status counter_step(counter_state *s, const counter_inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.per = (s->r.count / 8);
-#line 350 "counter.c"
+#line 386 "counter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -365,9 +401,15 @@ counter_status counter_step(counter_state *s, const counter_inputs *in,
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    if (!isfinite(s->e.display)) {
-        s->e.display = before.display;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
+    {
+        size_t i;
+        for (i = 0; i < 1u; i++) {
+            double *now = rc_output(&s->e, i);
+            if (!isfinite(*now)) {
+                *now = *rc_output(&before, i);
+                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
+            }
+        }
     }
     if (s->fault)
         rc_halt(s, COUNTER_FAULT, 0);

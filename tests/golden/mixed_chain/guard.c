@@ -3,6 +3,7 @@
 #include "guard.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #define RC_DT 0.001 /* the control period dt, s */
@@ -47,15 +48,32 @@ enum { /* reactions */
     RC_R2_cool = 2 /* cool of task hold */
 };
 
+/* Where each effector component is in guard_outputs, in declaration order: the
+ * step checks them in one loop, and RC_FAULT_EFFECTOR_0 + i is the fault of the ith. */
+static const size_t rc_output_at[2] = {
+    offsetof(guard_outputs, heater),
+    offsetof(guard_outputs, fan)
+};
+
+static double *rc_output(guard_outputs *e, size_t i)
+{
+    return (double *)(void *)((char *)e + rc_output_at[i]);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
+/* 1.0 reads true, 0.0 and -0.0 read false, anything else is a fault reading. The test is
+ * on the bits, the same as x == 1.0 and x != 0.0 but with no floating-point compare, which
+ * a target without a double-precision FPU would make a library call. */
 static inline bool rc_read_bool(guard_state *s, int receptor, double x)
 {
-    if (x == 1.0)
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    if (bits == UINT64_C(0x3ff0000000000000))
         return true;
-    if (x != 0.0)
+    if ((bits << 1) != 0u)
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
@@ -77,7 +95,7 @@ static bool rc_r0_regulate(guard_state *s, guard_position *pos)
     case 0: { /* repeat */
 #line 17 "spec.react"
         s->e.heater = (double)(s->v.warm ? 0 : 1);
-#line 81 "guard.c"
+#line 99 "guard.c"
         break;
     }
     default:
@@ -102,7 +120,7 @@ static bool rc_r1_close_up(guard_state *s, guard_position *pos)
     case 0: { /* step */
 #line 18 "spec.react"
         s->e.heater = (double)0;
-#line 106 "guard.c"
+#line 124 "guard.c"
         pos->item = 1;
         break;
     }
@@ -131,7 +149,7 @@ static bool rc_r2_cool(guard_state *s, guard_position *pos)
         s->e.heater = (double)0;
 #line 19 "spec.react"
         s->e.fan = (double)1;
-#line 135 "guard.c"
+#line 153 "guard.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -141,7 +159,7 @@ static bool rc_r2_cool(guard_state *s, guard_position *pos)
     case 1: { /* step */
 #line 19 "spec.react"
         s->e.fan = (double)0;
-#line 145 "guard.c"
+#line 163 "guard.c"
         pos->item = 2;
         break;
     }
@@ -278,7 +296,7 @@ static int rc_classify_0(guard_state *s)
 #line 13 "spec.react"
     if (s->r.door && (s->r.temp <= 40.0))
         return RC_S0_open;
-#line 282 "guard.c"
+#line 300 "guard.c"
     return RC_S0_burn; /* otherwise */
 }
 
@@ -323,16 +341,40 @@ void guard_reset(guard_state *s, const guard_outputs *initial)
     rc_enter(s, 0);
 }
 
+/* The params set_param may change: the name, where the value is in the state, its type,
+ * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * pointers, so that the table holds no address to relocate and stays read-only data. */
+typedef struct {
+    char name[6];
+    size_t at;
+    uint8_t type;
+    double lo, hi;
+} rc_param;
+
+enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
+
+static const rc_param rc_params[1] = {
+    {"limit", offsetof(guard_state, p.limit), RC_PARAM_INT, 1.0, 0.0}
+};
+
 int guard_set_param(guard_state *s, const char *name, double value)
 {
-    if (strcmp(name, "limit") == 0) {
-        if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
-            return -1;
-        s->p.limit = (int64_t)value;
-        return 0;
+    size_t i;
+    for (i = 0; i < 1u; i++) {
+        const rc_param *d = &rc_params[i];
+        void *field = (char *)s + d->at;
+        if (strcmp(name, d->name) != 0)
+            continue;
+        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+            return -1; /* outside the declared range */
+        if (d->type == RC_PARAM_INT) {
+            if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
+                return -1;
+            *(int64_t *)field = (int64_t)value;
+            return 0;
+        }
+        return -1;
     }
-    (void)s;
-    (void)value;
     return -1;
 }
 
@@ -360,14 +402,14 @@ guard_status guard_step(guard_state *s, const guard_inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 9 "spec.react"
     s->v.warm = (s->r.temp > (double)s->p.limit);
-#line 364 "guard.c"
+#line 406 "guard.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_HOLD_0:
 #line 10 "spec.react"
         if (s->r.temp < (double)(-40)) {
-#line 371 "guard.c"
+#line 413 "guard.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -387,13 +429,15 @@ guard_status guard_step(guard_state *s, const guard_inputs *in,
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    if (!isfinite(s->e.heater)) {
-        s->e.heater = before.heater;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
-    }
-    if (!isfinite(s->e.fan)) {
-        s->e.fan = before.fan;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_1);
+    {
+        size_t i;
+        for (i = 0; i < 2u; i++) {
+            double *now = rc_output(&s->e, i);
+            if (!isfinite(*now)) {
+                *now = *rc_output(&before, i);
+                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
+            }
+        }
     }
     if (s->fault)
         rc_halt(s, GUARD_FAULT, 0);

@@ -3,6 +3,7 @@
 #include "rt_.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #define RC_DT 0.001 /* the control period dt, s */
@@ -50,6 +51,19 @@ enum { /* reactions */
     RC_R2_b_c = 2 /* b_c of task a */
 };
 
+/* Where each effector component is in rt__outputs, in declaration order: the
+ * step checks them in one loop, and RC_FAULT_EFFECTOR_0 + i is the fault of the ith. */
+static const size_t rc_output_at[3] = {
+    offsetof(rt__outputs, out_),
+    offsetof(rt__outputs, rt_main.if__),
+    offsetof(rt__outputs, rt_main.while_)
+};
+
+static double *rc_output(rt__outputs *e, size_t i)
+{
+    return (double *)(void *)((char *)e + rc_output_at[i]);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* time: seconds since the start, computed (never accumulated) from the period count. */
@@ -72,11 +86,16 @@ static inline int64_t rc_iadd(rt__state *s, int64_t a, int64_t b)
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
+/* 1.0 reads true, 0.0 and -0.0 read false, anything else is a fault reading. The test is
+ * on the bits, the same as x == 1.0 and x != 0.0 but with no floating-point compare, which
+ * a target without a double-precision FPU would make a library call. */
 static inline bool rc_read_bool(rt__state *s, int receptor, double x)
 {
-    if (x == 1.0)
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    if (bits == UINT64_C(0x3ff0000000000000))
         return true;
-    if (x != 0.0)
+    if ((bits << 1) != 0u)
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
@@ -106,7 +125,7 @@ static bool rc_r0_b_c(rt__state *s, rt__position *pos)
         s->e.out_ = (double)rc_l_static_ * s->p.double_;
 #line 26 "spec.react"
         s->m.s_ = rc_iadd(s, s->m.s_, 1);
-#line 110 "rt_.c"
+#line 129 "rt_.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -118,7 +137,7 @@ static bool rc_r0_b_c(rt__state *s, rt__position *pos)
         s->e.rt_main.if__ = ((s->m.time__ + s->m.K_tol) + s->m.RC_DT_) + s->m.INT64_MIN_;
 #line 27 "spec.react"
         s->e.rt_main.while_ = (double)RC_K_tol;
-#line 122 "rt_.c"
+#line 141 "rt_.c"
         pos->item = 2;
         break;
     }
@@ -152,7 +171,7 @@ static bool rc_r1_c(rt__state *s, rt__position *pos)
         s->m.RC_DT_ = RC_DT;
 #line 29 "spec.react"
         s->m.INT64_MIN_ = (double)(-1);
-#line 156 "rt_.c"
+#line 175 "rt_.c"
         pos->item = 1;
         break;
     }
@@ -178,7 +197,7 @@ static bool rc_r2_b_c(rt__state *s, rt__position *pos)
     case 0: { /* step */
 #line 32 "spec.react"
         s->e.out_ = (double)0;
-#line 182 "rt_.c"
+#line 201 "rt_.c"
         pos->item = 1;
         break;
     }
@@ -325,7 +344,7 @@ static int rc_classify_0(rt__state *s)
 #line 23 "spec.react"
     if ((s->v.char_ >= 1.0) && s->r.main__)
         return RC_S0_gone;
-#line 329 "rt_.c"
+#line 348 "rt_.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -392,22 +411,44 @@ void rt__reset(rt__state *s, const rt__outputs *initial)
     rc_enter(s, 0);
 }
 
+/* The params set_param may change: the name, where the value is in the state, its type,
+ * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * pointers, so that the table holds no address to relocate and stays read-only data. */
+typedef struct {
+    char name[7];
+    size_t at;
+    uint8_t type;
+    double lo, hi;
+} rc_param;
+
+enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
+
+static const rc_param rc_params[2] = {
+    {"int", offsetof(rt__state, p.int_), RC_PARAM_INT, 1.0, 0.0},
+    {"double", offsetof(rt__state, p.double_), RC_PARAM_REAL, 1.0, 0.0}
+};
+
 int rt__set_param(rt__state *s, const char *name, double value)
 {
-    if (strcmp(name, "int") == 0) {
-        if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
-            return -1;
-        s->p.int_ = (int64_t)value;
-        return 0;
-    }
-    if (strcmp(name, "double") == 0) {
+    size_t i;
+    for (i = 0; i < 2u; i++) {
+        const rc_param *d = &rc_params[i];
+        void *field = (char *)s + d->at;
+        if (strcmp(name, d->name) != 0)
+            continue;
+        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+            return -1; /* outside the declared range */
+        if (d->type == RC_PARAM_INT) {
+            if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
+                return -1;
+            *(int64_t *)field = (int64_t)value;
+            return 0;
+        }
         if (isnan(value))
             return -1;
-        s->p.double_ = value;
+        *(double *)field = value;
         return 0;
     }
-    (void)s;
-    (void)value;
     return -1;
 }
 
@@ -435,7 +476,7 @@ rt__status rt__step(rt__state *s, const rt__inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 18 "spec.react"
     s->v.char_ = (s->r.in_ * s->p.double_);
-#line 439 "rt_.c"
+#line 480 "rt_.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -457,17 +498,15 @@ rt__status rt__step(rt__state *s, const rt__inputs *in,
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    if (!isfinite(s->e.out_)) {
-        s->e.out_ = before.out_;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
-    }
-    if (!isfinite(s->e.rt_main.if__)) {
-        s->e.rt_main.if__ = before.rt_main.if__;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_1);
-    }
-    if (!isfinite(s->e.rt_main.while_)) {
-        s->e.rt_main.while_ = before.rt_main.while_;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_2);
+    {
+        size_t i;
+        for (i = 0; i < 3u; i++) {
+            double *now = rc_output(&s->e, i);
+            if (!isfinite(*now)) {
+                *now = *rc_output(&before, i);
+                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
+            }
+        }
     }
     if (s->fault)
         rc_halt(s, RT__FAULT, 0);

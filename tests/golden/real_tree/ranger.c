@@ -3,6 +3,7 @@
 #include "ranger.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #define RC_DT 0.005 /* the control period dt, s */
@@ -46,6 +47,18 @@ enum { /* reactions */
     RC_R3_back = 3 /* back of task drive */
 };
 
+/* Where each effector component is in ranger_outputs, in declaration order: the
+ * step checks them in one loop, and RC_FAULT_EFFECTOR_0 + i is the fault of the ith. */
+static const size_t rc_output_at[2] = {
+    offsetof(ranger_outputs, wheel.left),
+    offsetof(ranger_outputs, wheel.right)
+};
+
+static double *rc_output(ranger_outputs *e, size_t i)
+{
+    return (double *)(void *)((char *)e + rc_output_at[i]);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
@@ -70,7 +83,7 @@ static bool rc_r0_cruise(ranger_state *s, ranger_position *pos)
         s->e.wheel.left += s->p.k * RC_DT;
 #line 14 "spec.react"
         s->e.wheel.right += s->p.k * RC_DT;
-#line 74 "ranger.c"
+#line 87 "ranger.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -101,7 +114,7 @@ static bool rc_r1_slow(ranger_state *s, ranger_position *pos)
         s->e.wheel.left += (s->p.k * RC_DT) / 2.0;
 #line 15 "spec.react"
         s->e.wheel.right += (s->p.k * RC_DT) / 2.0;
-#line 105 "ranger.c"
+#line 118 "ranger.c"
         pos->item = 1;
         break;
     }
@@ -128,7 +141,7 @@ static bool rc_r2_turn(ranger_state *s, ranger_position *pos)
         const int64_t count = 3;
 #line 16 "spec.react"
         s->e.wheel.left -= s->p.k * RC_DT;
-#line 132 "ranger.c"
+#line 145 "ranger.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -159,7 +172,7 @@ static bool rc_r3_back(ranger_state *s, ranger_position *pos)
         s->e.wheel.left -= (2.0 * s->p.k) * RC_DT;
 #line 17 "spec.react"
         s->e.wheel.right -= (2.0 * s->p.k) * RC_DT;
-#line 163 "ranger.c"
+#line 176 "ranger.c"
         pos->item = 1;
         break;
     }
@@ -356,16 +369,37 @@ void ranger_reset(ranger_state *s, const ranger_outputs *initial)
     rc_enter(s, 0);
 }
 
+/* The params set_param may change: the name, where the value is in the state, its type,
+ * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * pointers, so that the table holds no address to relocate and stays read-only data. */
+typedef struct {
+    char name[2];
+    size_t at;
+    uint8_t type;
+    double lo, hi;
+} rc_param;
+
+enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
+
+static const rc_param rc_params[1] = {
+    {"k", offsetof(ranger_state, p.k), RC_PARAM_REAL, 1.0, 0.0}
+};
+
 int ranger_set_param(ranger_state *s, const char *name, double value)
 {
-    if (strcmp(name, "k") == 0) {
+    size_t i;
+    for (i = 0; i < 1u; i++) {
+        const rc_param *d = &rc_params[i];
+        void *field = (char *)s + d->at;
+        if (strcmp(name, d->name) != 0)
+            continue;
+        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+            return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
-        s->p.k = value;
+        *(double *)field = value;
         return 0;
     }
-    (void)s;
-    (void)value;
     return -1;
 }
 
@@ -390,7 +424,7 @@ ranger_status ranger_step(ranger_state *s, const ranger_inputs *in,
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 394 "ranger.c"
+#line 428 "ranger.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -409,13 +443,15 @@ ranger_status ranger_step(ranger_state *s, const ranger_inputs *in,
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    if (!isfinite(s->e.wheel.left)) {
-        s->e.wheel.left = before.wheel.left;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
-    }
-    if (!isfinite(s->e.wheel.right)) {
-        s->e.wheel.right = before.wheel.right;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_1);
+    {
+        size_t i;
+        for (i = 0; i < 2u; i++) {
+            double *now = rc_output(&s->e, i);
+            if (!isfinite(*now)) {
+                *now = *rc_output(&before, i);
+                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
+            }
+        }
     }
     if (s->fault)
         rc_halt(s, RANGER_FAULT, 0);

@@ -3,6 +3,7 @@
 #include "ramp.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #define RC_DT 0.001 /* the control period dt, s */
@@ -35,6 +36,18 @@ enum { /* tasks */
 enum { /* reactions */
     RC_R0_go = 0 /* go of task climb */
 };
+
+/* Where each effector component is in ramp_outputs, in declaration order: the
+ * step checks them in one loop, and RC_FAULT_EFFECTOR_0 + i is the fault of the ith. */
+static const size_t rc_output_at[2] = {
+    offsetof(ramp_outputs, out_.pos),
+    offsetof(ramp_outputs, out_.vel)
+};
+
+static double *rc_output(ramp_outputs *e, size_t i)
+{
+    return (double *)(void *)((char *)e + rc_output_at[i]);
+}
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
@@ -73,7 +86,7 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
         s->e.out_.pos = s->p.gain * (double)rc_l_i;
 #line 11 "spec.react"
         s->m.done = rc_iadd(s, s->m.done, 1);
-#line 77 "ramp.c"
+#line 90 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -85,7 +98,7 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
         const int64_t rc_l_j = (int64_t)pos->k + 1; /* j */
 #line 12 "spec.react"
         s->e.out_.vel = s->e.out_.vel + ((double)rc_l_j * s->p.gain);
-#line 89 "ramp.c"
+#line 102 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 2;
             pos->k = 0;
@@ -100,7 +113,7 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
         }
 #line 13 "spec.react"
         s->e.out_.pos -= s->p.gain;
-#line 104 "ramp.c"
+#line 117 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 3;
             pos->k = 0;
@@ -210,22 +223,44 @@ void ramp_reset(ramp_state *s, const ramp_outputs *initial)
     rc_enter(s, 0);
 }
 
+/* The params set_param may change: the name, where the value is in the state, its type,
+ * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * pointers, so that the table holds no address to relocate and stays read-only data. */
+typedef struct {
+    char name[5];
+    size_t at;
+    uint8_t type;
+    double lo, hi;
+} rc_param;
+
+enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
+
+static const rc_param rc_params[2] = {
+    {"n", offsetof(ramp_state, p.n), RC_PARAM_INT, 1.0, 0.0},
+    {"gain", offsetof(ramp_state, p.gain), RC_PARAM_REAL, 1.0, 0.0}
+};
+
 int ramp_set_param(ramp_state *s, const char *name, double value)
 {
-    if (strcmp(name, "n") == 0) {
-        if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
-            return -1;
-        s->p.n = (int64_t)value;
-        return 0;
-    }
-    if (strcmp(name, "gain") == 0) {
+    size_t i;
+    for (i = 0; i < 2u; i++) {
+        const rc_param *d = &rc_params[i];
+        void *field = (char *)s + d->at;
+        if (strcmp(name, d->name) != 0)
+            continue;
+        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+            return -1; /* outside the declared range */
+        if (d->type == RC_PARAM_INT) {
+            if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
+                return -1;
+            *(int64_t *)field = (int64_t)value;
+            return 0;
+        }
         if (isnan(value))
             return -1;
-        s->p.gain = value;
+        *(double *)field = value;
         return 0;
     }
-    (void)s;
-    (void)value;
     return -1;
 }
 
@@ -250,7 +285,7 @@ ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 254 "ramp.c"
+#line 289 "ramp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -269,13 +304,15 @@ ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    if (!isfinite(s->e.out_.pos)) {
-        s->e.out_.pos = before.out_.pos;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
-    }
-    if (!isfinite(s->e.out_.vel)) {
-        s->e.out_.vel = before.out_.vel;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_1);
+    {
+        size_t i;
+        for (i = 0; i < 2u; i++) {
+            double *now = rc_output(&s->e, i);
+            if (!isfinite(*now)) {
+                *now = *rc_output(&before, i);
+                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
+            }
+        }
     }
     if (s->fault)
         rc_halt(s, RAMP_FAULT, 0);

@@ -3,6 +3,7 @@
 #include "shuttle.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #define RC_DT 0.002 /* the control period dt, s */
@@ -50,15 +51,31 @@ enum { /* reactions */
     RC_R3_tally = 3 /* tally of task count */
 };
 
+/* Where each effector component is in shuttle_outputs, in declaration order: the
+ * step checks them in one loop, and RC_FAULT_EFFECTOR_0 + i is the fault of the ith. */
+static const size_t rc_output_at[1] = {
+    offsetof(shuttle_outputs, cart)
+};
+
+static double *rc_output(shuttle_outputs *e, size_t i)
+{
+    return (double *)(void *)((char *)e + rc_output_at[i]);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
+/* 1.0 reads true, 0.0 and -0.0 read false, anything else is a fault reading. The test is
+ * on the bits, the same as x == 1.0 and x != 0.0 but with no floating-point compare, which
+ * a target without a double-precision FPU would make a library call. */
 static inline bool rc_read_bool(shuttle_state *s, int receptor, double x)
 {
-    if (x == 1.0)
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    if (bits == UINT64_C(0x3ff0000000000000))
         return true;
-    if (x != 0.0)
+    if ((bits << 1) != 0u)
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
@@ -73,7 +90,7 @@ static bool rc_r0_forward(shuttle_state *s, shuttle_position *pos)
     case 0: { /* repeat */
 #line 10 "spec.react"
         s->e.cart += RC_K_speed * RC_DT;
-#line 77 "shuttle.c"
+#line 94 "shuttle.c"
         break;
     }
     default:
@@ -93,7 +110,7 @@ static bool rc_r1_pause(shuttle_state *s, shuttle_position *pos)
         const int64_t count = 50;
 #line 13 "spec.react"
         s->e.cart += (double)0;
-#line 97 "shuttle.c"
+#line 114 "shuttle.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -116,7 +133,7 @@ static bool rc_r2_backward(shuttle_state *s, shuttle_position *pos)
     case 0: { /* repeat */
 #line 16 "spec.react"
         s->e.cart -= RC_K_speed * RC_DT;
-#line 120 "shuttle.c"
+#line 137 "shuttle.c"
         break;
     }
     default:
@@ -135,7 +152,7 @@ static bool rc_r3_tally(shuttle_state *s, shuttle_position *pos)
     case 0: { /* step */
 #line 19 "spec.react"
         s->m.trips += (double)1;
-#line 139 "shuttle.c"
+#line 156 "shuttle.c"
         pos->item = 1;
         break;
     }
@@ -314,10 +331,10 @@ void shuttle_reset(shuttle_state *s, const shuttle_outputs *initial)
 
 int shuttle_set_param(shuttle_state *s, const char *name, double value)
 {
-    (void)name;
     (void)s;
+    (void)name;
     (void)value;
-    return -1;
+    return -1; /* the spec declares no param */
 }
 
 shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
@@ -342,14 +359,14 @@ shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 346 "shuttle.c"
+#line 363 "shuttle.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_OUT__0:
 #line 9 "spec.react"
         if (s->r.at_end) {
-#line 353 "shuttle.c"
+#line 370 "shuttle.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -357,7 +374,7 @@ shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
     case RC_TASK_BACK_2:
 #line 15 "spec.react"
         if (s->r.at_home) {
-#line 361 "shuttle.c"
+#line 378 "shuttle.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -386,9 +403,15 @@ shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    if (!isfinite(s->e.cart)) {
-        s->e.cart = before.cart;
-        rc_runtime_fault(s, RC_FAULT_EFFECTOR_0);
+    {
+        size_t i;
+        for (i = 0; i < 1u; i++) {
+            double *now = rc_output(&s->e, i);
+            if (!isfinite(*now)) {
+                *now = *rc_output(&before, i);
+                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
+            }
+        }
     }
     if (s->fault)
         rc_halt(s, SHUTTLE_FAULT, 0);
