@@ -362,4 +362,20 @@ def parse(source: Source, diags: Diagnostics) -> A.Spec | None:
     """Parse a spec; on syntax errors, add them to diags and return None. After an error
     the parse goes on past the broken declaration (syntax_errors.recover), so that each
     broken declaration is reported once."""
-    return syntax_errors.recover(source.text, diags, parse_once)
+    return parse_with_rest(source, diags)[0]
+
+
+def parse_with_rest(source: Source, diags: Diagnostics) -> tuple[A.Spec | None, A.Spec | None]:
+    """Like parse, and also the rest: on syntax errors, the spec that parsed once the broken
+    declarations were blanked out (what an editor can still name and point into), else
+    the spec itself. The rest is None when nothing parsed at all."""
+    parsed: list[A.Spec] = []
+
+    def once(text: str, d: Diagnostics) -> A.Spec | None:
+        spec = parse_once(text, d)
+        if spec is not None:
+            parsed.append(spec)
+        return spec
+
+    spec = syntax_errors.recover(source.text, diags, once)
+    return spec, spec if spec is not None else (parsed[-1] if parsed else None)

@@ -11,11 +11,18 @@ from .reactions import check_reactions
 from .types import check_types
 
 
-def check(spec: A.Spec, diags: Diagnostics) -> Model | None:
-    """Run the passes in order, stopping after the first one that found errors."""
+def run_passes(spec: A.Spec, diags: Diagnostics) -> Model:
+    """Run the passes in order, stopping after the first one that found errors. The model
+    holds what the passes that ran learnt, errors or not (an editor shows it)."""
     model = Model(spec)
     for phase in (check_names, check_types, check_reactions, check_partitions):
         phase(model, diags)
         if diags.has_errors:
-            return None
+            break
     return model
+
+
+def check(spec: A.Spec, diags: Diagnostics) -> Model | None:
+    """The checked model, or None when the spec has errors."""
+    model = run_passes(spec, diags)
+    return None if diags.has_errors else model
