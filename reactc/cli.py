@@ -329,6 +329,17 @@ def _list_keys(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_lsp(args: argparse.Namespace) -> int:
+    """The language server on stdin and stdout (reactc/lsp/, the `lsp` extra)."""
+    try:
+        from .lsp.server import run
+    except ImportError as e:
+        if (e.name or "").split(".")[0] not in ("pygls", "lsprotocol"):
+            raise
+        raise UsageError("the language server needs pygls: pip install 'reactc[lsp]'") from None
+    return run()
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="reactc", description="Compile reaction specs to C controllers.")
     p.add_argument("--version", action="version", version=f"reactc {__version__}")
@@ -436,6 +447,12 @@ def _parser() -> argparse.ArgumentParser:
     i.add_argument("--trace", metavar="F")
     i.add_argument("--set", action="append", metavar="NAME=VALUE")
     i.set_defaults(func=cmd_interp)
+
+    s = sub.add_parser("lsp", help="the language server, on stdin and stdout (docs/lsp.md)",
+                       description="Serve the Language Server Protocol on stdin and stdout: the checker's "
+                       "diagnostics as you type, hover, go to definition, completion and formatting. "
+                       "Needs the lsp extra: pip install 'reactc[lsp]'.")
+    s.set_defaults(func=cmd_lsp)
 
     # The embedded targets: build --target, run --target, size (reactc/cli_embedded.py).
     from .cli_embedded import add_commands
