@@ -9,6 +9,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from functools import cache
+from typing import Iterable
 
 from .. import ast as A
 from ..checks import run_passes
@@ -330,8 +331,8 @@ def describe(an: Analysis, e: Entity) -> str:
         if (t := _then(an, n.then)) is not None:
             facts.append(t)
     elif isinstance(n, A.StepItem):
-        facts.append(f"counts the periods of `{an.text_of(n.count.span) if n.count else ''}` steps "
-                     f"in reaction `{e.owner}`, from 0")
+        count = " ".join(an.text_of(n.count.span).split()) if n.count is not None else "?"
+        facts.append(f"numbers the steps of `steps {count} as {e.name}` in reaction `{e.owner}`: 1 to {count}")
     elif isinstance(n, A.Spec) and n.periods:
         facts.append(f"period: `{an.text_of(n.periods[0].span)}`")
     elif e.kind == "built-in function":
@@ -377,12 +378,13 @@ class Completion:
 _AFTER_DOT = re.compile(r"([A-Za-z_]\w*)\s*\.\s*\w*$")
 
 
-def completions(an: Analysis, line_before: str, extra: list[Entity] = ()) -> list[Completion]:  # type: ignore[assignment]
+def completions(an: Analysis, line_before: str, extra: Iterable[Entity] = ()) -> list[Completion]:
     """What may be typed at a cursor with line_before left of it: after `robot.`, the
     effector's components; elsewhere the keywords, the names the document declares (with
     those of extra, say the last version that parsed, when not declared again) and the
     built-ins."""
     entities = list(an.entities)
+    mine = set(entities)
     seen = {(e.kind, e.name) for e in entities}
     entities += [e for e in extra if (e.kind, e.name) not in seen]
     m = _AFTER_DOT.search(line_before)
@@ -394,7 +396,7 @@ def completions(an: Analysis, line_before: str, extra: list[Entity] = ()) -> lis
         if e.kind == "component":
             out.append(Completion(f"{e.owner}.{e.name}", e.kind, f"component of {e.owner}"))
         elif e.kind != "controller":
-            ty = type_of(an, e) if e in an.entities else None
+            ty = type_of(an, e) if e in mine else None  # an extra one's node is of another text
             where = f" of {e.owner}" if e.owner and e.kind in ("reaction", "subspace", "step variable") else ""
             out.append(Completion(e.name, e.kind, e.kind + where + (f" : {ty}" if ty else "")))
     for n in sorted(BUILTIN_VALUES):

@@ -145,7 +145,7 @@ def test_hover_of_other_kinds() -> None:
         "close =": ["**virtual** `close` : `bool`", "definition: `dist < near`"],
         "robot {": ["**effector** `robot` : `real`", "components: `robot.x`, `robot.y`"],
         "x +=": ["**component** `robot.x` : `real`", "a component of the effector `robot`"],
-        "i }": ["**step variable** `i` : `int`", "`10` steps in reaction `go`"],
+        "i }": ["**step variable** `i` : `int`", "the steps of `steps 10 as i` in reaction `go`: 1 to 10"],
         "approach until": ["**task** `approach`", "until `seen >= 3`", "subspaces: `far_off`, `near_by`",
                            "reactions: `go` (main), `slow`"],
         "go {": ["**reaction** `go`", "the main reaction of task `approach`", "then task `hold`"],
