@@ -540,15 +540,11 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
 }
 {% endif %}
 
-{{ c.prefix }}_status {{ c.prefix }}_step({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in,
-    {{ c.prefix }}_outputs *out)
+/* One control period, steps 1 to 8, of a controller that is running. */
+static void rc_period({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in)
 {
     bool fault;
     {{ c.prefix }}_outputs before;
-    if (s->status != {{ c.upper }}_RUNNING) {
-        *out = s->e;
-        return ({{ c.prefix }}_status)s->status;
-    }
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -629,7 +625,14 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
 {% endfor %}
     if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
         s->cycle++;
-    *out = s->e;
+}
+
+{{ c.prefix }}_status {{ c.prefix }}_step({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in,
+    {{ c.prefix }}_outputs *out)
+{
+    if (s->status == {{ c.upper }}_RUNNING)
+        rc_period(s, in);
+    *out = s->e; /* a halted controller keeps its last outputs */
     return ({{ c.prefix }}_status)s->status;
 }
 

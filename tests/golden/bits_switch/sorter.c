@@ -422,15 +422,11 @@ int sorter_set_param(sorter_state *s, const char *name, double value)
     return -1;
 }
 
-sorter_status sorter_step(sorter_state *s, const sorter_inputs *in,
-    sorter_outputs *out)
+/* One control period, steps 1 to 8, of a controller that is running. */
+static void rc_period(sorter_state *s, const sorter_inputs *in)
 {
     bool fault;
     sorter_outputs before;
-    if (s->status != SORTER_RUNNING) {
-        *out = s->e;
-        return (sorter_status)s->status;
-    }
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -447,7 +443,7 @@ sorter_status sorter_step(sorter_state *s, const sorter_inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.v = (((int64_t)s->r.a << 2) | ((int64_t)s->r.b << 1) | (int64_t)s->r.c);
-#line 451 "sorter.c"
+#line 447 "sorter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -480,7 +476,14 @@ sorter_status sorter_step(sorter_state *s, const sorter_inputs *in,
         rc_halt(s, SORTER_FAULT, 0);
     if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
         s->cycle++;
-    *out = s->e;
+}
+
+sorter_status sorter_step(sorter_state *s, const sorter_inputs *in,
+    sorter_outputs *out)
+{
+    if (s->status == SORTER_RUNNING)
+        rc_period(s, in);
+    *out = s->e; /* a halted controller keeps its last outputs */
     return (sorter_status)s->status;
 }
 

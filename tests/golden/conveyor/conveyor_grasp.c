@@ -588,15 +588,11 @@ int conveyor_grasp_set_param(conveyor_grasp_state *s, const char *name, double v
     return -1;
 }
 
-conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyor_grasp_inputs *in,
-    conveyor_grasp_outputs *out)
+/* One control period, steps 1 to 8, of a controller that is running. */
+static void rc_period(conveyor_grasp_state *s, const conveyor_grasp_inputs *in)
 {
     bool fault;
     conveyor_grasp_outputs before;
-    if (s->status != CONVEYOR_GRASP_RUNNING) {
-        *out = s->e;
-        return (conveyor_grasp_status)s->status;
-    }
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -644,14 +640,14 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
     s->v.x_t = ((s->p.x_G1 + (s->p.w * (rc_now(s) - s->m.t_p1))) - (s->m.d / 2.0));
 #line 49 "spec.react"
     s->v.v = (((int64_t)s->r.G3 << 1) | (int64_t)s->r.G4);
-#line 648 "conveyor_grasp.c"
+#line 644 "conveyor_grasp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_MEASURE_0:
 #line 52 "spec.react"
         if (s->m.t_k2 >= 0.0) {
-#line 655 "conveyor_grasp.c"
+#line 651 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -659,7 +655,7 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
     case RC_TASK_APPROACH_1:
 #line 61 "spec.react"
         if (((fabs((s->e.robot.x + (s->p.w * RC_DT)) - s->v.x_t) < RC_K_tol) && (fabs(s->e.robot.y - (s->m.y - (s->m.d / 2.0))) < RC_K_tol)) && (fabs(s->e.robot.z - s->p.h_g) < RC_K_tol)) {
-#line 663 "conveyor_grasp.c"
+#line 659 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -701,7 +697,14 @@ conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyo
     s->prev.G2 = s->r.G2;
     if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
         s->cycle++;
-    *out = s->e;
+}
+
+conveyor_grasp_status conveyor_grasp_step(conveyor_grasp_state *s, const conveyor_grasp_inputs *in,
+    conveyor_grasp_outputs *out)
+{
+    if (s->status == CONVEYOR_GRASP_RUNNING)
+        rc_period(s, in);
+    *out = s->e; /* a halted controller keeps its last outputs */
     return (conveyor_grasp_status)s->status;
 }
 

@@ -359,15 +359,11 @@ int press_set_param(press_state *s, const char *name, double value)
     return -1;
 }
 
-press_status press_step(press_state *s, const press_inputs *in,
-    press_outputs *out)
+/* One control period, steps 1 to 8, of a controller that is running. */
+static void rc_period(press_state *s, const press_inputs *in)
 {
     bool fault;
     press_outputs before;
-    if (s->status != PRESS_RUNNING) {
-        *out = s->e;
-        return (press_status)s->status;
-    }
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -402,7 +398,7 @@ press_status press_step(press_state *s, const press_inputs *in,
 #line 14 "spec.react"
         s->m.width = (double)0;
     }
-#line 406 "press.c"
+#line 402 "press.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -437,7 +433,14 @@ press_status press_step(press_state *s, const press_inputs *in,
     s->prev.guard_open = s->r.guard_open;
     if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
         s->cycle++;
-    *out = s->e;
+}
+
+press_status press_step(press_state *s, const press_inputs *in,
+    press_outputs *out)
+{
+    if (s->status == PRESS_RUNNING)
+        rc_period(s, in);
+    *out = s->e; /* a halted controller keeps its last outputs */
     return (press_status)s->status;
 }
 

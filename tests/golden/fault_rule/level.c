@@ -373,15 +373,11 @@ int level_set_param(level_state *s, const char *name, double value)
     return -1;
 }
 
-level_status level_step(level_state *s, const level_inputs *in,
-    level_outputs *out)
+/* One control period, steps 1 to 8, of a controller that is running. */
+static void rc_period(level_state *s, const level_inputs *in)
 {
     bool fault;
     level_outputs before;
-    if (s->status != LEVEL_RUNNING) {
-        *out = s->e;
-        return (level_status)s->status;
-    }
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -395,7 +391,7 @@ level_status level_step(level_state *s, const level_inputs *in,
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 399 "level.c"
+#line 395 "level.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -428,7 +424,14 @@ level_status level_step(level_state *s, const level_inputs *in,
         rc_halt(s, LEVEL_FAULT, 0);
     if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
         s->cycle++;
-    *out = s->e;
+}
+
+level_status level_step(level_state *s, const level_inputs *in,
+    level_outputs *out)
+{
+    if (s->status == LEVEL_RUNNING)
+        rc_period(s, in);
+    *out = s->e; /* a halted controller keeps its last outputs */
     return (level_status)s->status;
 }
 

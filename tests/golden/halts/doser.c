@@ -336,15 +336,11 @@ int doser_set_param(doser_state *s, const char *name, double value)
     return -1;
 }
 
-doser_status doser_step(doser_state *s, const doser_inputs *in,
-    doser_outputs *out)
+/* One control period, steps 1 to 8, of a controller that is running. */
+static void rc_period(doser_state *s, const doser_inputs *in)
 {
     bool fault;
     doser_outputs before;
-    if (s->status != DOSER_RUNNING) {
-        *out = s->e;
-        return (doser_status)s->status;
-    }
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -360,7 +356,7 @@ doser_status doser_step(doser_state *s, const doser_inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 8 "spec.react"
     s->v.state = (((int64_t)s->r.empty << 1) | (int64_t)s->r.bubble);
-#line 364 "doser.c"
+#line 360 "doser.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -393,7 +389,14 @@ doser_status doser_step(doser_state *s, const doser_inputs *in,
         rc_halt(s, DOSER_FAULT, 0);
     if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
         s->cycle++;
-    *out = s->e;
+}
+
+doser_status doser_step(doser_state *s, const doser_inputs *in,
+    doser_outputs *out)
+{
+    if (s->status == DOSER_RUNNING)
+        rc_period(s, in);
+    *out = s->e; /* a halted controller keeps its last outputs */
     return (doser_status)s->status;
 }
 

@@ -358,15 +358,11 @@ int counter_set_param(counter_state *s, const char *name, double value)
     return -1;
 }
 
-counter_status counter_step(counter_state *s, const counter_inputs *in,
-    counter_outputs *out)
+/* One control period, steps 1 to 8, of a controller that is running. */
+static void rc_period(counter_state *s, const counter_inputs *in)
 {
     bool fault;
     counter_outputs before;
-    if (s->status != COUNTER_RUNNING) {
-        *out = s->e;
-        return (counter_status)s->status;
-    }
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -382,7 +378,7 @@ counter_status counter_step(counter_state *s, const counter_inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.per = (s->r.count / 8);
-#line 386 "counter.c"
+#line 382 "counter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -415,7 +411,14 @@ counter_status counter_step(counter_state *s, const counter_inputs *in,
         rc_halt(s, COUNTER_FAULT, 0);
     if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
         s->cycle++;
-    *out = s->e;
+}
+
+counter_status counter_step(counter_state *s, const counter_inputs *in,
+    counter_outputs *out)
+{
+    if (s->status == COUNTER_RUNNING)
+        rc_period(s, in);
+    *out = s->e; /* a halted controller keeps its last outputs */
     return (counter_status)s->status;
 }
 

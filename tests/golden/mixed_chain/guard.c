@@ -378,15 +378,11 @@ int guard_set_param(guard_state *s, const char *name, double value)
     return -1;
 }
 
-guard_status guard_step(guard_state *s, const guard_inputs *in,
-    guard_outputs *out)
+/* One control period, steps 1 to 8, of a controller that is running. */
+static void rc_period(guard_state *s, const guard_inputs *in)
 {
     bool fault;
     guard_outputs before;
-    if (s->status != GUARD_RUNNING) {
-        *out = s->e;
-        return (guard_status)s->status;
-    }
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -402,14 +398,14 @@ guard_status guard_step(guard_state *s, const guard_inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 9 "spec.react"
     s->v.warm = (s->r.temp > (double)s->p.limit);
-#line 406 "guard.c"
+#line 402 "guard.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_HOLD_0:
 #line 10 "spec.react"
         if (s->r.temp < (double)(-40)) {
-#line 413 "guard.c"
+#line 409 "guard.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -443,7 +439,14 @@ guard_status guard_step(guard_state *s, const guard_inputs *in,
         rc_halt(s, GUARD_FAULT, 0);
     if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
         s->cycle++;
-    *out = s->e;
+}
+
+guard_status guard_step(guard_state *s, const guard_inputs *in,
+    guard_outputs *out)
+{
+    if (s->status == GUARD_RUNNING)
+        rc_period(s, in);
+    *out = s->e; /* a halted controller keeps its last outputs */
     return (guard_status)s->status;
 }
 

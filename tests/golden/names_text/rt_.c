@@ -452,15 +452,11 @@ int rt__set_param(rt__state *s, const char *name, double value)
     return -1;
 }
 
-rt__status rt__step(rt__state *s, const rt__inputs *in,
-    rt__outputs *out)
+/* One control period, steps 1 to 8, of a controller that is running. */
+static void rc_period(rt__state *s, const rt__inputs *in)
 {
     bool fault;
     rt__outputs before;
-    if (s->status != RT__RUNNING) {
-        *out = s->e;
-        return (rt__status)s->status;
-    }
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -476,7 +472,7 @@ rt__status rt__step(rt__state *s, const rt__inputs *in,
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 18 "spec.react"
     s->v.char_ = (s->r.in_ * s->p.double_);
-#line 480 "rt_.c"
+#line 476 "rt_.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -512,7 +508,14 @@ rt__status rt__step(rt__state *s, const rt__inputs *in,
         rc_halt(s, RT__FAULT, 0);
     if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
         s->cycle++;
-    *out = s->e;
+}
+
+rt__status rt__step(rt__state *s, const rt__inputs *in,
+    rt__outputs *out)
+{
+    if (s->status == RT__RUNNING)
+        rc_period(s, in);
+    *out = s->e; /* a halted controller keeps its last outputs */
     return (rt__status)s->status;
 }
 

@@ -403,15 +403,11 @@ int ranger_set_param(ranger_state *s, const char *name, double value)
     return -1;
 }
 
-ranger_status ranger_step(ranger_state *s, const ranger_inputs *in,
-    ranger_outputs *out)
+/* One control period, steps 1 to 8, of a controller that is running. */
+static void rc_period(ranger_state *s, const ranger_inputs *in)
 {
     bool fault;
     ranger_outputs before;
-    if (s->status != RANGER_RUNNING) {
-        *out = s->e;
-        return (ranger_status)s->status;
-    }
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -424,7 +420,7 @@ ranger_status ranger_step(ranger_state *s, const ranger_inputs *in,
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 428 "ranger.c"
+#line 424 "ranger.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -457,7 +453,14 @@ ranger_status ranger_step(ranger_state *s, const ranger_inputs *in,
         rc_halt(s, RANGER_FAULT, 0);
     if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
         s->cycle++;
-    *out = s->e;
+}
+
+ranger_status ranger_step(ranger_state *s, const ranger_inputs *in,
+    ranger_outputs *out)
+{
+    if (s->status == RANGER_RUNNING)
+        rc_period(s, in);
+    *out = s->e; /* a halted controller keeps its last outputs */
     return (ranger_status)s->status;
 }
 

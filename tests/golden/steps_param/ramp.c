@@ -264,15 +264,11 @@ int ramp_set_param(ramp_state *s, const char *name, double value)
     return -1;
 }
 
-ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
-    ramp_outputs *out)
+/* One control period, steps 1 to 8, of a controller that is running. */
+static void rc_period(ramp_state *s, const ramp_inputs *in)
 {
     bool fault;
     ramp_outputs before;
-    if (s->status != RAMP_RUNNING) {
-        *out = s->e;
-        return (ramp_status)s->status;
-    }
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -285,7 +281,7 @@ ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 289 "ramp.c"
+#line 285 "ramp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -318,7 +314,14 @@ ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
         rc_halt(s, RAMP_FAULT, 0);
     if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
         s->cycle++;
-    *out = s->e;
+}
+
+ramp_status ramp_step(ramp_state *s, const ramp_inputs *in,
+    ramp_outputs *out)
+{
+    if (s->status == RAMP_RUNNING)
+        rc_period(s, in);
+    *out = s->e; /* a halted controller keeps its last outputs */
     return (ramp_status)s->status;
 }
 

@@ -337,15 +337,11 @@ int shuttle_set_param(shuttle_state *s, const char *name, double value)
     return -1; /* the spec declares no param */
 }
 
-shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
-    shuttle_outputs *out)
+/* One control period, steps 1 to 8, of a controller that is running. */
+static void rc_period(shuttle_state *s, const shuttle_inputs *in)
 {
     bool fault;
     shuttle_outputs before;
-    if (s->status != SHUTTLE_RUNNING) {
-        *out = s->e;
-        return (shuttle_status)s->status;
-    }
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -359,14 +355,14 @@ shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 363 "shuttle.c"
+#line 359 "shuttle.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_OUT__0:
 #line 9 "spec.react"
         if (s->r.at_end) {
-#line 370 "shuttle.c"
+#line 366 "shuttle.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -374,7 +370,7 @@ shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
     case RC_TASK_BACK_2:
 #line 15 "spec.react"
         if (s->r.at_home) {
-#line 378 "shuttle.c"
+#line 374 "shuttle.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -417,7 +413,14 @@ shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
         rc_halt(s, SHUTTLE_FAULT, 0);
     if (s->cycle < INT64_MAX) /* saturates: after 2^63 - 1 periods, time stays put */
         s->cycle++;
-    *out = s->e;
+}
+
+shuttle_status shuttle_step(shuttle_state *s, const shuttle_inputs *in,
+    shuttle_outputs *out)
+{
+    if (s->status == SHUTTLE_RUNNING)
+        rc_period(s, in);
+    *out = s->e; /* a halted controller keeps its last outputs */
     return (shuttle_status)s->status;
 }
 
