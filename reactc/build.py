@@ -16,7 +16,7 @@ from typing import Iterator
 
 from . import __version__
 from .driver import FrontEnd, UsageError
-from .emit import render, write_atomically
+from .emit import vendor_trees, render, write_atomically
 from .lower import lower
 from .resources import cache_root, eigen_include, mujoco_paths, runtime_dir, templates_dir
 
@@ -41,18 +41,21 @@ def locked(path: Path) -> Iterator[None]:
             fcntl.flock(f, fcntl.LOCK_UN)
 
 
-def render_files(fe: FrontEnd, line_directives: bool = True) -> dict[str, str]:
+def render_files(fe: FrontEnd, line_directives: bool = True, standalone: bool = False) -> dict[str, str]:
     """The controller's files as text, from a checked front end."""
     assert fe.model is not None, "render_files needs a spec without errors"
     try:
-        return render(lower(fe.model, fe.path, fe.source.text, line_directives), str(runtime_build_dir()))
+        return render(lower(fe.model, fe.path, fe.source.text, line_directives), str(runtime_build_dir()),
+                      standalone)
     except ValueError as e:  # a path that cannot be written into a Makefile
         raise UsageError(str(e)) from None
 
 
-def compile_to(fe: FrontEnd, out_dir: Path, line_directives: bool = True) -> None:
+def compile_to(fe: FrontEnd, out_dir: Path, line_directives: bool = True, standalone: bool = False) -> None:
+    """Write the controller's files into out_dir; standalone: with a copy of the runtime."""
     try:
-        write_atomically(render_files(fe, line_directives), out_dir)
+        write_atomically(render_files(fe, line_directives, standalone), out_dir,
+                         vendor_trees() if standalone else None)
     except OSError as e:
         raise UsageError(str(e)) from None
 

@@ -52,7 +52,7 @@ def _compiled(args: argparse.Namespace) -> FrontEnd:
 
     fe = _checked(args.spec)
     if fe.model is not None:
-        compile_to(fe, Path(args.output), not args.no_line)
+        compile_to(fe, Path(args.output), not args.no_line, args.standalone)
     return fe
 
 
@@ -354,12 +354,16 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("spec", metavar="SPEC")
     c.add_argument("-o", "--output", required=True, metavar="DIR")
     c.add_argument("--no-line", action="store_true", help="emit no #line directives")
+    c.add_argument("--standalone", action="store_true",
+                     help="copy the runtime (and Eigen's headers) into DIR, so that it builds wherever it is moved")
     c.set_defaults(func=cmd_compile)
 
     b = sub.add_parser("build", help="compile, then make: the binary is DIR/<name>")
     b.add_argument("spec", metavar="SPEC")
     b.add_argument("-o", "--output", required=True, metavar="DIR")
     b.add_argument("--no-line", action="store_true", help="emit no #line directives")
+    b.add_argument("--standalone", action="store_true",
+                     help="copy the runtime (and Eigen's headers) into DIR, so that it builds wherever it is moved")
     b.add_argument("-q", "--quiet", action="store_true")
     b.set_defaults(func=cmd_build)
 

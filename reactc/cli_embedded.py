@@ -10,7 +10,6 @@ import tempfile
 from dataclasses import asdict
 from pathlib import Path
 
-from .cnames import prefix_of
 from .driver import EXIT_OK, EXIT_SPEC, UsageError
 
 # embedded.TARGETS' keys (not imported here: the parser is built on every reactc command)
@@ -62,6 +61,9 @@ def _front_end(path: str):
 def cmd_build_target(args: argparse.Namespace) -> int:
     from .embedded import build_target
 
+    if args.standalone:
+        raise UsageError(f"--standalone is for host builds: a {args.target} build is the controller's object "
+                         "and the harness image, which need no runtime to move with them")
     fe = _front_end(args.spec)
     if fe.model is None:
         return EXIT_SPEC

@@ -52,16 +52,20 @@ def output_columns(c: ir.Controller) -> list[Column]:
     return cols
 
 
-def render(c: ir.Controller, runtime_build: str | None = None) -> dict[str, str]:
-    """Every file of the controller, by file name, as text. Pure and reproducible."""
+def render(c: ir.Controller, runtime_build: str | None = None, standalone: bool = False) -> dict[str, str]:
+    """Every file of the controller, by file name, as text. Pure and reproducible.
+    standalone: the Makefile finds the runtime in a copy beside it (vendor_trees), so the
+    directory can be moved or shipped; otherwise it names this installation's runtime."""
     env = _env()
     rt = runtime_dir()
     mujoco = mujoco_paths()
-    ctx = dict(c=c, kinds=_KINDS, outputs=output_columns(c), runtime_dir=make_value(str(rt)),
+    ctx = dict(c=c, kinds=_KINDS, outputs=output_columns(c), standalone=standalone,
+               runtime_dir=make_value(str(rt)),
                runtime_build=make_value(runtime_build or str(rt / "build")),
+               runtime_build_default=(runtime_build is None or Path(runtime_build) == rt / "build"),
                eigen_inc=make_value(str(eigen_include() or "")),
-               mujoco_inc=make_value(str(mujoco[0]) if mujoco else ""),
-               mujoco_lib=make_value(str(mujoco[1]) if mujoco else ""))
+               mujoco_inc=make_value(str(mujoco[0]) if mujoco and not standalone else ""),
+               mujoco_lib=make_value(str(mujoco[1]) if mujoco and not standalone else ""))
     files = {}
     for template, name in (("controller.h", f"{c.prefix}.h"), ("controller.c", f"{c.prefix}.c"),
                            ("main.c", "main.c"), ("Makefile", "Makefile")):
@@ -70,8 +74,26 @@ def render(c: ir.Controller, runtime_build: str | None = None) -> dict[str, str]
     return files
 
 
-def write_atomically(files: dict[str, str], out_dir: Path) -> None:
-    """Write every file or none: all are staged in a sibling directory, then renamed in."""
+# What a standalone build directory carries of the runtime: its sources (not its builds)
+# and Eigen's headers, which the simulator needs.
+_RUNTIME_SKIP = shutil.ignore_patterns("build", "build-*", "__pycache__", "*.o", "*.a", "*.d")
+
+
+def vendor_trees() -> dict[str, tuple[Path, object]]:
+    """The directories a standalone controller copies in, by their name in it: the source
+    directory and the copytree ignore function."""
+    trees: dict[str, tuple[Path, object]] = {"runtime": (runtime_dir(), _RUNTIME_SKIP)}
+    eigen = eigen_include()
+    if eigen is not None:
+        trees["runtime-eigen3"] = (Path(eigen), shutil.ignore_patterns("unsupported"))
+    return trees
+
+
+def write_atomically(files: dict[str, str], out_dir: Path,
+                     trees: dict[str, tuple[Path, object]] | None = None) -> None:
+    """Write every file or none: all are staged in a sibling directory, then renamed in.
+    trees: directories copied in whole (by name in out_dir: source, ignore), each replacing
+    any older copy in one rename. Copies get fresh mtimes, so make rebuilds from them."""
     out_dir = Path(out_dir)
     parent = out_dir.resolve().parent
     try:
@@ -82,7 +104,14 @@ def write_atomically(files: dict[str, str], out_dir: Path) -> None:
     try:
         for name, text in files.items():
             (stage / name).write_text(text)
+        for name, (src, ignore) in (trees or {}).items():
+            shutil.copytree(src, stage / name, ignore=ignore, copy_function=shutil.copy)  # type: ignore[arg-type]
         out_dir.mkdir(parents=True, exist_ok=True)
+        for name in trees or {}:
+            old = out_dir / name
+            if old.exists():
+                os.replace(old, stage / f"{name}.old")
+            os.replace(stage / name, old)
         for name in files:
             os.replace(stage / name, out_dir / name)
     finally:
