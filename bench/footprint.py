@@ -1,7 +1,8 @@
 """The controller's footprint (docs/embedded.md): for the conveyor and the 1,000-subspace
-spec of bench/compile_scale.py, on the host and on cortex-m4 at -Os: text, rodata, state and
-stack bytes, and on cortex-m4 (QEMU, -icount) the max and median instructions per step over a
-whole replay; examples/conveyor/handwritten.c is the denominator of the ratios.
+spec of bench/compile_scale.py, on the host, cortex-m4 and cortex-m0 at -Os: text, rodata,
+state and stack bytes, and on the targets (QEMU, -icount) the max and median instructions per
+step over a whole replay; examples/conveyor/handwritten.c, bound to the same harness by
+bench/handwritten_hx.c, is the denominator of the ratios.
 
     .venv/bin/python bench/footprint.py [--no-qemu]
 """
@@ -30,7 +31,7 @@ from reactc.driver import front_end  # noqa: E402
 
 CONVEYOR = ROOT / "examples" / "conveyor" / "conveyor.react"
 HANDWRITTEN = ROOT / "examples" / "conveyor" / "handwritten.c"
-TARGETS = ["host", "cortex-m4"]
+TARGETS = ["host", "cortex-m4", "cortex-m0"]
 
 
 def conveyor_input(work: Path) -> tuple[Path, list[str]]:
@@ -64,7 +65,8 @@ def main() -> None:
     ap.add_argument("--no-qemu", action="store_true", help="sizes only: no instruction counts")
     args = ap.parse_args()
     qemu = not args.no_qemu and shutil.which("qemu-system-arm") is not None
-    rows = []
+    rows: list[dict] = []
+    notes: list[str] = []
     with tempfile.TemporaryDirectory(prefix="footprint-") as tmp:
         work = Path(tmp)
         scale = work / "scale1000.react"
@@ -90,12 +92,25 @@ def main() -> None:
                     row["median"] = run.median
                 rows.append(row)
         for tname in TARGETS:
+            t = embedded.target(tname)
             d = work / f"handwritten-{tname}"
             d.mkdir()
-            s = embedded.measure(embedded.target(tname), d, "conveyor", c_file=HANDWRITTEN, step="conveyor_step")
-            rows.append(dict(spec="handwritten", target=tname, text=s.text, step_text=s.step_text,
-                             rodata=s.rodata, state=None, stack=s.stack, linked_text=None, max=None, at=None,
-                             median=None))
+            s = embedded.measure(t, d, "conveyor", c_file=HANDWRITTEN, step="conveyor_step")
+            row = dict(spec="handwritten", target=tname, text=s.text, step_text=s.step_text,
+                       rodata=s.rodata, state=None, stack=s.stack, linked_text=None, max=None, at=None,
+                       median=None)
+            if qemu and t.machine:
+                elf = embedded.link_image(t, d / "handwritten.elf", [ROOT / "bench" / "handwritten_hx.c"],
+                                          [HANDWRITTEN.parent])
+                inp, sets = inputs["conveyor"]
+                trace = d / "trace.csv"
+                run = embedded.run_qemu(t, elf, inp, trace, sets)
+                row["max"], row["at"] = run.worst
+                row["median"] = run.median
+                same = trace.read_bytes() == inp.read_bytes()
+                notes.append(f"handwritten on {tname}: trace {'equals' if same else 'DIFFERS from'} "
+                             "the generated controller's")
+            rows.append(row)
 
     def cell(v: object) -> str:
         return "-" if v is None else f"{v:g}" if isinstance(v, float) else str(v)
@@ -109,9 +124,15 @@ def main() -> None:
     for tname in TARGETS:
         g = next(r for r in rows if r["spec"] == "conveyor" and r["target"] == tname)
         h = next(r for r in rows if r["spec"] == "handwritten" and r["target"] == tname)
-        print(f"{tname}: generated/handwritten text {g['text'] / h['text']:.2f} (target <= 1.2), "
-              f"step's text {g['step_text'] / h['step_text']:.2f}; state {g['state']} B (target <= 256); "
-              f"step's text {g['step_text']} B (target <= 2048 on cortex-m4)")
+        line = (f"{tname}: generated/handwritten text {g['text'] / h['text']:.2f} (target <= 1.2), "
+                f"step's text {g['step_text'] / h['step_text']:.2f}")
+        if g["median"] is not None and h["median"]:
+            line += (f", instructions per step median {g['median'] / h['median']:.2f} "
+                     f"max {g['max'] / h['max']:.2f}")
+        print(line + f"; state {g['state']} B (target <= 256); step's text {g['step_text']} B"
+              + (" (target <= 2048)" if tname == "cortex-m4" else ""))
+    for n in notes:
+        print(n)
 
 
 if __name__ == "__main__":

@@ -39,6 +39,8 @@ class Target:
     flags: tuple[str, ...]
     machine: str | None = None  # the QEMU board that runs it, if any
     prefix: str = ""  # of the binutils (nm, size, objdump)
+    ld: str = "mps2.ld"  # the harness's linker script, in runtime/embedded
+    hx_limits: tuple[str, ...] = ()  # the harness's buffer sizes, for a board with little RAM
 
 
 TARGETS = {
@@ -48,8 +50,11 @@ TARGETS = {
                         "mps2-an386", "arm-none-eabi-"),
     "cortex-m3": Target("cortex-m3", "arm-none-eabi-gcc", ("-mthumb", "-mcpu=cortex-m3", "-mfloat-abi=soft"),
                         "mps2-an385", "arm-none-eabi-"),
+    # The micro:bit: 16 KB of RAM, so input lines up to 2 KB and at most 64 columns.
     "cortex-m0": Target("cortex-m0", "arm-none-eabi-gcc", ("-mthumb", "-mcpu=cortex-m0", "-mfloat-abi=soft"),
-                        None, "arm-none-eabi-"),
+                        "microbit", "arm-none-eabi-", "microbit.ld",
+                        ("-DHX_LINE_MAX=2048", "-DHX_MAX_COLUMNS=64", "-DHX_MAX_SLOTS=32", "-DHX_MAX_INIT=16",
+                         "-DHX_IO_BUF=256")),
 }
 
 _HX_KINDS = {"real": "HX_REAL", "int": "HX_INT", "bool": "HX_BOOL"}
@@ -124,15 +129,19 @@ def build_target(fe: FrontEnd, out_dir: Path, tname: str, line_directives: bool 
 
 
 def link_harness(t: Target, d: Path, name: str) -> Path:
+    return link_image(t, d / f"{name}.elf", [d / f"{name}_embedded.c", d / f"{name}.c"], [d])
+
+
+def link_image(t: Target, elf: Path, sources: list[Path], includes: list[Path]) -> Path:
+    """The harness image: the harness, linked with a controller's sources (the generated
+    <name>.c and its <name>_embedded.c, or another controller bound to hx.h)."""
     hx = runtime_dir() / "embedded"
-    elf = d / f"{name}.elf"
     rt = runtime_dir()
-    srcs = [str(hx / s) for s in HARNESS] + [str(rt / "src" / "rt_value.c"), str(d / f"{name}_embedded.c"),
-                                             str(d / f"{name}.c")]
+    srcs = [str(hx / s) for s in HARNESS] + [str(rt / "src" / "rt_value.c")] + [str(s) for s in sources]
     _run([t.cc, *t.flags, *STRICT, "-Os", "-ffunction-sections", "-fdata-sections", f"-I{hx}",
-          f"-I{rt / 'include'}", f"-I{d}",
-          "--specs=nano.specs", "-nostartfiles", "-T", str(hx / "mps2.ld"), "-Wl,--gc-sections",
-          "-u", "_printf_float", *srcs, "-lm", "-o", str(elf)], f"linking the {t.name} harness")
+          f"-I{rt / 'include'}", *(f"-I{i}" for i in includes),
+          *t.hx_limits, "--specs=nano.specs", "-nostartfiles", "-T", str(hx / t.ld), "-Wl,--gc-sections",
+          "-u", "_printf_float", *srcs, "-lm", "-o", str(elf)], f"linking the {t.name} harness", cwd=elf.parent)
     return elf
 
 
@@ -333,7 +342,7 @@ def run_qemu(t: Target, elf: Path, input_csv: Path, trace: Path | None, inits: l
     whole, or not at all), and the instructions of every step."""
     _need(t, run=True)
     if t.machine is None:
-        raise UsageError(f"no QEMU board is set up for {t.name}; run cortex-m4 or cortex-m3")
+        raise UsageError(f"no QEMU board is set up for {t.name}; run cortex-m4, cortex-m3 or cortex-m0")
     with tempfile.TemporaryDirectory(prefix="reactc-qemu-") as tmp:
         w = Path(tmp)
         shutil.copyfile(input_csv, w / "in.csv")

@@ -71,6 +71,16 @@ static double *rc_output({{ c.prefix }}_outputs *e, size_t i)
     return (double *)(void *)((char *)e + rc_output_at[i]);
 }
 
+/* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
+ * tests every component, and a target without a double-precision FPU would make
+ * isfinite two library calls. */
+static bool rc_finite(double x)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+}
+
 {% endif %}
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 {% if "rc_now" in c.helpers %}
@@ -609,7 +619,7 @@ static void rc_period({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in)
         size_t i;
         for (i = 0; i < {{ outputs | length }}u; i++) {
             double *now = rc_output(&s->e, i);
-            if (!isfinite(*now)) {
+            if (!rc_finite(*now)) {
                 *now = *rc_output(&before, i);
                 rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
             }

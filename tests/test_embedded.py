@@ -114,11 +114,18 @@ def test_run_target_needs_replay() -> None:
 # ---- on QEMU ---------------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
-def m4_image(tmp_path_factory: pytest.TempPathFactory) -> Path:
+def images(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """The conveyor's harness image per target, built once per module when first asked for."""
     if shutil.which("arm-none-eabi-gcc") is None:
         pytest.skip(f"arm-none-eabi-gcc is not installed ({INSTALL})")
-    fe = front_end(str(SPEC))
-    return embedded.build_target(fe, tmp_path_factory.mktemp("m4") / "c", "cortex-m4")["elf"]
+    return {}
+
+
+def _image(images: dict[str, Path], tname: str, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    if tname not in images:
+        fe = front_end(str(SPEC))
+        images[tname] = embedded.build_target(fe, tmp_path_factory.mktemp(tname) / "c", tname)["elf"]
+    return images[tname]
 
 
 def _pose(report: Path) -> list[str]:
@@ -128,11 +135,15 @@ def _pose(report: Path) -> list[str]:
 
 
 @pytest.mark.qemu
+@pytest.mark.parametrize("tname", ["cortex-m4", "cortex-m0"])
 @pytest.mark.parametrize("scenario, code", [("nominal", 0), ("offset", 0)])
 @pytest.mark.usefixtures("runtime_build")
-def test_conveyor_on_qemu_traces_as_the_host(m4_image: Path, tmp_path: Path, scenario: str, code: int) -> None:
-    """The sim's run, recorded on the host, replayed on the host and on the target: one trace."""
+def test_conveyor_on_qemu_traces_as_the_host(images: dict[str, Path], tmp_path_factory: pytest.TempPathFactory,
+                                             tmp_path: Path, tname: str, scenario: str, code: int) -> None:
+    """The sim's run, recorded on the host, replayed on the host and on the target (the M4 on
+    an MPS2 board, the M0 on a micro:bit): one trace."""
     _skip_without_qemu()
+    image = _image(images, tname, tmp_path_factory)
     fe = front_end(str(SPEC))
     binary, _ = cached_binary(fe, "conveyor_grasp")
     sim, report, host, target = (tmp_path / n for n in ("sim.csv", "r.json", "host.csv", "target.csv"))
@@ -143,7 +154,7 @@ def test_conveyor_on_qemu_traces_as_the_host(m4_image: Path, tmp_path: Path, sce
     again = subprocess.run([str(binary), "--backend", "replay", "--input", str(sim), "--trace", str(host),
                             *[x for kv in pose for x in ("--set", kv)]], capture_output=True, text=True)
     assert again.returncode == code, again.stderr
-    run = embedded.run_qemu(embedded.target("cortex-m4"), m4_image, sim, target, pose)
+    run = embedded.run_qemu(embedded.target(tname), image, sim, target, pose)
     assert run.code == code, run.stderr
     assert target.read_bytes() == host.read_bytes() == sim.read_bytes()
     assert len(run.instructions) == len(host.read_text().splitlines()) - 1
@@ -156,9 +167,13 @@ SEMANTICS = ["halt_main_ok", "halt_task_error", "fault_halts", "int_overflow_add
              "repeat_resume", "virtual_range"]
 
 
+# The M0 (micro:bit) runs a few of them: soft-float, no hardware divide, 16 KB of RAM.
+ON_M0 = ["effector_nan", "int_overflow_add", "int_div_zero", "edges", "corrective_abort"]
+
+
 @pytest.mark.qemu
-@pytest.mark.parametrize("case_name", SEMANTICS)
-def test_semantics_case_on_qemu(case_name: str, tmp_path: Path) -> None:
+@pytest.mark.parametrize("case_name, tname", [(c, "cortex-m4") for c in SEMANTICS] + [(c, "cortex-m0") for c in ON_M0])
+def test_semantics_case_on_qemu(case_name: str, tname: str, tmp_path: Path) -> None:
     """A case of the semantics suite, replayed on the target, traces as the reference
     interpreter does (which the host binary matches byte for byte, test_semantics.py)."""
     _skip_without_qemu()
@@ -177,9 +192,9 @@ def test_semantics_case_on_qemu(case_name: str, tmp_path: Path) -> None:
     out = io.StringIO()
     code = interp.run(lower(fe.model, str(spec), fe.source.text), inp, out, params)
     assert code == case.exit
-    elf = embedded.build_target(fe, tmp_path / "c", "cortex-m4")["elf"]
+    elf = embedded.build_target(fe, tmp_path / "c", tname)["elf"]
     trace = tmp_path / "target.csv"
-    run = embedded.run_qemu(embedded.target("cortex-m4"), elf, inp, trace, target_sets(case.sets))
+    run = embedded.run_qemu(embedded.target(tname), elf, inp, trace, target_sets(case.sets))
     assert run.code == case.exit, run.stderr
     assert trace.read_text() == out.getvalue()
 
@@ -195,7 +210,7 @@ def test_footprint_bench_prints_the_table() -> None:
 
 def test_embedded_doc_names_what_exists() -> None:
     doc = (ROOT / "docs" / "embedded.md").read_text()
-    for f in embedded.HARNESS + ["mps2.ld", "hx.h"]:
+    for f in embedded.HARNESS + ["mps2.ld", "microbit.ld", "hx.h"]:
         assert (ROOT / "runtime" / "embedded" / f).is_file()
         assert f"`{f}`" in doc or f == "hx.h"
     for t in embedded.TARGETS:

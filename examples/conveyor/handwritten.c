@@ -305,6 +305,7 @@ static rt_status_t conveyor_step(void *state, const double *inputs, double *outp
     return r.status;
 }
 
+#ifndef HANDWRITTEN_NO_MAIN /* bench/handwritten_hx.c binds it to the bare-metal harness instead */
 static const rt_controller_t controller = {
     "conveyor_grasp", DT,  N_INPUTS, receptors, 2, virtuals, 3, effectors, N_OUTPUTS,
     N_PARAMS,         params, conveyor_reset, conveyor_set_param, conveyor_step};
@@ -315,3 +316,4 @@ int main(int argc, char **argv)
     const rt_backend_ops_t *const backends[2] = {&rt_backend_sim, &rt_backend_replay};
     return rt_main(&controller, &state, backends, 2, argc, argv);
 }
+#endif

@@ -16,10 +16,24 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define HX_LINE_MAX 65536 /* RT_REPLAY_LINE_MAX */
+/* The limits are the host replay's (a 64 KiB line, RT_REPLAY_LINE_MAX), for a board with
+ * megabytes of RAM. A small one (the micro:bit's 16 KiB) is built with smaller ones:
+ * -DHX_LINE_MAX=... and the rest; a longer input line is then an error naming its row. */
+#ifndef HX_LINE_MAX
+#define HX_LINE_MAX 65536
+#endif
+#ifndef HX_MAX_COLUMNS
 #define HX_MAX_COLUMNS 512
+#endif
+#ifndef HX_MAX_SLOTS
 #define HX_MAX_SLOTS 256
+#endif
+#ifndef HX_MAX_INIT
 #define HX_MAX_INIT 64
+#endif
+#ifndef HX_IO_BUF
+#define HX_IO_BUF 4096 /* bytes buffered per semihosting read or write */
+#endif
 #define HX_TEXT RT_VALUE_TEXT_MAX
 #define HX_EXIT_USAGE 2
 #define HX_EXIT_END 4
@@ -53,7 +67,7 @@ typedef struct out {
     int handle;
     size_t n;
     int failed;
-    char buf[4096];
+    char buf[HX_IO_BUF];
 } out_t;
 
 static void out_flush(out_t *o)
@@ -161,7 +175,7 @@ typedef struct in {
     int eof;
     long line_no;
     long blank_line;
-    char buf[4096];
+    char buf[HX_IO_BUF];
     char line[HX_LINE_MAX + 2];
 } in_t;
 
@@ -269,7 +283,7 @@ static void calibrate(void)
     b = counter_read();
     c = counter_read();
     /* 1 + 2 * 1000 instructions: mov, then 1000 times subs and bne */
-    __asm__ volatile("movs r0, #250\n\tlsls r0, r0, #2\n1:\tsubs r0, r0, #1\n\tbne 1b"
+    __asm__ volatile(".syntax unified\n\tmovs r0, #250\n\tlsls r0, r0, #2\n1:\tsubs r0, r0, #1\n\tbne 1b"
                      ::: "r0", "cc");
     d = counter_read();
     snprintf(text, sizeof text, "# empty %lu loop 2002 %lu\n", (unsigned long)ticks_between(a, b),

@@ -11,7 +11,7 @@
 extern "C" {
 #endif
 
-/* Kinds of a virtual column, as rt.h numbers them (rt_kind_t). */
+/* Kinds of a virtual column, in the harness's own numbering (not rt.h's rt_kind_t). */
 enum { HX_REAL = 0, HX_INT = 1, HX_BOOL = 2 };
 
 /* What one period did, for its trace row. */

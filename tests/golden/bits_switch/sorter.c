@@ -62,6 +62,16 @@ static double *rc_output(sorter_outputs *e, size_t i)
     return (double *)(void *)((char *)e + rc_output_at[i]);
 }
 
+/* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
+ * tests every component, and a target without a double-precision FPU would make
+ * isfinite two library calls. */
+static bool rc_finite(double x)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
@@ -91,7 +101,7 @@ static bool rc_r0_run(sorter_state *s, sorter_position *pos)
         const int64_t count = 500;
 #line 18 "spec.react"
         s->e.belt += s->p.speed * RC_DT;
-#line 95 "sorter.c"
+#line 105 "sorter.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -120,14 +130,14 @@ static bool rc_r1_push_left(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 19 "spec.react"
         s->e.flap = (double)(-1);
-#line 124 "sorter.c"
+#line 134 "sorter.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 19 "spec.react"
         s->e.flap = (double)0;
-#line 131 "sorter.c"
+#line 141 "sorter.c"
         pos->item = 2;
         break;
     }
@@ -153,14 +163,14 @@ static bool rc_r2_push_right(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 20 "spec.react"
         s->e.flap = (double)1;
-#line 157 "sorter.c"
+#line 167 "sorter.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 20 "spec.react"
         s->e.flap = (double)0;
-#line 164 "sorter.c"
+#line 174 "sorter.c"
         pos->item = 2;
         break;
     }
@@ -186,7 +196,7 @@ static bool rc_r3_stop(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 21 "spec.react"
         s->e.belt = s->e.belt;
-#line 190 "sorter.c"
+#line 200 "sorter.c"
         pos->item = 1;
         break;
     }
@@ -443,7 +453,7 @@ static void rc_period(sorter_state *s, const sorter_inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.v = (((int64_t)s->r.a << 2) | ((int64_t)s->r.b << 1) | (int64_t)s->r.c);
-#line 447 "sorter.c"
+#line 457 "sorter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -466,7 +476,7 @@ static void rc_period(sorter_state *s, const sorter_inputs *in)
         size_t i;
         for (i = 0; i < 2u; i++) {
             double *now = rc_output(&s->e, i);
-            if (!isfinite(*now)) {
+            if (!rc_finite(*now)) {
                 *now = *rc_output(&before, i);
                 rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
             }

@@ -82,6 +82,16 @@ static double *rc_output(conveyor_grasp_outputs *e, size_t i)
     return (double *)(void *)((char *)e + rc_output_at[i]);
 }
 
+/* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
+ * tests every component, and a target without a double-precision FPU would make
+ * isfinite two library calls. */
+static bool rc_finite(double x)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* time: seconds since the start, computed (never accumulated) from the period count. */
@@ -115,7 +125,7 @@ static bool rc_r0_wait(conveyor_grasp_state *s, conveyor_grasp_position *pos)
     case 0: { /* repeat */
 #line 54 "spec.react"
         s->e.conveyor += s->p.w * RC_DT;
-#line 119 "conveyor_grasp.c"
+#line 129 "conveyor_grasp.c"
         break;
     }
     default:
@@ -148,7 +158,7 @@ static bool rc_r1_move(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.z += rc_fmin(rc_fmax(s->p.h_g - s->e.robot.z, (-s->p.v_a) * RC_DT), s->p.v_a * RC_DT);
 #line 69 "spec.react"
         s->e.gripper = s->m.d + s->p.eps;
-#line 152 "conveyor_grasp.c"
+#line 162 "conveyor_grasp.c"
         break;
     }
     default:
@@ -178,7 +188,7 @@ static bool rc_r2_B00(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.x += s->p.w * RC_DT;
 #line 88 "spec.react"
         s->e.robot.y += s->m.d / (double)(RC_K_i_T - 2);
-#line 182 "conveyor_grasp.c"
+#line 192 "conveyor_grasp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -192,14 +202,14 @@ static bool rc_r2_B00(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.x += s->p.w * RC_DT;
 #line 93 "spec.react"
         s->e.gripper = s->m.d;
-#line 196 "conveyor_grasp.c"
+#line 206 "conveyor_grasp.c"
         pos->item = 2;
         break;
     }
     case 2: { /* atomic step */
 #line 95 "spec.react"
         s->e.robot.z += s->p.h_l;
-#line 203 "conveyor_grasp.c"
+#line 213 "conveyor_grasp.c"
         pos->item = 3;
         break;
     }
@@ -226,7 +236,7 @@ static bool rc_r3_B01(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.conveyor += s->p.w * RC_DT;
 #line 99 "spec.react"
         s->e.robot.x += (s->p.delta_fast * s->p.w) * RC_DT;
-#line 230 "conveyor_grasp.c"
+#line 240 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -254,7 +264,7 @@ static bool rc_r4_B10(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.conveyor += s->p.w * RC_DT;
 #line 101 "spec.react"
         s->e.robot.x += (s->p.delta_slow * s->p.w) * RC_DT;
-#line 258 "conveyor_grasp.c"
+#line 268 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -280,7 +290,7 @@ static bool rc_r5_B11(conveyor_grasp_state *s, conveyor_grasp_position *pos)
     case 0: { /* step */
 #line 103 "spec.react"
         s->e.robot.z += s->p.h_l;
-#line 284 "conveyor_grasp.c"
+#line 294 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -640,14 +650,14 @@ static void rc_period(conveyor_grasp_state *s, const conveyor_grasp_inputs *in)
     s->v.x_t = ((s->p.x_G1 + (s->p.w * (rc_now(s) - s->m.t_p1))) - (s->m.d / 2.0));
 #line 49 "spec.react"
     s->v.v = (((int64_t)s->r.G3 << 1) | (int64_t)s->r.G4);
-#line 644 "conveyor_grasp.c"
+#line 654 "conveyor_grasp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_MEASURE_0:
 #line 52 "spec.react"
         if (s->m.t_k2 >= 0.0) {
-#line 651 "conveyor_grasp.c"
+#line 661 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -655,7 +665,7 @@ static void rc_period(conveyor_grasp_state *s, const conveyor_grasp_inputs *in)
     case RC_TASK_APPROACH_1:
 #line 61 "spec.react"
         if (((fabs((s->e.robot.x + (s->p.w * RC_DT)) - s->v.x_t) < RC_K_tol) && (fabs(s->e.robot.y - (s->m.y - (s->m.d / 2.0))) < RC_K_tol)) && (fabs(s->e.robot.z - s->p.h_g) < RC_K_tol)) {
-#line 659 "conveyor_grasp.c"
+#line 669 "conveyor_grasp.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -685,7 +695,7 @@ static void rc_period(conveyor_grasp_state *s, const conveyor_grasp_inputs *in)
         size_t i;
         for (i = 0; i < 8u; i++) {
             double *now = rc_output(&s->e, i);
-            if (!isfinite(*now)) {
+            if (!rc_finite(*now)) {
                 *now = *rc_output(&before, i);
                 rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
             }

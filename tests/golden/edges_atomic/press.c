@@ -58,6 +58,16 @@ static double *rc_output(press_outputs *e, size_t i)
     return (double *)(void *)((char *)e + rc_output_at[i]);
 }
 
+/* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
+ * tests every component, and a target without a double-precision FPU would make
+ * isfinite two library calls. */
+static bool rc_finite(double x)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* time: seconds since the start, computed (never accumulated) from the period count. */
@@ -90,7 +100,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         const int64_t count = 20;
 #line 21 "spec.react"
         s->e.ram += s->p.depth / 20.0;
-#line 94 "press.c"
+#line 104 "press.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -100,7 +110,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
     case 1: { /* atomic step */
 #line 22 "spec.react"
         s->e.clamp__ = (double)1;
-#line 104 "press.c"
+#line 114 "press.c"
         pos->item = 2;
         break;
     }
@@ -109,7 +119,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         const int64_t rc_l_i = (int64_t)pos->k + 1; /* i */
 #line 23 "spec.react"
         s->e.ram = s->p.depth + ((double)rc_l_i * 0.001);
-#line 113 "press.c"
+#line 123 "press.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 3;
             pos->k = 0;
@@ -121,7 +131,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         s->e.clamp__ = (double)0;
 #line 24 "spec.react"
         s->e.ram = (double)0;
-#line 125 "press.c"
+#line 135 "press.c"
         pos->item = 4;
         break;
     }
@@ -146,14 +156,14 @@ static bool rc_r1_retract(press_state *s, press_position *pos)
     case 0: { /* atomic step */
 #line 26 "spec.react"
         s->e.ram = (double)0;
-#line 150 "press.c"
+#line 160 "press.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 26 "spec.react"
         s->e.clamp__ = (double)0;
-#line 157 "press.c"
+#line 167 "press.c"
         pos->item = 2;
         break;
     }
@@ -280,7 +290,7 @@ static int rc_classify_0(press_state *s)
 #line 18 "spec.react"
     if (s->r.guard_open)
         return RC_S0_unsafe;
-#line 284 "press.c"
+#line 294 "press.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -398,7 +408,7 @@ static void rc_period(press_state *s, const press_inputs *in)
 #line 14 "spec.react"
         s->m.width = (double)0;
     }
-#line 402 "press.c"
+#line 412 "press.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -421,7 +431,7 @@ static void rc_period(press_state *s, const press_inputs *in)
         size_t i;
         for (i = 0; i < 2u; i++) {
             double *now = rc_output(&s->e, i);
-            if (!isfinite(*now)) {
+            if (!rc_finite(*now)) {
                 *now = *rc_output(&before, i);
                 rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
             }

@@ -57,6 +57,16 @@ static double *rc_output(level_outputs *e, size_t i)
     return (double *)(void *)((char *)e + rc_output_at[i]);
 }
 
+/* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
+ * tests every component, and a target without a double-precision FPU would make
+ * isfinite two library calls. */
+static bool rc_finite(double x)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
@@ -93,7 +103,7 @@ static bool rc_r0_open(level_state *s, level_position *pos)
         const int64_t count = 100;
 #line 15 "spec.react"
         s->e.valve += s->p.rate;
-#line 97 "level.c"
+#line 107 "level.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -122,7 +132,7 @@ static bool rc_r1_shut(level_state *s, level_position *pos)
     case 0: { /* step */
 #line 16 "spec.react"
         s->e.valve = (double)0;
-#line 126 "level.c"
+#line 136 "level.c"
         pos->item = 1;
         break;
     }
@@ -148,14 +158,14 @@ static bool rc_r2_safe(level_state *s, level_position *pos)
     case 0: { /* step */
 #line 17 "spec.react"
         s->e.valve = (double)0;
-#line 152 "level.c"
+#line 162 "level.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 17 "spec.react"
         s->e.valve = (double)0;
-#line 159 "level.c"
+#line 169 "level.c"
         pos->item = 2;
         break;
     }
@@ -295,7 +305,7 @@ static int rc_classify_0(level_state *s)
 #line 12 "spec.react"
     if (!s->r.float_ok)
         return RC_S0_stuck;
-#line 299 "level.c"
+#line 309 "level.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -391,7 +401,7 @@ static void rc_period(level_state *s, const level_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 395 "level.c"
+#line 405 "level.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -414,7 +424,7 @@ static void rc_period(level_state *s, const level_inputs *in)
         size_t i;
         for (i = 0; i < 1u; i++) {
             double *now = rc_output(&s->e, i);
-            if (!isfinite(*now)) {
+            if (!rc_finite(*now)) {
                 *now = *rc_output(&before, i);
                 rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
             }

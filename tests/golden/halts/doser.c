@@ -57,6 +57,16 @@ static double *rc_output(doser_outputs *e, size_t i)
     return (double *)(void *)((char *)e + rc_output_at[i]);
 }
 
+/* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
+ * tests every component, and a target without a double-precision FPU would make
+ * isfinite two library calls. */
+static bool rc_finite(double x)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
@@ -86,7 +96,7 @@ static bool rc_r0_deliver(doser_state *s, doser_position *pos)
         const int64_t count = 10;
 #line 15 "spec.react"
         s->e.pump += (double)(s->p.dose / 10);
-#line 90 "doser.c"
+#line 100 "doser.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -115,14 +125,14 @@ static bool rc_r1_purge(doser_state *s, doser_position *pos)
     case 0: { /* step */
 #line 16 "spec.react"
         s->e.pump = s->e.pump;
-#line 119 "doser.c"
+#line 129 "doser.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 16 "spec.react"
         s->e.pump = s->e.pump;
-#line 126 "doser.c"
+#line 136 "doser.c"
         pos->item = 2;
         break;
     }
@@ -356,7 +366,7 @@ static void rc_period(doser_state *s, const doser_inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 8 "spec.react"
     s->v.state = (((int64_t)s->r.empty << 1) | (int64_t)s->r.bubble);
-#line 360 "doser.c"
+#line 370 "doser.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -379,7 +389,7 @@ static void rc_period(doser_state *s, const doser_inputs *in)
         size_t i;
         for (i = 0; i < 1u; i++) {
             double *now = rc_output(&s->e, i);
-            if (!isfinite(*now)) {
+            if (!rc_finite(*now)) {
                 *now = *rc_output(&before, i);
                 rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
             }

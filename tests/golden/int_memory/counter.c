@@ -57,6 +57,16 @@ static double *rc_output(counter_outputs *e, size_t i)
     return (double *)(void *)((char *)e + rc_output_at[i]);
 }
 
+/* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
+ * tests every component, and a target without a double-precision FPU would make
+ * isfinite two library calls. */
+static bool rc_finite(double x)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* Int results outside int64, and int division by zero, are faults: the helper flags the
@@ -118,7 +128,7 @@ static bool rc_r0_add(counter_state *s, counter_position *pos)
         s->m.last = rc_imod(s, s->m.total, s->p.groups);
 #line 20 "spec.react"
         s->e.display = (double)rc_iadd(s, rc_idiv(s, s->m.total, s->p.groups), s->m.last);
-#line 122 "counter.c"
+#line 132 "counter.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -149,7 +159,7 @@ static bool rc_r1_split(counter_state *s, counter_position *pos)
         s->m.last = rc_imod(s, s->r.count, rc_iadd(s, s->r.divisor, 1));
 #line 23 "spec.react"
         s->e.display = (double)(s->v.per / 2);
-#line 153 "counter.c"
+#line 163 "counter.c"
         pos->item = 1;
         break;
     }
@@ -277,7 +287,7 @@ static int rc_classify_0(counter_state *s)
 #line 14 "spec.react"
     if (s->v.per >= 2)
         return RC_S0_many;
-#line 281 "counter.c"
+#line 291 "counter.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -378,7 +388,7 @@ static void rc_period(counter_state *s, const counter_inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.per = (s->r.count / 8);
-#line 382 "counter.c"
+#line 392 "counter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -401,7 +411,7 @@ static void rc_period(counter_state *s, const counter_inputs *in)
         size_t i;
         for (i = 0; i < 1u; i++) {
             double *now = rc_output(&s->e, i);
-            if (!isfinite(*now)) {
+            if (!rc_finite(*now)) {
                 *now = *rc_output(&before, i);
                 rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
             }

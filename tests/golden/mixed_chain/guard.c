@@ -60,6 +60,16 @@ static double *rc_output(guard_outputs *e, size_t i)
     return (double *)(void *)((char *)e + rc_output_at[i]);
 }
 
+/* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
+ * tests every component, and a target without a double-precision FPU would make
+ * isfinite two library calls. */
+static bool rc_finite(double x)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
@@ -95,7 +105,7 @@ static bool rc_r0_regulate(guard_state *s, guard_position *pos)
     case 0: { /* repeat */
 #line 17 "spec.react"
         s->e.heater = (double)(s->v.warm ? 0 : 1);
-#line 99 "guard.c"
+#line 109 "guard.c"
         break;
     }
     default:
@@ -120,7 +130,7 @@ static bool rc_r1_close_up(guard_state *s, guard_position *pos)
     case 0: { /* step */
 #line 18 "spec.react"
         s->e.heater = (double)0;
-#line 124 "guard.c"
+#line 134 "guard.c"
         pos->item = 1;
         break;
     }
@@ -149,7 +159,7 @@ static bool rc_r2_cool(guard_state *s, guard_position *pos)
         s->e.heater = (double)0;
 #line 19 "spec.react"
         s->e.fan = (double)1;
-#line 153 "guard.c"
+#line 163 "guard.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -159,7 +169,7 @@ static bool rc_r2_cool(guard_state *s, guard_position *pos)
     case 1: { /* step */
 #line 19 "spec.react"
         s->e.fan = (double)0;
-#line 163 "guard.c"
+#line 173 "guard.c"
         pos->item = 2;
         break;
     }
@@ -296,7 +306,7 @@ static int rc_classify_0(guard_state *s)
 #line 13 "spec.react"
     if (s->r.door && (s->r.temp <= 40.0))
         return RC_S0_open;
-#line 300 "guard.c"
+#line 310 "guard.c"
     return RC_S0_burn; /* otherwise */
 }
 
@@ -398,14 +408,14 @@ static void rc_period(guard_state *s, const guard_inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 9 "spec.react"
     s->v.warm = (s->r.temp > (double)s->p.limit);
-#line 402 "guard.c"
+#line 412 "guard.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_HOLD_0:
 #line 10 "spec.react"
         if (s->r.temp < (double)(-40)) {
-#line 409 "guard.c"
+#line 419 "guard.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -429,7 +439,7 @@ static void rc_period(guard_state *s, const guard_inputs *in)
         size_t i;
         for (i = 0; i < 2u; i++) {
             double *now = rc_output(&s->e, i);
-            if (!isfinite(*now)) {
+            if (!rc_finite(*now)) {
                 *now = *rc_output(&before, i);
                 rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
             }

@@ -64,6 +64,16 @@ static double *rc_output(rt__outputs *e, size_t i)
     return (double *)(void *)((char *)e + rc_output_at[i]);
 }
 
+/* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
+ * tests every component, and a target without a double-precision FPU would make
+ * isfinite two library calls. */
+static bool rc_finite(double x)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* time: seconds since the start, computed (never accumulated) from the period count. */
@@ -125,7 +135,7 @@ static bool rc_r0_b_c(rt__state *s, rt__position *pos)
         s->e.out_ = (double)rc_l_static_ * s->p.double_;
 #line 26 "spec.react"
         s->m.s_ = rc_iadd(s, s->m.s_, 1);
-#line 129 "rt_.c"
+#line 139 "rt_.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -137,7 +147,7 @@ static bool rc_r0_b_c(rt__state *s, rt__position *pos)
         s->e.rt_main.if__ = ((s->m.time__ + s->m.K_tol) + s->m.RC_DT_) + s->m.INT64_MIN_;
 #line 27 "spec.react"
         s->e.rt_main.while_ = (double)RC_K_tol;
-#line 141 "rt_.c"
+#line 151 "rt_.c"
         pos->item = 2;
         break;
     }
@@ -171,7 +181,7 @@ static bool rc_r1_c(rt__state *s, rt__position *pos)
         s->m.RC_DT_ = RC_DT;
 #line 29 "spec.react"
         s->m.INT64_MIN_ = (double)(-1);
-#line 175 "rt_.c"
+#line 185 "rt_.c"
         pos->item = 1;
         break;
     }
@@ -197,7 +207,7 @@ static bool rc_r2_b_c(rt__state *s, rt__position *pos)
     case 0: { /* step */
 #line 32 "spec.react"
         s->e.out_ = (double)0;
-#line 201 "rt_.c"
+#line 211 "rt_.c"
         pos->item = 1;
         break;
     }
@@ -344,7 +354,7 @@ static int rc_classify_0(rt__state *s)
 #line 23 "spec.react"
     if ((s->v.char_ >= 1.0) && s->r.main__)
         return RC_S0_gone;
-#line 348 "rt_.c"
+#line 358 "rt_.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -472,7 +482,7 @@ static void rc_period(rt__state *s, const rt__inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 18 "spec.react"
     s->v.char_ = (s->r.in_ * s->p.double_);
-#line 476 "rt_.c"
+#line 486 "rt_.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -498,7 +508,7 @@ static void rc_period(rt__state *s, const rt__inputs *in)
         size_t i;
         for (i = 0; i < 3u; i++) {
             double *now = rc_output(&s->e, i);
-            if (!isfinite(*now)) {
+            if (!rc_finite(*now)) {
                 *now = *rc_output(&before, i);
                 rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
             }

@@ -59,6 +59,16 @@ static double *rc_output(ranger_outputs *e, size_t i)
     return (double *)(void *)((char *)e + rc_output_at[i]);
 }
 
+/* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
+ * tests every component, and a target without a double-precision FPU would make
+ * isfinite two library calls. */
+static bool rc_finite(double x)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
@@ -83,7 +93,7 @@ static bool rc_r0_cruise(ranger_state *s, ranger_position *pos)
         s->e.wheel.left += s->p.k * RC_DT;
 #line 14 "spec.react"
         s->e.wheel.right += s->p.k * RC_DT;
-#line 87 "ranger.c"
+#line 97 "ranger.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -114,7 +124,7 @@ static bool rc_r1_slow(ranger_state *s, ranger_position *pos)
         s->e.wheel.left += (s->p.k * RC_DT) / 2.0;
 #line 15 "spec.react"
         s->e.wheel.right += (s->p.k * RC_DT) / 2.0;
-#line 118 "ranger.c"
+#line 128 "ranger.c"
         pos->item = 1;
         break;
     }
@@ -141,7 +151,7 @@ static bool rc_r2_turn(ranger_state *s, ranger_position *pos)
         const int64_t count = 3;
 #line 16 "spec.react"
         s->e.wheel.left -= s->p.k * RC_DT;
-#line 145 "ranger.c"
+#line 155 "ranger.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -172,7 +182,7 @@ static bool rc_r3_back(ranger_state *s, ranger_position *pos)
         s->e.wheel.left -= (2.0 * s->p.k) * RC_DT;
 #line 17 "spec.react"
         s->e.wheel.right -= (2.0 * s->p.k) * RC_DT;
-#line 176 "ranger.c"
+#line 186 "ranger.c"
         pos->item = 1;
         break;
     }
@@ -420,7 +430,7 @@ static void rc_period(ranger_state *s, const ranger_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 424 "ranger.c"
+#line 434 "ranger.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -443,7 +453,7 @@ static void rc_period(ranger_state *s, const ranger_inputs *in)
         size_t i;
         for (i = 0; i < 2u; i++) {
             double *now = rc_output(&s->e, i);
-            if (!isfinite(*now)) {
+            if (!rc_finite(*now)) {
                 *now = *rc_output(&before, i);
                 rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
             }

@@ -49,6 +49,16 @@ static double *rc_output(ramp_outputs *e, size_t i)
     return (double *)(void *)((char *)e + rc_output_at[i]);
 }
 
+/* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
+ * tests every component, and a target without a double-precision FPU would make
+ * isfinite two library calls. */
+static bool rc_finite(double x)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* Int results outside int64, and int division by zero, are faults: the helper flags the
@@ -86,7 +96,7 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
         s->e.out_.pos = s->p.gain * (double)rc_l_i;
 #line 11 "spec.react"
         s->m.done = rc_iadd(s, s->m.done, 1);
-#line 90 "ramp.c"
+#line 100 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -98,7 +108,7 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
         const int64_t rc_l_j = (int64_t)pos->k + 1; /* j */
 #line 12 "spec.react"
         s->e.out_.vel = s->e.out_.vel + ((double)rc_l_j * s->p.gain);
-#line 102 "ramp.c"
+#line 112 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 2;
             pos->k = 0;
@@ -113,7 +123,7 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
         }
 #line 13 "spec.react"
         s->e.out_.pos -= s->p.gain;
-#line 117 "ramp.c"
+#line 127 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 3;
             pos->k = 0;
@@ -281,7 +291,7 @@ static void rc_period(ramp_state *s, const ramp_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 285 "ramp.c"
+#line 295 "ramp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -304,7 +314,7 @@ static void rc_period(ramp_state *s, const ramp_inputs *in)
         size_t i;
         for (i = 0; i < 2u; i++) {
             double *now = rc_output(&s->e, i);
-            if (!isfinite(*now)) {
+            if (!rc_finite(*now)) {
                 *now = *rc_output(&before, i);
                 rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
             }

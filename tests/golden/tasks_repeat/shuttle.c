@@ -62,6 +62,16 @@ static double *rc_output(shuttle_outputs *e, size_t i)
     return (double *)(void *)((char *)e + rc_output_at[i]);
 }
 
+/* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
+ * tests every component, and a target without a double-precision FPU would make
+ * isfinite two library calls. */
+static bool rc_finite(double x)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+}
+
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
@@ -90,7 +100,7 @@ static bool rc_r0_forward(shuttle_state *s, shuttle_position *pos)
     case 0: { /* repeat */
 #line 10 "spec.react"
         s->e.cart += RC_K_speed * RC_DT;
-#line 94 "shuttle.c"
+#line 104 "shuttle.c"
         break;
     }
     default:
@@ -110,7 +120,7 @@ static bool rc_r1_pause(shuttle_state *s, shuttle_position *pos)
         const int64_t count = 50;
 #line 13 "spec.react"
         s->e.cart += (double)0;
-#line 114 "shuttle.c"
+#line 124 "shuttle.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -133,7 +143,7 @@ static bool rc_r2_backward(shuttle_state *s, shuttle_position *pos)
     case 0: { /* repeat */
 #line 16 "spec.react"
         s->e.cart -= RC_K_speed * RC_DT;
-#line 137 "shuttle.c"
+#line 147 "shuttle.c"
         break;
     }
     default:
@@ -152,7 +162,7 @@ static bool rc_r3_tally(shuttle_state *s, shuttle_position *pos)
     case 0: { /* step */
 #line 19 "spec.react"
         s->m.trips += (double)1;
-#line 156 "shuttle.c"
+#line 166 "shuttle.c"
         pos->item = 1;
         break;
     }
@@ -355,14 +365,14 @@ static void rc_period(shuttle_state *s, const shuttle_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 359 "shuttle.c"
+#line 369 "shuttle.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_OUT__0:
 #line 9 "spec.react"
         if (s->r.at_end) {
-#line 366 "shuttle.c"
+#line 376 "shuttle.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -370,7 +380,7 @@ static void rc_period(shuttle_state *s, const shuttle_inputs *in)
     case RC_TASK_BACK_2:
 #line 15 "spec.react"
         if (s->r.at_home) {
-#line 374 "shuttle.c"
+#line 384 "shuttle.c"
             rc_task_ended(s);
             s->trace_task = s->task;
         }
@@ -403,7 +413,7 @@ static void rc_period(shuttle_state *s, const shuttle_inputs *in)
         size_t i;
         for (i = 0; i < 1u; i++) {
             double *now = rc_output(&s->e, i);
-            if (!isfinite(*now)) {
+            if (!rc_finite(*now)) {
                 *now = *rc_output(&before, i);
                 rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
             }
