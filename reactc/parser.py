@@ -96,6 +96,9 @@ def _ident(t: Token) -> A.Ident:
     return A.Ident(_tok_span(t), str(t))
 
 
+# The words that may follow 'halt' (the grammar takes any NAME there).
+HALT_KINDS = ("ok", "error")
+
 # An int literal with more digits than this is outside int64 whatever they are; its value
 # is not computed (Python refuses int() of more than 4300 digits, and it would be slow).
 _TOO_LONG = {2: 64, 16: 16, 10: 19}
@@ -238,7 +241,7 @@ class _ToAst(Transformer):
     # --- tasks
     def halt(self, meta, c):
         word = str(c[0])
-        if word not in ("ok", "error"):
+        if word not in HALT_KINDS:
             raise _BadSyntax(_tok_span(c[0]), f"expected 'ok' or 'error' after 'halt', not '{word}'")
         message = _unquote(c[1]) if c[1] is not None else None
         if word == "ok" and message is not None:

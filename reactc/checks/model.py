@@ -30,6 +30,7 @@ class Ty:
 
 
 BOOL, INT, REAL = Ty("bool"), Ty("int"), Ty("real")
+TYPE_NAMES = ("bool", "int", "real")  # the words a declared type may be
 
 BUILTIN_VALUES = {"time": REAL, "dt": REAL}
 BUILTIN_FUNCS = {"bits", "rise", "fall", "abs", "min", "max", "sqrt", "sin", "cos", "tan",

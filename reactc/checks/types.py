@@ -9,10 +9,10 @@ from .. import ast as A
 from ..diagnostics import Diagnostics, Note
 from ..expr.consteval import ConstError, NotConstant, evaluate, literal_problem
 from ..expr.arith import Value, arity_problem
-from .model import BOOL, INT, REAL, Model, Ty
+from .model import BOOL, INT, REAL, TYPE_NAMES, Model, Ty
 from .walk import names_in
 
-_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6}
+UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6}  # the period's units, in seconds
 _REAL_FUNCS_1 = {"sqrt", "sin", "cos", "tan", "floor", "ceil"}
 
 
@@ -66,7 +66,7 @@ class _Typer:
 
     # ---- declared types ---------------------------------------------------------
     def resolve(self, t: A.TypeRef) -> Ty | None:
-        if t.name not in ("bool", "int", "real"):
+        if t.name not in TYPE_NAMES:
             self.d.error(t.span, f"unknown type '{t.name}'; the types are bool, int and real")
             return None
         if t.name == "bool":
@@ -282,13 +282,13 @@ def check_types(model: Model, diags: Diagnostics) -> None:
             pass
     for p in spec.periods:
         value = t.constant(p.value, "the period")
-        if p.unit.name not in _UNITS:
+        if p.unit.name not in UNITS:
             diags.error(p.unit.span, f"unknown unit '{p.unit.name}'; the period is in s, ms or us")
         elif value is not None:
             if isinstance(value, bool) or not value > 0 or math.isinf(value):
                 diags.error(p.value.span, "the period must be a positive number")
             else:
-                model.period_seconds = float(value) * _UNITS[p.unit.name]
+                model.period_seconds = float(value) * UNITS[p.unit.name]
     for e in spec.effectors:
         model.symbols[e.name].ty = REAL
     for r in spec.receptors:
