@@ -1,0 +1,1 @@
+"""Editor support: the TextMate grammar, the VS Code extension, the Vim syntax."""
