@@ -83,8 +83,9 @@ test: runtime tools
 	$(PY) -m pytest $(PYTEST_XDIST) $(PYTEST_ARGS)
 
 # The core suite alone: without the tests of the extras (MuJoCo, the cross toolchain and
-# QEMU, the browser, Dask) and the long analyses (Eva, coverage-guided fuzzing).
-EXTRAS := mujoco or qemu or browser or cluster or analysis
+# QEMU, the browser, Dask, the editors' engines from npm) and the long analyses (Eva,
+# coverage-guided fuzzing).
+EXTRAS := mujoco or qemu or browser or cluster or analysis or editors
 test-core: runtime
 	$(PY) -m pytest $(PYTEST_XDIST) -m "not ($(EXTRAS))" $(PYTEST_ARGS)
 
