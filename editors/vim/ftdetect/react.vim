@@ -1,0 +1,2 @@
+" .react reaction specs (reactc)
+autocmd BufRead,BufNewFile *.react setfiletype react
