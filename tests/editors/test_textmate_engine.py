@@ -9,52 +9,23 @@ from __future__ import annotations
 import json
 import os
 import random
-import shutil
 import subprocess
 
 import pytest
-from filelock import FileLock
 
+from .npm import cached_packages
 from .scopes import ROOT, load, spec_files
 
 pytestmark = pytest.mark.editors
 
 cs = load()
 PACKAGES = {"vscode-textmate": "9.4.0", "vscode-oniguruma": "2.0.1"}
-CACHE = ROOT / ".cache" / "editors-node"
 SCRIPT = ROOT / "tests" / "editors" / "tm_tokenize.js"
-
-
-def _installed(name: str) -> str | None:
-    try:
-        return json.loads((CACHE / "node_modules" / name / "package.json").read_text())["version"]
-    except (OSError, ValueError, KeyError):
-        return None
 
 
 @pytest.fixture(scope="session")
 def node_modules():
-    node, npm = shutil.which("node"), shutil.which("npm")
-    if node is None or npm is None:
-        pytest.skip("node and npm are needed to run vscode-textmate")
-    CACHE.mkdir(parents=True, exist_ok=True)
-    with FileLock(str(CACHE / ".install.lock")):
-        if any(_installed(n) != v for n, v in PACKAGES.items()):
-            (CACHE / "package.json").write_text(json.dumps(
-                {"private": True, "description": "vscode-textmate for tests/editors", "dependencies": PACKAGES},
-                indent=2) + "\n")
-            wanted = " ".join(f"{n}@{v}" for n, v in PACKAGES.items())
-            try:
-                r = subprocess.run([npm, "install", "--no-audit", "--no-fund", "--no-package-lock",
-                                    "--fetch-retries=1", "--fetch-timeout=30000"],
-                                   cwd=CACHE, capture_output=True, text=True, timeout=300)
-            except subprocess.TimeoutExpired:
-                pytest.skip(f"npm install {wanted} timed out (offline?)")
-            if r.returncode != 0 or any(_installed(n) != v for n, v in PACKAGES.items()):
-                said = [ln for ln in r.stderr.splitlines() if ln.strip() and "complete log" not in ln]
-                pytest.skip(f"npm could not install {wanted} (offline?): "
-                            f"{' / '.join(said[:2]) or 'exit ' + str(r.returncode)}")
-    return CACHE / "node_modules"
+    return cached_packages("editors-node", PACKAGES)
 
 
 def engine_tokens(node_modules, files):
