@@ -11,10 +11,11 @@ ROOT = Path(__file__).resolve().parents[2]
 SCRIPT = ROOT / "editors" / "textmate" / "check_scopes.py"
 
 
-def load():
-    name = "react_check_scopes"
+def load(script: Path = SCRIPT):
+    """The script under editors/textmate as a module (check_scopes.py unless told)."""
+    name = "react_" + script.stem
     if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, SCRIPT)
+        spec = importlib.util.spec_from_file_location(name, script)
         module = importlib.util.module_from_spec(spec)
         sys.modules[name] = module  # dataclasses look their module up while it loads
         spec.loader.exec_module(module)

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import copy
 import json
+import plistlib
 
 import pytest
 
@@ -271,3 +272,17 @@ def test_the_command_line(tmp_path, capsys):
 
     assert cs.main(["--grammar", str(tmp_path / "none.json")]) == 1
     assert capsys.readouterr().err == f"{tmp_path / 'none.json'}: error: No such file or directory\n"
+
+
+def test_the_plist_for_sublime_text_is_the_grammar(tmp_path, capsys):
+    to_plist = load(ROOT / "editors" / "textmate" / "to_plist.py")
+    out = tmp_path / "Packages" / "User" / "Reaction.tmLanguage"
+    assert to_plist.main([str(out)]) == 0
+    want = json.loads(cs.GRAMMAR.read_text())
+    del want["$schema"]
+    assert plistlib.loads(out.read_bytes()) == want
+    assert [p.name for p in out.parent.iterdir()] == ["Reaction.tmLanguage"]  # no temp file left
+    (tmp_path / "file").write_text("")
+    assert to_plist.main([str(tmp_path / "file" / "x.tmLanguage")]) == 1
+    assert capsys.readouterr().err.startswith(f"error: cannot write {tmp_path / 'file' / 'x.tmLanguage'}: ")
+    assert to_plist.main([]) == 2
