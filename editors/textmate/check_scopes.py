@@ -34,13 +34,13 @@ class GrammarError(Exception):
 # ---- regexes: only what Oniguruma and Python's re both read the same way -------------------
 
 _UNPORTABLE = [
-    (re.compile(r"\\[hHGAzZKRXpPkg]"), "an escape only one of Oniguruma and Python knows"),
+    (re.compile(r"\\[hHGAzZKRXpPkg]"), "an escape only one of Oniguruma and Python knows, "
+                                          "or that they read differently"),
     (re.compile(r"\\x\{|\\o\{|\\u"), "a code point escape only one of the engines knows"),
     (re.compile(r"\(\?<(?![=!])"), "a named group (the engines spell them differently)"),
     (re.compile(r"\(\?P"), "a Python-only group"),
-    (re.compile(r"\(\?>|\(\?~"), "an atomic or absent group (Oniguruma only before Python 3.11)"),
+    (re.compile(r"\(\?~"), "an absent group (Oniguruma only)"),
     (re.compile(r"\(\?[imsxaLu-]+[:)]"), "inline flags (their meanings differ)"),
-    (re.compile(r"[*+?}][+]"), "a possessive quantifier"),
     (re.compile(r"\[:[a-z]+:\]"), "a POSIX bracket (Python reads it as a plain class)"),
     (re.compile(r"\\[1-9]"), "a back-reference"),
     (re.compile(r"&&"), "a class intersection (Oniguruma only)"),

@@ -61,6 +61,15 @@ def test_every_spec_is_scoped_as_the_lexer_reads_it(grammar, path):
     assert not problems, "\n".join(map(str, problems))
 
 
+def test_every_terminal_of_the_lexer_has_an_expected_scope():
+    # So a new operator or bracket in grammar/react.lark fails here until the checker (and
+    # with it the grammar) knows what it should look like.
+    lexer = cs.lark_lexer()
+    blanks = {n for n in lexer.ignore_tokens if n.startswith("__IGNORE")}  # %ignore of a bare pattern
+    terminals = {t.name for t in lexer.terminals} - blanks
+    assert terminals - cs.keyword_terminals() - {"NAME", "NUMBER", "_SEP"} == set(cs.TERMINAL_SCOPE)
+
+
 def test_the_specs_cover_what_is_checked():
     # The run above means something only if the specs hold every kind of token and the lexer's
     # refusals (an illegal character, an open string, an open comment).
@@ -229,7 +238,7 @@ def test_a_partition_names_its_subspaces_and_a_block_comment_spans_lines(grammar
     (r"(?<name>x)", "a named group"),
     (r"(?P<name>x)", "a Python-only group"),
     (r"[[:alpha:]]", "a POSIX bracket"),
-    (r"a++", "a possessive quantifier"),
+    (r"(?~abc)", "an absent group"),
     (r"(?i)abc", "inline flags"),
     (r"(a)\1", "a back-reference"),
     (r"\Gx", "an escape only one"),
