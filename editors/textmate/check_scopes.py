@@ -40,6 +40,7 @@ _UNPORTABLE = [
     (re.compile(r"\(\?<(?![=!])"), "a named group (the engines spell them differently)"),
     (re.compile(r"\(\?P"), "a Python-only group"),
     (re.compile(r"\(\?~"), "an absent group (Oniguruma only)"),
+    (re.compile(r"\}\+"), "'{n,m}+', possessive to Python, a repeat of a repeat to Oniguruma"),
     (re.compile(r"\(\?[imsxaLu-]+[:)]"), "inline flags (their meanings differ)"),
     (re.compile(r"\[:[a-z]+:\]"), "a POSIX bracket (Python reads it as a plain class)"),
     (re.compile(r"\\[1-9]"), "a back-reference"),

@@ -239,6 +239,7 @@ def test_a_partition_names_its_subspaces_and_a_block_comment_spans_lines(grammar
     (r"(?P<name>x)", "a Python-only group"),
     (r"[[:alpha:]]", "a POSIX bracket"),
     (r"(?~abc)", "an absent group"),
+    (r"a{1,3}+", "'{n,m}+'"),
     (r"(?i)abc", "inline flags"),
     (r"(a)\1", "a back-reference"),
     (r"\Gx", "an escape only one"),
@@ -248,7 +249,8 @@ def test_regexes_keep_to_what_oniguruma_and_python_share(regex, why):
     assert cs.lint_regex(regex).startswith(why)
 
 
-@pytest.mark.parametrize("regex", [r"\\h", r"(?<=[{;])x", r"(?<!(?<!\.)\.)x", r"\[[a]\]", r"[+-]=(?!=)"])
+@pytest.mark.parametrize("regex", [r"\\h", r"(?<=[{;])x", r"(?<!(?<!\.)\.)x", r"\[[a]\]", r"[+-]=(?!=)",
+                                   r"(?>a+)b", r"a*+b", r"x{2}"])
 def test_portable_regexes_pass(regex):
     assert cs.lint_regex(regex) is None
 
