@@ -89,3 +89,12 @@ def render(source: Source, diag: Diagnostic) -> str:
 def render_all(source: Source, diags: Diagnostics) -> str:
     ordered = sorted(diags.items, key=lambda d: (d.span.line, d.span.col))
     return "\n".join(render(source, d) for d in ordered)
+
+
+class DiagnosticError(Exception):
+    """A spec's errors, raised by the functions that return a result rather than fill a
+    Diagnostics (reactc.fmt.format_source). str() is what `reactc check` prints for them."""
+
+    def __init__(self, source: Source, diags: Diagnostics):
+        self.source, self.diags = source, diags
+        super().__init__(render_all(source, diags))
