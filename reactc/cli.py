@@ -1,4 +1,4 @@
-"""The `reactc` command: check, compile, build, run and interpret specs.
+"""The `reactc` command: check, format, compile, build, run and interpret specs.
 Exit 0 ok, 1 the spec has errors, 2 usage or environment error (driver.EXIT_*)."""
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import tempfile
 from pathlib import Path
 
 from . import __version__
-from .driver import EXIT_OK, EXIT_SPEC, EXIT_USAGE, FrontEnd, UsageError, front_end
+from .driver import EXIT_OK, EXIT_SPEC, EXIT_USAGE, FrontEnd, UsageError, front_end, read_source
 
 
 def prefix_of(name: str) -> str:
@@ -43,6 +43,79 @@ def cmd_check(args: argparse.Namespace) -> int:
             if n_warn:
                 parts.append(f"{n_warn} warning{'s' if n_warn != 1 else ''}")
             print(f"{path}: ok ({', '.join(parts)})")
+    return status
+
+
+def _fmt_input(path: str):
+    """The spec to format as a Source (`-`: stdin), or its one diagnostic when it is not
+    UTF-8: what Source.read replaces would be written back replaced."""
+    from .diagnostics import Diagnostics
+    from .source import MAX_BYTES, Source, Span
+
+    if path == "-":
+        data = sys.stdin.buffer.read(MAX_BYTES + 1)
+        if len(data) > MAX_BYTES:
+            raise UsageError(f"cannot read stdin: it is larger than {MAX_BYTES >> 20} MiB; is it a .react spec?")
+        source = Source("<stdin>", data.decode("utf-8", errors="replace"))
+    else:
+        source = read_source(path)
+        if "\ufffd" not in source.text:
+            return source, None
+        try:
+            with open(path, "rb") as f:
+                data = f.read(MAX_BYTES + 1)
+        except OSError as e:
+            raise UsageError(f"cannot read {path}: {e.strerror or e}") from None
+    try:
+        data.decode("utf-8")
+        return source, None
+    except UnicodeDecodeError as e:
+        before = data[:e.start].decode("utf-8")
+        line, col = before.count("\n") + 1, len(before) - before.rfind("\n")
+        diags = Diagnostics()
+        diags.error(Span(line, col, line, col + 1), "this file is not valid UTF-8: an undecodable byte here")
+        return source, diags
+
+
+def _diff(old: str, new: str, name: str) -> str:
+    """A unified diff from old to new, that patch takes (its lines without a newline marked)."""
+    import difflib
+
+    out = []
+    for line in difflib.unified_diff(old.splitlines(keepends=True), new.splitlines(keepends=True),
+                                     name, name, "(as it is)", "(formatted)"):
+        out.append(line if line.endswith("\n") else line + "\n\\ No newline at end of file\n")
+    return "".join(out)
+
+
+def cmd_fmt(args: argparse.Namespace) -> int:
+    """Each spec in the canonical layout (docs/fmt.md), rewritten in place when it is not;
+    --check rewrites nothing and prints the diff. Exit 1 when a spec has syntax errors (it
+    is left as it was) or, with --check, when one is not formatted."""
+    from .diagnostics import DiagnosticError, render_all
+    from .files import write_whole
+    from .fmt import format_source
+
+    status = EXIT_OK
+    for path in args.specs:
+        source, bad = _fmt_input(path)
+        try:
+            if bad is not None:
+                raise DiagnosticError(source, bad)
+            text = format_source(source.text, source.path)
+        except DiagnosticError as e:
+            print(render_all(e.source, e.diags), file=sys.stderr)
+            status = EXIT_SPEC
+            continue
+        if args.check:
+            if text != source.text:
+                sys.stdout.write(_diff(source.text, text, source.path))
+                status = EXIT_SPEC
+        elif path == "-":
+            sys.stdout.write(text)
+        elif text != source.text:  # a formatted file is not touched
+            target = os.path.realpath(path)  # through a symlink, not over it
+            write_whole(target, text, mode=os.stat(target).st_mode & 0o7777)
     return status
 
 
@@ -338,6 +411,16 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("specs", nargs="+", metavar="SPEC")
     c.add_argument("-q", "--quiet", action="store_true", help="print only diagnostics")
     c.set_defaults(func=cmd_check)
+
+    c = sub.add_parser("fmt", help="rewrite specs in the canonical layout (--check: only say which are not)",
+                       description="Rewrite each SPEC in place in the one canonical layout of a spec "
+                       "(docs/fmt.md); a spec already in it is not touched. - reads stdin and writes the "
+                       "formatted text to stdout. Exit 1 when a spec has syntax errors (it is left as it was) "
+                       "or, with --check, when one is not formatted.")
+    c.add_argument("specs", nargs="+", metavar="SPEC")
+    c.add_argument("--check", action="store_true",
+                   help="change nothing; print a diff of each spec that is not formatted and exit 1")
+    c.set_defaults(func=cmd_fmt)
 
     c = sub.add_parser("compile", help="write DIR/<name>.h, <name>.c, main.c and Makefile")
     c.add_argument("spec", metavar="SPEC")

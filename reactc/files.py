@@ -9,9 +9,9 @@ from pathlib import Path
 from .driver import UsageError
 
 
-def write_whole(path: str | Path, data: bytes | str) -> None:
+def write_whole(path: str | Path, data: bytes | str, mode: int | None = None) -> None:
     """Write data to path atomically, with the permissions open() would give it (the umask's,
-    not mkstemp's 0600); UsageError with the OS's reason when it cannot."""
+    not mkstemp's 0600) or else `mode`; UsageError with the OS's reason when it cannot."""
     target = Path(path)
     if isinstance(data, str):
         data = data.encode()
@@ -23,7 +23,7 @@ def write_whole(path: str | Path, data: bytes | str) -> None:
     try:
         umask = os.umask(0)
         os.umask(umask)
-        os.fchmod(fd, 0o666 & ~umask)
+        os.fchmod(fd, 0o666 & ~umask if mode is None else mode)
         with os.fdopen(fd, "wb") as f:
             f.write(data)
         os.replace(tmp, target)
