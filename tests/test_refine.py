@@ -90,8 +90,9 @@ def test_a_subspace_outside_every_old_one(tmp_path: Path) -> None:
 def test_the_c_comparison_names_what_else_changed(tmp_path: Path) -> None:
     v2 = (REFINE / "v2.react").read_text()
     changed = tmp_path / "v2b.react"
-    changed.write_text(v2.replace("robot.x  += w * dt\n      robot.y  += d / (i_T - 2)",
-                                  "robot.x  += 2 * w * dt\n      robot.y  += d / (i_T - 2)"))
+    b00 = "robot.x += w * dt\n      robot.y += d / (i_T - 2)"
+    assert v2.count(b00) == 1
+    changed.write_text(v2.replace(b00, "robot.x += 2 * w * dt\n      robot.y += d / (i_T - 2)"))
     done = refine(REFINE / "v2.react", changed, "--c")
     assert done.returncode == 0, done.stderr  # the partition is the same: it refines
     out = done.stdout.splitlines()

@@ -172,7 +172,7 @@ def test_v3_does_not_refine_v2() -> None:
     assert done.returncode == 1, done.stderr
     assert done.stdout.splitlines()[0] == "grasp: does not refine"
     assert "changed: task grasp: reactions B02, C01, C10, B20 added" in done.stdout
-    assert ("v3.react:151:5: error: subspace V00 of task 'grasp' meets more than one subspace "
+    assert ("v3.react:155:5: error: subspace V00 of task 'grasp' meets more than one subspace "
             "of the old partition, so the new partition does not refine it") in done.stderr
     assert "note: witness: G3 = 1, G4 = 1, s3 = 0, s4 = 0 lies in V00 and in OLD's V11" in done.stderr
     # and v1 -> v2 still refines, v3 -> v2 does not either

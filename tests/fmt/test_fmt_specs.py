@@ -3,7 +3,7 @@ golden specs, the fuzz seeds and the specs of the semantics cases. Formatting tw
 changes nothing; the formatted spec gets the same diagnostics as the original, and one
 that checks compiles to the same C but for #line directives and comments (which quote
 the spec's text and lines). A spec with syntax errors is refused with the parser's own
-diagnostics."""
+diagnostics, and every shipped example is already formatted."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+from reactc import cli
 from reactc.build import render_files
 from reactc.checks import check
 from reactc.diagnostics import DiagnosticError, Diagnostics, render_all
@@ -102,3 +103,13 @@ def test_formatting_keeps_the_spec(name: str) -> None:
     if before.model is not None:
         assert after.model is not None
         assert c_code(render_files(after)) == c_code(render_files(before))
+
+
+@pytest.mark.parametrize("example", EXAMPLES, ids=lambda p: str(p.relative_to(ROOT / "examples")))
+def test_every_example_is_formatted(example: Path) -> None:
+    assert format_source(example.read_text(), str(example)) == example.read_text()
+
+
+def test_fmt_check_passes_on_all_examples(capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main(["fmt", "--check", *map(str, EXAMPLES)]) == 0
+    assert capsys.readouterr().out == ""
