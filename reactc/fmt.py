@@ -428,11 +428,14 @@ class _Walker:
         self.p.roots.pop()
 
     def expr(self, n: Tree) -> None:
-        for c in n.children:
-            if isinstance(c, Token):
-                self.tok(c, str(n.data))
-            elif c is not None:
-                self.expr(c)
+        """The expression's tokens, in order; without recursion, as parentheses may nest deep."""
+        stack: list[tuple[Tree | Token | None, str]] = [(n, "")]
+        while stack:
+            node, rule = stack.pop()
+            if isinstance(node, Token):
+                self.tok(node, rule)
+            elif node is not None:
+                stack.extend((c, str(node.data)) for c in reversed(node.children))
 
     def _has_comments(self, open_: Token, close: Token) -> bool:
         k = bisect.bisect_left(self.comment_starts, open_.end_pos)

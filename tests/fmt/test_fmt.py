@@ -437,6 +437,11 @@ task go {
 """
 
 
+def test_parentheses_nested_deeper_than_pythons_recursion_limit() -> None:
+    text = HEAD + "const a = " + "(" * 1500 + "1" + ")" * 1500 + "\n"
+    assert format_source(text) == text
+
+
 # ---- the API -------------------------------------------------------------------------------
 
 def test_a_syntax_error_raises_the_parsers_diagnostic() -> None:
