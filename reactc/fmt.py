@@ -334,9 +334,10 @@ def _align_arrows(lines: list[_Line]) -> None:
 
 def _align_comments(lines: list[_Line]) -> None:
     """The trailing comments of a run of lines start in one column: two spaces after the
-    longest of those lines. A run is the lines of one block (at top level, of one kind of
-    declaration) that follow each other; a blank line or a line of another block ends it,
-    a comment-only line of the same block or a line without a comment does not."""
+    longest line of the run that has one. A run is the lines of one block (at top level,
+    of one kind of declaration) that follow each other; a blank line, a line of another
+    block or a continued line ends it, a comment-only line of the same block or a line
+    without a comment does not."""
     run: list[_Line] = []
     key: tuple | None = None
 
