@@ -39,10 +39,10 @@ def test_mobile_reaches_the_goal_without_touching_a_wall(tmp_path: Path) -> None
     done = _reactc("run", str(SPEC), "--backend", "mujoco", "--model", str(ARENA),
                    "--report", str(report), "--trace", str(trace))
     assert done.returncode == 0, done.stdout + done.stderr
-    assert "outcome: grasped, no impact" in done.stdout
+    assert "outcome: reached, no impact" in done.stdout   # the model names its success
     got = json.loads(report.read_text())
     assert got["halt"] == "ok"
-    assert got["impact"] is False and got["grasped"] is True
+    assert got["impact"] is False and got["reached"] is True and "grasped" not in got
     assert got["max_contact_force"] == 0
     x, y, _ = got["final"]["chassis"]
     assert (x - 2.0) ** 2 + (y - 0.0) ** 2 < 0.05 ** 2   # at the goal marker

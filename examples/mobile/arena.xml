@@ -19,6 +19,9 @@
     <text name="outcome.impact"
           data="chassis with wall_n wall_s wall_e wall_w obstacle above 0.01"/>
     <text name="outcome.success" data="chassis.x &gt; 1.9"/>
+    <!-- What the report calls the two ends of a halt ok (the cell's are grasped and missed). -->
+    <text name="outcome.success_name" data="reached"/>
+    <text name="outcome.failure_name" data="not_reached"/>
   </custom>
 
   <default>
