@@ -307,25 +307,32 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                       jitter=args.jitter or [], sample=args.sample, runs=args.runs, seed=args.seed,
                       jobs=args.jobs if args.jobs is not None else (os.cpu_count() or 1),
                       scheduler=args.scheduler, output=args.output, resume=args.resume, json=args.json,
-                      success=args.success.split(","), plot=not args.no_plot, batch_size=args.batch_size)
+                      success=args.success.split(","), plot=not args.no_plot, batch_size=args.batch_size,
+                      backend=args.backend, model=args.model)
     return sweep.run(o)
 
 
 def _list_keys(args: argparse.Namespace) -> int:
-    """What --vary and --jitter can name: the first spec's params and the sim's keys."""
+    """What --vary and --jitter can name: the first spec's params and the world's keys (the
+    sim's, or the mujoco backend's for its --model)."""
     from .build import cached_binary
     from .sweep import collect_keys
 
     fe = _checked(args.specs[0])
     if fe.model is None:
         return EXIT_SPEC
+    if args.model is not None and args.backend != "mujoco":
+        raise UsageError("--model is the mujoco backend's MJCF model; it needs --backend mujoco")
+    if args.backend == "mujoco" and args.model is None:
+        raise UsageError("--backend mujoco needs --model F.xml, the MJCF model of the world")
     binary, _ = cached_binary(fe, prefix_of(fe.model.spec.name))
-    keys = collect_keys(fe, binary, args.scenario, args.set or [])
+    keys = collect_keys(fe, binary, args.scenario, args.set or [], args.backend, args.model)
+    width = max([24, *(len(k.name) for k in keys.values())])
     for k in keys.values():
         if k.kind == "string":
             continue
-        where = "param" if k.is_param else "sim"
-        print(f"{k.name:<24} {where:<5} {k.kind:<4} {k.base:<10g} [{k.low:g}, {k.high:g}]")
+        where = "param" if k.is_param else args.backend
+        print(f"{k.name:<{width}} {where:<6} {k.kind:<4} {k.base:<10g} [{k.low:g}, {k.high:g}]")
     return EXIT_OK
 
 
@@ -409,6 +416,9 @@ def _parser() -> argparse.ArgumentParser:
                        "summary.json and sweep.png.")
     w.add_argument("specs", nargs="+", metavar="SPEC")
     w.add_argument("--scenario", metavar="F", help="the base world (sim scenario file)")
+    w.add_argument("--backend", default="sim", choices=["sim", "mujoco"],
+                   help="the world every episode runs in (default sim; mujoco needs --model)")
+    w.add_argument("--model", metavar="F.xml", help="the mujoco backend's MJCF model (docs/mujoco.md)")
     w.add_argument("--set", action="append", metavar="KEY=VALUE", help="a param or scenario key for every episode")
     w.add_argument("--vary", action="append", metavar="KEY=LO:HI[:N]",
                    help="a grid of N values from LO to HI (several make the product), or a range for --sample")

@@ -31,3 +31,20 @@ def test_built_without_the_backend_names_the_extra(runtime_build: Path, tmp_path
     assert done.returncode == 2
     assert "unknown backend 'mujoco'" in done.stderr
     assert "pip install 'reactc[mujoco]'" in done.stderr and "rebuild" in done.stderr
+
+
+def test_sweep_backend_and_model_go_together(tmp_path: Path, capsys) -> None:
+    """Checked before anything is built or run, so with or without the extra."""
+    from reactc.cli import main
+
+    spec = str(CONVEYOR / "conveyor.react")
+    for args, message in ((["--model", str(CELL)], "--model is the mujoco backend's MJCF model; it needs "
+                                                   "--backend mujoco"),
+                          (["--backend", "mujoco"], "--backend mujoco needs --model F.xml"),
+                          (["--backend", "mujoco", "--model", str(tmp_path / "none.xml")], "cannot read")):
+        for extra in (["-o", str(tmp_path / "o")], ["--list-keys"]):
+            if extra == ["--list-keys"] and "none.xml" in args[-1]:
+                continue  # --list-keys asks the binary, which says it cannot read the model
+            assert main(["sweep", spec, *args, *extra]) == 2
+            assert message in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()

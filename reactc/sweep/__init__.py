@@ -47,6 +47,8 @@ class Options:
     success: list[str]
     plot: bool = True
     batch_size: int = 250
+    backend: str = "sim"          # the world: sim, or mujoco with --model
+    model: str | None = None      # the mujoco backend's MJCF model
 
 
 def _front_ends(paths: list[str]):
@@ -85,13 +87,16 @@ def _number(v: object) -> float:
     return float(v)
 
 
-def collect_keys(fe, binary: Path, scenario: str | None, sets: list[str]) -> dict[str, Key]:
-    """Every name a sweep may move: the spec's params (kind, declared range) and the sim's
+def collect_keys(fe, binary: Path, scenario: str | None, sets: list[str], backend: str = "sim",
+                 model: str | None = None) -> dict[str, Key]:
+    """Every name a sweep may move: the spec's params (kind, declared range) and the world's
     scenario keys (kind, range), each with the value the scenario and --set give it, as the
-    binary's --settings lists them."""
+    binary's --settings lists them for the backend (and the mujoco backend's model)."""
     from ..lower import lower
 
-    cmd = [str(binary), "--backend", "sim"]
+    cmd = [str(binary), "--backend", backend]
+    if model is not None:
+        cmd += ["--model", model]
     if scenario is not None:
         cmd += ["--scenario", scenario]
     for kv in sets:
@@ -126,11 +131,13 @@ def _check_params_everywhere(plan: Plan, fes, paths: list[str]) -> None:
                                  "sweep must take the keys it varies")
 
 
-def _signature(o: Options, plan: Plan, texts: list[str], scenario_text: str | None, batch: int) -> dict:
+def _signature(o: Options, plan: Plan, texts: list[str], scenario_text: str | None, batch: int,
+               model_text: str | None = None) -> dict:
     """What decides a sweep's episodes and results: a resumed sweep must match it."""
     return {"reactc": __version__, "specs": o.specs, "spec_texts": texts, "scenario": o.scenario,
             "scenario_text": scenario_text, "sets": o.sets, "vary": o.vary, "jitter": o.jitter,
-            "sample": o.sample, "runs": o.runs, "seed": o.seed, "batch_size": batch}
+            "sample": o.sample, "runs": o.runs, "seed": o.seed, "batch_size": batch,
+            "backend": o.backend, "model": o.model, "model_text": model_text}
 
 
 def _jobs(plan: Plan, n_specs: int, batch_size: int) -> list[tuple[Job, list[tuple[int, int, dict]]]]:
@@ -203,6 +210,8 @@ def _summary(o: Options, plan: Plan, labels: list[str], per_point: dict, elapsed
     return {
         "reactc": __version__,
         "specs": labels,
+        "backend": o.backend,
+        "model": o.model,
         "scenario": o.scenario,
         "sets": o.sets,
         "vary": o.vary,
@@ -251,6 +260,12 @@ def run(o: Options) -> int:
         raise UsageError(f"--jobs {o.jobs}: must be at least 1")
     if o.batch_size < 1:
         raise UsageError(f"--batch-size {o.batch_size}: must be at least 1")
+    if o.backend not in ("sim", "mujoco"):
+        raise UsageError(f"--backend {o.backend}: a sweep runs the sim or mujoco backend")
+    if o.model is not None and o.backend != "mujoco":
+        raise UsageError("--model is the mujoco backend's MJCF model; it needs --backend mujoco")
+    if o.backend == "mujoco" and o.model is None:
+        raise UsageError("--backend mujoco needs --model F.xml, the MJCF model of the world")
     fes = _front_ends(o.specs)
     if any(fe.model is None for fe in fes):
         return EXIT_SPEC
@@ -261,18 +276,25 @@ def run(o: Options) -> int:
             scenario_text = Path(o.scenario).read_text()
         except OSError as e:
             raise UsageError(f"cannot read {o.scenario}: {e.strerror or e}") from None
+    model_text = None
+    if o.model is not None:
+        try:
+            model_text = Path(o.model).read_text()
+        except OSError as e:
+            raise UsageError(f"cannot read {o.model}: {e.strerror or e}") from None
     builds = []
     for fe, path in zip(fes, o.specs):
         binary, built = cached_binary(fe, prefix_of(fe.model.spec.name))
         if built:
             print(f"reactc: compiled {path} and built {binary}", file=sys.stderr)
         builds.append(SpecBuild(path, fe.source.text, binary))
-    keys = collect_keys(fes[0], builds[0].binary, o.scenario, o.sets)
-    plan = make_plan(keys, o.vary, o.jitter, o.sample, o.runs, o.seed)
+    keys = collect_keys(fes[0], builds[0].binary, o.scenario, o.sets, o.backend, o.model)
+    world = "the sim" if o.backend == "sim" else f"the {o.backend} backend with {o.model}"
+    plan = make_plan(keys, o.vary, o.jitter, o.sample, o.runs, o.seed, world)
     _check_params_everywhere(plan, fes, o.specs)
 
     out = Path(o.output)
-    signature = _signature(o, plan, [b.text for b in builds], scenario_text, o.batch_size)
+    signature = _signature(o, plan, [b.text for b in builds], scenario_text, o.batch_size, model_text)
     work = _prepare_work(o, out, signature)
     batch_size = json.loads((work / "plan.json").read_text())["batch_size"]
     jobs = _jobs(plan, len(builds), batch_size)
@@ -288,8 +310,8 @@ def run(o: Options) -> int:
     initial = sum(len(rows) for rows in results.values())
     todo = [job for job, _ in jobs if (job.spec, job.index) not in results]
 
-    pool = DaskPool(builds, o.scenario, o.sets, o.scheduler) if o.scheduler else \
-        LocalPool(builds, o.scenario, o.sets, o.jobs)
+    pool = DaskPool(builds, o.scenario, o.sets, o.scheduler, o.backend, o.model) if o.scheduler else \
+        LocalPool(builds, o.scenario, o.sets, o.jobs, o.backend, o.model)
     bar = _progress(total, initial)
     started = time.perf_counter()
 

@@ -151,7 +151,7 @@ def gaussian_in(key: Key, mean: float, sigma: float, *parts: object) -> float:
     return min(max(mean, key.low), key.high)
 
 
-def _check_key(name: str, keys: dict[str, Key], option: str) -> Key:
+def _check_key(name: str, keys: dict[str, Key], option: str, world: str = "the sim") -> Key:
     import difflib
 
     if name == SEED_KEY:
@@ -159,7 +159,7 @@ def _check_key(name: str, keys: dict[str, Key], option: str) -> Key:
     if name not in keys:
         near = difflib.get_close_matches(name, list(keys), n=3)
         hint = f" (did you mean {', '.join(near)}?)" if near else ""
-        raise UsageError(f"{option} {name}: not a param of the spec nor a setting of the sim{hint}; "
+        raise UsageError(f"{option} {name}: not a param of the spec nor a setting of {world}{hint}; "
                          "`reactc sweep --list-keys SPEC` lists them")
     key = keys[name]
     if key.kind not in ("real", "int", "bool"):
@@ -175,8 +175,9 @@ def _check_range(key: Key, value: float, where: str) -> None:
 
 
 def make_plan(keys: dict[str, Key], vary: list[str], jitter: list[str], sample: int | None,
-              runs: int, seed: int) -> Plan:
-    """Parse and check the options against the keys the specs and the sim take."""
+              runs: int, seed: int, world: str = "the sim") -> Plan:
+    """Parse and check the options against the keys the specs and the world (`world` names it
+    in errors) take."""
     if runs < 1:
         raise UsageError(f"--runs {runs}: must be at least 1")
     if not 0 <= seed < SEED_LIMIT:
@@ -185,7 +186,7 @@ def make_plan(keys: dict[str, Key], vary: list[str], jitter: list[str], sample: 
     jitters = [parse_jitter(j) for j in jitter]
     seen: set[str] = set()
     for v in varies:
-        key = _check_key(v.key, keys, "--vary")
+        key = _check_key(v.key, keys, "--vary", world)
         if v.key in seen:
             raise UsageError(f"--vary {v.key}: given twice")
         seen.add(v.key)
@@ -196,7 +197,7 @@ def make_plan(keys: dict[str, Key], vary: list[str], jitter: list[str], sample: 
                 _check_range(key, x, f"--vary {v.key} (grid point)")
     jittered: set[str] = set()
     for j in jitters:
-        _check_key(j.key, keys, "--jitter")
+        _check_key(j.key, keys, "--jitter", world)
         if j.key in jittered:
             raise UsageError(f"--jitter {j.key}: given twice")
         jittered.add(j.key)

@@ -42,7 +42,8 @@ def _binary(name: str, text: str) -> Path:
 
 
 def run_batch(spec_name: str, spec_text: str, scenario: tuple[str, str] | None, sets: list[str],
-              batch: str, n_rows: int, what: str) -> str:
+              batch: str, n_rows: int, what: str, backend: str = "sim",
+              model: tuple[str, str] | None = None) -> str:
     from .runner import batch_command, check_results
 
     binary = _binary(spec_name, spec_text)
@@ -51,6 +52,11 @@ def run_batch(spec_name: str, spec_text: str, scenario: tuple[str, str] | None, 
         if scenario is not None:
             scenario_path = str(Path(tmp) / scenario[0])
             Path(scenario_path).write_text(scenario[1])
-        done = subprocess.run(batch_command(binary, scenario_path, sets), input=batch,
+        model_path = None
+        if model is not None:
+            (Path(tmp) / "model").mkdir()  # apart from the scenario, whatever their names
+            model_path = str(Path(tmp) / "model" / model[0])
+            Path(model_path).write_text(model[1])
+        done = subprocess.run(batch_command(binary, scenario_path, sets, backend, model_path), input=batch,
                               capture_output=True, text=True)
     return check_results(done.stdout, n_rows, done.stderr, done.returncode, what)

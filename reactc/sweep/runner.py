@@ -38,8 +38,11 @@ class BatchFailed(UsageError):
     pass
 
 
-def batch_command(binary: Path | str, scenario: str | None, sets: list[str]) -> list[str]:
-    cmd = [str(binary), "--backend", "sim"]
+def batch_command(binary: Path | str, scenario: str | None, sets: list[str], backend: str = "sim",
+                  model: str | None = None) -> list[str]:
+    cmd = [str(binary), "--backend", backend]
+    if model is not None:
+        cmd += ["--model", model]
     if scenario is not None:
         cmd += ["--scenario", scenario]
     for kv in sets:
@@ -61,8 +64,10 @@ class LocalPool:
     """--jobs controller processes at once, each in a process group of its own so that a
     terminal's Ctrl-C reaches reactc only; reactc then stops them (stop())."""
 
-    def __init__(self, specs: list[SpecBuild], scenario: str | None, sets: list[str], jobs: int):
+    def __init__(self, specs: list[SpecBuild], scenario: str | None, sets: list[str], jobs: int,
+                 backend: str = "sim", model: str | None = None):
         self.specs, self.scenario, self.sets = specs, scenario, sets
+        self.backend, self.model = backend, model
         self.pool = ThreadPoolExecutor(max_workers=jobs)
         self.live: set[subprocess.Popen] = set()
         self.lock = threading.Lock()
@@ -70,7 +75,7 @@ class LocalPool:
 
     def _run(self, job: Job) -> str:
         spec = self.specs[job.spec]
-        cmd = batch_command(spec.binary, self.scenario, self.sets)
+        cmd = batch_command(spec.binary, self.scenario, self.sets, self.backend, self.model)
         with self.lock:
             if self.stopping:
                 raise BatchFailed("stopped")
@@ -106,9 +111,12 @@ class LocalPool:
 
 
 class DaskPool:
-    """The batches as tasks of a Dask distributed cluster at `address`."""
+    """The batches as tasks of a Dask distributed cluster at `address`. The scenario and the
+    model travel as their text: a model that includes other files (meshes, <include>) needs
+    them on the workers at the same relative place, which this does not arrange."""
 
-    def __init__(self, specs: list[SpecBuild], scenario: str | None, sets: list[str], address: str):
+    def __init__(self, specs: list[SpecBuild], scenario: str | None, sets: list[str], address: str,
+                 backend: str = "sim", model: str | None = None):
         try:
             from distributed import Client
         except ImportError:
@@ -125,12 +133,14 @@ class DaskPool:
         if scenario is not None:
             self.scenario = (os.path.basename(scenario), Path(scenario).read_text())
         self.sets = sets
+        self.backend = backend
+        self.model = None if model is None else (os.path.basename(model), Path(model).read_text())
 
     def submit(self, job: Job) -> Future:
         spec = self.specs[job.spec]
         return self.client.submit(self.run_batch, os.path.basename(spec.path), spec.text, self.scenario,
                                   self.sets, job.batch, job.n_rows, f"{spec.path}, batch {job.index + 1}",
-                                  pure=False)
+                                  self.backend, self.model, pure=False)
 
     @staticmethod
     def wait_any(futures: list) -> set:
