@@ -104,6 +104,7 @@ fuzz-corpus:
 
 bench: runtime
 	$(PY) bench/check_scale.py
+	$(PY) bench/mujoco_speed.py
 
 # docs/embedded.md's table: text, rodata, state, stack, instructions per step (host, cortex-m4).
 footprint: runtime
