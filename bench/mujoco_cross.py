@@ -21,6 +21,7 @@ the reactc[mujoco] extra.
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import shutil
 import subprocess
@@ -115,9 +116,13 @@ def draw(summaries: dict[str, dict], runs: int) -> None:
     axes[0].legend(fontsize="small", loc="center right")
     fig.suptitle(f"sim and MuJoCo (cell.xml), {runs} episodes per point, 95 % Wilson interval as a band",
                  fontsize="medium")
-    FIGURE.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(FIGURE, format="png", dpi=110, metadata={"Software": None})
+    from reactc.files import write_whole
+
+    png = io.BytesIO()
+    fig.savefig(png, format="png", dpi=110, metadata={"Software": None})
     plt.close(fig)
+    FIGURE.parent.mkdir(parents=True, exist_ok=True)
+    write_whole(FIGURE, png.getvalue())
     print(f"wrote {FIGURE.relative_to(ROOT)}")
 
 
