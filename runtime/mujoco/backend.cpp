@@ -580,7 +580,7 @@ std::string compile(Backend* b)
     return "";
 }
 
-// Every open reads and compiles the model afresh (about 1.5 ms for the cell), so each episode
+// Every open reads and compiles the model afresh (about 1.4 ms for the cell), so each episode
 // of a --batch starts from a new mjModel and mjData and none can see another's state.
 int mj_open(void** impl, const rt_options_t* opt, char* err, std::size_t errlen)
 try {
