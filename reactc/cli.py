@@ -287,8 +287,9 @@ def cmd_interp(args: argparse.Namespace) -> int:
     controller = lower(fe.model, args.spec, fe.source.text)
     params = _parse_sets(args.set)
     out = io.StringIO() if args.trace else None
+    ended: dict = {}
     try:
-        code = interp.run(controller, args.input, out, params, summary=sys.stderr)
+        code = interp.run(controller, args.input, out, params, summary=sys.stderr, report=ended)
     except (interp.InputError, interp.ParamError) as e:
         raise UsageError(str(e)) from None
     except OSError as e:
@@ -298,6 +299,9 @@ def cmd_interp(args: argparse.Namespace) -> int:
             write_atomically({Path(args.trace).name: out.getvalue()}, Path(args.trace).parent)
         except OSError as e:
             raise UsageError(f"cannot write {args.trace}: {e}") from None
+    print(outcome_line(ended))  # as `reactc run` says it
+    if args.trace:
+        print(f"trace: {args.trace}")
     return code
 
 

@@ -120,7 +120,7 @@ def cmd_run_target(args: argparse.Namespace) -> int:
                        target_sets(args.set))
     if run.stderr.strip():
         print(run.stderr.strip())
-    ends = {0: "halted_ok", 1: "halted_error", 3: "fault", 4: "ran_out_of_input"}
+    ends = {0: "halted_ok", 1: "halted_error", 3: "fault", 4: "input_end"}  # the host report's words
     if run.code in ends:
         n = len(run.instructions)
         print(f"outcome: {ends[run.code]}, {n} period{'' if n == 1 else 's'} on {t.name} "

@@ -335,15 +335,24 @@ class Interpreter:
 
 
 def run(c: ir.Controller, input_path: str | Path, trace: IO[str] | None,
-        params: dict[str, float] | None = None, summary: IO[str] | None = None) -> int:
+        params: dict[str, float] | None = None, summary: IO[str] | None = None,
+        report: dict | None = None) -> int:
     """Run against a replay input, writing the trace; returns the binary's exit code.
     `params` holds --set values: params by name, and init.COLUMN for an effector's value
     before the first period (as the replay backend takes them). `summary` gets the lines
-    the binary writes to stderr when the run ends (how it ended, the message)."""
+    the binary writes to stderr when the run ends (how it ended, the message); `report`
+    gets what the binary's generic report says (outcome, halt, cycles, message)."""
     interp = Interpreter(c)
     code = _run(interp, c, input_path, trace, params)
     if summary is not None:
         summary.write(interp.summary(code == EXIT_END))
+    if report is not None:
+        ended = code != EXIT_END
+        report["outcome"] = ({HALT_OK: "halted_ok", HALT_ERROR: "halted_error", FAULT: "fault"}[interp.status]
+                             if ended else "input_end")
+        report["halt"] = {HALT_OK: "ok", HALT_ERROR: "error", FAULT: "fault"}[interp.status] if ended else "none"
+        report["cycles"] = interp.cycle
+        report["message"] = (interp.message if interp.status == HALT_ERROR else interp.fault_text) if ended else None
     return code
 
 

@@ -41,3 +41,20 @@ def test_the_line_of_a_production_line() -> None:
     rep = {"outcome": "impact", "impact": True, "impact_time": 12.5, "cycles": 9000, "cylinders": 4, "picks": 1,
            "drops": 1, "impacts": 2, "picks_per_minute": 3.333}
     assert outcome_line(rep) == "outcome: impact at 12.5 s, 1/4 picked, 1 drop, 2 impacts, 3.33 picks/min, 9000 periods"
+
+
+def test_interp_says_how_it_ended_as_run_does(tmp_path: Path, capsys) -> None:
+    from reactc.cli import main
+
+    spec, inp = ROOT / "examples/distance/distance.react", ROOT / "examples/distance/approach.csv"
+    assert main(["interp", str(spec), "--input", str(inp)]) == 0
+    out, err = capsys.readouterr()
+    assert out.splitlines() == ["outcome: halted_ok, 61 periods"]  # the line of the replay run above
+    assert "keep_distance: halt ok after 61 periods" in err  # the binary's stderr line
+    trace = tmp_path / "t.csv"
+    assert main(["interp", str(spec), "--input", str(inp), "--trace", str(trace)]) == 0
+    assert capsys.readouterr().out.splitlines() == ["outcome: halted_ok, 61 periods", f"trace: {trace}"]
+    short = tmp_path / "short.csv"
+    short.write_text("\n".join(inp.read_text().splitlines()[:11]) + "\n")
+    assert main(["interp", str(spec), "--input", str(short)]) == 4
+    assert capsys.readouterr().out.splitlines() == ["outcome: input_end, 10 periods"]

@@ -25,6 +25,7 @@ row index; it is not read by the controller.
 from __future__ import annotations
 
 import io
+import json
 import math
 import subprocess
 from concurrent.futures import ThreadPoolExecutor
@@ -191,8 +192,10 @@ def test_case(path: Path, built: dict[str, Built]) -> None:
     b = built[case.name]
     sets = [x for kv in case.sets for x in ("--set", kv)]
     trace_c = b.binary.parent / "trace.csv"
+    report_c = b.binary.parent / "report.json"
     done = subprocess.run([str(b.binary), "--backend", "replay", "--input", str(b.input),
-                           "--trace", str(trace_c), *sets], capture_output=True, text=True, timeout=30)
+                           "--trace", str(trace_c), "--report", str(report_c), *sets],
+                          capture_output=True, text=True, timeout=30)
     fe = front_end(str(b.spec))
     src, _, model = fe.source, fe.diags, fe.model
     controller = lower(model, str(b.spec), src.text)
@@ -201,7 +204,8 @@ def test_case(path: Path, built: dict[str, Built]) -> None:
         name, _, value = kv.partition("=")
         params[name] = float(value)
     out = io.StringIO()
-    code_py = interp.run(controller, b.input, out, params)
+    ended: dict = {}
+    code_py = interp.run(controller, b.input, out, params, report=ended)
     text_c = trace_c.read_text() if trace_c.exists() else ""
 
     failures = []
@@ -212,6 +216,13 @@ def test_case(path: Path, built: dict[str, Built]) -> None:
     for msg in case.stderr:
         if msg not in done.stderr:
             failures.append(f"C binary: stderr lacks {msg!r}: {done.stderr!r}")
+    if report_c.exists():  # how it ended, as `reactc interp` and `reactc run` say it
+        rep = json.loads(report_c.read_text())
+        for key in ("outcome", "halt", "cycles", "message"):
+            if rep.get(key) != ended.get(key):
+                failures.append(f"report {key}: C binary {rep.get(key)!r}, interpreter {ended.get(key)!r}")
+    else:
+        failures.append("C binary: no report written")
     if text_c != out.getvalue():
         failures.append("the C and interpreter traces differ:\n--- C\n" + text_c + "--- interp\n" + out.getvalue())
     assert not failures, "\n".join(failures)
