@@ -1,12 +1,15 @@
-"""Shared fixtures: the repository, the built C runtime, and the --update-golden flag."""
+"""Shared fixtures: the repository, the built C runtime, `reactc` run in this process, and
+the --update-golden flag."""
 
 from __future__ import annotations
 
+import io
 import os
 import subprocess
 import sys
 from contextlib import ExitStack, contextmanager
 from pathlib import Path
+from typing import Callable, Mapping
 
 import pytest
 from filelock import FileLock
@@ -75,3 +78,37 @@ def runtime_build() -> Path:
         sys.stderr.write(done.stdout + done.stderr)
         pytest.fail("building the C runtime failed")
     return build
+
+
+@pytest.fixture
+def reactc(capfd: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+           ) -> Callable[..., subprocess.CompletedProcess]:
+    """`reactc ARGS` as `python -m reactc ARGS` would run it, but in this process (no
+    interpreter start-up, the imports already made): reactc(*args, cwd=, env=, input=) gives
+    a CompletedProcess with the exit code and what went to stdout and stderr, the C
+    binaries' output that `reactc run` starts included (file descriptors 1 and 2 are
+    captured). env sets variables for the call only (a None value unsets one); input is
+    the text on stdin. A test about the process itself (signals, the exit of the
+    interpreter, what it imports, stdin read by a child) starts `python -m reactc`."""
+    from reactc.cli import main
+
+    def run(*args: object, cwd: Path | str | None = None, env: Mapping[str, str | None] | None = None,
+            input: str | bytes | None = None) -> subprocess.CompletedProcess:
+        argv = [str(a) for a in args]
+        capfd.readouterr()  # what came before is not this call's
+        with monkeypatch.context() as m:
+            if cwd is not None:
+                m.chdir(cwd)
+            for name, value in (env or {}).items():
+                if value is None:
+                    m.delenv(name, raising=False)
+                else:
+                    m.setenv(name, value)
+            if input is not None:
+                data = input.encode() if isinstance(input, str) else input
+                m.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(data), encoding="utf-8"))
+            code = main(argv)
+        out, err = capfd.readouterr()
+        return subprocess.CompletedProcess(["reactc", *argv], code, out, err)
+
+    return run

@@ -19,7 +19,6 @@ ROOT = Path(__file__).resolve().parent.parent
 CONVEYOR = ROOT / "examples" / "conveyor"
 NOMINAL = CONVEYOR / "scenarios" / "nominal.toml"
 OFFSET = CONVEYOR / "scenarios" / "offset.toml"
-REACTC = [sys.executable, "-m", "reactc"]
 
 HAND_HEADER = "t,task,subspace,reaction,step,G3,x_t,v,robot.x,robot.y,gripper"
 
@@ -48,10 +47,6 @@ def by_label(fig) -> dict:
 def mark_labels(ax) -> list[str]:
     """The labels of the vertical marks (halt, fault, impact), written over the top panel."""
     return [t.get_text() for t in ax.texts if t.get_gid() == "mark"]
-
-
-def run_reactc(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
-    return subprocess.run([*REACTC, *args], capture_output=True, text=True, cwd=cwd or ROOT, timeout=300)
 
 
 # --- the panels of a hand-made trace -------------------------------------------------------
@@ -137,12 +132,11 @@ def test_matplotlib_is_only_imported_by_plot() -> None:
 
 # --- runs of the examples ------------------------------------------------------------------
 
-@pytest.fixture(scope="module")
-def nominal(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+@pytest.fixture
+def nominal(runtime_build: Path, tmp_path: Path, reactc) -> dict[str, Path]:
     """The conveyor's nominal run: trace, report and world trace (through `reactc run --world`)."""
-    out = tmp_path_factory.mktemp("nominal")
-    files = {k: out / f"nominal.{k}" for k in ("csv", "json")} | {"world": out / "world" / "w.csv"}
-    done = run_reactc("run", str(CONVEYOR / "conveyor.react"), "--scenario", str(NOMINAL), "--trace",
+    files = {k: tmp_path / f"nominal.{k}" for k in ("csv", "json")} | {"world": tmp_path / "world" / "w.csv"}
+    done = reactc("run", str(CONVEYOR / "conveyor.react"), "--scenario", str(NOMINAL), "--trace",
                       str(files["csv"]), "--report", str(files["json"]), "--world", str(files["world"]))
     assert done.returncode == 0, done.stderr
     assert f"world trace: {files['world']}" in done.stdout
@@ -167,9 +161,9 @@ def test_nominal_with_report_and_world(nominal: dict[str, Path], tmp_path: Path)
     assert width == 1650 and height == round(100 * fig.get_size_inches()[1])
 
 
-def test_offset_impact_is_marked(runtime_build: Path, tmp_path: Path) -> None:
+def test_offset_impact_is_marked(runtime_build: Path, tmp_path: Path, reactc) -> None:
     trace, report, world = tmp_path / "t.csv", tmp_path / "r.json", tmp_path / "w.csv"
-    done = run_reactc("run", str(CONVEYOR / "conveyor.react"), "--scenario", str(OFFSET), "--set", "delta_fast=1",
+    done = reactc("run", str(CONVEYOR / "conveyor.react"), "--scenario", str(OFFSET), "--set", "delta_fast=1",
                       "--set", "delta_slow=1", "--trace", str(trace), "--report", str(report), "--world", str(world))
     assert done.returncode == 4, done.stderr
     fig = plot.figure(str(trace), str(report), str(world), only="task,G4,world:x,world:top")
@@ -194,15 +188,16 @@ def _example_runs() -> list[tuple[Path, list[str]]]:
 
 
 @pytest.mark.parametrize("spec,how", _example_runs(), ids=lambda v: v.stem if isinstance(v, Path) else "")
-def test_every_examples_trace_plots(runtime_build: Path, tmp_path: Path, spec: Path, how: list[str]) -> None:
+def test_every_examples_trace_plots(runtime_build: Path, tmp_path: Path, spec: Path, how: list[str],
+                                    reactc) -> None:
     trace, report = tmp_path / "t.csv", tmp_path / "r.json"
-    done = run_reactc("run", str(spec), *how, "--trace", str(trace), "--report", str(report))
+    done = reactc("run", str(spec), *how, "--trace", str(trace), "--report", str(report))
     assert trace.exists(), done.stderr
     # with --spec (the kinds from the spec) for every example; by the values alone (no
     # --spec) once, for the conveyor (test_columns_told_apart_without_and_with_the_spec covers the rules)
     for extra in ([["--spec", str(spec)]] + ([[]] if spec.stem == "conveyor" else [])):
         out = tmp_path / "plot.png"
-        done = run_reactc("plot", str(trace), "--report", str(report), *extra, "-o", str(out))
+        done = reactc("plot", str(trace), "--report", str(report), *extra, "-o", str(out))
         assert done.returncode == 0, done.stderr
         assert png_size(out)[0] == 1100
 
@@ -240,7 +235,7 @@ BAD_INPUTS = [
 
 @pytest.mark.parametrize("name,files,args,message", BAD_INPUTS, ids=[b[0] for b in BAD_INPUTS])
 def test_bad_input_is_exit_2_and_writes_nothing(tmp_path: Path, name: str, files: dict | None, args: list[str],
-                                                message: str) -> None:
+                                                message: str, reactc) -> None:
     d = tmp_path
     if name != "missing" and "t.csv" not in (files or {}):
         hand_trace(d / "t.csv")
@@ -252,7 +247,7 @@ def test_bad_input_is_exit_2_and_writes_nothing(tmp_path: Path, name: str, files
     args = [a.format(d=d) for a in args]
     if "-o" not in args:
         args += ["-o", str(out)]
-    done = run_reactc("plot", str(d / "t.csv"), *args)
+    done = reactc("plot", str(d / "t.csv"), *args)
     assert done.returncode == 2, done.stderr
     assert done.stderr == f"reactc: error: {done.stderr.removeprefix('reactc: error: ')}"
     assert done.stderr.count("\n") == 1 and "Traceback" not in done.stderr
@@ -267,11 +262,11 @@ def doc_commands() -> list[str]:
     return [line for line in lines if "-o F.png|F.svg" not in line and "[" not in line]
 
 
-def test_the_docs_commands_run_as_written(runtime_build: Path, tmp_path: Path) -> None:
+def test_the_docs_commands_run_as_written(runtime_build: Path, tmp_path: Path, reactc) -> None:
     commands = doc_commands()
     assert len(commands) == 5
     (tmp_path / "examples").symlink_to(ROOT / "examples")
     for command in commands:
-        done = run_reactc(*shlex.split(command)[1:], cwd=tmp_path)
+        done = reactc(*shlex.split(command)[1:], cwd=tmp_path)
         assert done.returncode == 0, f"{command}\n{done.stderr}"
     assert {p.name for p in (tmp_path / "out").glob("*.*g")} == {"nominal.png", "grasp.png", "distance.svg"}
