@@ -17,15 +17,16 @@ from reactc.pictures.graph import html, task_graph
 from reactc.pictures.maps import draw_partition, drawable_model
 
 ROOT = Path(__file__).resolve().parent.parent
-REACTC = [sys.executable, "-m", "reactc"]
 DIAG = ROOT / "tests" / "diagnostics"
 SPECS = sorted((ROOT / "examples").glob("*/*.react")) + sorted((ROOT / "examples").glob("*/refine/*.react")) + \
     sorted((ROOT / "tests" / "golden").glob("*/spec.react"))[:6]
 needs_dot = pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz's dot is not installed")
 
 
-def graph(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([*REACTC, "graph", *args], capture_output=True, text=True, cwd=ROOT)
+@pytest.fixture
+def graph(reactc):
+    """`reactc graph ARGS`, run from the checkout."""
+    return lambda *args: reactc("graph", *args, cwd=ROOT)
 
 
 def names_in(spec_path: Path) -> set[str]:
@@ -37,7 +38,7 @@ def names_in(spec_path: Path) -> set[str]:
 
 @needs_dot
 @pytest.mark.parametrize("spec", SPECS, ids=lambda p: str(p.relative_to(ROOT)))
-def test_svg_names_every_task_subspace_and_reaction(spec: Path, tmp_path: Path) -> None:
+def test_svg_names_every_task_subspace_and_reaction(spec: Path, tmp_path: Path, graph) -> None:
     done = graph(str(spec), "-o", str(tmp_path / "g.svg"))
     assert done.returncode == 0, done.stderr
     svg = (tmp_path / "g.svg").read_text()
@@ -62,28 +63,26 @@ def test_conveyor_graph_shows_the_paper_structure(tmp_path: Path) -> None:
     assert done.returncode == 0 and done.stderr == "", done.stderr
 
 
-def test_dot_without_graphviz_and_its_error_for_svg(tmp_path: Path) -> None:
+def test_dot_without_graphviz_and_its_error_for_svg(tmp_path: Path, reactc) -> None:
     env = {"PATH": str(tmp_path), "HOME": str(tmp_path), "REACTC_CACHE": str(tmp_path / "cache")}
     spec = str(ROOT / "examples/conveyor/conveyor.react")
-    done = subprocess.run([*REACTC, "graph", spec, "-o", str(tmp_path / "g.dot"), "--no-maps"],
-                          capture_output=True, text=True, cwd=ROOT, env=env)
+    done = reactc("graph", spec, "-o", str(tmp_path / "g.dot"), "--no-maps", cwd=ROOT, env=env)
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "g.dot").read_text().startswith("digraph reactc {")
-    done = subprocess.run([*REACTC, "graph", spec, "-o", str(tmp_path / "g.svg")], capture_output=True,
-                          text=True, cwd=ROOT, env=env)
+    done = reactc("graph", spec, "-o", str(tmp_path / "g.svg"), cwd=ROOT, env=env)
     assert done.returncode == 2
     assert "needs Graphviz's dot" in done.stderr and "apt-get install graphviz" in done.stderr
     assert not (tmp_path / "g.svg").exists()
 
 
 @pytest.mark.parametrize("out,message", [("g.txt", "must end in .dot, .svg or .png"), ("g", "must end in")])
-def test_bad_output_names(tmp_path: Path, out: str, message: str) -> None:
+def test_bad_output_names(tmp_path: Path, out: str, message: str, graph) -> None:
     done = graph(str(ROOT / "examples/conveyor/conveyor.react"), "-o", str(tmp_path / out))
     assert done.returncode == 2 and message in done.stderr and "Traceback" not in done.stderr
     assert list(tmp_path.iterdir()) == []
 
 
-def test_a_spec_with_syntax_errors_draws_nothing(tmp_path: Path) -> None:
+def test_a_spec_with_syntax_errors_draws_nothing(tmp_path: Path, graph) -> None:
     bad = tmp_path / "bad.react"
     bad.write_text("controller x\nperiod 10 ms\ntask t {\n")
     done = graph(str(bad), "-o", str(tmp_path / "g.dot"))
@@ -97,7 +96,7 @@ def test_html_escaping_keeps_spec_text_inside_its_label() -> None:
 
 
 @needs_dot
-def test_hostile_message_stays_a_label(tmp_path: Path) -> None:
+def test_hostile_message_stays_a_label(tmp_path: Path, graph) -> None:
     spec = tmp_path / "evil.react"
     spec.write_text('controller evil\nperiod 10 ms\neffector m\nreceptor d : real [0 .. 1]\n'
                     'task t {\n  partition {\n    a: d < 0.5 -> continue\n'
@@ -170,7 +169,7 @@ def test_a_sound_partition_has_no_red() -> None:
 
 
 @needs_dot
-def test_broken_spec_is_drawn_and_exits_1(tmp_path: Path) -> None:
+def test_broken_spec_is_drawn_and_exits_1(tmp_path: Path, graph) -> None:
     done = graph(str(DIAG / "partition_gap_boundary.react"), "-o", str(tmp_path / "g.svg"))
     assert done.returncode == 1
     assert "does not cover every reading" in done.stderr and "gaps and overlaps in red, witness d = 0.3" in done.stderr
