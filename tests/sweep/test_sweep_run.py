@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+from reactc.cli import main
 from reactc.sweep.stats import wilson
 
 ROOT = Path(__file__).resolve().parent.parent.parent
@@ -27,8 +28,10 @@ BASE = ["--scenario", str(NOMINAL), "--set", "barrier.noise=0.0005", "--vary", "
         "--jitter", "cylinder.y=0.003", "--seed", "7"]
 
 
-def sweep(*args: str, cwd: Path = ROOT, timeout: float = 300) -> subprocess.CompletedProcess:
-    return subprocess.run([*REACTC, "sweep", *args], capture_output=True, text=True, cwd=cwd, timeout=timeout)
+@pytest.fixture
+def sweep(reactc):
+    """`reactc sweep ARGS`, run from the checkout."""
+    return lambda *args: reactc("sweep", *args, cwd=ROOT)
 
 
 def rows(path: Path) -> list[dict[str, str]]:
@@ -40,8 +43,10 @@ def rows(path: Path) -> list[dict[str, str]]:
 def reference(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The sweep run with --jobs 1: every other way of running it must give these bytes."""
     out = tmp_path_factory.mktemp("sweep") / "ref"
-    done = sweep(str(SPEC), *BASE, "--runs", "40", "--jobs", "1", "--batch-size", "30", "-o", str(out))
-    assert done.returncode == 0, done.stderr
+    with pytest.MonkeyPatch.context() as m:  # what it prints is the setup's captured output
+        m.chdir(ROOT)
+        args = ["sweep", str(SPEC), *BASE, "--runs", "40", "--jobs", "1", "--batch-size", "30", "-o", str(out)]
+        assert main(args) == 0
     return out
 
 
@@ -76,20 +81,19 @@ def test_summary_adds_up_the_episodes(reference: Path) -> None:
         assert pt["impact"]["count"] == impacts
 
 
-def test_episode_rows_equal_single_runs(reference: Path, tmp_path: Path) -> None:
+def test_episode_rows_equal_single_runs(reference: Path, tmp_path: Path, reactc) -> None:
     """An episode of the sweep is the run `reactc run` gives with the row's values."""
     eps = rows(reference / "episodes.csv")
     for e in (eps[0], eps[-1], next(e for e in eps if e["outcome"] != "grasped")):
         report = tmp_path / "r.json"
-        done = subprocess.run([*REACTC, "run", str(SPEC), "--scenario", str(NOMINAL), "--set", "barrier.noise=0.0005",
-                               "--set", f"calib.dx={e['calib.dx']}", "--set", f"cylinder.y={e['cylinder.y']}",
-                               "--set", f"sim.seed={e['seed']}", "--report", str(report)],
-                              capture_output=True, text=True, cwd=ROOT)
+        done = reactc("run", str(SPEC), "--scenario", str(NOMINAL), "--set", "barrier.noise=0.0005",
+                      "--set", f"calib.dx={e['calib.dx']}", "--set", f"cylinder.y={e['cylinder.y']}",
+                      "--set", f"sim.seed={e['seed']}", "--report", str(report), cwd=ROOT)
         rep = json.loads(report.read_text())
         assert (rep["outcome"], str(rep["cycles"]), str(done.returncode)) == (e["outcome"], e["cycles"], e["exit"])
 
 
-def test_jobs_do_not_change_the_results(reference: Path, tmp_path: Path) -> None:
+def test_jobs_do_not_change_the_results(reference: Path, tmp_path: Path, sweep) -> None:
     done = sweep(str(SPEC), *BASE, "--runs", "40", "--jobs", "2", "--batch-size", "7", "-o", str(tmp_path / "j2"))
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "j2" / "episodes.csv").read_bytes() == (reference / "episodes.csv").read_bytes()
@@ -98,7 +102,7 @@ def test_jobs_do_not_change_the_results(reference: Path, tmp_path: Path) -> None
     assert {**a, "seconds": 0} == {**b, "seconds": 0}
 
 
-def test_seed_changes_the_worlds(reference: Path, tmp_path: Path) -> None:
+def test_seed_changes_the_worlds(reference: Path, tmp_path: Path, sweep) -> None:
     args = [a if a != "7" else "8" for a in BASE]
     done = sweep(str(SPEC), *args, "--runs", "40", "--no-plot", "-o", str(tmp_path / "s8"))
     assert done.returncode == 0, done.stderr
@@ -106,7 +110,7 @@ def test_seed_changes_the_worlds(reference: Path, tmp_path: Path) -> None:
         [e["seed"] for e in rows(reference / "episodes.csv")]
 
 
-def test_several_specs_see_identical_worlds(reference: Path, tmp_path: Path) -> None:
+def test_several_specs_see_identical_worlds(reference: Path, tmp_path: Path, sweep) -> None:
     """A second spec (the same controller without its B01/B10 corrections' speed-up) runs the
     very same episodes: the same seeds and values row for row, and its own outcomes."""
     slow = tmp_path / "slow.react"
@@ -127,7 +131,7 @@ def test_several_specs_see_identical_worlds(reference: Path, tmp_path: Path) -> 
     assert summary["specs"] == ["conveyor", "slow"] and len(summary["points"]) == 10
 
 
-def test_interrupted_sweep_resumes_losing_and_duplicating_nothing(reference: Path, tmp_path: Path) -> None:
+def test_interrupted_sweep_resumes_losing_and_duplicating_nothing(reference: Path, tmp_path: Path, sweep) -> None:
     out = tmp_path / "int"
     args = [*REACTC, "sweep", str(SPEC), *BASE, "--runs", "40", "--jobs", "1", "--batch-size", "4", "-o", str(out)]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
@@ -157,7 +161,7 @@ def test_interrupted_sweep_resumes_losing_and_duplicating_nothing(reference: Pat
     assert nothing.returncode == 2 and "holds no unfinished sweep" in nothing.stderr
 
 
-def test_json_and_quiet_progress(reference: Path, tmp_path: Path) -> None:
+def test_json_and_quiet_progress(reference: Path, tmp_path: Path, sweep) -> None:
     done = sweep(str(SPEC), *BASE, "--runs", "40", "--json", "--no-plot", "-o", str(tmp_path / "j"))
     assert done.returncode == 0, done.stderr
     printed = json.loads(done.stdout)
@@ -166,7 +170,7 @@ def test_json_and_quiet_progress(reference: Path, tmp_path: Path) -> None:
     assert not (tmp_path / "j" / "sweep.png").exists()
 
 
-def test_param_and_sampled_sweep(runtime_build: Path, tmp_path: Path) -> None:
+def test_param_and_sampled_sweep(runtime_build: Path, tmp_path: Path, sweep) -> None:
     done = sweep(str(SPEC), "--scenario", str(NOMINAL), "--set", "calib.dx=0.02", "--vary", "delta_fast=1:2",
                  "--sample", "6", "--runs", "3", "--no-plot", "-o", str(tmp_path / "p"))
     assert done.returncode == 0, done.stderr
@@ -187,21 +191,21 @@ def test_param_and_sampled_sweep(runtime_build: Path, tmp_path: Path) -> None:
     (["--set", "calib.dx=x"], "the scenario or a --set value is refused"),
     (["--scenario", "/nonexistent.toml"], "cannot read /nonexistent.toml"),
 ])
-def test_bad_options_exit_2(runtime_build: Path, tmp_path: Path, args: list[str], message: str) -> None:
+def test_bad_options_exit_2(runtime_build: Path, tmp_path: Path, args: list[str], message: str, sweep) -> None:
     done = sweep(str(SPEC), *args, "-o", str(tmp_path / "o"))
     assert done.returncode == 2, done.stderr
     assert message in done.stderr, done.stderr
     assert "Traceback" not in done.stderr and not (tmp_path / "o").exists()
 
 
-def test_a_param_missing_from_one_spec(runtime_build: Path, tmp_path: Path) -> None:
+def test_a_param_missing_from_one_spec(runtime_build: Path, tmp_path: Path, sweep) -> None:
     other = ROOT / "examples" / "distance" / "distance.react"
     done = sweep(str(SPEC), str(other), "--vary", "delta_fast=1:2:2", "-o", str(tmp_path / "o"))
     assert done.returncode == 2
     assert "delta_fast is a param of" in done.stderr and "but not of" in done.stderr
 
 
-def test_list_keys(runtime_build: Path) -> None:
+def test_list_keys(runtime_build: Path, sweep) -> None:
     done = sweep(str(SPEC), "--scenario", str(ROOT / "examples" / "conveyor" / "scenarios" / "offset.toml"),
                  "--list-keys")
     assert done.returncode == 0, done.stderr
@@ -210,7 +214,7 @@ def test_list_keys(runtime_build: Path) -> None:
     assert lines["delta_fast"][1:4] == ["param", "real", "1.1"] and lines["delta_fast"][4:] == ["[1,", "2]"]
 
 
-def test_base_values_come_from_the_scenario_and_set(runtime_build: Path, tmp_path: Path) -> None:
+def test_base_values_come_from_the_scenario_and_set(runtime_build: Path, tmp_path: Path, sweep) -> None:
     """The binary's --settings lists only defaults: a key's base value (what --list-keys shows
     and what --jitter draws about) must still be the scenario's or the last --set's."""
     offset = str(ROOT / "examples" / "conveyor" / "scenarios" / "offset.toml")
@@ -241,7 +245,7 @@ def test_dask_local_cluster_gives_the_same_bytes(reference: Path, tmp_path: Path
     assert (tmp_path / "dask" / "episodes.csv").read_bytes() == (reference / "episodes.csv").read_bytes()
 
 
-def test_the_readme_sweep_command(runtime_build: Path, tmp_path: Path) -> None:
+def test_the_readme_sweep_command(runtime_build: Path, tmp_path: Path, sweep) -> None:
     """README.md's sweep command, as written there, with fewer runs and another output."""
     import re
     import shlex
