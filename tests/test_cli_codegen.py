@@ -4,13 +4,16 @@ failing at start-up with exit 2."""
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+
+from reactc.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 CONVEYOR = ROOT / "examples" / "conveyor" / "conveyor.react"
@@ -39,22 +42,17 @@ task t {
 """
 
 
-def reactc(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "reactc", *args], capture_output=True, text=True,
-                          cwd=cwd, timeout=300)
-
-
 def snapshot(d: Path) -> dict[str, bytes]:
     return {str(p.relative_to(d)): p.read_bytes() for p in sorted(d.rglob("*")) if p.is_file()}
 
 
-def test_compile_writes_the_four_files(tmp_path: Path) -> None:
+def test_compile_writes_the_four_files(tmp_path: Path, reactc) -> None:
     done = reactc("compile", str(CONVEYOR), "-o", str(tmp_path / "out"))
     assert (done.returncode, done.stdout, done.stderr) == (0, "", "")
     assert sorted(snapshot(tmp_path / "out")) == ["Makefile", "conveyor_grasp.c", "conveyor_grasp.h", "main.c"]
 
 
-def test_compile_with_errors_leaves_an_existing_dir_as_it_was(tmp_path: Path) -> None:
+def test_compile_with_errors_leaves_an_existing_dir_as_it_was(tmp_path: Path, reactc) -> None:
     out = tmp_path / "out"
     assert reactc("compile", str(CONVEYOR), "-o", str(out)).returncode == 0
     (out / "notes.txt").write_text("mine\n")
@@ -69,7 +67,7 @@ def test_compile_with_errors_leaves_an_existing_dir_as_it_was(tmp_path: Path) ->
     assert sorted(p.name for p in tmp_path.iterdir()) == ["broken.react", "out"]  # no staging left
 
 
-def test_compile_with_errors_creates_no_dir(tmp_path: Path) -> None:
+def test_compile_with_errors_creates_no_dir(tmp_path: Path, reactc) -> None:
     spec = tmp_path / "broken.react"
     spec.write_text(BROKEN)
     done = reactc("compile", str(spec), "-o", str(tmp_path / "new" / "out"))
@@ -77,7 +75,7 @@ def test_compile_with_errors_creates_no_dir(tmp_path: Path) -> None:
     assert sorted(p.name for p in tmp_path.iterdir()) == ["broken.react"]
 
 
-def test_no_line(tmp_path: Path) -> None:
+def test_no_line(tmp_path: Path, reactc) -> None:
     assert reactc("compile", str(CONVEYOR), "-o", str(tmp_path / "a")).returncode == 0
     assert reactc("compile", str(CONVEYOR), "-o", str(tmp_path / "b"), "--no-line").returncode == 0
     with_line, without = snapshot(tmp_path / "a"), snapshot(tmp_path / "b")
@@ -100,7 +98,7 @@ def test_no_line(tmp_path: Path) -> None:
     (["build", "spec-that-does-not-exist.react", "-o", "OUT"], "cannot read spec-that-does-not-exist.react"),
     (["run", "spec-that-does-not-exist.react"], "cannot read spec-that-does-not-exist.react"),
 ])
-def test_usage_errors_exit_2(args: list[str], message: str, tmp_path: Path) -> None:
+def test_usage_errors_exit_2(args: list[str], message: str, tmp_path: Path, reactc) -> None:
     done = reactc(*args, cwd=tmp_path)
     assert done.returncode == 2, done.stdout + done.stderr
     assert message in done.stderr
@@ -108,7 +106,7 @@ def test_usage_errors_exit_2(args: list[str], message: str, tmp_path: Path) -> N
     assert not (tmp_path / "OUT").exists()
 
 
-def test_output_dir_that_is_a_file_exits_2_and_keeps_the_file(tmp_path: Path) -> None:
+def test_output_dir_that_is_a_file_exits_2_and_keeps_the_file(tmp_path: Path, reactc) -> None:
     target = tmp_path / "out"
     target.write_text("precious\n")
     done = reactc("compile", str(CONVEYOR), "-o", str(target))
@@ -118,7 +116,7 @@ def test_output_dir_that_is_a_file_exits_2_and_keeps_the_file(tmp_path: Path) ->
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 
 
-def test_spec_errors_exit_1_for_build(tmp_path: Path) -> None:
+def test_spec_errors_exit_1_for_build(tmp_path: Path, reactc) -> None:
     spec = tmp_path / "broken.react"
     spec.write_text(BROKEN)
     done = reactc("build", str(spec), "-o", str(tmp_path / "out"))
@@ -131,10 +129,11 @@ def probe(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Path
     where = tmp_path_factory.mktemp("probe")
     spec = where / "probe.react"
     spec.write_text(PROBE)
-    done = reactc("build", str(spec), "-o", str(where / "out"))
-    assert done.returncode == 0, done.stderr
+    out = io.StringIO()  # what build prints; its errors go to the setup's captured output
+    with contextlib.redirect_stdout(out):
+        assert main(["build", str(spec), "-o", str(where / "out")]) == 0
     binary = where / "out" / "probe"
-    assert done.stdout == f"built {binary}\n"
+    assert out.getvalue() == f"built {binary}\n"
     return binary
 
 
@@ -181,11 +180,9 @@ def test_missing_channel_fails_at_startup(probe: Path, tmp_path: Path) -> None:
     assert done.stderr.count("\n") <= 2  # one clear line, not a cascade
 
 
-def test_missing_channel_via_run(runtime_build: Path, tmp_path: Path) -> None:
+def test_missing_channel_via_run(runtime_build: Path, tmp_path: Path, reactc) -> None:
     spec = tmp_path / "probe.react"
     spec.write_text(PROBE)
-    env = dict(os.environ, REACTC_CACHE=str(tmp_path / "cache"))
-    done = subprocess.run([sys.executable, "-m", "reactc", "run", str(spec), "--scenario", str(NOMINAL)],
-                          capture_output=True, text=True, env=env, timeout=300)
+    done = reactc("run", str(spec), "--scenario", str(NOMINAL), env={"REACTC_CACHE": str(tmp_path / "cache")})
     assert done.returncode == 2
     assert "cannot bind channel 'nosuch'" in done.stderr
