@@ -7,13 +7,13 @@ from __future__ import annotations
 import re
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
+from reactc.cli import main
+
 ROOT = Path(__file__).resolve().parent.parent
-REACTC = [sys.executable, "-m", "reactc"]
 SPEC = ROOT / "examples" / "conveyor" / "conveyor.react"
 NOMINAL = ROOT / "examples" / "conveyor" / "scenarios" / "nominal.toml"
 
@@ -22,16 +22,20 @@ def chromium() -> str | None:
     return shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
 
 
-def report(tmp_path: Path, *args: str) -> tuple[subprocess.CompletedProcess, Path]:
-    out = tmp_path / "report.html"
-    done = subprocess.run([*REACTC, "report", *args, "-o", str(out)], capture_output=True, text=True, cwd=ROOT)
-    return done, out
+@pytest.fixture
+def report(reactc):
+    """`reactc report ARGS -o TMP/report.html`, run from the checkout: what it gave, and the page."""
+    def run(tmp_path: Path, *args: str) -> tuple[subprocess.CompletedProcess, Path]:
+        out = tmp_path / "report.html"
+        return reactc("report", *args, "-o", str(out), cwd=ROOT), out
+    return run
 
 
 @pytest.fixture(scope="module")
 def page(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    done, out = report(tmp_path_factory.mktemp("report"), str(SPEC), "--scenario", str(NOMINAL))
-    assert done.returncode == 0, done.stderr
+    out = tmp_path_factory.mktemp("report") / "report.html"
+    # what it prints goes to the setup's captured output
+    assert main(["report", str(SPEC), "--scenario", str(NOMINAL), "-o", str(out)]) == 0
     return out
 
 
@@ -56,7 +60,7 @@ def test_page_is_self_contained(page: Path) -> None:
     assert "<script" not in text
 
 
-def test_spec_text_is_escaped(runtime_build: Path, tmp_path: Path) -> None:
+def test_spec_text_is_escaped(runtime_build: Path, tmp_path: Path, report) -> None:
     spec = tmp_path / "evil.react"
     spec.write_text(SPEC.read_text().replace('"object too large"', '"</pre><script>alert(1)</script>"'))
     done, out = report(tmp_path, str(spec), "--scenario", str(NOMINAL))
@@ -65,7 +69,7 @@ def test_spec_text_is_escaped(runtime_build: Path, tmp_path: Path) -> None:
     assert "<script" not in text and "&lt;/pre&gt;&lt;script&gt;" in text
 
 
-def test_spec_with_errors_gets_a_page_and_exit_1(tmp_path: Path) -> None:
+def test_spec_with_errors_gets_a_page_and_exit_1(tmp_path: Path, report) -> None:
     done, out = report(tmp_path, str(ROOT / "tests" / "diagnostics" / "partition_gap_boundary.react"))
     assert done.returncode == 1
     text = out.read_text()
@@ -73,7 +77,7 @@ def test_spec_with_errors_gets_a_page_and_exit_1(tmp_path: Path) -> None:
     assert "Run in the simulator" not in text and "<h2>Partitions</h2>" in text
 
 
-def test_bad_scenario_is_a_usage_error(runtime_build: Path, tmp_path: Path) -> None:
+def test_bad_scenario_is_a_usage_error(runtime_build: Path, tmp_path: Path, report) -> None:
     done, out = report(tmp_path, str(SPEC), "--scenario", str(tmp_path / "none.toml"))
     assert done.returncode == 2 and "the run failed" in done.stderr and "none.toml" in done.stderr
     assert not out.exists()
