@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+
+from reactc.cli import main
 
 SPEC = """controller pr
 period 10 ms
@@ -24,9 +25,7 @@ def setup(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> tupl
     spec, inp = d / "pr.react", d / "in.csv"
     spec.write_text(SPEC)
     inp.write_text("t\n0\n1\n2\n3\n4\n")
-    done = subprocess.run([sys.executable, "-m", "reactc", "build", str(spec), "-o", str(d / "b"), "-q"],
-                          capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
+    assert main(["build", str(spec), "-o", str(d / "b"), "-q"]) == 0  # errors: in the setup's captured output
     return spec, inp, d / "b" / "pr"
 
 
@@ -35,13 +34,12 @@ def setup(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> tupl
     ("gain=3", 2, None), ("gain=-0.1", 2, None), ("n=6", 2, None), ("n=0", 2, None),
     ("n=2.5", 2, None), ("enabled=2", 2, None),
 ])
-def test_set_param(setup, tmp_path: Path, setting: str, code: int, last_e: str | None) -> None:
+def test_set_param(setup, tmp_path: Path, setting: str, code: int, last_e: str | None, reactc) -> None:
     spec, inp, binary = setup
     c_trace, i_trace = tmp_path / "c.csv", tmp_path / "i.csv"
     c = subprocess.run([str(binary), "--backend", "replay", "--input", str(inp), "--trace", str(c_trace),
                         "--set", setting], capture_output=True, text=True)
-    i = subprocess.run([sys.executable, "-m", "reactc", "interp", str(spec), "--input", str(inp),
-                        "--trace", str(i_trace), "--set", setting], capture_output=True, text=True)
+    i = reactc("interp", str(spec), "--input", str(inp), "--trace", str(i_trace), "--set", setting)
     assert (c.returncode, i.returncode) == (code, code), c.stderr + i.stderr
     if code == 0:
         assert c_trace.read_bytes() == i_trace.read_bytes()
