@@ -9,12 +9,12 @@ import csv
 import io
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from reactc import interp
+from reactc.cli import main
 from reactc.driver import front_end
 from reactc.lower import lower
 
@@ -22,18 +22,12 @@ ROOT = Path(__file__).resolve().parent.parent
 REFINE = ROOT / "examples" / "conveyor" / "refine"
 V3 = REFINE / "v3.react"
 SCENARIOS = ROOT / "examples" / "conveyor" / "scenarios"
-REACTC = [sys.executable, "-m", "reactc"]
-
-
-def reactc(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([*REACTC, *map(str, args)], capture_output=True, text=True, cwd=ROOT)
 
 
 @pytest.fixture(scope="module")
 def binary(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("v3")
-    done = reactc("build", V3, "-o", out, "-q")
-    assert done.returncode == 0, done.stderr
+    assert main(["build", str(V3), "-o", str(out), "-q"]) == 0  # errors: in the setup's captured output
     return out / "conveyor_grasp"
 
 
@@ -64,7 +58,7 @@ def interpret(controller, feed: Path, params: dict[str, float]) -> tuple[int, li
     return code, list(csv.DictReader(io.StringIO(out.getvalue())))
 
 
-def test_v3_checks_clean() -> None:
+def test_v3_checks_clean(reactc) -> None:
     done = reactc("check", V3.relative_to(ROOT))
     assert done.returncode == 0 and done.stderr == "", done.stderr
     assert done.stdout.strip() == f"{V3.relative_to(ROOT)}: ok (3 tasks)"
@@ -155,7 +149,7 @@ def test_one_noisy_period_changes_nothing(binary: Path, controller, tmp_path: Pa
     assert unfiltered == 1
 
 
-def test_a_distance_channel_must_be_declared_real(runtime_build: Path, tmp_path: Path) -> None:
+def test_a_distance_channel_must_be_declared_real(runtime_build: Path, tmp_path: Path, reactc) -> None:
     spec = tmp_path / "booldist.react"
     spec.write_text("controller booldist\nperiod 2 ms\nreceptor D3 : bool\neffector conveyor\n"
                     "task t { main reaction m { step { conveyor += 0 } } }\n")
@@ -164,7 +158,7 @@ def test_a_distance_channel_must_be_declared_real(runtime_build: Path, tmp_path:
     assert "receptor channel 'D3' is a distance in m: declare it real" in done.stderr
 
 
-def test_v3_does_not_refine_v2() -> None:
+def test_v3_does_not_refine_v2(reactc) -> None:
     """v3 classifies on s3/s4, filtered classes of D3/D4, which v2 does not read: as the
     proof sees it, any of them lies beside any G3/G4 of v2, so no subspace of v3 lies inside
     one of v2's. `reactc refine` says so (exit 1), with a witness per subspace of v2."""
