@@ -5,17 +5,18 @@ functions and their enum entries."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 REFINE = ROOT / "examples" / "conveyor" / "refine"
 
 
-def refine(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "reactc", "refine", *map(str, args)],
-                          capture_output=True, text=True)
+@pytest.fixture
+def refine(reactc):
+    """`reactc refine ARGS`."""
+    return lambda *args: reactc("refine", *args)
 
 
 def spec(tmp_path: Path, name: str, receptor: str, rules: list[str], reactions: list[str]) -> Path:
@@ -27,7 +28,7 @@ def spec(tmp_path: Path, name: str, receptor: str, rules: list[str], reactions: 
     return p
 
 
-def test_the_conveyor_v2_refines_v1_and_its_c_only_gains_cases_and_reactions() -> None:
+def test_the_conveyor_v2_refines_v1_and_its_c_only_gains_cases_and_reactions(refine) -> None:
     done = refine(REFINE / "v1.react", REFINE / "v2.react", "--c")
     assert done.returncode == 0, done.stderr
     assert done.stdout.splitlines() == [
@@ -37,7 +38,7 @@ def test_the_conveyor_v2_refines_v1_and_its_c_only_gains_cases_and_reactions() -
         "functions and their enum entries"]
 
 
-def test_v1_does_not_refine_v2_and_the_error_gives_a_witness_per_old_subspace() -> None:
+def test_v1_does_not_refine_v2_and_the_error_gives_a_witness_per_old_subspace(refine) -> None:
     done = refine(REFINE / "v2.react", REFINE / "v1.react")
     assert done.returncode == 1
     err = done.stderr.splitlines()
@@ -51,7 +52,7 @@ def test_v1_does_not_refine_v2_and_the_error_gives_a_witness_per_old_subspace() 
     assert done.stdout.splitlines()[0] == "grasp: does not refine"
 
 
-def test_real_intervals_refine(tmp_path: Path) -> None:
+def test_real_intervals_refine(tmp_path: Path, refine) -> None:
     old = spec(tmp_path, "old", "receptor d : real [0 .. 4]",
                ["near: d < 1 -> A", "far: d >= 1 -> continue"], ["A"])
     new = spec(tmp_path, "new", "receptor d : real [0 .. 4]",
@@ -61,7 +62,7 @@ def test_real_intervals_refine(tmp_path: Path) -> None:
     assert done.stdout.splitlines()[0] == "go: n1, n2 refine near; far refines far"
 
 
-def test_a_straddling_subspace_has_a_witness_on_each_side(tmp_path: Path) -> None:
+def test_a_straddling_subspace_has_a_witness_on_each_side(tmp_path: Path, refine) -> None:
     old = spec(tmp_path, "old", "receptor d : real [0 .. 4]",
                ["near: d < 1 -> A", "far: d >= 1 -> continue"], ["A"])
     new = spec(tmp_path, "new", "receptor d : real [0 .. 4]",
@@ -76,7 +77,7 @@ def test_a_straddling_subspace_has_a_witness_on_each_side(tmp_path: Path) -> Non
         assert 0.5 <= d < 2 and ((d < 1) if "near" in note else (d >= 1))
 
 
-def test_a_subspace_outside_every_old_one(tmp_path: Path) -> None:
+def test_a_subspace_outside_every_old_one(tmp_path: Path, refine) -> None:
     old = spec(tmp_path, "old", "receptor d : real [0 .. 4]",
                ["a: d < 2 -> A", "b: d >= 2 and d <= 4 -> continue"], ["A"])
     new = spec(tmp_path, "new", "receptor d : real [0 .. 8]",
@@ -87,7 +88,7 @@ def test_a_subspace_outside_every_old_one(tmp_path: Path) -> None:
     assert "lies in y and in no subspace of OLD" in done.stderr
 
 
-def test_the_c_comparison_names_what_else_changed(tmp_path: Path) -> None:
+def test_the_c_comparison_names_what_else_changed(tmp_path: Path, refine) -> None:
     v2 = (REFINE / "v2.react").read_text()
     changed = tmp_path / "v2b.react"
     b00 = "robot.x += w * dt\n      robot.y += d / (i_T - 2)"
@@ -101,7 +102,7 @@ def test_the_c_comparison_names_what_else_changed(tmp_path: Path) -> None:
     assert any("rc_r#_B00" in line and "2.0 * s->p.w" in line for line in out)
 
 
-def test_usage_errors_exit_2(tmp_path: Path) -> None:
+def test_usage_errors_exit_2(tmp_path: Path, refine) -> None:
     bad = tmp_path / "bad.react"
     bad.write_text("controller bad\nperiod 1 s\n")
     done = refine(bad, REFINE / "v2.react")
