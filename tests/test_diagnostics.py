@@ -27,8 +27,6 @@ from __future__ import annotations
 
 import random
 import re
-import subprocess
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -124,7 +122,7 @@ def test_every_rule_file_expects_something() -> None:
     assert all(re.search(r"accept|sound|covers", n) for n in silent), silent
 
 
-def test_examples_check_clean() -> None:
+def test_examples_check_clean(reactc) -> None:
     for path in sorted((ROOT / "examples").rglob("*.react")):
         fe = front_end(str(path))
         source, diags, model = fe.source, fe.diags, fe.model
@@ -134,12 +132,13 @@ def test_examples_check_clean() -> None:
 
 # ---- the rendered format and exit codes, through the command -------------------------
 
-def reactc(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "reactc", *args], cwd=cwd,
-                          capture_output=True, text=True, timeout=60)
+@pytest.fixture
+def reactc(reactc):
+    """The command in this process (tests/conftest.py), from the checkout unless told."""
+    return lambda *args, cwd=ROOT: reactc(*args, cwd=cwd)
 
 
-def test_cli_renders_error_source_caret_and_located_note() -> None:
+def test_cli_renders_error_source_caret_and_located_note(reactc) -> None:
     rel = "tests/diagnostics/names_duplicate.react"
     done = reactc("check", rel)
     assert done.returncode == 1
@@ -151,7 +150,7 @@ def test_cli_renders_error_source_caret_and_located_note() -> None:
     assert done.stdout == ""
 
 
-def test_cli_caret_spans_the_token() -> None:
+def test_cli_caret_spans_the_token(reactc) -> None:
     rel = "tests/diagnostics/names_undefined.react"
     done = reactc("check", rel)
     assert done.returncode == 1
@@ -162,7 +161,7 @@ def test_cli_caret_spans_the_token() -> None:
     assert lines[i + 3] == "note: did you mean 'dist'?"
 
 
-def test_cli_witness_notes_of_a_gap() -> None:
+def test_cli_witness_notes_of_a_gap(reactc) -> None:
     rel = "tests/diagnostics/partition_gap_boundary.react"
     done = reactc("check", rel)
     assert done.returncode == 1
@@ -176,7 +175,7 @@ def test_cli_witness_notes_of_a_gap() -> None:
     assert f"{rel}:9:5: note: nearest subspace: far" in lines[i + 4:]
 
 
-def test_cli_syntax_error_format() -> None:
+def test_cli_syntax_error_format(reactc) -> None:
     rel = "tests/diagnostics/syntax_missing_colon.react"
     done = reactc("check", rel)
     assert done.returncode == 1
@@ -187,7 +186,7 @@ def test_cli_syntax_error_format() -> None:
     ]
 
 
-def test_cli_exit_codes() -> None:
+def test_cli_exit_codes(reactc) -> None:
     ok = reactc("check", "examples/conveyor/conveyor.react")
     assert (ok.returncode, ok.stderr) == (0, "")
     assert ok.stdout.strip() == "examples/conveyor/conveyor.react: ok (3 tasks)"
@@ -206,7 +205,7 @@ def test_cli_exit_codes() -> None:
     assert reactc("--version").returncode == 0
 
 
-def test_cli_directory_is_a_usage_error(tmp_path: Path) -> None:
+def test_cli_directory_is_a_usage_error(tmp_path: Path, reactc) -> None:
     done = reactc("check", str(tmp_path))
     assert done.returncode == 2 and "cannot read" in done.stderr and "Traceback" not in done.stderr
 
