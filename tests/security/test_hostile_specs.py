@@ -4,7 +4,6 @@ Makefile only through their escapers, so they neither inject code nor break the 
 from __future__ import annotations
 
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -33,12 +32,7 @@ task t { main reaction r { steps 3 { e += x } } }
 """
 
 
-def reactc(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "reactc", *args], capture_output=True, text=True,
-                          cwd=cwd, timeout=300)
-
-
-def test_channels_and_messages_do_not_inject(runtime_build: Path, tmp_path: Path) -> None:
+def test_channels_and_messages_do_not_inject(runtime_build: Path, tmp_path: Path, reactc) -> None:
     spec = tmp_path / "hostile.react"
     spec.write_text(CHANNELS)
     done = reactc("build", str(spec), "-o", "out", cwd=tmp_path)
@@ -58,7 +52,7 @@ def test_channels_and_messages_do_not_inject(runtime_build: Path, tmp_path: Path
     assert ran.returncode == 2 and "has no column 'y\nint evil2" in ran.stderr, ran.stderr
 
 
-def test_file_name_with_make_code_cannot_run_it(runtime_build: Path, tmp_path: Path) -> None:
+def test_file_name_with_make_code_cannot_run_it(runtime_build: Path, tmp_path: Path, reactc) -> None:
     """`reactc build` on a spec whose file name holds a line break and make code: the name
     reaches the Makefile only in a comment, which make never expands."""
     d = tmp_path / "w"
@@ -76,7 +70,7 @@ def test_file_name_with_make_code_cannot_run_it(runtime_build: Path, tmp_path: P
 
 
 @pytest.mark.parametrize("name", ["b\udcff\udc80.react", "c \u202e */ /* ??/x ??/.react", "d\\.react"])
-def test_odd_file_names_build(runtime_build: Path, tmp_path: Path, name: str) -> None:
+def test_odd_file_names_build(runtime_build: Path, tmp_path: Path, name: str, reactc) -> None:
     """Undecodable bytes, bidi controls, comment ends and a trailing backslash in the name."""
     d = tmp_path / "w"
     d.mkdir()
@@ -101,7 +95,7 @@ task t {{
 """
 
 
-def test_texts_longer_than_a_c99_literal(runtime_build: Path, tmp_path: Path) -> None:
+def test_texts_longer_than_a_c99_literal(runtime_build: Path, tmp_path: Path, reactc) -> None:
     """A channel and a halt message of more than 4095 bytes build under -Wpedantic -Werror
     (as char arrays) and reach the runtime whole."""
     channel, message = "c" * 5000, "é" * 2500 + "!"
