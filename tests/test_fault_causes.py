@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -38,7 +37,7 @@ CASES = {
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
-def test_the_fault_message_names_the_cause(case: str, tmp_path: Path, runtime_build: Path) -> None:
+def test_the_fault_message_names_the_cause(case: str, tmp_path: Path, runtime_build: Path, reactc) -> None:
     body, rows, expected = CASES[case]
     spec = tmp_path / "fc.react"
     spec.write_text(HEAD + body)
@@ -54,7 +53,6 @@ def test_the_fault_message_names_the_cause(case: str, tmp_path: Path, runtime_bu
     assert ran.returncode == 3, ran.stderr
     assert f"fc: fault: {expected}\n" in ran.stderr
     assert json.loads(report.read_text())["message"] == expected
-    interp = subprocess.run([sys.executable, "-m", "reactc", "interp", str(spec), "--input", str(inp)],
-                            capture_output=True, text=True)
+    interp = reactc("interp", str(spec), "--input", str(inp))
     assert interp.returncode == 3
     assert interp.stderr == ran.stderr  # the same words, the same period count
