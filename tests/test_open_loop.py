@@ -8,20 +8,19 @@ from __future__ import annotations
 import csv
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
+from reactc.cli import main
+
 ROOT = Path(__file__).resolve().parent.parent
 CONVEYOR = ROOT / "examples" / "conveyor"
 SCENARIOS = CONVEYOR / "scenarios"
-REACTC = [sys.executable, "-m", "reactc"]
 
 
 def _build(spec: Path, out: Path, name: str) -> Path:
-    done = subprocess.run([*REACTC, "build", str(spec), "-o", str(out)], capture_output=True, text=True)
-    assert done.returncode == 0, done.stdout + done.stderr
+    assert main(["build", str(spec), "-o", str(out), "-q"]) == 0  # errors: in the setup's captured output
     return out / name
 
 
