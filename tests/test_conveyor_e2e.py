@@ -4,7 +4,9 @@ controller's, the demo command, and a run under ASan + UBSan."""
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import io
 import json
 import os
 import subprocess
@@ -13,20 +15,22 @@ from pathlib import Path
 
 import pytest
 
+from reactc.cli import main
+
 ROOT = Path(__file__).resolve().parent.parent
 SPEC = ROOT / "examples" / "conveyor" / "conveyor.react"
 SCENARIOS = ROOT / "examples" / "conveyor" / "scenarios"
-REACTC = [sys.executable, "-m", "reactc"]
 STRING_COLUMNS = ("task", "subspace", "reaction", "step")
 
 
 @pytest.fixture(scope="session")
 def conveyor_bin(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("conveyor") / "build"
-    done = subprocess.run([*REACTC, "build", str(SPEC), "-o", str(out)], capture_output=True, text=True)
-    assert done.returncode == 0, done.stdout + done.stderr
+    printed = io.StringIO()  # what build prints; its errors go to the setup's captured output
+    with contextlib.redirect_stdout(printed):
+        assert main(["build", str(SPEC), "-o", str(out)]) == 0
     binary = out / "conveyor_grasp"
-    assert done.stdout.strip() == f"built {binary}"
+    assert printed.getvalue().strip() == f"built {binary}"
     return binary
 
 
@@ -128,12 +132,10 @@ def test_generated_trace_equals_handwritten(scenario: str, runs: dict[str, Run],
     assert hand.report == gen.report
 
 
-def test_demo_command(runtime_build: Path, tmp_path: Path) -> None:
+def test_demo_command(runtime_build: Path, tmp_path: Path, reactc) -> None:
     trace, report = tmp_path / "out" / "nominal.csv", tmp_path / "out" / "nominal.json"
-    env = dict(os.environ, REACTC_CACHE=str(tmp_path / "cache"))
-    done = subprocess.run([*REACTC, "run", str(SPEC), "--scenario", str(SCENARIOS / "nominal.toml"),
-                           "--trace", str(trace), "--report", str(report)],
-                          capture_output=True, text=True, env=env, timeout=300)
+    done = reactc("run", str(SPEC), "--scenario", str(SCENARIOS / "nominal.toml"), "--trace", str(trace),
+                  "--report", str(report), env={"REACTC_CACHE": str(tmp_path / "cache")})
     assert done.returncode == 0, done.stdout + done.stderr
     assert done.stdout.splitlines()[0].startswith("outcome: grasped, no impact, ")
     assert f"trace: {trace}" in done.stdout and f"report: {report}" in done.stdout
@@ -151,8 +153,7 @@ def sanitized_bin(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory,
                               capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
     out = tmp_path_factory.mktemp("san") / "build"
-    done = subprocess.run([*REACTC, "compile", str(SPEC), "-o", str(out)], capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
+    assert main(["compile", str(SPEC), "-o", str(out)]) == 0  # errors: in the setup's captured output
     flags = "-std=c99 -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -Wall -Wextra -Werror"
     done = subprocess.run(["make", "-s", "-C", str(out), f"RC_BUILD={san_build}", "SAN=1",
                            f"EIGEN_INC={eigen_include() or ''}", f"CFLAGS={flags}"],
