@@ -112,3 +112,29 @@ def reactc(capfd: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
         return subprocess.CompletedProcess(["reactc", *argv], code, out, err)
 
     return run
+
+
+@pytest.fixture(scope="session")
+def example_binary(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Callable[[Path], Path]:
+    """example_binary(spec): the binary of a spec of the checkout, as `reactc build` makes
+    it, built once per test session (per xdist worker) and shared by the modules that only
+    run it; a test of `reactc build` itself, or one that makes in the directory, builds its
+    own. Not reactc's build cache: its key does not cover reactc's own code, so a change to
+    the code generator would be tested against binaries it made before."""
+    from reactc.build import compile_to, make
+    from reactc.cnames import prefix_of
+    from reactc.diagnostics import render_all
+    from reactc.driver import front_end
+
+    built: dict[Path, Path] = {}
+
+    def get(spec: Path) -> Path:
+        if spec not in built:
+            fe = front_end(str(spec))
+            assert fe.model is not None, render_all(fe.source, fe.diags)
+            out = tmp_path_factory.mktemp(spec.stem)
+            compile_to(fe, out)
+            built[spec] = make(out, prefix_of(fe.model.spec.name))
+        return built[spec]
+
+    return get
