@@ -8,7 +8,6 @@ import csv
 import json
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -40,12 +39,8 @@ DEFAULTS = {"calib.dx": "0", "calib.dy": "0", "calib.yaw": "0", "delta_fast": "1
 
 
 @pytest.fixture(scope="module")
-def conveyor(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("batch") / "build"
-    done = subprocess.run([sys.executable, "-m", "reactc", "build", str(SPEC), "-o", str(out), "-q"],
-                          capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
-    return out / "conveyor_grasp"
+def conveyor(example_binary) -> Path:
+    return example_binary(SPEC)
 
 
 def write_batch(path: Path, rows: list[dict[str, str]], keys: list[str] = KEYS) -> Path:
