@@ -21,12 +21,8 @@ EXIT_STOPPED = 5
 
 
 @pytest.fixture(scope="module")
-def conveyor(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("conveyor_sig") / "build"
-    done = subprocess.run([sys.executable, "-m", "reactc", "build", str(SPEC), "-o", str(out), "-q"],
-                          capture_output=True, text=True)
-    assert done.returncode == 0, done.stdout + done.stderr
-    return out / "conveyor_grasp"
+def conveyor(example_binary) -> Path:
+    return example_binary(SPEC)
 
 
 @pytest.mark.parametrize("signo", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
