@@ -7,7 +7,6 @@ from __future__ import annotations
 import io
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -23,12 +22,8 @@ LINE = ROOT / "examples" / "conveyor" / "scenarios" / "line.toml"
 
 
 @pytest.fixture(scope="module")
-def binary(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("line")
-    done = subprocess.run([sys.executable, "-m", "reactc", "build", str(SPEC), "-o", str(out), "-q"],
-                          capture_output=True, text=True, cwd=ROOT)
-    assert done.returncode == 0, done.stderr
-    return out / "conveyor_line"
+def binary(example_binary) -> Path:
+    return example_binary(SPEC)
 
 
 @pytest.fixture(scope="module")
