@@ -6,7 +6,6 @@ from __future__ import annotations
 import io
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -21,12 +20,8 @@ SCENARIOS = ROOT / "examples" / "conveyor" / "scenarios"
 
 
 @pytest.fixture(scope="module")
-def binary(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("conveyor")
-    done = subprocess.run([sys.executable, "-m", "reactc", "build", str(SPEC), "-o", str(out), "-q"],
-                          capture_output=True, text=True, cwd=ROOT)
-    assert done.returncode == 0, done.stderr
-    return out / "conveyor_grasp"
+def binary(example_binary) -> Path:
+    return example_binary(SPEC)
 
 
 def _initial_pose(report: Path) -> dict[str, float]:
