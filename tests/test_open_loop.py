@@ -12,23 +12,15 @@ from pathlib import Path
 
 import pytest
 
-from reactc.cli import main
-
 ROOT = Path(__file__).resolve().parent.parent
 CONVEYOR = ROOT / "examples" / "conveyor"
 SCENARIOS = CONVEYOR / "scenarios"
 
 
-def _build(spec: Path, out: Path, name: str) -> Path:
-    assert main(["build", str(spec), "-o", str(out), "-q"]) == 0  # errors: in the setup's captured output
-    return out / name
-
-
 @pytest.fixture(scope="module")
-def binaries(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    out = tmp_path_factory.mktemp("open_loop")
-    return {"reactive": _build(CONVEYOR / "conveyor.react", out / "reactive", "conveyor_grasp"),
-            "open": _build(CONVEYOR / "open_loop.react", out / "open", "conveyor_open_loop")}
+def binaries(example_binary) -> dict[str, Path]:
+    return {"reactive": example_binary(CONVEYOR / "conveyor.react"),
+            "open": example_binary(CONVEYOR / "open_loop.react")}
 
 
 def _run(binary: Path, scenario: str, where: Path, *sets: str) -> tuple[int, dict, list[dict[str, str]]]:
