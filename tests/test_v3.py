@@ -14,7 +14,6 @@ from pathlib import Path
 import pytest
 
 from reactc import interp
-from reactc.cli import main
 from reactc.driver import front_end
 from reactc.lower import lower
 
@@ -25,10 +24,8 @@ SCENARIOS = ROOT / "examples" / "conveyor" / "scenarios"
 
 
 @pytest.fixture(scope="module")
-def binary(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("v3")
-    assert main(["build", str(V3), "-o", str(out), "-q"]) == 0  # errors: in the setup's captured output
-    return out / "conveyor_grasp"
+def binary(example_binary) -> Path:
+    return example_binary(V3)
 
 
 @pytest.fixture(scope="module")
