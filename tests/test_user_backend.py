@@ -4,10 +4,11 @@ controller drives it in closed loop, and never by default."""
 from __future__ import annotations
 
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+
+from reactc.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 SPEC = ROOT / "examples" / "distance" / "distance.react"
@@ -22,9 +23,7 @@ def _make(out: Path, *args: str) -> None:
 @pytest.fixture(scope="module")
 def built(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("hw")
-    done = subprocess.run([sys.executable, "-m", "reactc", "compile", str(SPEC), "-o", str(out)],
-                          capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
+    assert main(["compile", str(SPEC), "-o", str(out)]) == 0  # errors: in the setup's captured output
     _make(out, "BACKENDS=rt_backend_fake", f"BACKEND_SRC={FAKE}")
     return out
 
