@@ -4,7 +4,6 @@ signed overflow, and `time` stays at (2^63 - 1) * dt from then on."""
 from __future__ import annotations
 
 import subprocess
-import sys
 from pathlib import Path
 
 from reactc import interp
@@ -36,11 +35,10 @@ int main(void)
 LAST = 2**63 - 1
 
 
-def test_c_counter_saturates(tmp_path: Path) -> None:
+def test_c_counter_saturates(tmp_path: Path, reactc) -> None:
     (tmp_path / "clock.react").write_text(SPEC)
     out = tmp_path / "c"
-    done = subprocess.run([sys.executable, "-m", "reactc", "compile", str(tmp_path / "clock.react"), "-o", str(out)],
-                          capture_output=True, text=True)
+    done = reactc("compile", str(tmp_path / "clock.react"), "-o", str(out))
     assert done.returncode == 0, done.stderr
     (out / "drive.c").write_text(DRIVER)
     cc = subprocess.run(["cc", "-std=c99", "-Wall", "-Werror", "-fsanitize=undefined", "-fno-sanitize-recover",
