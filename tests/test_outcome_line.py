@@ -3,9 +3,6 @@ line for the replay backend as for the sim, and an impact says when, once."""
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 from reactc.cli import outcome_line
@@ -24,11 +21,9 @@ def test_the_line_for_each_kind_of_report() -> None:
         "outcome: input_end, 40 periods"
 
 
-def test_a_replay_run_prints_its_outcome_without_report(tmp_path: Path) -> None:
-    env = dict(os.environ, REACTC_CACHE=str(tmp_path / "cache"))
-    done = subprocess.run([sys.executable, "-m", "reactc", "run", str(ROOT / "examples/distance/distance.react"),
-                           "--backend", "replay", "--input", str(ROOT / "examples/distance/approach.csv")],
-                          capture_output=True, text=True, env=env)
+def test_a_replay_run_prints_its_outcome_without_report(tmp_path: Path, reactc) -> None:
+    done = reactc("run", str(ROOT / "examples/distance/distance.react"), "--backend", "replay", "--input",
+                  str(ROOT / "examples/distance/approach.csv"), env={"REACTC_CACHE": str(tmp_path / "cache")})
     assert done.returncode == 0, done.stderr
     assert done.stdout.splitlines() == ["outcome: halted_ok, 61 periods"]
     assert not list(Path(tmp_path).glob("reactc-report-*"))
