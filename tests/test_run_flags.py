@@ -3,8 +3,6 @@ instead of failing later at a channel binding or ignoring the flag."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -22,8 +20,7 @@ NOMINAL = str(ROOT / "examples" / "conveyor" / "scenarios" / "nominal.toml")
      "(did you mean --backend sim?)"),
     (["--backend", "replay"], "--backend replay needs --input F.csv, a trace to replay (or - for stdin)"),
 ])
-def test_flags_that_do_not_go_with_the_backend(args: list[str], message: str, tmp_path: Path) -> None:
-    done = subprocess.run([sys.executable, "-m", "reactc", "run", SPEC, *args], capture_output=True,
-                          text=True, cwd=tmp_path)
+def test_flags_that_do_not_go_with_the_backend(args: list[str], message: str, tmp_path: Path, reactc) -> None:
+    done = reactc("run", SPEC, *args, cwd=tmp_path)
     assert done.returncode == 2
     assert done.stderr == f"reactc: error: {message}\n"
