@@ -4,31 +4,27 @@ at the partition, with the setting to raise."""
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 SPEC = ROOT / "tests" / "diagnostics" / "partition_mixed_sound.react"  # decided by z3
 
 
-def check(limit: str | None) -> subprocess.CompletedProcess:
-    env = dict(os.environ)
-    env.pop("REACTC_SOLVER_RLIMIT", None)
-    if limit is not None:
-        env["REACTC_SOLVER_RLIMIT"] = limit
-    return subprocess.run([sys.executable, "-m", "reactc", "check", str(SPEC)], capture_output=True,
-                          text=True, env=env)
+@pytest.fixture
+def check(reactc):
+    """`reactc check SPEC` with REACTC_SOLVER_RLIMIT set to the limit given (None: unset)."""
+    return lambda limit: reactc("check", str(SPEC), env={"REACTC_SOLVER_RLIMIT": limit})
 
 
-def test_default_limit_decides_the_partition() -> None:
+def test_default_limit_decides_the_partition(check) -> None:
     done = check(None)
     assert done.returncode == 0, done.stderr
     assert "ok (1 task)" in done.stdout
 
 
-def test_a_small_limit_is_an_error_at_the_partition() -> None:
+def test_a_small_limit_is_an_error_at_the_partition(check) -> None:
     done = check("100")
     assert done.returncode == 1
     head = done.stderr.splitlines()[0]
