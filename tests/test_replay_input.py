@@ -7,12 +7,12 @@ from __future__ import annotations
 import io
 import math
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from reactc import interp, replay
+from reactc.cli import main
 from reactc.driver import front_end
 from reactc.lower import lower
 
@@ -134,9 +134,7 @@ def spec(tmp_path_factory: pytest.TempPathFactory) -> Path:
 @pytest.fixture(scope="module")
 def binary(spec: Path, runtime_build: Path) -> Path:
     out = spec.parent / "build"
-    done = subprocess.run([sys.executable, "-m", "reactc", "build", str(spec), "-o", str(out),
-                           "-q"], capture_output=True, text=True, cwd=ROOT)
-    assert done.returncode == 0, done.stderr
+    assert main(["build", str(spec), "-o", str(out), "-q"]) == 0  # errors: in the setup's captured output
     return out / "rin"
 
 
