@@ -23,8 +23,8 @@ def _reactc(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "reactc", *args], capture_output=True, text=True, cwd=ROOT)
 
 
-def test_mobile_checks_clean() -> None:
-    done = _reactc("check", str(SPEC))
+def test_mobile_checks_clean(reactc) -> None:
+    done = reactc("check", str(SPEC), cwd=ROOT)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "ok (1 task)" in done.stdout
     assert "warning" not in done.stdout + done.stderr
