@@ -8,7 +8,6 @@ import csv
 import math
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -165,19 +164,17 @@ def test_a_stopped_run_leaves_no_world(handwritten: Path, tmp_path: Path, signo:
     assert leftovers(out) == []
 
 
-def test_reactc_run_world_sets_the_key(runtime_build: Path, tmp_path: Path) -> None:
+def test_reactc_run_world_sets_the_key(runtime_build: Path, tmp_path: Path, reactc) -> None:
     world = tmp_path / "out" / "w.csv"  # its directory is made, as for --trace
-    done = subprocess.run([sys.executable, "-m", "reactc", "run", str(CONVEYOR / "conveyor.react"),
-                           "--scenario", str(SCENARIOS / "nominal.toml"), "--set", "sim.max_time=0.1",
-                           "--world", str(world)], capture_output=True, text=True, timeout=300)
+    done = reactc("run", str(CONVEYOR / "conveyor.react"), "--scenario", str(SCENARIOS / "nominal.toml"),
+                  "--set", "sim.max_time=0.1", "--world", str(world))
     assert done.returncode == 4, done.stderr
     assert f"world trace: {world}" in done.stdout
     header, rows = read_world(world)
     assert header == COLUMNS and len(rows) == 50
     distance = ROOT / "examples" / "distance"
-    done = subprocess.run([sys.executable, "-m", "reactc", "run", str(distance / "distance.react"),
-                           "--backend", "replay", "--input", str(distance / "approach.csv"),
-                           "--world", str(tmp_path / "w2.csv")], capture_output=True, text=True, timeout=300)
+    done = reactc("run", str(distance / "distance.react"), "--backend", "replay", "--input",
+                  str(distance / "approach.csv"), "--world", str(tmp_path / "w2.csv"))
     assert done.returncode == 2
     assert "--world writes the sim's world trace; it needs --backend sim" in done.stderr
     assert not (tmp_path / "w2.csv").exists()
