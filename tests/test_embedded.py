@@ -64,9 +64,8 @@ def test_step_cross_compiles_strictly(key: str, tname: str, tmp_path: Path) -> N
 
 
 @needs_arm
-def test_build_target_writes_object_and_image(tmp_path: Path) -> None:
-    done = subprocess.run([sys.executable, "-m", "reactc", "build", str(SPEC), "--target", "cortex-m4",
-                           "-o", str(tmp_path / "m4")], capture_output=True, text=True)
+def test_build_target_writes_object_and_image(tmp_path: Path, reactc) -> None:
+    done = reactc("build", str(SPEC), "--target", "cortex-m4", "-o", str(tmp_path / "m4"))
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "m4" / "conveyor_grasp.o").is_file()
     assert (tmp_path / "m4" / "conveyor_grasp.elf").is_file()
@@ -79,9 +78,8 @@ def test_build_target_writes_object_and_image(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("tname", ["host", pytest.param("cortex-m4", marks=NEEDS_ARM),
                                    pytest.param("cortex-m0", marks=NEEDS_ARM)])
-def test_size_of_the_conveyor(tname: str) -> None:
-    done = subprocess.run([sys.executable, "-m", "reactc", "size", str(SPEC), "--target", tname, "--json"],
-                          capture_output=True, text=True)
+def test_size_of_the_conveyor(tname: str, reactc) -> None:
+    done = reactc("size", str(SPEC), "--target", tname, "--json")
     assert done.returncode == 0, done.stderr
     s = json.loads(done.stdout)
     assert s["target"] == tname
@@ -94,8 +92,8 @@ def test_size_of_the_conveyor(tname: str) -> None:
         assert s["linked_text"] > s["text"]  # libm and the soft-float double helpers
 
 
-def test_size_table_is_readable() -> None:
-    done = subprocess.run([sys.executable, "-m", "reactc", "size", str(SPEC)], capture_output=True, text=True)
+def test_size_table_is_readable(reactc) -> None:
+    done = reactc("size", str(SPEC))
     assert done.returncode == 0, done.stderr
     assert "conveyor_grasp_step" in done.stdout and "RAM: state" in done.stdout and "stack:" in done.stdout
 
@@ -105,9 +103,8 @@ def test_target_sets() -> None:
         "init.robot.x=0.3", "set.w=0.06", "set.flag=1"]
 
 
-def test_run_target_needs_replay() -> None:
-    done = subprocess.run([sys.executable, "-m", "reactc", "run", str(SPEC), "--target", "cortex-m4",
-                           "--backend", "sim"], capture_output=True, text=True)
+def test_run_target_needs_replay(reactc) -> None:
+    done = reactc("run", str(SPEC), "--target", "cortex-m4", "--backend", "sim")
     assert done.returncode == 2 and "--backend replay --input" in done.stderr
 
 
