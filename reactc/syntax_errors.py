@@ -76,23 +76,15 @@ _OPENS_ELSEWHERE = {"main", "reaction", "task", "partition", "const", "param", "
 
 
 def _open_braces(text: str, end: int) -> list[int]:
-    """Offsets of the '{' still open at offset end (comments and strings skipped)."""
+    """Offsets of the '{' still open at offset end (comments and strings skipped). One
+    regex scan finds the comments, strings and braces, so a 10 MB spec takes no Python
+    loop per character."""
     stack: list[int] = []
-    skip = [(m.start(), m.end()) for m in _SKIPPED.finditer(text, 0, end)]
-    i, k = 0, 0
-    while i < end:
-        if k < len(skip) and skip[k][0] == i:
-            i = skip[k][1]
-            k += 1
-            continue
-        if k < len(skip) and skip[k][0] < i:
-            k += 1
-            continue
-        if text[i] == "{":
-            stack.append(i)
-        elif text[i] == "}" and stack:
+    for m in _SKIPPED_OR_BRACE.finditer(text, 0, end):
+        if m.group("brace") == "{":
+            stack.append(m.start())
+        elif m.group("brace") == "}" and stack:
             stack.pop()
-        i += 1
     return stack
 
 
@@ -145,6 +137,9 @@ def _syntax_error(text: str, e: lark.exceptions.UnexpectedInput, diags: Diagnost
 
 
 _SKIPPED = re.compile(r'//[^\n]*|"(?:\\.|[^"\\\n])*"|/\*.*?\*/|(/\*)', re.S)
+# A comment or string (skipped whole), else a brace: no comment or string starts with a
+# brace, so the scan finds the same ones as _SKIPPED.
+_SKIPPED_OR_BRACE = re.compile(_SKIPPED.pattern + r"|(?P<brace>[{}])", re.S)
 
 
 def _unclosed_comment(text: str) -> int | None:

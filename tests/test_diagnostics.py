@@ -31,6 +31,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from reactc.driver import front_end
 from reactc.diagnostics import Diagnostics, render_all
@@ -312,3 +314,31 @@ def test_long_predicates_are_checked_or_refused_where_they_stand(n: int, real: b
         assert [d.span.line for d in diags.errors] == [7], render_all(source, diags)
         assert "nested too deeply" in diags.errors[0].message
         assert diags.errors[0].span.col == 8
+
+
+def _open_braces_walk(text: str, end: int) -> list[int]:
+    """The open braces by a walk over every character, skipping what _SKIPPED matches."""
+    from reactc.syntax_errors import _SKIPPED
+
+    skip = {m.start(): m.end() for m in _SKIPPED.finditer(text, 0, end)}
+    stack: list[int] = []
+    i = 0
+    while i < end:
+        if i in skip:
+            i = skip[i]
+            continue
+        if text[i] == "{":
+            stack.append(i)
+        elif text[i] == "}" and stack:
+            stack.pop()
+        i += 1
+    return stack
+
+
+@given(st.text(alphabet='{}"/*\\\n a', max_size=60), st.integers(0, 60))
+def test_open_braces_skip_comments_and_strings_as_a_walk_does(text: str, end: int) -> None:
+    from reactc.syntax_errors import _open_braces
+
+    end = min(end, len(text))
+    assert _open_braces(text, end) == _open_braces_walk(text, end)
+
