@@ -5,7 +5,6 @@ its target, the link kept."""
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -105,17 +104,21 @@ def test_dev_null_is_written_into_not_replaced(conveyor: Path) -> None:
 
 @pytest.mark.parametrize("signo", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
 def test_reactc_run_passes_a_stop_signal_on(runtime_build: Path, tmp_path: Path, signo: int) -> None:
-    """A signal to `reactc run` stops the binary cleanly too, rather than killing it."""
-    env = dict(os.environ, REACTC_CACHE=str(tmp_path / "cache"))
-    warm = subprocess.run([sys.executable, "-m", "reactc", "run", str(SPEC), "--scenario", str(NOMINAL)],
-                          capture_output=True, text=True, env=env)
-    assert warm.returncode == 0, warm.stderr
+    """A signal to `reactc run` stops the binary cleanly too, rather than killing it. The
+    binary is put in reactc's build cache first (the one the command reads), so that the
+    signal reaches a run, not a build."""
+    from reactc.build import cached_binary
+    from reactc.cnames import prefix_of
+    from reactc.driver import front_end
+
+    fe = front_end(str(SPEC))
+    cached_binary(fe, prefix_of(fe.model.spec.name))
     out = tmp_path / "out"
     out.mkdir()
     proc = subprocess.Popen([sys.executable, "-m", "reactc", "run", str(SPEC), "--scenario", str(NOMINAL),
                              "--set", "sim.max_time=1e6", "--set", "cylinder.x0=-1000",
                              "--trace", str(out / "t.csv"), "--report", str(out / "r.json")],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 30
     while not any(out.iterdir()) and time.time() < deadline:  # the binary has started
         time.sleep(0.05)
