@@ -8,6 +8,7 @@ fixed sample of the names runs; `--many` runs them all."""
 
 from __future__ import annotations
 
+import functools
 import random
 import re
 import shutil
@@ -81,8 +82,10 @@ def strip_c(text: str) -> str:
     return re.sub(r'/\*.*?\*/|//[^\n]*|"(?:\\.|[^"\\\n])*"|\'(?:\\.|[^\'\\\n])*\'', " ", text, flags=re.S)
 
 
-def _rendered() -> list[tuple[str, str]]:
-    """(prefix, text) of every file of the golden specs and the conveyor example."""
+@functools.cache
+def _rendered() -> tuple[tuple[str, str], ...]:
+    """(prefix, text) of every file of the golden specs and the conveyor example; made once
+    (specs_of asks for it in every test that picks a controller name)."""
     out = []
     for spec in [*sorted((ROOT / "tests" / "golden").glob("*/spec.react")),
                  ROOT / "examples" / "conveyor" / "conveyor.react"]:
@@ -90,7 +93,7 @@ def _rendered() -> list[tuple[str, str]]:
         assert fe.model is not None, spec
         prefix = prefix_of(fe.model.spec.name)
         out += [(prefix, text) for text in render(lower(fe.model, str(spec), fe.source.text)).values()]
-    return out
+    return tuple(out)
 
 
 def generated_names(tmp: Path) -> set[str]:
