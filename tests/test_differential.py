@@ -17,6 +17,7 @@ sometimes NaN. Default: 50 specs x 5 inputs; `--many`: 200 specs x 5 inputs.
 from __future__ import annotations
 
 import io
+import shutil
 import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,7 +34,11 @@ from reactc.lower import lower
 
 TRACES_PER_SPEC = 5
 SPECS_DEFAULT, SPECS_MANY = 50, 200
-CFLAGS = "-std=c99 -O0 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror"
+# The generated Makefile's flags at -O0 (quicker to compile; the strict-C tests prove -O2
+# warning-free), linked by gold where binutils has it, in two thirds of ld.bfd's time: the
+# link is not what these tests are about, and every other build links with the default.
+CFLAGS = "-std=c99 -O0 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror" + \
+    (" -fuse-ld=gold" if shutil.which("ld.gold") else "")
 
 REAL_LITERALS = ["1", "0.5", "2", "0", "0.25", "3", "1.5", "0.1", "10", "7"]
 INT_LITERALS = ["1", "2", "0", "3", "5", "7"]
