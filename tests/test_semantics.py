@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import io
 import math
+import shutil
 import subprocess
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -44,8 +45,10 @@ CASES = Path(__file__).parent / "semantics"
 pytestmark = pytest.mark.xdist_group("test_semantics")
 NOT_READ = "~"
 # The generated Makefile's flags at -O0, as the differential tests build: quicker to compile,
-# and the strict-C tests prove -O2 warning-free.
-CFLAGS = "-std=c99 -O0 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror"
+# and the strict-C tests prove -O2 warning-free; linked by gold where binutils has it (in two
+# thirds of ld.bfd's time; every other build links with the default).
+CFLAGS = "-std=c99 -O0 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror" + \
+    (" -fuse-ld=gold" if shutil.which("ld.gold") else "")
 
 
 @dataclass
@@ -140,7 +143,7 @@ def _build(case: Case, root: Path) -> Built:
     spec = d / f"{case.name}.react"
     spec.write_text(case.spec)
     fe = front_end(str(spec))
-    src, diags, model = fe.source, fe.diags, fe.model
+    diags, model = fe.diags, fe.model
     assert model is not None, f"{case.name}: the spec does not check:\n{[str(x) for x in diags.items]}"
     compile_to(fe, d / "out")
     binary = make(d / "out", prefix_of(model.spec.name), (f"CFLAGS={CFLAGS}",))
