@@ -40,7 +40,23 @@ def pytest_addoption(parser: pytest.Parser) -> None:
     parser.addoption("--update-golden", action="store_true",
                      help="rewrite golden files from the current compiler output")
     parser.addoption("--many", action="store_true",
-                     help="run the larger randomized suites (differential, fuzz)")
+                     help="run the larger randomized suites (differential, fuzz), and ten times the "
+                          "examples of the property tests that take hypothesis's default count")
+
+
+# What a property test that leaves max_examples to the profile draws: hypothesis's default
+# (100) in a plain run, ten times that with --many.
+MANY_EXAMPLES = 1000
+
+
+@pytest.hookimpl(trylast=True)  # after --hypothesis-profile has loaded its profile
+def pytest_configure(config: pytest.Config) -> None:
+    """With --many, the loaded profile with MANY_EXAMPLES, before the test modules (and their
+    @settings) are imported."""
+    if config.getoption("--many"):
+        name = f"{settings.get_current_profile_name()}-many"
+        settings.register_profile(name, parent=settings.default, max_examples=MANY_EXAMPLES)
+        settings.load_profile(name)
 
 
 @pytest.fixture(scope="session")
