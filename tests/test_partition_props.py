@@ -24,7 +24,8 @@ from reactc.diagnostics import Diagnostics
 from reactc.parser import parse
 from reactc.source import Source
 
-SETTINGS = settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# The profile's number of examples: hypothesis's 100, or 1000 under --many (tests/conftest.py).
+SETTINGS = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 POINTS = [-2.0, -0.5, 0.0, 0.1, 0.3, 0.7, 1.0, 2.5, 10.0]
 
