@@ -27,12 +27,12 @@ from __future__ import annotations
 
 import random
 import re
-import subprocess
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from reactc.driver import front_end
 from reactc.diagnostics import Diagnostics, render_all
@@ -124,7 +124,7 @@ def test_every_rule_file_expects_something() -> None:
     assert all(re.search(r"accept|sound|covers", n) for n in silent), silent
 
 
-def test_examples_check_clean() -> None:
+def test_examples_check_clean(reactc) -> None:
     for path in sorted((ROOT / "examples").rglob("*.react")):
         fe = front_end(str(path))
         source, diags, model = fe.source, fe.diags, fe.model
@@ -134,12 +134,13 @@ def test_examples_check_clean() -> None:
 
 # ---- the rendered format and exit codes, through the command -------------------------
 
-def reactc(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "reactc", *args], cwd=cwd,
-                          capture_output=True, text=True, timeout=60)
+@pytest.fixture
+def reactc(reactc):
+    """The command in this process (tests/conftest.py), from the checkout unless told."""
+    return lambda *args, cwd=ROOT: reactc(*args, cwd=cwd)
 
 
-def test_cli_renders_error_source_caret_and_located_note() -> None:
+def test_cli_renders_error_source_caret_and_located_note(reactc) -> None:
     rel = "tests/diagnostics/names_duplicate.react"
     done = reactc("check", rel)
     assert done.returncode == 1
@@ -151,7 +152,7 @@ def test_cli_renders_error_source_caret_and_located_note() -> None:
     assert done.stdout == ""
 
 
-def test_cli_caret_spans_the_token() -> None:
+def test_cli_caret_spans_the_token(reactc) -> None:
     rel = "tests/diagnostics/names_undefined.react"
     done = reactc("check", rel)
     assert done.returncode == 1
@@ -162,7 +163,7 @@ def test_cli_caret_spans_the_token() -> None:
     assert lines[i + 3] == "note: did you mean 'dist'?"
 
 
-def test_cli_witness_notes_of_a_gap() -> None:
+def test_cli_witness_notes_of_a_gap(reactc) -> None:
     rel = "tests/diagnostics/partition_gap_boundary.react"
     done = reactc("check", rel)
     assert done.returncode == 1
@@ -176,7 +177,7 @@ def test_cli_witness_notes_of_a_gap() -> None:
     assert f"{rel}:9:5: note: nearest subspace: far" in lines[i + 4:]
 
 
-def test_cli_syntax_error_format() -> None:
+def test_cli_syntax_error_format(reactc) -> None:
     rel = "tests/diagnostics/syntax_missing_colon.react"
     done = reactc("check", rel)
     assert done.returncode == 1
@@ -187,7 +188,7 @@ def test_cli_syntax_error_format() -> None:
     ]
 
 
-def test_cli_exit_codes() -> None:
+def test_cli_exit_codes(reactc) -> None:
     ok = reactc("check", "examples/conveyor/conveyor.react")
     assert (ok.returncode, ok.stderr) == (0, "")
     assert ok.stdout.strip() == "examples/conveyor/conveyor.react: ok (3 tasks)"
@@ -206,7 +207,7 @@ def test_cli_exit_codes() -> None:
     assert reactc("--version").returncode == 0
 
 
-def test_cli_directory_is_a_usage_error(tmp_path: Path) -> None:
+def test_cli_directory_is_a_usage_error(tmp_path: Path, reactc) -> None:
     done = reactc("check", str(tmp_path))
     assert done.returncode == 2 and "cannot read" in done.stderr and "Traceback" not in done.stderr
 
@@ -313,3 +314,31 @@ def test_long_predicates_are_checked_or_refused_where_they_stand(n: int, real: b
         assert [d.span.line for d in diags.errors] == [7], render_all(source, diags)
         assert "nested too deeply" in diags.errors[0].message
         assert diags.errors[0].span.col == 8
+
+
+def _open_braces_walk(text: str, end: int) -> list[int]:
+    """The open braces by a walk over every character, skipping what _SKIPPED matches."""
+    from reactc.syntax_errors import _SKIPPED
+
+    skip = {m.start(): m.end() for m in _SKIPPED.finditer(text, 0, end)}
+    stack: list[int] = []
+    i = 0
+    while i < end:
+        if i in skip:
+            i = skip[i]
+            continue
+        if text[i] == "{":
+            stack.append(i)
+        elif text[i] == "}" and stack:
+            stack.pop()
+        i += 1
+    return stack
+
+
+@given(st.text(alphabet='{}"/*\\\n a', max_size=60), st.integers(0, 60))
+def test_open_braces_skip_comments_and_strings_as_a_walk_does(text: str, end: int) -> None:
+    from reactc.syntax_errors import _open_braces
+
+    end = min(end, len(text))
+    assert _open_braces(text, end) == _open_braces_walk(text, end)
+

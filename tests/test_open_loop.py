@@ -8,7 +8,6 @@ from __future__ import annotations
 import csv
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -16,20 +15,12 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 CONVEYOR = ROOT / "examples" / "conveyor"
 SCENARIOS = CONVEYOR / "scenarios"
-REACTC = [sys.executable, "-m", "reactc"]
-
-
-def _build(spec: Path, out: Path, name: str) -> Path:
-    done = subprocess.run([*REACTC, "build", str(spec), "-o", str(out)], capture_output=True, text=True)
-    assert done.returncode == 0, done.stdout + done.stderr
-    return out / name
 
 
 @pytest.fixture(scope="module")
-def binaries(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    out = tmp_path_factory.mktemp("open_loop")
-    return {"reactive": _build(CONVEYOR / "conveyor.react", out / "reactive", "conveyor_grasp"),
-            "open": _build(CONVEYOR / "open_loop.react", out / "open", "conveyor_open_loop")}
+def binaries(example_binary) -> dict[str, Path]:
+    return {"reactive": example_binary(CONVEYOR / "conveyor.react"),
+            "open": example_binary(CONVEYOR / "open_loop.react")}
 
 
 def _run(binary: Path, scenario: str, where: Path, *sets: str) -> tuple[int, dict, list[dict[str, str]]]:
