@@ -55,12 +55,13 @@ def _all_specs() -> dict[str, str]:
 SPECS = _all_specs()
 
 
-def front_end_of(path: str, text: str) -> FrontEnd:
+def front_end_of(path: str, text: str) -> tuple[FrontEnd, bool]:
+    """The front end of the text, and whether it parsed (no syntax errors)."""
     source = Source(path, text)
     diags = Diagnostics()
     spec = parse(source, diags)
     model = check(spec, diags) if spec is not None else None
-    return FrontEnd(path, source, diags, model)
+    return FrontEnd(path, source, diags, model), spec is not None
 
 
 def _said(fe: FrontEnd) -> list[tuple[str, str]]:
@@ -90,15 +91,15 @@ def test_the_specs_are_found() -> None:
 @pytest.mark.parametrize("name", sorted(SPECS))
 def test_formatting_keeps_the_spec(name: str) -> None:
     text = SPECS[name]
-    before = front_end_of(name, text)
-    if parse(Source(name, text), Diagnostics()) is None:  # syntax errors
+    before, parsed = front_end_of(name, text)
+    if not parsed:  # syntax errors
         with pytest.raises(DiagnosticError) as refused:
             format_source(text, name)
         assert render_all(refused.value.source, refused.value.diags) == render_all(before.source, before.diags)
         return
     formatted = format_source(text, name)
     assert format_source(formatted, name) == formatted, "formatting twice changes the spec"
-    after = front_end_of(name, formatted)
+    after, _ = front_end_of(name, formatted)
     assert _said(after) == _said(before)
     if before.model is not None:
         assert after.model is not None
