@@ -131,14 +131,14 @@ def test_one_noisy_period_changes_nothing(binary: Path, controller, tmp_path: Pa
     assert rows[blocked]["G1"] == "1" and rows[grasp]["subspace"] == "V00"
     cases = [(blocked, {"G1": "0"}), (blocked + 1000, {"G1": "1"}),
              (grasp, {"D3": "0.01", "D4": "0.01"})]
+    base_code, base = interpret(controller, sim_trace, {**pose, "k_b": 1, "k_d": 1})  # unfiltered, no flicker
+    assert base_code == 0
     for where, cells in cases:
         feed = flicker(rows, tmp_path, where, **cells)
         code, got = interpret(controller, feed, pose)
         assert code == 0, (where, cells)
         assert [[r[k] for k in ACTS] for r in got] == [[r[k] for k in ACTS] for r in rows], (where, cells)
         unfiltered, raw = interpret(controller, feed, {**pose, "k_b": 1, "k_d": 1})
-        base_code, base = interpret(controller, sim_trace, {**pose, "k_b": 1, "k_d": 1})
-        assert base_code == 0
         assert unfiltered != 0 or [[r[k] for k in ACTS] for r in raw] != [[r[k] for k in ACTS] for r in base]
     # the filtered one-period "both in range" is v2's halt error without the filter
     unfiltered, _ = interpret(controller, flicker(rows, tmp_path, grasp, D3="0.01", D4="0.01"),
