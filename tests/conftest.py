@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import io
 import os
+import signal
 import subprocess
 import sys
 from contextlib import ExitStack, contextmanager
@@ -123,7 +124,11 @@ def reactc(capfd: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
             if input is not None:
                 data = input.encode() if isinstance(input, str) else input
                 m.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(data), encoding="utf-8"))
+            kept = (os.getcwd(), signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM))
             code = main(argv)
+            # what in-process running relies on: the command leaves the process as it found it
+            assert (os.getcwd(), signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == kept, \
+                f"reactc {' '.join(argv)} changed the working directory or a signal handler"
         out, err = capfd.readouterr()
         return subprocess.CompletedProcess(["reactc", *argv], code, out, err)
 
