@@ -5,6 +5,7 @@ safe when several runs of the same spec start at once."""
 from __future__ import annotations
 
 import fcntl
+import functools
 import hashlib
 import os
 import shutil
@@ -84,10 +85,23 @@ def _cache_key(fe: FrontEnd) -> str:
         h.update(t.name.encode())
         h.update(t.read_bytes())
     h.update(_runtime_digest().encode())
+    h.update(_compiler_digest().encode())
     # Where Eigen and MuJoCo are is in the generated Makefile: installing the reactc[mujoco]
     # extra (or removing it) is a new build, with the backend linked in (or left out).
     h.update(repr((eigen_include(), mujoco_paths())).encode())
     return h.hexdigest()[:16]
+
+
+@functools.cache
+def _compiler_digest() -> str:
+    """reactc's own Python sources, which lower the spec and print the C: a change to the
+    code generator is a new build too, even at the same version (a checkout being worked on)."""
+    pkg = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for f in sorted(pkg.rglob("*.py")):
+        h.update(str(f.relative_to(pkg)).encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()
 
 
 def _runtime_digest() -> str:

@@ -1,5 +1,6 @@
-"""What the build cache keys a binary on: the spec, the templates, and the runtime's
-sources (a binary built against an older runtime must not be reused); and the grammar
+"""What the build cache keys a binary on: the spec, the templates, reactc's own Python and
+the runtime's sources (a binary built by an older generator or against an older runtime
+must not be reused); and the grammar
 table cache, which a parser run writes whole under a name of its own."""
 
 from __future__ import annotations
@@ -30,6 +31,30 @@ def test_cache_key_follows_the_runtime_sources(tmp_path: Path, monkeypatch: pyte
     main = rt / "src" / "rt_main.c"
     main.write_text(main.read_text() + "\n/* changed */\n")
     assert build._cache_key(fe) != before
+
+
+def test_cache_key_follows_the_code_generator(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A change to reactc's own Python (the lowering, the printing of C) is a new build, even
+    at the same version: else a checkout being worked on would run a binary of the old code."""
+    from reactc import build
+    from reactc.driver import front_end
+
+    fe = front_end(str(ROOT / "examples" / "conveyor" / "conveyor.react"))
+    before = build._cache_key(fe)
+    pkg = tmp_path / "reactc"
+    shutil.copytree(ROOT / "reactc", pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    monkeypatch.setattr(build, "__file__", str(pkg / "build.py"))
+    build._compiler_digest.cache_clear()
+    try:
+        assert build._cache_key(fe) == before  # the same sources elsewhere: the same key
+        lower = pkg / "lower.py"
+        lower.write_text(lower.read_text() + "
+# changed
+")
+        build._compiler_digest.cache_clear()
+        assert build._cache_key(fe) != before
+    finally:
+        build._compiler_digest.cache_clear()
 
 
 def test_grammar_tables_are_cached_whole(tmp_path: Path) -> None:
