@@ -48,9 +48,7 @@ def test_cache_key_follows_the_code_generator(tmp_path: Path, monkeypatch: pytes
     try:
         assert build._cache_key(fe) == before  # the same sources elsewhere: the same key
         lower = pkg / "lower.py"
-        lower.write_text(lower.read_text() + "
-# changed
-")
+        lower.write_text(lower.read_text() + "\n# changed\n")
         build._compiler_digest.cache_clear()
         assert build._cache_key(fe) != before
     finally:
