@@ -162,7 +162,9 @@ def test_make_relinks_when_a_runtime_library_changed(probe: Path, runtime_build:
     make = ["make", "--no-print-directory", "-C", str(out), f"RC_BUILD={libs}"]
     assert subprocess.run(make, capture_output=True, text=True).stdout == ""
     before = _mtimes(out)
-    os.utime(libs / "libreactc_sim.a")
+    # newer than everything in out by a whole second, whatever the file system's clock grain
+    newer = max(before.values()) + 1_000_000_000
+    os.utime(libs / "libreactc_sim.a", ns=(newer, newer))
     done = subprocess.run(make, capture_output=True, text=True)
     assert done.returncode == 0 and "-o probe" in done.stdout, done.stdout + done.stderr
     after = _mtimes(out)
