@@ -156,9 +156,12 @@ def test_warm_make_rebuilds_nothing(probe: Path) -> None:
 
 def test_make_relinks_when_a_runtime_library_changed(probe: Path, runtime_build: Path,
                                                      tmp_path: Path) -> None:
+    from reactc.build import locked
+
     out, libs = tmp_path / "out", tmp_path / "rt"
     shutil.copytree(probe.parent, out)  # copies keep their mtimes: both up to date
-    shutil.copytree(runtime_build, libs, ignore=shutil.ignore_patterns("*.lock"))
+    with locked(runtime_build / ".lock"):  # no build of another worker's is writing it meanwhile
+        shutil.copytree(runtime_build, libs, ignore=shutil.ignore_patterns("*.lock"))
     make = ["make", "--no-print-directory", "-C", str(out), f"RC_BUILD={libs}"]
     assert subprocess.run(make, capture_output=True, text=True).stdout == ""
     before = _mtimes(out)
