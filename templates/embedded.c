@@ -1,4 +1,5 @@
 {% extends "banner.j2" %}
+{% import "macros.j2" as m %}
 {% block body %}
 /* Binds the controller {{ c.name }} to the bare-metal replay harness (runtime/embedded/hx.h):
  * the flat arrays of one trace row to the controller's structs and back. Written by
@@ -31,26 +32,7 @@ static int rc_step(void *state, const double *inputs, double *outputs, double *v
     {{ c.prefix }}_inputs in;
     {{ c.prefix }}_outputs out;
     {{ c.prefix }}_status status;
-{% for r in c.receptors %}
-    in.{{ r.field }} = inputs[{{ loop.index0 }}];
-{% endfor %}
-{% if not c.receptors %}
-    (void)inputs;
-    in.unused_ = 0;
-{% endif %}
-    status = {{ c.prefix }}_step(s, &in, &out);
-{% for col in outputs %}
-    outputs[{{ loop.index0 }}] = out.{{ col.c }};
-{% endfor %}
-{% if not outputs %}
-    (void)outputs;
-{% endif %}
-{% for v in c.virtual_columns %}
-    virtuals[{{ loop.index0 }}] = {{ "(double)" if v.ty != "real" }}s->v.{{ v.field }};
-{% endfor %}
-{% if not c.virtual_columns %}
-    (void)virtuals;
-{% endif %}
+{{ m.step_flat(c, outputs) }}{# it ends its own last line #}
     return (int)status;
 }
 

@@ -1,4 +1,5 @@
 {% extends "banner.j2" %}
+{% import "macros.j2" as m %}
 {% block body %}
 /* Binds the controller {{ c.name }} to a backend through the reactc runtime: receptors and
  * effectors to channels by name, the period loop, traces and reports (see rt.h). */
@@ -92,26 +93,7 @@ static rt_status_t rc_ctl_step(void *state, const double *inputs, double *output
     {{ c.prefix }}_inputs in;
     {{ c.prefix }}_outputs out;
     {{ c.prefix }}_status status;
-{% for r in c.receptors %}
-    in.{{ r.field }} = inputs[{{ loop.index0 }}];
-{% endfor %}
-{% if not c.receptors %}
-    (void)inputs;
-    in.unused_ = 0;
-{% endif %}
-    status = {{ c.prefix }}_step(s, &in, &out);
-{% for col in outputs %}
-    outputs[{{ loop.index0 }}] = out.{{ col.c }};
-{% endfor %}
-{% if not outputs %}
-    (void)outputs;
-{% endif %}
-{% for v in c.virtual_columns %}
-    virtuals[{{ loop.index0 }}] = {{ "(double)" if v.ty != "real" }}s->v.{{ v.field }};
-{% endfor %}
-{% if not c.virtual_columns %}
-    (void)virtuals;
-{% endif %}
+{{ m.step_flat(c, outputs) }}{# it ends its own last line #}
     info->task = {{ c.prefix }}_task_name(s->trace_task);
     info->subspace = {{ c.prefix }}_subspace_name(s->trace_task, s->trace_subspace);
     info->reaction = {{ c.prefix }}_reaction_name(s->trace_reaction);
