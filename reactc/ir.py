@@ -46,6 +46,20 @@ class Receptor:
     name_c: str
 
 
+# Consecutive bool receptors from this many on are read in a loop: one reading inlined is
+# about 40 bytes of Thumb-2, the loop and its table about as much as two.
+BOOL_LOOP_MIN = 3
+
+
+@dataclass(frozen=True)
+class ReadRun:
+    start: int  # receptors[start:stop]
+    stop: int
+    first: int  # their rows in the bool_reads table, when loop
+    end: int
+    loop: bool
+
+
 @dataclass(frozen=True)
 class Component:
     name: str
@@ -297,6 +311,32 @@ class Controller:
     @property
     def has_partition(self) -> bool:
         return any(t.partition is not None for t in self.tasks)
+
+    @property
+    def read_runs(self) -> list[ReadRun]:
+        """The receptors in declaration order, a run of BOOL_LOOP_MIN or more consecutive bool
+        receptors as one run that the step reads in a loop over a table (slots first..end of
+        bool_reads), every other receptor as a run of its own."""
+        runs: list[ReadRun] = []
+        i, slot, rs = 0, 0, self.receptors
+        while i < len(rs):
+            j = i
+            while j < len(rs) and rs[j].ty == "bool":
+                j += 1
+            if j - i >= BOOL_LOOP_MIN:
+                runs.append(ReadRun(i, j, slot, slot + (j - i), True))
+                slot += j - i
+                i = j
+            else:
+                runs.append(ReadRun(i, i + 1, 0, 0, False))
+                i += 1
+        return runs
+
+    @property
+    def bool_reads(self) -> list[tuple[int, Receptor]]:
+        """The receptors read in a loop, with their indexes: the rows of the step's table."""
+        return [(k, self.receptors[k]) for run in self.read_runs if run.loop
+                for k in range(run.start, run.stop)]
 
     @property
     def edge_receptors(self) -> list[Receptor]:

@@ -196,6 +196,29 @@ static inline bool rc_read_bool({{ c.prefix }}_state *s, int receptor, double x)
     return false;
 }
 {% endif %}
+{% if c.bool_reads %}
+
+/* The bool receptors that the step reads in a loop (runs of them in declaration order):
+ * where each is in {{ c.prefix }}_inputs and in the state's readings, and its index. */
+static const struct {
+    size_t in, at;
+    int receptor;
+} rc_bool_reads[{{ c.bool_reads | length }}] = {
+{% for k, r in c.bool_reads %}
+    {{ "{" }}offsetof({{ c.prefix }}_inputs, {{ r.field }}), offsetof({{ c.prefix }}_state, r.{{ r.field }}), {{ k }}{{ "}" }}{{ "," if not loop.last }}
+{% endfor %}
+};
+
+static const double *rc_bool_input(const {{ c.prefix }}_inputs *in, size_t i)
+{
+    return (const double *)(const void *)((const char *)in + rc_bool_reads[i].in);
+}
+
+static bool *rc_bool_at({{ c.prefix }}_state *s, size_t i)
+{
+    return (bool *)(void *)((char *)s + rc_bool_reads[i].at);
+}
+{% endif %}
 {% if "rc_read_int" in c.helpers %}
 
 static inline int64_t rc_read_int({{ c.prefix }}_state *s, int receptor, double x, double lo, double hi)
@@ -466,15 +489,33 @@ static void rc_task_{{ t.id }}({{ c.prefix }}_state *s, bool fault)
 
 /* ---- the public API ------------------------------------------------------------------- */
 
+{% if c.params %}
+/* The params' defaults: reset copies them in whole. */
+static const struct {{ c.prefix }}_params rc_param_defaults = {
+{% for v in c.params %}
+    .{{ v.field }} = {{ v.init }}{{ "," if not loop.last }}
+{% endfor %}
+};
+
+{% endif %}
+{% if c.memories %}
+/* The memory's initial values. */
+static const struct {{ c.prefix }}_memory rc_memory_initial = {
+{% for v in c.memories %}
+    .{{ v.field }} = {{ v.init }}{{ "," if not loop.last }}
+{% endfor %}
+};
+
+{% endif %}
 void {{ c.prefix }}_reset({{ c.prefix }}_state *s, const {{ c.prefix }}_outputs *initial)
 {
     memset(s, 0, sizeof *s);
-{% for v in c.params %}
-    s->p.{{ v.field }} = {{ v.init }};
-{% endfor %}
-{% for v in c.memories %}
-    s->m.{{ v.field }} = {{ v.init }};
-{% endfor %}
+{% if c.params %}
+    s->p = rc_param_defaults;
+{% endif %}
+{% if c.memories %}
+    s->m = rc_memory_initial;
+{% endif %}
     s->e = *initial;
     s->status = {{ c.upper }}_RUNNING;
     s->trace_task = 0;
@@ -555,6 +596,9 @@ static void rc_period({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in)
 {
     bool fault;
     {{ c.prefix }}_outputs before;
+{% if outputs or c.bool_reads %}
+    size_t i;
+{% endif %}
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -563,8 +607,14 @@ static void rc_period({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in)
     s->fault_cause = 0;
 
     /* 1. read every receptor */
-{% for r in c.receptors %}
+{% for run in c.read_runs %}
+{% if run.loop %}
+    for (i = {{ run.first }}; i < {{ run.end }}u; i++) /* {{ c.receptors[run.start:run.stop] | map(attribute="field") | join(", ") }} */
+        *rc_bool_at(s, i) = rc_read_bool(s, rc_bool_reads[i].receptor, *rc_bool_input(in, i));
+{% else %}
+{% set r = c.receptors[run.start] %}
     s->r.{{ r.field }} = {{ r.read_c }};
+{% endif %}
 {% endfor %}
 {% if not c.receptors %}
     (void)in;
@@ -593,13 +643,15 @@ static void rc_period({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in)
     case {{ t.enum }}:
 {{ m.line(c, t.line) }}        if ({{ t.until.c }}) {
 {{ m.restore(c) }}            rc_task_ended(s);
-            s->trace_task = s->task;
         }
         break;
 {% endfor %}
     default:
         break;
     }
+{% if c.tasks | selectattr("until") | list %}
+    s->trace_task = s->task; /* the successor, if a task ended */
+{% endif %}
 
     /* 4-7. classify, choose the reaction, execute one step */
     if (s->status == {{ c.upper }}_RUNNING) {
@@ -615,14 +667,11 @@ static void rc_period({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in)
     }
 {% if outputs %}
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    {
-        size_t i;
-        for (i = 0; i < {{ outputs | length }}u; i++) {
-            double *now = rc_output(&s->e, i);
-            if (!rc_finite(*now)) {
-                *now = *rc_output(&before, i);
-                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
-            }
+    for (i = 0; i < {{ outputs | length }}u; i++) {
+        double *now = rc_output(&s->e, i);
+        if (!rc_finite(*now)) {
+            *now = *rc_output(&before, i);
+            rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
         }
     }
 {% else %}

@@ -57,9 +57,9 @@ typedef struct {{ c.prefix }}_position {
 
 /* The whole controller state c (plus e and the readings): one per instance, no globals. */
 typedef struct {{ c.prefix }}_state {
-    struct { /* params, set by reset and {{ c.prefix }}_set_param */
+    struct {{ c.prefix }}_params { /* params, set by reset and {{ c.prefix }}_set_param */
 {{ m.struct_fields(c.params, "unused_") }}    } p;
-    struct { /* memory */
+    struct {{ c.prefix }}_memory { /* memory */
 {{ m.struct_fields(c.memories, "unused_") }}    } m;
     {{ c.prefix }}_outputs e; /* effectors */
     struct { /* virtual readings of this period */

@@ -56,3 +56,42 @@ def test_the_fault_message_names_the_cause(case: str, tmp_path: Path, runtime_bu
     interp = reactc("interp", str(spec), "--input", str(inp))
     assert interp.returncode == 3
     assert interp.stderr == ran.stderr  # the same words, the same period count
+
+
+# Runs of three or more bool receptors are read in a loop over a table; a run, an int
+# between two runs, and the first fault reading in declaration order still names the cause.
+MIXED = ("controller fc\nperiod 1 s\neffector e\n"
+         "receptor a : bool\nreceptor b : bool\nreceptor c : bool\nreceptor n : int [0 .. 3]\n"
+         "receptor x : bool\nreceptor y : bool\nreceptor z : bool\n"
+         "virtual v = bits(a, b, c, x, y, z) + n\n"
+         "task t { main reaction r { steps 9 { e = v } } }\n")
+GOOD = "1,0,1,2,0,1,1"
+
+
+@pytest.mark.parametrize("bad,expected", [
+    ("1,2,1,2,0,7,1", "receptor b read a value outside its declared domain bool (it read 2)"),
+    ("1,0,1,9,0,7,1", "receptor n read a value outside its declared domain int [0 .. 3] (it read 9)"),
+    ("1,0,1,2,0,1,0.5", "receptor z read a value outside its declared domain bool (it read 0.5)"),
+    ("nan,0,1,2,0,1,1", "receptor a read a value outside its declared domain bool (it read nan)"),
+])
+def test_bool_runs_read_in_a_loop_name_the_first_fault(bad: str, expected: str, tmp_path: Path,
+                                                       runtime_build: Path, reactc) -> None:
+    spec = tmp_path / "fc.react"
+    spec.write_text(MIXED)
+    fe = front_end(str(spec))
+    assert fe.model is not None, [d.message for d in fe.diags.items]
+    compile_to(fe, tmp_path / "out")
+    assert "rc_bool_reads[6]" in (tmp_path / "out" / "fc.c").read_text()  # both runs in the table
+    binary = make(tmp_path / "out", "fc")
+    inp = tmp_path / "in.csv"
+    inp.write_text("t,a,b,c,n,x,y,z\n0," + GOOD + "\n1," + GOOD.replace("1,0,1,2", "0,1,1,3") + "\n2," + bad + "\n")
+    trace = tmp_path / "t.csv"
+    ran = subprocess.run([str(binary), "--backend", "replay", "--input", str(inp), "--trace", str(trace)],
+                         capture_output=True, text=True)
+    assert ran.returncode == 3, ran.stderr
+    assert f"fc: fault: {expected}\n" in ran.stderr
+    rows = [line.split(",") for line in trace.read_text().splitlines()]
+    col = rows[0].index("v")
+    assert [r[col] for r in rows[1:3]] == [str(0b101011 + 2), str(0b011011 + 3)]  # read right
+    interp = reactc("interp", str(spec), "--input", str(inp))
+    assert interp.returncode == 3 and interp.stderr == ran.stderr

@@ -90,6 +90,27 @@ static inline bool rc_read_bool(sorter_state *s, int receptor, double x)
     return false;
 }
 
+/* The bool receptors that the step reads in a loop (runs of them in declaration order):
+ * where each is in sorter_inputs and in the state's readings, and its index. */
+static const struct {
+    size_t in, at;
+    int receptor;
+} rc_bool_reads[3] = {
+    {offsetof(sorter_inputs, a), offsetof(sorter_state, r.a), 0},
+    {offsetof(sorter_inputs, b), offsetof(sorter_state, r.b), 1},
+    {offsetof(sorter_inputs, c), offsetof(sorter_state, r.c), 2}
+};
+
+static const double *rc_bool_input(const sorter_inputs *in, size_t i)
+{
+    return (const double *)(const void *)((const char *)in + rc_bool_reads[i].in);
+}
+
+static bool *rc_bool_at(sorter_state *s, size_t i)
+{
+    return (bool *)(void *)((char *)s + rc_bool_reads[i].at);
+}
+
 /* ---- reactions: one function per reaction, one case per step item ------------------ */
 
 /* main reaction run of task sort (spec.react:18).
@@ -101,7 +122,7 @@ static bool rc_r0_run(sorter_state *s, sorter_position *pos)
         const int64_t count = 500;
 #line 18 "spec.react"
         s->e.belt += s->p.speed * RC_DT;
-#line 105 "sorter.c"
+#line 126 "sorter.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -130,14 +151,14 @@ static bool rc_r1_push_left(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 19 "spec.react"
         s->e.flap = (double)(-1);
-#line 134 "sorter.c"
+#line 155 "sorter.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 19 "spec.react"
         s->e.flap = (double)0;
-#line 141 "sorter.c"
+#line 162 "sorter.c"
         pos->item = 2;
         break;
     }
@@ -163,14 +184,14 @@ static bool rc_r2_push_right(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 20 "spec.react"
         s->e.flap = (double)1;
-#line 167 "sorter.c"
+#line 188 "sorter.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 20 "spec.react"
         s->e.flap = (double)0;
-#line 174 "sorter.c"
+#line 195 "sorter.c"
         pos->item = 2;
         break;
     }
@@ -196,7 +217,7 @@ static bool rc_r3_stop(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 21 "spec.react"
         s->e.belt = s->e.belt;
-#line 200 "sorter.c"
+#line 221 "sorter.c"
         pos->item = 1;
         break;
     }
@@ -386,10 +407,15 @@ static void rc_task_0(sorter_state *s, bool fault)
 
 /* ---- the public API ------------------------------------------------------------------- */
 
+/* The params' defaults: reset copies them in whole. */
+static const struct sorter_params rc_param_defaults = {
+    .speed = 0.2
+};
+
 void sorter_reset(sorter_state *s, const sorter_outputs *initial)
 {
     memset(s, 0, sizeof *s);
-    s->p.speed = 0.2;
+    s->p = rc_param_defaults;
     s->e = *initial;
     s->status = SORTER_RUNNING;
     s->trace_task = 0;
@@ -437,6 +463,7 @@ static void rc_period(sorter_state *s, const sorter_inputs *in)
 {
     bool fault;
     sorter_outputs before;
+    size_t i;
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -445,15 +472,14 @@ static void rc_period(sorter_state *s, const sorter_inputs *in)
     s->fault_cause = 0;
 
     /* 1. read every receptor */
-    s->r.a = rc_read_bool(s, 0, in->a);
-    s->r.b = rc_read_bool(s, 1, in->b);
-    s->r.c = rc_read_bool(s, 2, in->c);
+    for (i = 0; i < 3u; i++) /* a, b, c */
+        *rc_bool_at(s, i) = rc_read_bool(s, rc_bool_reads[i].receptor, *rc_bool_input(in, i));
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.v = (((int64_t)s->r.a << 2) | ((int64_t)s->r.b << 1) | (int64_t)s->r.c);
-#line 457 "sorter.c"
+#line 483 "sorter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -472,14 +498,11 @@ static void rc_period(sorter_state *s, const sorter_inputs *in)
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    {
-        size_t i;
-        for (i = 0; i < 2u; i++) {
-            double *now = rc_output(&s->e, i);
-            if (!rc_finite(*now)) {
-                *now = *rc_output(&before, i);
-                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
-            }
+    for (i = 0; i < 2u; i++) {
+        double *now = rc_output(&s->e, i);
+        if (!rc_finite(*now)) {
+            *now = *rc_output(&before, i);
+            rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
         }
     }
     if (s->fault)

@@ -41,10 +41,10 @@ typedef struct sorter_position {
 
 /* The whole controller state c (plus e and the readings): one per instance, no globals. */
 typedef struct sorter_state {
-    struct { /* params, set by reset and sorter_set_param */
+    struct sorter_params { /* params, set by reset and sorter_set_param */
         double speed;
     } p;
-    struct { /* memory */
+    struct sorter_memory { /* memory */
         char unused_; /* C99 has no empty structs */
     } m;
     sorter_outputs e; /* effectors */

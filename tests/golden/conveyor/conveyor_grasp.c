@@ -115,6 +115,28 @@ static inline bool rc_read_bool(conveyor_grasp_state *s, int receptor, double x)
     return false;
 }
 
+/* The bool receptors that the step reads in a loop (runs of them in declaration order):
+ * where each is in conveyor_grasp_inputs and in the state's readings, and its index. */
+static const struct {
+    size_t in, at;
+    int receptor;
+} rc_bool_reads[4] = {
+    {offsetof(conveyor_grasp_inputs, G1), offsetof(conveyor_grasp_state, r.G1), 0},
+    {offsetof(conveyor_grasp_inputs, G2), offsetof(conveyor_grasp_state, r.G2), 1},
+    {offsetof(conveyor_grasp_inputs, G3), offsetof(conveyor_grasp_state, r.G3), 2},
+    {offsetof(conveyor_grasp_inputs, G4), offsetof(conveyor_grasp_state, r.G4), 3}
+};
+
+static const double *rc_bool_input(const conveyor_grasp_inputs *in, size_t i)
+{
+    return (const double *)(const void *)((const char *)in + rc_bool_reads[i].in);
+}
+
+static bool *rc_bool_at(conveyor_grasp_state *s, size_t i)
+{
+    return (bool *)(void *)((char *)s + rc_bool_reads[i].at);
+}
+
 /* ---- reactions: one function per reaction, one case per step item ------------------ */
 
 /* main reaction wait of task measure (spec.react:53).
@@ -125,7 +147,7 @@ static bool rc_r0_wait(conveyor_grasp_state *s, conveyor_grasp_position *pos)
     case 0: { /* repeat */
 #line 54 "spec.react"
         s->e.conveyor += s->p.w * RC_DT;
-#line 129 "conveyor_grasp.c"
+#line 151 "conveyor_grasp.c"
         break;
     }
     default:
@@ -158,7 +180,7 @@ static bool rc_r1_move(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.z += rc_fmin(rc_fmax(s->p.h_g - s->e.robot.z, (-s->p.v_a) * RC_DT), s->p.v_a * RC_DT);
 #line 69 "spec.react"
         s->e.gripper = s->m.d + s->p.eps;
-#line 162 "conveyor_grasp.c"
+#line 184 "conveyor_grasp.c"
         break;
     }
     default:
@@ -188,7 +210,7 @@ static bool rc_r2_B00(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.x += s->p.w * RC_DT;
 #line 88 "spec.react"
         s->e.robot.y += s->m.d / (double)(RC_K_i_T - 2);
-#line 192 "conveyor_grasp.c"
+#line 214 "conveyor_grasp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -202,14 +224,14 @@ static bool rc_r2_B00(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.x += s->p.w * RC_DT;
 #line 93 "spec.react"
         s->e.gripper = s->m.d;
-#line 206 "conveyor_grasp.c"
+#line 228 "conveyor_grasp.c"
         pos->item = 2;
         break;
     }
     case 2: { /* atomic step */
 #line 95 "spec.react"
         s->e.robot.z += s->p.h_l;
-#line 213 "conveyor_grasp.c"
+#line 235 "conveyor_grasp.c"
         pos->item = 3;
         break;
     }
@@ -236,7 +258,7 @@ static bool rc_r3_B01(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.conveyor += s->p.w * RC_DT;
 #line 99 "spec.react"
         s->e.robot.x += (s->p.delta_fast * s->p.w) * RC_DT;
-#line 240 "conveyor_grasp.c"
+#line 262 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -264,7 +286,7 @@ static bool rc_r4_B10(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.conveyor += s->p.w * RC_DT;
 #line 101 "spec.react"
         s->e.robot.x += (s->p.delta_slow * s->p.w) * RC_DT;
-#line 268 "conveyor_grasp.c"
+#line 290 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -290,7 +312,7 @@ static bool rc_r5_B11(conveyor_grasp_state *s, conveyor_grasp_position *pos)
     case 0: { /* step */
 #line 103 "spec.react"
         s->e.robot.z += s->p.h_l;
-#line 294 "conveyor_grasp.c"
+#line 316 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -528,25 +550,35 @@ static void rc_task_2(conveyor_grasp_state *s, bool fault)
 
 /* ---- the public API ------------------------------------------------------------------- */
 
+/* The params' defaults: reset copies them in whole. */
+static const struct conveyor_grasp_params rc_param_defaults = {
+    .x_G1 = 0.2,
+    .l = 0.1,
+    .theta = 0.7853981633974483,
+    .w = 0.05,
+    .h_g = 0.03,
+    .h_l = 0.05,
+    .eps = 0.01,
+    .delta_fast = 1.1,
+    .delta_slow = 0.9,
+    .v_a = 0.2
+};
+
+/* The memory's initial values. */
+static const struct conveyor_grasp_memory rc_memory_initial = {
+    .t_p1 = -1.0,
+    .t_k1 = -1.0,
+    .t_p2 = -1.0,
+    .t_k2 = -1.0,
+    .d = 0.0,
+    .y = 0.0
+};
+
 void conveyor_grasp_reset(conveyor_grasp_state *s, const conveyor_grasp_outputs *initial)
 {
     memset(s, 0, sizeof *s);
-    s->p.x_G1 = 0.2;
-    s->p.l = 0.1;
-    s->p.theta = 0.7853981633974483;
-    s->p.w = 0.05;
-    s->p.h_g = 0.03;
-    s->p.h_l = 0.05;
-    s->p.eps = 0.01;
-    s->p.delta_fast = 1.1;
-    s->p.delta_slow = 0.9;
-    s->p.v_a = 0.2;
-    s->m.t_p1 = -1.0;
-    s->m.t_k1 = -1.0;
-    s->m.t_p2 = -1.0;
-    s->m.t_k2 = -1.0;
-    s->m.d = 0.0;
-    s->m.y = 0.0;
+    s->p = rc_param_defaults;
+    s->m = rc_memory_initial;
     s->e = *initial;
     s->status = CONVEYOR_GRASP_RUNNING;
     s->trace_task = 0;
@@ -603,6 +635,7 @@ static void rc_period(conveyor_grasp_state *s, const conveyor_grasp_inputs *in)
 {
     bool fault;
     conveyor_grasp_outputs before;
+    size_t i;
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -611,10 +644,8 @@ static void rc_period(conveyor_grasp_state *s, const conveyor_grasp_inputs *in)
     s->fault_cause = 0;
 
     /* 1. read every receptor */
-    s->r.G1 = rc_read_bool(s, 0, in->G1);
-    s->r.G2 = rc_read_bool(s, 1, in->G2);
-    s->r.G3 = rc_read_bool(s, 2, in->G3);
-    s->r.G4 = rc_read_bool(s, 3, in->G4);
+    for (i = 0; i < 4u; i++) /* G1, G2, G3, G4 */
+        *rc_bool_at(s, i) = rc_read_bool(s, rc_bool_reads[i].receptor, *rc_bool_input(in, i));
     fault = s->fault_cause != 0; /* a fault reading */
     if (s->cycle == 0) { /* no edge fires in the first period */
         s->prev.G1 = s->r.G1;
@@ -650,29 +681,28 @@ static void rc_period(conveyor_grasp_state *s, const conveyor_grasp_inputs *in)
     s->v.x_t = ((s->p.x_G1 + (s->p.w * (rc_now(s) - s->m.t_p1))) - (s->m.d / 2.0));
 #line 49 "spec.react"
     s->v.v = (((int64_t)s->r.G3 << 1) | (int64_t)s->r.G4);
-#line 654 "conveyor_grasp.c"
+#line 685 "conveyor_grasp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_MEASURE_0:
 #line 52 "spec.react"
         if (s->m.t_k2 >= 0.0) {
-#line 661 "conveyor_grasp.c"
+#line 692 "conveyor_grasp.c"
             rc_task_ended(s);
-            s->trace_task = s->task;
         }
         break;
     case RC_TASK_APPROACH_1:
 #line 61 "spec.react"
         if (((fabs((s->e.robot.x + (s->p.w * RC_DT)) - s->v.x_t) < RC_K_tol) && (fabs(s->e.robot.y - (s->m.y - (s->m.d / 2.0))) < RC_K_tol)) && (fabs(s->e.robot.z - s->p.h_g) < RC_K_tol)) {
-#line 669 "conveyor_grasp.c"
+#line 699 "conveyor_grasp.c"
             rc_task_ended(s);
-            s->trace_task = s->task;
         }
         break;
     default:
         break;
     }
+    s->trace_task = s->task; /* the successor, if a task ended */
 
     /* 4-7. classify, choose the reaction, execute one step */
     if (s->status == CONVEYOR_GRASP_RUNNING) {
@@ -691,14 +721,11 @@ static void rc_period(conveyor_grasp_state *s, const conveyor_grasp_inputs *in)
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    {
-        size_t i;
-        for (i = 0; i < 8u; i++) {
-            double *now = rc_output(&s->e, i);
-            if (!rc_finite(*now)) {
-                *now = *rc_output(&before, i);
-                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
-            }
+    for (i = 0; i < 8u; i++) {
+        double *now = rc_output(&s->e, i);
+        if (!rc_finite(*now)) {
+            *now = *rc_output(&before, i);
+            rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
         }
     }
     if (s->fault)

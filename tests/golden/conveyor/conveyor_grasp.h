@@ -50,7 +50,7 @@ typedef struct conveyor_grasp_position {
 
 /* The whole controller state c (plus e and the readings): one per instance, no globals. */
 typedef struct conveyor_grasp_state {
-    struct { /* params, set by reset and conveyor_grasp_set_param */
+    struct conveyor_grasp_params { /* params, set by reset and conveyor_grasp_set_param */
         double x_G1;
         double l;
         double theta;
@@ -62,7 +62,7 @@ typedef struct conveyor_grasp_state {
         double delta_slow;
         double v_a;
     } p;
-    struct { /* memory */
+    struct conveyor_grasp_memory { /* memory */
         double t_p1;
         double t_k1;
         double t_p2;

@@ -320,13 +320,23 @@ static void rc_task_0(press_state *s, bool fault)
 
 /* ---- the public API ------------------------------------------------------------------- */
 
+/* The params' defaults: reset copies them in whole. */
+static const struct press_params rc_param_defaults = {
+    .depth = 0.02
+};
+
+/* The memory's initial values. */
+static const struct press_memory rc_memory_initial = {
+    .t_in = -1.0,
+    .t_out = -1.0,
+    .width = 0.0
+};
+
 void press_reset(press_state *s, const press_outputs *initial)
 {
     memset(s, 0, sizeof *s);
-    s->p.depth = 0.02;
-    s->m.t_in = -1.0;
-    s->m.t_out = -1.0;
-    s->m.width = 0.0;
+    s->p = rc_param_defaults;
+    s->m = rc_memory_initial;
     s->e = *initial;
     s->status = PRESS_RUNNING;
     s->trace_task = 0;
@@ -374,6 +384,7 @@ static void rc_period(press_state *s, const press_inputs *in)
 {
     bool fault;
     press_outputs before;
+    size_t i;
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -408,7 +419,7 @@ static void rc_period(press_state *s, const press_inputs *in)
 #line 14 "spec.react"
         s->m.width = (double)0;
     }
-#line 412 "press.c"
+#line 423 "press.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -427,14 +438,11 @@ static void rc_period(press_state *s, const press_inputs *in)
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    {
-        size_t i;
-        for (i = 0; i < 2u; i++) {
-            double *now = rc_output(&s->e, i);
-            if (!rc_finite(*now)) {
-                *now = *rc_output(&before, i);
-                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
-            }
+    for (i = 0; i < 2u; i++) {
+        double *now = rc_output(&s->e, i);
+        if (!rc_finite(*now)) {
+            *now = *rc_output(&before, i);
+            rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
         }
     }
     if (s->fault)

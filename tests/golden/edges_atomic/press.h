@@ -40,10 +40,10 @@ typedef struct press_position {
 
 /* The whole controller state c (plus e and the readings): one per instance, no globals. */
 typedef struct press_state {
-    struct { /* params, set by reset and press_set_param */
+    struct press_params { /* params, set by reset and press_set_param */
         double depth;
     } p;
-    struct { /* memory */
+    struct press_memory { /* memory */
         double t_in;
         double t_out;
         double width;

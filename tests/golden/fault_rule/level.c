@@ -337,10 +337,15 @@ static void rc_task_0(level_state *s, bool fault)
 
 /* ---- the public API ------------------------------------------------------------------- */
 
+/* The params' defaults: reset copies them in whole. */
+static const struct level_params rc_param_defaults = {
+    .rate = 0.01
+};
+
 void level_reset(level_state *s, const level_outputs *initial)
 {
     memset(s, 0, sizeof *s);
-    s->p.rate = 0.01;
+    s->p = rc_param_defaults;
     s->e = *initial;
     s->status = LEVEL_RUNNING;
     s->trace_task = 0;
@@ -388,6 +393,7 @@ static void rc_period(level_state *s, const level_inputs *in)
 {
     bool fault;
     level_outputs before;
+    size_t i;
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -401,7 +407,7 @@ static void rc_period(level_state *s, const level_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 405 "level.c"
+#line 411 "level.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -420,14 +426,11 @@ static void rc_period(level_state *s, const level_inputs *in)
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    {
-        size_t i;
-        for (i = 0; i < 1u; i++) {
-            double *now = rc_output(&s->e, i);
-            if (!rc_finite(*now)) {
-                *now = *rc_output(&before, i);
-                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
-            }
+    for (i = 0; i < 1u; i++) {
+        double *now = rc_output(&s->e, i);
+        if (!rc_finite(*now)) {
+            *now = *rc_output(&before, i);
+            rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
         }
     }
     if (s->fault)

@@ -39,10 +39,10 @@ typedef struct level_position {
 
 /* The whole controller state c (plus e and the readings): one per instance, no globals. */
 typedef struct level_state {
-    struct { /* params, set by reset and level_set_param */
+    struct level_params { /* params, set by reset and level_set_param */
         double rate;
     } p;
-    struct { /* memory */
+    struct level_memory { /* memory */
         char unused_; /* C99 has no empty structs */
     } m;
     level_outputs e; /* effectors */

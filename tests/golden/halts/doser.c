@@ -297,10 +297,15 @@ static void rc_task_0(doser_state *s, bool fault)
 
 /* ---- the public API ------------------------------------------------------------------- */
 
+/* The params' defaults: reset copies them in whole. */
+static const struct doser_params rc_param_defaults = {
+    .dose = 5
+};
+
 void doser_reset(doser_state *s, const doser_outputs *initial)
 {
     memset(s, 0, sizeof *s);
-    s->p.dose = 5;
+    s->p = rc_param_defaults;
     s->e = *initial;
     s->status = DOSER_RUNNING;
     s->trace_task = 0;
@@ -351,6 +356,7 @@ static void rc_period(doser_state *s, const doser_inputs *in)
 {
     bool fault;
     doser_outputs before;
+    size_t i;
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -366,7 +372,7 @@ static void rc_period(doser_state *s, const doser_inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 8 "spec.react"
     s->v.state = (((int64_t)s->r.empty << 1) | (int64_t)s->r.bubble);
-#line 370 "doser.c"
+#line 376 "doser.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -385,14 +391,11 @@ static void rc_period(doser_state *s, const doser_inputs *in)
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    {
-        size_t i;
-        for (i = 0; i < 1u; i++) {
-            double *now = rc_output(&s->e, i);
-            if (!rc_finite(*now)) {
-                *now = *rc_output(&before, i);
-                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
-            }
+    for (i = 0; i < 1u; i++) {
+        double *now = rc_output(&s->e, i);
+        if (!rc_finite(*now)) {
+            *now = *rc_output(&before, i);
+            rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
         }
     }
     if (s->fault)

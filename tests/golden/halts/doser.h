@@ -39,10 +39,10 @@ typedef struct doser_position {
 
 /* The whole controller state c (plus e and the readings): one per instance, no globals. */
 typedef struct doser_state {
-    struct { /* params, set by reset and doser_set_param */
+    struct doser_params { /* params, set by reset and doser_set_param */
         int64_t dose;
     } p;
-    struct { /* memory */
+    struct doser_memory { /* memory */
         char unused_; /* C99 has no empty structs */
     } m;
     doser_outputs e; /* effectors */

@@ -317,12 +317,22 @@ static void rc_task_0(counter_state *s, bool fault)
 
 /* ---- the public API ------------------------------------------------------------------- */
 
+/* The params' defaults: reset copies them in whole. */
+static const struct counter_params rc_param_defaults = {
+    .groups = 4
+};
+
+/* The memory's initial values. */
+static const struct counter_memory rc_memory_initial = {
+    .total = 0,
+    .last = 0
+};
+
 void counter_reset(counter_state *s, const counter_outputs *initial)
 {
     memset(s, 0, sizeof *s);
-    s->p.groups = 4;
-    s->m.total = 0;
-    s->m.last = 0;
+    s->p = rc_param_defaults;
+    s->m = rc_memory_initial;
     s->e = *initial;
     s->status = COUNTER_RUNNING;
     s->trace_task = 0;
@@ -373,6 +383,7 @@ static void rc_period(counter_state *s, const counter_inputs *in)
 {
     bool fault;
     counter_outputs before;
+    size_t i;
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -388,7 +399,7 @@ static void rc_period(counter_state *s, const counter_inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.per = (s->r.count / 8);
-#line 392 "counter.c"
+#line 403 "counter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -407,14 +418,11 @@ static void rc_period(counter_state *s, const counter_inputs *in)
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    {
-        size_t i;
-        for (i = 0; i < 1u; i++) {
-            double *now = rc_output(&s->e, i);
-            if (!rc_finite(*now)) {
-                *now = *rc_output(&before, i);
-                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
-            }
+    for (i = 0; i < 1u; i++) {
+        double *now = rc_output(&s->e, i);
+        if (!rc_finite(*now)) {
+            *now = *rc_output(&before, i);
+            rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
         }
     }
     if (s->fault)

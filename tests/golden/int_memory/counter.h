@@ -39,10 +39,10 @@ typedef struct counter_position {
 
 /* The whole controller state c (plus e and the readings): one per instance, no globals. */
 typedef struct counter_state {
-    struct { /* params, set by reset and counter_set_param */
+    struct counter_params { /* params, set by reset and counter_set_param */
         int64_t groups;
     } p;
-    struct { /* memory */
+    struct counter_memory { /* memory */
         int64_t total;
         int64_t last;
     } m;

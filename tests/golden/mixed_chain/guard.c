@@ -339,10 +339,15 @@ static void rc_task_0(guard_state *s, bool fault)
 
 /* ---- the public API ------------------------------------------------------------------- */
 
+/* The params' defaults: reset copies them in whole. */
+static const struct guard_params rc_param_defaults = {
+    .limit = 40
+};
+
 void guard_reset(guard_state *s, const guard_outputs *initial)
 {
     memset(s, 0, sizeof *s);
-    s->p.limit = 40;
+    s->p = rc_param_defaults;
     s->e = *initial;
     s->status = GUARD_RUNNING;
     s->trace_task = 0;
@@ -393,6 +398,7 @@ static void rc_period(guard_state *s, const guard_inputs *in)
 {
     bool fault;
     guard_outputs before;
+    size_t i;
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -408,21 +414,21 @@ static void rc_period(guard_state *s, const guard_inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 9 "spec.react"
     s->v.warm = (s->r.temp > (double)s->p.limit);
-#line 412 "guard.c"
+#line 418 "guard.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_HOLD_0:
 #line 10 "spec.react"
         if (s->r.temp < (double)(-40)) {
-#line 419 "guard.c"
+#line 425 "guard.c"
             rc_task_ended(s);
-            s->trace_task = s->task;
         }
         break;
     default:
         break;
     }
+    s->trace_task = s->task; /* the successor, if a task ended */
 
     /* 4-7. classify, choose the reaction, execute one step */
     if (s->status == GUARD_RUNNING) {
@@ -435,14 +441,11 @@ static void rc_period(guard_state *s, const guard_inputs *in)
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    {
-        size_t i;
-        for (i = 0; i < 2u; i++) {
-            double *now = rc_output(&s->e, i);
-            if (!rc_finite(*now)) {
-                *now = *rc_output(&before, i);
-                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
-            }
+    for (i = 0; i < 2u; i++) {
+        double *now = rc_output(&s->e, i);
+        if (!rc_finite(*now)) {
+            *now = *rc_output(&before, i);
+            rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
         }
     }
     if (s->fault)

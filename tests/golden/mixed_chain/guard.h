@@ -40,10 +40,10 @@ typedef struct guard_position {
 
 /* The whole controller state c (plus e and the readings): one per instance, no globals. */
 typedef struct guard_state {
-    struct { /* params, set by reset and guard_set_param */
+    struct guard_params { /* params, set by reset and guard_set_param */
         int64_t limit;
     } p;
-    struct { /* memory */
+    struct guard_memory { /* memory */
         char unused_; /* C99 has no empty structs */
     } m;
     guard_outputs e; /* effectors */

@@ -402,17 +402,27 @@ static void rc_task_1(rt__state *s, bool fault)
 
 /* ---- the public API ------------------------------------------------------------------- */
 
+/* The params' defaults: reset copies them in whole. */
+static const struct rt__params rc_param_defaults = {
+    .int_ = 2,
+    .double_ = 0.5
+};
+
+/* The memory's initial values. */
+static const struct rt__memory rc_memory_initial = {
+    .s_ = 0,
+    .time__ = 0.0,
+    .K_tol = 0.0,
+    .RC_K_tol_ = 0.0,
+    .RC_DT_ = 0.0,
+    .INT64_MIN_ = 0.0
+};
+
 void rt__reset(rt__state *s, const rt__outputs *initial)
 {
     memset(s, 0, sizeof *s);
-    s->p.int_ = 2;
-    s->p.double_ = 0.5;
-    s->m.s_ = 0;
-    s->m.time__ = 0.0;
-    s->m.K_tol = 0.0;
-    s->m.RC_K_tol_ = 0.0;
-    s->m.RC_DT_ = 0.0;
-    s->m.INT64_MIN_ = 0.0;
+    s->p = rc_param_defaults;
+    s->m = rc_memory_initial;
     s->e = *initial;
     s->status = RT__RUNNING;
     s->trace_task = 0;
@@ -467,6 +477,7 @@ static void rc_period(rt__state *s, const rt__inputs *in)
 {
     bool fault;
     rt__outputs before;
+    size_t i;
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -482,7 +493,7 @@ static void rc_period(rt__state *s, const rt__inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 18 "spec.react"
     s->v.char_ = (s->r.in_ * s->p.double_);
-#line 486 "rt_.c"
+#line 497 "rt_.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -504,14 +515,11 @@ static void rc_period(rt__state *s, const rt__inputs *in)
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    {
-        size_t i;
-        for (i = 0; i < 3u; i++) {
-            double *now = rc_output(&s->e, i);
-            if (!rc_finite(*now)) {
-                *now = *rc_output(&before, i);
-                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
-            }
+    for (i = 0; i < 3u; i++) {
+        double *now = rc_output(&s->e, i);
+        if (!rc_finite(*now)) {
+            *now = *rc_output(&before, i);
+            rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
         }
     }
     if (s->fault)

@@ -43,11 +43,11 @@ typedef struct rt__position {
 
 /* The whole controller state c (plus e and the readings): one per instance, no globals. */
 typedef struct rt__state {
-    struct { /* params, set by reset and rt__set_param */
+    struct rt__params { /* params, set by reset and rt__set_param */
         int64_t int_;
         double double_;
     } p;
-    struct { /* memory */
+    struct rt__memory { /* memory */
         int64_t s_;
         double time__;
         double K_tol;

@@ -367,10 +367,15 @@ static void rc_task_0(ranger_state *s, bool fault)
 
 /* ---- the public API ------------------------------------------------------------------- */
 
+/* The params' defaults: reset copies them in whole. */
+static const struct ranger_params rc_param_defaults = {
+    .k = 0.5
+};
+
 void ranger_reset(ranger_state *s, const ranger_outputs *initial)
 {
     memset(s, 0, sizeof *s);
-    s->p.k = 0.5;
+    s->p = rc_param_defaults;
     s->e = *initial;
     s->status = RANGER_RUNNING;
     s->trace_task = 0;
@@ -418,6 +423,7 @@ static void rc_period(ranger_state *s, const ranger_inputs *in)
 {
     bool fault;
     ranger_outputs before;
+    size_t i;
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -430,7 +436,7 @@ static void rc_period(ranger_state *s, const ranger_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 434 "ranger.c"
+#line 440 "ranger.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -449,14 +455,11 @@ static void rc_period(ranger_state *s, const ranger_inputs *in)
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    {
-        size_t i;
-        for (i = 0; i < 2u; i++) {
-            double *now = rc_output(&s->e, i);
-            if (!rc_finite(*now)) {
-                *now = *rc_output(&before, i);
-                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
-            }
+    for (i = 0; i < 2u; i++) {
+        double *now = rc_output(&s->e, i);
+        if (!rc_finite(*now)) {
+            *now = *rc_output(&before, i);
+            rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
         }
     }
     if (s->fault)

@@ -41,10 +41,10 @@ typedef struct ranger_position {
 
 /* The whole controller state c (plus e and the readings): one per instance, no globals. */
 typedef struct ranger_state {
-    struct { /* params, set by reset and ranger_set_param */
+    struct ranger_params { /* params, set by reset and ranger_set_param */
         double k;
     } p;
-    struct { /* memory */
+    struct ranger_memory { /* memory */
         char unused_; /* C99 has no empty structs */
     } m;
     ranger_outputs e; /* effectors */

@@ -219,12 +219,22 @@ static void rc_task_0(ramp_state *s, bool fault)
 
 /* ---- the public API ------------------------------------------------------------------- */
 
+/* The params' defaults: reset copies them in whole. */
+static const struct ramp_params rc_param_defaults = {
+    .n = 10,
+    .gain = 0.1
+};
+
+/* The memory's initial values. */
+static const struct ramp_memory rc_memory_initial = {
+    .done = 0
+};
+
 void ramp_reset(ramp_state *s, const ramp_outputs *initial)
 {
     memset(s, 0, sizeof *s);
-    s->p.n = 10;
-    s->p.gain = 0.1;
-    s->m.done = 0;
+    s->p = rc_param_defaults;
+    s->m = rc_memory_initial;
     s->e = *initial;
     s->status = RAMP_RUNNING;
     s->trace_task = 0;
@@ -279,6 +289,7 @@ static void rc_period(ramp_state *s, const ramp_inputs *in)
 {
     bool fault;
     ramp_outputs before;
+    size_t i;
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -291,7 +302,7 @@ static void rc_period(ramp_state *s, const ramp_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 295 "ramp.c"
+#line 306 "ramp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
@@ -310,14 +321,11 @@ static void rc_period(ramp_state *s, const ramp_inputs *in)
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    {
-        size_t i;
-        for (i = 0; i < 2u; i++) {
-            double *now = rc_output(&s->e, i);
-            if (!rc_finite(*now)) {
-                *now = *rc_output(&before, i);
-                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
-            }
+    for (i = 0; i < 2u; i++) {
+        double *now = rc_output(&s->e, i);
+        if (!rc_finite(*now)) {
+            *now = *rc_output(&before, i);
+            rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
         }
     }
     if (s->fault)

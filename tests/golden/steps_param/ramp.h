@@ -41,11 +41,11 @@ typedef struct ramp_position {
 
 /* The whole controller state c (plus e and the readings): one per instance, no globals. */
 typedef struct ramp_state {
-    struct { /* params, set by reset and ramp_set_param */
+    struct ramp_params { /* params, set by reset and ramp_set_param */
         int64_t n;
         double gain;
     } p;
-    struct { /* memory */
+    struct ramp_memory { /* memory */
         int64_t done;
     } m;
     ramp_outputs e; /* effectors */

@@ -327,10 +327,15 @@ static void rc_task_3(shuttle_state *s, bool fault)
 
 /* ---- the public API ------------------------------------------------------------------- */
 
+/* The memory's initial values. */
+static const struct shuttle_memory rc_memory_initial = {
+    .trips = 0.0
+};
+
 void shuttle_reset(shuttle_state *s, const shuttle_outputs *initial)
 {
     memset(s, 0, sizeof *s);
-    s->m.trips = 0.0;
+    s->m = rc_memory_initial;
     s->e = *initial;
     s->status = SHUTTLE_RUNNING;
     s->trace_task = 0;
@@ -352,6 +357,7 @@ static void rc_period(shuttle_state *s, const shuttle_inputs *in)
 {
     bool fault;
     shuttle_outputs before;
+    size_t i;
     before = s->e;
     s->trace_task = s->task;
     s->trace_subspace = RC_NONE;
@@ -365,29 +371,28 @@ static void rc_period(shuttle_state *s, const shuttle_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 369 "shuttle.c"
+#line 375 "shuttle.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_OUT__0:
 #line 9 "spec.react"
         if (s->r.at_end) {
-#line 376 "shuttle.c"
+#line 382 "shuttle.c"
             rc_task_ended(s);
-            s->trace_task = s->task;
         }
         break;
     case RC_TASK_BACK_2:
 #line 15 "spec.react"
         if (s->r.at_home) {
-#line 384 "shuttle.c"
+#line 389 "shuttle.c"
             rc_task_ended(s);
-            s->trace_task = s->task;
         }
         break;
     default:
         break;
     }
+    s->trace_task = s->task; /* the successor, if a task ended */
 
     /* 4-7. classify, choose the reaction, execute one step */
     if (s->status == SHUTTLE_RUNNING) {
@@ -409,14 +414,11 @@ static void rc_period(shuttle_state *s, const shuttle_inputs *in)
         }
     }
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    {
-        size_t i;
-        for (i = 0; i < 1u; i++) {
-            double *now = rc_output(&s->e, i);
-            if (!rc_finite(*now)) {
-                *now = *rc_output(&before, i);
-                rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
-            }
+    for (i = 0; i < 1u; i++) {
+        double *now = rc_output(&s->e, i);
+        if (!rc_finite(*now)) {
+            *now = *rc_output(&before, i);
+            rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);
         }
     }
     if (s->fault)

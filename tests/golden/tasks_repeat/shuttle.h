@@ -39,10 +39,10 @@ typedef struct shuttle_position {
 
 /* The whole controller state c (plus e and the readings): one per instance, no globals. */
 typedef struct shuttle_state {
-    struct { /* params, set by reset and shuttle_set_param */
+    struct shuttle_params { /* params, set by reset and shuttle_set_param */
         char unused_; /* C99 has no empty structs */
     } p;
-    struct { /* memory */
+    struct shuttle_memory { /* memory */
         double trips;
     } m;
     shuttle_outputs e; /* effectors */
