@@ -42,20 +42,23 @@ def locked(path: Path) -> Iterator[None]:
             fcntl.flock(f, fcntl.LOCK_UN)
 
 
-def render_files(fe: FrontEnd, line_directives: bool = True, standalone: bool = False) -> dict[str, str]:
-    """The controller's files as text, from a checked front end."""
+def render_files(fe: FrontEnd, line_directives: bool = True, standalone: bool = False,
+                 real: str = "double") -> dict[str, str]:
+    """The controller's files as text, from a checked front end; `real` is the C type of
+    the language's real (double, or float: --real float)."""
     assert fe.model is not None, "render_files needs a spec without errors"
     try:
-        return render(lower(fe.model, fe.path, fe.source.text, line_directives), str(runtime_build_dir()),
+        return render(lower(fe.model, fe.path, fe.source.text, line_directives, real), str(runtime_build_dir()),
                       standalone)
     except ValueError as e:  # a path that cannot be written into a Makefile
         raise UsageError(str(e)) from None
 
 
-def compile_to(fe: FrontEnd, out_dir: Path, line_directives: bool = True, standalone: bool = False) -> None:
+def compile_to(fe: FrontEnd, out_dir: Path, line_directives: bool = True, standalone: bool = False,
+               real: str = "double") -> None:
     """Write the controller's files into out_dir; standalone: with a copy of the runtime."""
     try:
-        write_atomically(render_files(fe, line_directives, standalone), out_dir,
+        write_atomically(render_files(fe, line_directives, standalone, real), out_dir,
                          vendor_trees() if standalone else None)
     except OSError as e:
         raise UsageError(str(e)) from None
@@ -76,9 +79,10 @@ def make(out_dir: Path, name: str, make_args: tuple[str, ...] = ()) -> Path:
     return out_dir / name
 
 
-def _cache_key(fe: FrontEnd) -> str:
+def _cache_key(fe: FrontEnd, real: str = "double") -> str:
     h = hashlib.sha256()
-    for part in (__version__, os.path.abspath(fe.path), fe.source.text):
+    parts = [__version__, os.path.abspath(fe.path), fe.source.text] + ([] if real == "double" else [f"real={real}"])
+    for part in parts:
         h.update(part.encode("utf-8", errors="surrogatepass"))
         h.update(b"\0")
     for t in sorted(templates_dir().iterdir()):
@@ -118,13 +122,13 @@ def _runtime_digest() -> str:
     return h.hexdigest()
 
 
-def cached_binary(fe: FrontEnd, name: str) -> tuple[Path, bool]:
+def cached_binary(fe: FrontEnd, name: str, real: str = "double") -> tuple[Path, bool]:
     """The spec's binary from the build cache, built there first if it is not: (path,
     whether it was built now). A warm cache is only read. A cold one is built in a private
     directory and renamed into place whole, under a lock, so parallel runs never see a
     half-built binary nor rebuild one that another has just finished."""
     root = cache_root() / "build"
-    final = root / _cache_key(fe)
+    final = root / _cache_key(fe, real)
     if (final / name).is_file():
         return final / name, False
     with locked(root / f"{final.name}.lock"):
@@ -132,7 +136,7 @@ def cached_binary(fe: FrontEnd, name: str) -> tuple[Path, bool]:
             return final / name, False
         stage = Path(tempfile.mkdtemp(prefix=f".{final.name}.", dir=root))
         try:
-            compile_to(fe, stage)
+            compile_to(fe, stage, real=real)
             make(stage, name)
             if final.exists():  # left by a build that died before this lock existed
                 shutil.rmtree(final)

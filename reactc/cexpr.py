@@ -5,14 +5,17 @@ arith defines it. The helpers an expression calls are recorded in `helpers`."""
 
 from __future__ import annotations
 
+import math
+
 from . import ast as A
 from .checks.model import Model
 from .checks.walk import names_in
 from .cnames import Places, mangle
 from .expr.arith import edge, operand_kind
 from .expr.consteval import ConstError, NotConstant, evaluate
-from .expr.literals import c_literal, c_real
+from .expr.literals import c_literal, c_real, single_cut
 
+_MIRROR = {"<": ">", "<=": ">=", ">": "<", ">=": "<="}  # v op x is x _MIRROR[op] v
 _CHECKED = {"+": "rc_iadd", "-": "rc_isub", "*": "rc_imul", "/": "rc_idiv", "%": "rc_imod"}
 
 
@@ -37,8 +40,14 @@ def const_macro(name: str) -> str:
 class CExpr:
     """`local` maps step variables to their C names; `helpers` collects the rc_ helpers used."""
 
-    def __init__(self, model: Model, places: Places, local: dict[str, str], helpers: set[str]):
+    def __init__(self, model: Model, places: Places, local: dict[str, str], helpers: set[str],
+                 real: str = "double"):
         self.m, self.places, self.local, self.helpers = model, places, local, helpers
+        self.real = real  # the C type of a real: double, or float under --real float
+        self.math = "f" if real == "float" else ""  # <math.h>'s suffix for that type: tanf
+
+    def literal(self, v, kind: str) -> str:
+        return c_literal(v, kind, self.real)
 
     def kind(self, e: A.Expr) -> str:
         return self.m.kind(e)
@@ -59,16 +68,16 @@ class CExpr:
 
     def as_real(self, e: A.Expr) -> str:
         if isinstance(e, A.Number) and self.kind(e) == "int":
-            return c_real(float(e.value))  # 2 -> 2.0 rather than (double)2
+            return c_real(float(e.value), self.real)  # 2 -> 2.0 rather than (double)2
         s = self.expr(e)
-        return f"(double){s}" if self.kind(e) == "int" else s
+        return f"({self.real}){s}" if self.kind(e) == "int" else s
 
     def as_kind(self, e: A.Expr, kind: str) -> str:
         return self.as_real(e) if kind == "real" else self.expr(e)
 
     def expr(self, e: A.Expr) -> str:
         if isinstance(e, A.Number):
-            return c_literal(e.value, self.kind(e))
+            return self.literal(e.value, self.kind(e))
         if isinstance(e, A.BoolLit):
             return "true" if e.value else "false"
         if isinstance(e, A.Name):
@@ -108,6 +117,8 @@ class CExpr:
             return f"({self.expr(e.left)} {cop} {self.expr(e.right)})"
         k = operand_kind(self.kind(e.left), self.kind(e.right))
         a, b = self.as_kind(e.left, k), self.as_kind(e.right, k)
+        if op in _MIRROR and k == "real" and self.real == "float":
+            a, b = self._single_cut(e, op, a, b)
         if op in ("==", "!=", "<", "<=", ">", ">="):
             if a == b:  # x op x: C compilers reject the tautology, so say what it means
                 return self._self_compare(op, a, k)
@@ -115,8 +126,18 @@ class CExpr:
         if k == "int" and not self._cannot_fault(e):
             return self.call(_CHECKED[op], "s", strip_parens(a), strip_parens(b))
         if op == "%" and k == "real":
-            return f"fmod({strip_parens(a)}, {strip_parens(b)})"
+            return f"fmod{self.math}({strip_parens(a)}, {strip_parens(b)})"
         return f"({a} {op} {b})"
+
+    def _single_cut(self, e: A.Binary, op: str, a: str, b: str) -> tuple[str, str]:
+        """A float compared with a constant: the constant as the single that keeps the
+        comparison exact on the real line (single_cut), as the partition's proof has it."""
+        right, left = self.constant(e.right), self.constant(e.left)
+        if right is not None and left is None and math.isfinite(float(right)):
+            return a, c_real(single_cut(op, float(right)), "float")
+        if left is not None and right is None and math.isfinite(float(left)):
+            return c_real(single_cut(_MIRROR[op], float(left)), "float"), b
+        return a, b
 
     def _cannot_fault(self, e: A.Binary) -> bool:
         """An int operation on constants was checked when it was folded; a division by a
@@ -152,7 +173,7 @@ class CExpr:
         pre = "rc_i" if k == "int" else "rc_f"
         if f == "abs":
             if k != "int":
-                return f"fabs({conv[0]})"
+                return f"fabs{self.math}({conv[0]})"
             folded = self.constant(e)
             if folded is not None:  # checked when folded: print the value
                 return c_literal(folded, "int")
@@ -165,5 +186,6 @@ class CExpr:
         if f == "clamp":
             return self.call(f"{pre}min", self.call(f"{pre}max", conv[0], conv[1]), conv[2])
         if f == "atan2":
-            return f"atan2({strip_parens(self.as_real(args[0]))}, {strip_parens(self.as_real(args[1]))})"
-        return f"{f}({strip_parens(self.as_real(args[0]))})"
+            return (f"atan2{self.math}({strip_parens(self.as_real(args[0]))}, "
+                    f"{strip_parens(self.as_real(args[1]))})")
+        return f"{f}{self.math}({strip_parens(self.as_real(args[0]))})"

@@ -11,12 +11,12 @@ from .checks.intervals import Piece
 from .checks.model import Classification, Model
 from .checks.walk import names_in
 from .cnames import Places
-from .expr.literals import c_real
+from .expr.literals import c_real, single_cut
 
 SWITCH_LIMIT = 4096  # largest finite domain classified by a switch on its values
 
 
-def classifier(model: Model, proof: Classification, places: Places) -> ir.Classifier:
+def classifier(model: Model, proof: Classification, places: Places, real: str = "double") -> ir.Classifier:
     rules = proof.subspaces
     otherwise = next((i for i, r in enumerate(rules) if r.is_otherwise), None)
     reads = any(model.symbols.get(n.name) is not None and model.symbols[n.name].kind != "const"
@@ -31,7 +31,7 @@ def classifier(model: Model, proof: Classification, places: Places) -> ir.Classi
     if proof.table is not None and ty.kind == "int" and len(proof.table) <= SWITCH_LIMIT:
         return _switch(places.place(key).c, proof.table)
     if proof.intervals is not None:
-        return _tree(places.place(key).c, proof.intervals) or chain
+        return _tree(places.place(key).c, proof.intervals, real) or chain
     return chain
 
 
@@ -43,11 +43,11 @@ def _switch(value_c: str, table: dict[int, int]) -> ir.Classifier:
     return ir.Classifier("switch", c_value=value_c, cases=cases)
 
 
-def _tree(place_c: str, sets: tuple[list[Piece], ...]) -> ir.Classifier | None:
+def _tree(place_c: str, sets: tuple[list[Piece], ...], real: str = "double") -> ir.Classifier | None:
     """The subspaces' interval sets cut at their boundaries and searched by halving.
     Leaves in order; the cut between two neighbours is `x < v` when v belongs to the
     right one, `x <= v` when it belongs to the left. Outside the domain is a fault, never
-    classified."""
+    classified. A float reading (--real float) is cut at the single that keeps the cut exact."""
     pieces = sorted(((p, j) for j, st in enumerate(sets) for p in st), key=lambda t: (t[0].lo, t[0].lo_open))
     if not pieces:
         return None
@@ -63,6 +63,7 @@ def _tree(place_c: str, sets: tuple[list[Piece], ...]) -> ir.Classifier | None:
             return ir.TreeNode(subspace=leaves[lo])
         mid = (lo + hi) // 2
         op, v = cuts[mid]
-        return ir.TreeNode(c_test=f"{place_c} {op} {c_real(v)}", low=build(lo, mid), high=build(mid + 1, hi))
+        cut = c_real(single_cut(op, v), "float") if real == "float" else c_real(v)
+        return ir.TreeNode(c_test=f"{place_c} {op} {cut}", low=build(lo, mid), high=build(mid + 1, hi))
 
     return ir.Classifier("tree", reads_state=len(leaves) > 1, tree=build(0, len(leaves) - 1))

@@ -24,6 +24,12 @@ def prefix_of(name: str) -> str:
     return prefix(name)
 
 
+def _real_flag(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--real", choices=["double", "float"], default="double",
+                   help="the C type of the language's real (default double; float suits a single-precision "
+                   "FPU such as a Cortex-M4F's, and gives up what docs/embedded.md says)")
+
+
 def _checked(path: str) -> FrontEnd:
     """The front end of one spec, its diagnostics printed."""
     fe = front_end(path)
@@ -125,7 +131,7 @@ def _compiled(args: argparse.Namespace) -> FrontEnd:
 
     fe = _checked(args.spec)
     if fe.model is not None:
-        compile_to(fe, Path(args.output), not args.no_line, args.standalone)
+        compile_to(fe, Path(args.output), not args.no_line, args.standalone, args.real)
     return fe
 
 
@@ -166,7 +172,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     fe = _checked(args.spec)
     if fe.model is None:
         return EXIT_SPEC
-    binary, built = cached_binary(fe, prefix_of(fe.model.spec.name))
+    binary, built = cached_binary(fe, prefix_of(fe.model.spec.name), args.real)
     if built:
         print(f"reactc: compiled {args.spec} and built {binary}", file=sys.stderr)
     cmd = [str(binary), "--backend", args.backend]
@@ -450,6 +456,7 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--no-line", action="store_true", help="emit no #line directives")
     c.add_argument("--standalone", action="store_true",
                      help="copy the runtime (and Eigen's headers) into DIR, so that it builds wherever it is moved")
+    _real_flag(c)
     c.set_defaults(func=cmd_compile)
 
     b = sub.add_parser("build", help="compile, then make: the binary is DIR/<name>")
@@ -459,6 +466,7 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--standalone", action="store_true",
                      help="copy the runtime (and Eigen's headers) into DIR, so that it builds wherever it is moved")
     b.add_argument("-q", "--quiet", action="store_true")
+    _real_flag(b)
     b.set_defaults(func=cmd_build)
 
     r = sub.add_parser("run", help="build into a cache and run against a backend")
@@ -471,6 +479,7 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--report", metavar="F")
     r.add_argument("--set", action="append", metavar="NAME=VALUE")
     r.add_argument("--world", metavar="F", help="the sim's world trace: one row of ground truth per period")
+    _real_flag(r)
     r.set_defaults(func=cmd_run)
 
     g = sub.add_parser("plot", help="draw a run's trace: panels against time, halts, the impact, the world",

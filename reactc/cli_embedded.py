@@ -19,6 +19,8 @@ TARGET_HELP = "host (default), cortex-m4, cortex-m3 or cortex-m0: cross-compile 
 
 def add_commands(sub: argparse._SubParsersAction) -> None:
     """--target on build and run, and the size command."""
+    from .cli import _real_flag
+
     build, run = sub.choices["build"], sub.choices["run"]
     build.add_argument("--target", default="host", choices=TARGET_NAMES, help=TARGET_HELP)
     build.set_defaults(func=_build_or_target(build.get_default("func")))
@@ -33,6 +35,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     s.add_argument("spec", metavar="SPEC")
     s.add_argument("--target", default="host", choices=TARGET_NAMES, help=TARGET_HELP)
     s.add_argument("--json", action="store_true", help="print the figures as JSON")
+    _real_flag(s)
     s.set_defaults(func=cmd_size)
 
 
@@ -67,7 +70,7 @@ def cmd_build_target(args: argparse.Namespace) -> int:
     fe = _front_end(args.spec)
     if fe.model is None:
         return EXIT_SPEC
-    built = build_target(fe, Path(args.output), args.target, not args.no_line)
+    built = build_target(fe, Path(args.output), args.target, not args.no_line, args.real)
     if not args.quiet:
         for what, path in built.items():
             print(f"built {path} ({args.target} {what})")
@@ -81,7 +84,7 @@ def cmd_size(args: argparse.Namespace) -> int:
     if fe.model is None:
         return EXIT_SPEC
     with tempfile.TemporaryDirectory(prefix="reactc-size-") as tmp:
-        sizes = size_spec(fe, args.target, Path(tmp) / "c")
+        sizes = size_spec(fe, args.target, Path(tmp) / "c", args.real)
     print(json.dumps(asdict(sizes), indent=2) if args.json else size_table(sizes))
     return EXIT_OK
 
@@ -113,7 +116,7 @@ def cmd_run_target(args: argparse.Namespace) -> int:
         return EXIT_SPEC
     t = target(args.target)
     with tempfile.TemporaryDirectory(prefix="reactc-target-") as tmp:
-        built = build_target(fe, Path(tmp) / "c", t.name, False)
+        built = build_target(fe, Path(tmp) / "c", t.name, False, args.real)
         if "elf" not in built:
             raise UsageError(f"no QEMU board is set up for {t.name}; run cortex-m4 or cortex-m3")
         run = run_qemu(t, built["elf"], Path(args.input), Path(args.trace) if args.trace else None,

@@ -81,10 +81,10 @@ def _need(t: Target, run: bool = False) -> None:
                          "gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm)")
 
 
-def embedded_glue(fe: FrontEnd) -> tuple[str, str]:
+def embedded_glue(fe: FrontEnd, real: str = "double") -> tuple[str, str]:
     """The harness binding of a checked spec: (file name, text)."""
     assert fe.model is not None
-    c = lower(fe.model, fe.path, fe.source.text, False)
+    c = lower(fe.model, fe.path, fe.source.text, False, real)
     outs = output_columns(c)
     text = _env().get_template("embedded.c").render(
         file=f"{c.prefix}_embedded.c", c=c, outputs=outs, hx_kinds=_HX_KINDS,
@@ -107,15 +107,16 @@ def compile_object(t: Target, c_file: Path, out_dir: Path, extra: tuple[str, ...
     return obj
 
 
-def build_target(fe: FrontEnd, out_dir: Path, tname: str, line_directives: bool = True) -> dict[str, Path]:
+def build_target(fe: FrontEnd, out_dir: Path, tname: str, line_directives: bool = True,
+                 real: str = "double") -> dict[str, Path]:
     """Compile the spec into out_dir and cross-compile its step for target tname: the object
     <name>.o (strict, -Os) and, for a target QEMU runs, the harness image <name>.elf."""
     from .build import render_files
 
     t = target(tname)
     _need(t)
-    files = render_files(fe, line_directives)
-    glue, text = embedded_glue(fe)
+    files = render_files(fe, line_directives, real=real)
+    glue, text = embedded_glue(fe, real)
     files[glue] = text
     try:
         write_atomically(files, out_dir)
@@ -159,6 +160,7 @@ class Sizes:
     inputs: int = 0
     outputs: int = 0
     step_text: int = 0  # the functions the step can call (the call graph), the step included
+    api_text: int = 0  # what reset, set_param and step can call: what a board's loop links
     stack: int = 0  # the worst path from <name>_step, its own frames
     stack_calls: list[str] = field(default_factory=list)  # callees without a frame size (libm, libgcc)
     linked_text: int | None = None  # with what it pulls from libm, libc and libgcc
@@ -250,9 +252,11 @@ def _linked_file(name: str, d: Path) -> Path:
     return f
 
 
-def measure(t: Target, d: Path, name: str, c_file: Path | None = None, step: str | None = None) -> Sizes:
+def measure(t: Target, d: Path, name: str, c_file: Path | None = None, step: str | None = None,
+            api: tuple[str, ...] = ()) -> Sizes:
     """Sizes of the controller compiled in d (or of another C file, c_file, such as the
-    handwritten baseline: then `step` names its step function)."""
+    handwritten baseline: then `step` names its step function and `api` its reset,
+    set_param and step)."""
     _need(t)
     s = Sizes(t.name)
     src = c_file or d / f"{name}.c"
@@ -275,6 +279,9 @@ def measure(t: Target, d: Path, name: str, c_file: Path | None = None, step: str
         s.stack, s.stack_calls = _stack(ci, step or f"{name}_step")
         reach = _reachable(ci, step or f"{name}_step")
         s.step_text = sum(v for k, v in s.functions.items() if k in reach)
+        roots = api or (f"{name}_reset", f"{name}_set_param", f"{name}_step")
+        linked = set().union(*(_reachable(ci, r) for r in roots))
+        s.api_text = sum(v for k, v in s.functions.items() if k in linked)
     if c_file is None:
         sizes = {sym: size for sym, _, size in _symbols(t, compile_object(t, _sizeof_file(name, d), d))}
         s.state, s.inputs, s.outputs = (sizes.get(f"rc_sizeof_{k}", 0) for k in ("state", "inputs", "outputs"))
@@ -289,12 +296,12 @@ def measure(t: Target, d: Path, name: str, c_file: Path | None = None, step: str
     return s
 
 
-def size_spec(fe: FrontEnd, tname: str, work: Path) -> Sizes:
+def size_spec(fe: FrontEnd, tname: str, work: Path, real: str = "double") -> Sizes:
     from .build import compile_to
 
     t = target(tname)
     _need(t)
-    compile_to(fe, work, False)
+    compile_to(fe, work, False, real=real)
     return measure(t, work, prefix_of(fe.model.spec.name))
 
 
@@ -304,6 +311,7 @@ def size_table(s: Sizes) -> str:
         lines.append(f"{fn:<40} {size:>7}")
     lines.append(f"{'total':<40} {s.text:>7}")
     lines.append(f"{'the step and what it calls':<40} {s.step_text:>7}")
+    lines.append(f"{'reset, set_param, step and their calls':<40} {s.api_text:>7}")
     lines.append(f"rodata {s.rodata} B, data {s.data} B, bss {s.bss} B")
     lines.append(f"RAM: state {s.state} B, inputs {s.inputs} B, outputs {s.outputs} B")
     calls = f" (plus {', '.join(s.stack_calls)})" if s.stack_calls else ""

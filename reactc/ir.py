@@ -278,7 +278,8 @@ class Controller:
     source_comment: str  # the spec file's base name, safe in a C comment
     source_make: str  # the same, safe in a Makefile comment
     period: float
-    period_c: str
+    period_c: str  # the period as a C double, for the runtime and the harness
+    dt_c: str  # the same in the controller's real type: RC_DT
     version: str
     name_c: str = '""'  # the controller name as a C string literal
     consts: list[Const] = field(default_factory=list)
@@ -292,6 +293,7 @@ class Controller:
     tasks: list[Task] = field(default_factory=list)
     reactions: list[Reaction] = field(default_factory=list)
     line_directives: bool = True
+    real: str = "double"  # the C type of the language's real: double, or float (--real float)
     messages: list[str] = field(default_factory=list)  # halt error messages, C expressions
     # Texts too long for one C string literal, as (array name, initialiser): declared at the
     # top of <name>.c (halt messages) and of main() in main.c (channels).

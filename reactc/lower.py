@@ -30,15 +30,22 @@ def _span_text(source: str, span: Span) -> str:
     return lines[span.line - 1][span.col - 1:] + " ..."
 
 
-def _bounds(lo, hi, kind: str) -> tuple[str | None, str | None, float | None, float | None]:
+def _bounds(lo, hi, kind: str, real: str = "double") -> tuple[str | None, str | None, float | None, float | None]:
     if lo is None:
         return None, None, None, None
-    return c_literal(lo, kind), c_literal(hi, kind), float(lo), float(hi)
+    return c_literal(lo, kind, real), c_literal(hi, kind, real), float(lo), float(hi)
+
+
+def ctype(kind: str, real: str) -> str:
+    """The C type of a value of the language's kind; a real is `real` (double or float)."""
+    return real if kind == "real" else CTYPE[kind]
 
 
 class _Lowerer:
-    def __init__(self, model: Model, source_path: str, source_text: str, line_directives: bool):
+    def __init__(self, model: Model, source_path: str, source_text: str, line_directives: bool,
+                 real: str = "double"):
         self.m = model
+        self.real = real
         self.text = source_text
         self.places = Places(model)
         self.helpers: set[str] = set()
@@ -52,7 +59,9 @@ class _Lowerer:
             source_file=c_string(source_path)[1:-1], source_comment=c_comment(base),
             source_make=make_comment(base),
             period=model.period_seconds, period_c=c_real(model.period_seconds),
-            version=__version__, name_c=c_string(spec.name), line_directives=line_directives)
+            dt_c=c_real(model.period_seconds, real),
+            version=__version__, name_c=c_string(spec.name), line_directives=line_directives,
+            real=real)
         self.reaction_ids: dict[tuple[str, str], int] = {}
         self._messages: list[str] = []  # halt error messages, as out.messages numbers them
 
@@ -72,7 +81,7 @@ class _Lowerer:
     def expr(self, e: A.Expr, local: dict[str, str] | None = None) -> ir.Expr:
         """e as C and as Python; `local` maps step variables to their C names."""
         local = local or {}
-        c = CExpr(self.m, self.places, local, self.helpers).expr(e)
+        c = CExpr(self.m, self.places, local, self.helpers, self.real).expr(e)
         py = PyExpr(self.m.kind, lambda x: self._py_name(x, local), lambda n: f"PREV[{n!r}]").expr(e)
         names = frozenset(n.name if isinstance(n, A.Name) else n.base for n in names_in(e))
         return ir.Expr(c, py, self.src(e), names)
@@ -102,7 +111,7 @@ class _Lowerer:
         value = self.expr(st.expr, local)
         rhs = value.c
         if place.ty == "real" and self.m.kind(st.expr) == "int":
-            rhs = f"(double){rhs}"
+            rhs = f"({self.real}){rhs}"
             value = ir.Expr(rhs, f"float({value.py})", value.src, value.names)
         if place.ty == "int" and st.op != "=":  # the increment can overflow too
             helper = "rc_iadd" if st.op == "+=" else "rc_isub"
@@ -118,13 +127,14 @@ class _Lowerer:
         for c in spec.consts:
             v = m.const_values[c.name]
             kind = "bool" if isinstance(v, bool) else ("int" if isinstance(v, int) else "real")
-            out.consts.append(ir.Const(c.name, const_macro(c.name), c_literal(v, kind), v, c.span.line))
+            out.consts.append(ir.Const(c.name, const_macro(c.name), c_literal(v, kind, self.real), v, c.span.line))
         for p in spec.params:
             ty = m.symbols[p.name].ty
             assert ty is not None
             v = m.param_defaults[p.name]
             lo, hi, lo_v, hi_v = _bounds(ty.lo, ty.hi, "real")
-            out.params.append(ir.Value(p.name, mangle(p.name), ty.kind, CTYPE[ty.kind], c_literal(v, ty.kind),
+            out.params.append(ir.Value(p.name, mangle(p.name), ty.kind, ctype(ty.kind, self.real),
+                                       c_literal(v, ty.kind, self.real),
                                        v, p.span.line, c_string(p.name), lo=lo, hi=hi, lo_value=lo_v,
                                        hi_value=hi_v, default_c=c_real(float(v))))
         edge_names = {x.args[0].name for x in self._all_exprs()  # type: ignore[attr-defined]
@@ -132,19 +142,23 @@ class _Lowerer:
         for r in spec.receptors:
             ty = m.symbols[r.name].ty
             assert ty is not None
-            lo, hi, lo_v, hi_v = _bounds(ty.lo, ty.hi, ty.kind)
+            lo, hi, lo_v, hi_v = _bounds(ty.lo, ty.hi, ty.kind, self.real)
             field = mangle(r.name)
             index = len(out.receptors)
             if ty.kind == "bool":
                 read = self._helper(f"rc_read_bool(s, {index}, in->{field})", "rc_read_bool")
             else:
-                big = "9.0e18" if ty.kind == "int" else "HUGE_VAL"
-                lo_c = c_real(lo_v) if lo_v is not None else "-" + big
-                hi_c = c_real(hi_v) if hi_v is not None else big
+                single = self.real == "float"
+                if ty.kind == "int":
+                    big = "9.0e18f" if single else "9.0e18"
+                else:
+                    big = "HUGE_VALF" if single else "HUGE_VAL"
+                lo_c = c_real(lo_v, self.real) if lo_v is not None else "-" + big
+                hi_c = c_real(hi_v, self.real) if hi_v is not None else big
                 read = self._helper(f"rc_read_{ty.kind}(s, {index}, in->{field}, {lo_c}, {hi_c})", f"rc_read_{ty.kind}")
             channel = r.channel or r.name
             out.receptors.append(ir.Receptor(
-                r.name, field, channel, ty.kind, CTYPE[ty.kind], lo, hi, lo_v, hi_v,
+                r.name, field, channel, ty.kind, ctype(ty.kind, self.real), lo, hi, lo_v, hi_v,
                 r.name in edge_names, r.span.line, read, self.c_text(channel, self.out.long_texts_main),
                 c_comment(channel), c_string(r.name)))
         for e in spec.effectors:
@@ -159,16 +173,16 @@ class _Lowerer:
             v = evaluate(mem.init, m.constant)
             if ty.kind == "real":
                 v = float(v)
-            out.memories.append(ir.Value(mem.name, mangle(mem.name), ty.kind, CTYPE[ty.kind],
-                                         c_literal(v, ty.kind), v, mem.span.line, c_string(mem.name)))
+            out.memories.append(ir.Value(mem.name, mangle(mem.name), ty.kind, ctype(ty.kind, self.real),
+                                         c_literal(v, ty.kind, self.real), v, mem.span.line, c_string(mem.name)))
         by_name = {}
         for v in m.virtual_order:
             ty = m.symbols[v.name].ty
             assert ty is not None
             e = self.expr(v.expr)
             if ty.kind == "real" and m.kind(v.expr) == "int":
-                e = ir.Expr(f"(double){e.c}", f"float({e.py})", e.src, e.names)
-            val = ir.Value(v.name, mangle(v.name), ty.kind, CTYPE[ty.kind], "", None, v.span.line,
+                e = ir.Expr(f"({self.real}){e.c}", f"float({e.py})", e.src, e.names)
+            val = ir.Value(v.name, mangle(v.name), ty.kind, ctype(ty.kind, self.real), "", None, v.span.line,
                            c_string(v.name), e)
             out.virtuals.append(val)
             by_name[v.name] = val
@@ -283,7 +297,7 @@ class _Lowerer:
             halt = ir.Outcome("halt_fault", f"rc_halt(s, {self.out.upper}_FAULT, 0);")
             fault = ir.Subspace(id=len(subs), name="fault", enum="RC_FAULT", pred=None, target="halt",
                                 act_c=halt.c, halts=True, halt=halt, src="no fault rule: halt with status fault")
-        return ir.Partition(tuple(subs), classifier(self.m, proof, self.places), fault,
+        return ir.Partition(tuple(subs), classifier(self.m, proof, self.places, self.real), fault,
                             self.fault_checks(part), part.span.line)
 
     def subspace(self, task: A.Task, rule: A.Subspace, i: int, name: str, enum: str, empty: bool) -> ir.Subspace:
@@ -322,7 +336,7 @@ class _Lowerer:
                 py_parts.append(f"isnan({key})")
             natural_bits = self.m.bits_definition(name) is not None and sym.decl.type is None  # type: ignore[attr-defined]
             if ty.lo is not None and not natural_bits:  # bits() never leaves its own range
-                lo, hi = c_literal(ty.lo, ty.kind), c_literal(ty.hi, ty.kind)
+                lo, hi = c_literal(ty.lo, ty.kind, self.real), c_literal(ty.hi, ty.kind, self.real)
                 c_parts.append(f"{place.c} < {lo} || {place.c} > {hi}")
                 py_parts.append(f"{key} < {ty.lo!r} or {key} > {ty.hi!r}")
             if c_parts:
@@ -360,9 +374,11 @@ def _small_types(c: ir.Controller) -> None:
     c.k_ctype = "uint16_t" if all(n is not None and n <= 65535 for n in counts) else "uint32_t"
 
 
-def lower(model: Model, source_path: str | Path, source_text: str, line_directives: bool = True) -> ir.Controller:
-    """The IR of a checked spec. Pure: the same model always gives the same IR."""
-    lw = _Lowerer(model, str(source_path), source_text, line_directives)
+def lower(model: Model, source_path: str | Path, source_text: str, line_directives: bool = True,
+          real: str = "double") -> ir.Controller:
+    """The IR of a checked spec. Pure: the same model always gives the same IR. `real` is
+    the C type of the language's real: double, or float (--real float, docs/embedded.md)."""
+    lw = _Lowerer(model, str(source_path), source_text, line_directives, real)
     lw.declarations()
     lw.tasks()
     _small_types(lw.out)

@@ -3,11 +3,14 @@
 {% block body %}
 #include "{{ c.prefix }}.h"
 
+{% if c.real == "float" %}
+#include <float.h>
+{% endif %}
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
 
-#define RC_DT {{ c.period_c }} /* the control period dt, s */
+#define RC_DT {{ c.dt_c }} /* the control period dt, s */
 #define RC_NONE (-1)
 #define RC_FAULT (-2)
 
@@ -66,19 +69,25 @@ static const size_t rc_output_at[{{ outputs | length }}] = {
 {% endfor %}
 };
 
-static double *rc_output({{ c.prefix }}_outputs *e, size_t i)
+static {{ c.real }} *rc_output({{ c.prefix }}_outputs *e, size_t i)
 {
-    return (double *)(void *)((char *)e + rc_output_at[i]);
+    return ({{ c.real }} *)(void *)((char *)e + rc_output_at[i]);
 }
 
 /* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
  * tests every component, and a target without a double-precision FPU would make
  * isfinite two library calls. */
-static bool rc_finite(double x)
+static bool rc_finite({{ c.real }} x)
 {
+{% if c.real == "float" %}
+    uint32_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    return (bits & UINT32_C(0x7f800000)) != UINT32_C(0x7f800000);
+{% else %}
     uint64_t bits;
     memcpy(&bits, &x, sizeof bits);
     return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+{% endif %}
 }
 
 {% endif %}
@@ -86,13 +95,13 @@ static bool rc_finite(double x)
 {% if "rc_now" in c.helpers %}
 
 /* time: seconds since the start, computed (never accumulated) from the period count. */
-static inline double rc_now(const {{ c.prefix }}_state *s) { return (double)s->cycle * RC_DT; }
+static inline {{ c.real }} rc_now(const {{ c.prefix }}_state *s) { return ({{ c.real }})s->cycle * RC_DT; }
 {% endif %}
 {% if "rc_fmin" in c.helpers %}
-static inline double rc_fmin(double a, double b) { return b < a ? b : a; }
+static inline {{ c.real }} rc_fmin({{ c.real }} a, {{ c.real }} b) { return b < a ? b : a; }
 {% endif %}
 {% if "rc_fmax" in c.helpers %}
-static inline double rc_fmax(double a, double b) { return b > a ? b : a; }
+static inline {{ c.real }} rc_fmax({{ c.real }} a, {{ c.real }} b) { return b > a ? b : a; }
 {% endif %}
 {% if "rc_imin" in c.helpers %}
 static inline int64_t rc_imin(int64_t a, int64_t b) { return b < a ? b : a; }
@@ -185,12 +194,19 @@ static inline int64_t rc_imod({{ c.prefix }}_state *s, int64_t a, int64_t b)
 /* 1.0 reads true, 0.0 and -0.0 read false, anything else is a fault reading. The test is
  * on the bits, the same as x == 1.0 and x != 0.0 but with no floating-point compare, which
  * a target without a double-precision FPU would make a library call. */
-static inline bool rc_read_bool({{ c.prefix }}_state *s, int receptor, double x)
+static inline bool rc_read_bool({{ c.prefix }}_state *s, int receptor, {{ c.real }} x)
 {
+{% if c.real == "float" %}
+    uint32_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    if (bits == UINT32_C(0x3f800000))
+        return true;
+{% else %}
     uint64_t bits;
     memcpy(&bits, &x, sizeof bits);
     if (bits == UINT64_C(0x3ff0000000000000))
         return true;
+{% endif %}
     if ((bits << 1) != 0u)
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
@@ -209,9 +225,9 @@ static const struct {
 {% endfor %}
 };
 
-static const double *rc_bool_input(const {{ c.prefix }}_inputs *in, size_t i)
+static const {{ c.real }} *rc_bool_input(const {{ c.prefix }}_inputs *in, size_t i)
 {
-    return (const double *)(const void *)((const char *)in + rc_bool_reads[i].in);
+    return (const {{ c.real }} *)(const void *)((const char *)in + rc_bool_reads[i].in);
 }
 
 static bool *rc_bool_at({{ c.prefix }}_state *s, size_t i)
@@ -221,9 +237,9 @@ static bool *rc_bool_at({{ c.prefix }}_state *s, size_t i)
 {% endif %}
 {% if "rc_read_int" in c.helpers %}
 
-static inline int64_t rc_read_int({{ c.prefix }}_state *s, int receptor, double x, double lo, double hi)
+static inline int64_t rc_read_int({{ c.prefix }}_state *s, int receptor, {{ c.real }} x, {{ c.real }} lo, {{ c.real }} hi)
 {
-    if (!(x >= lo && x <= hi) || x != floor(x)) {
+    if (!(x >= lo && x <= hi) || x != floor{{ "f" if c.real == "float" }}(x)) {
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
         return 0;
     }
@@ -232,7 +248,7 @@ static inline int64_t rc_read_int({{ c.prefix }}_state *s, int receptor, double 
 {% endif %}
 {% if "rc_read_real" in c.helpers %}
 
-static inline double rc_read_real({{ c.prefix }}_state *s, int receptor, double x, double lo, double hi)
+static inline {{ c.real }} rc_read_real({{ c.prefix }}_state *s, int receptor, {{ c.real }} x, {{ c.real }} lo, {{ c.real }} hi)
 {
     if (!(x >= lo && x <= hi))
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
@@ -573,7 +589,13 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
 {% if "real" in kinds %}
         if (isnan(value))
             return -1;
+{% if c.real == "float" %}
+        if (!isinf(value) && (value > (double)FLT_MAX || value < -(double)FLT_MAX))
+            return -1; /* no float holds it */
+        *(float *)field = (float)value;
+{% else %}
         *(double *)field = value;
+{% endif %}
         return 0;
 {% else %}
         return -1;
@@ -668,7 +690,7 @@ static void rc_period({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in)
 {% if outputs %}
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
     for (i = 0; i < {{ outputs | length }}u; i++) {
-        double *now = rc_output(&s->e, i);
+        {{ c.real }} *now = rc_output(&s->e, i);
         if (!rc_finite(*now)) {
             *now = *rc_output(&before, i);
             rc_runtime_fault(s, RC_FAULT_EFFECTOR_0 + (int)i);

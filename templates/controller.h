@@ -23,7 +23,7 @@ typedef enum {{ c.prefix }}_status {
  * outside its declared range, or not a bool/integer where one is declared is a fault. */
 typedef struct {{ c.prefix }}_inputs {
 {% for r in c.receptors %}
-    double {{ r.field }}; /* {{ r.name }} : {{ r.ty }}{% if r.lo %} [{{ r.lo }} .. {{ r.hi }}]{% endif %}, channel "{{ r.channel_comment }}" */
+    {{ c.real }} {{ r.field }}; /* {{ r.name }} : {{ r.ty }}{% if r.lo %} [{{ r.lo }} .. {{ r.hi }}]{% endif %}, channel "{{ r.channel_comment }}" */
 {% endfor %}
 {% if not c.receptors %}
     char unused_; /* no receptors */
@@ -36,11 +36,11 @@ typedef struct {{ c.prefix }}_outputs {
 {% if e.components %}
     struct {
 {% for comp in e.components %}
-        double {{ comp.field }};
+        {{ c.real }} {{ comp.field }};
 {% endfor %}
     } {{ e.field }}; /* channel "{{ e.channel_comment }}" */
 {% else %}
-    double {{ e.field }}; /* channel "{{ e.channel_comment }}" */
+    {{ c.real }} {{ e.field }}; /* channel "{{ e.channel_comment }}" */
 {% endif %}
 {% endfor %}
 {% if not c.effectors %}

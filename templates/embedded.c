@@ -12,7 +12,7 @@ static void rc_reset(void *state, const double *initial)
 {
     {{ c.prefix }}_outputs o;
 {% for col in outputs %}
-    o.{{ col.c }} = initial[{{ loop.index0 }}];
+    o.{{ col.c }} = {{ m.narrow(c) }}initial[{{ loop.index0 }}];
 {% endfor %}
 {% if not outputs %}
     (void)initial;

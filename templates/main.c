@@ -35,7 +35,7 @@ static void rc_ctl_reset(void *state, const double *initial)
 {
     {{ c.prefix }}_outputs o;
 {% for col in outputs %}
-    o.{{ col.c }} = initial[{{ loop.index0 }}];
+    o.{{ col.c }} = {{ m.narrow(c) }}initial[{{ loop.index0 }}];
 {% endfor %}
 {% if not outputs %}
     (void)initial;

@@ -3,18 +3,68 @@
 from __future__ import annotations
 
 import math
+import struct
 
 from .arith import INT_MAX, INT_MIN, Value
 
 
-def c_real(v: float) -> str:
-    """A double literal that reads back as exactly v (repr is the shortest round trip)."""
+def to_float32(v: float) -> float:
+    """v rounded to the nearest IEEE single (an infinity beyond its range), as a C
+    compiler converts a double to float."""
+    try:
+        return struct.unpack("<f", struct.pack("<f", v))[0]
+    except OverflowError:  # struct refuses anything beyond FLT_MAX
+        flt_max = 3.4028234663852886e38
+        return math.copysign(flt_max if abs(v) < flt_max + 2.0**103 else math.inf, v)  # half an ulp
+
+
+def _next_single(f: float, up: bool) -> float:
+    """The single next to the single f, towards +inf (up) or -inf."""
+    if math.isinf(f):
+        return f if (f > 0) == up else math.copysign(3.4028234663852886e38, f)
+    bits = struct.unpack("<I", struct.pack("<f", f))[0]
+    if f == 0.0:
+        bits = 0x00000001 if up else 0x80000001
+    elif (f > 0) == up:
+        bits += 1
+    else:
+        bits -= 1
+    return struct.unpack("<f", struct.pack("<I", bits))[0]
+
+
+def single_cut(op: str, v: float) -> float:
+    """The single c such that, for every single x, `x op c` is exactly `x op v` on the real
+    line, for op one of < <= > >= with v a double: x < v is x < (the least single >= v),
+    x <= v is x <= (the greatest single <= v), and so for > and >=. A float reading
+    compared with a constant is then classified as the partition's proof says."""
+    f = to_float32(v)
+    if op in ("<", ">="):
+        return _next_single(f, True) if f < v else f
+    return _next_single(f, False) if f > v else f
+
+
+def _float_text(v: float) -> str:
+    """The shortest decimal that a C compiler reads back, as a float, as exactly the single v."""
+    for digits in range(1, 10):
+        text = "%.*g" % (digits, v)
+        if to_float32(float(text)) == v:
+            return text
+    return "%.9g" % v  # nine significant digits always round-trip a single
+
+
+def c_real(v: float, real: str = "double") -> str:
+    """A literal of the C real type (double, or float under --real float) that reads back
+    as exactly v, rounded to that type (repr is a double's shortest round trip)."""
+    if real == "float":
+        v = to_float32(float(v))
     if math.isnan(v):
         return "NAN"
     if math.isinf(v):
-        return "HUGE_VAL" if v > 0 else "(-HUGE_VAL)"
-    text = repr(float(v))
-    return text if any(c in text for c in ".en") else text + ".0"
+        big = "HUGE_VALF" if real == "float" else "HUGE_VAL"
+        return big if v > 0 else f"(-{big})"
+    text = repr(float(v)) if real == "double" else _float_text(v)
+    text = text if any(c in text for c in ".en") else text + ".0"
+    return text + "f" if real == "float" else text
 
 
 def c_int(v: int) -> str:
@@ -27,12 +77,12 @@ def c_int(v: int) -> str:
     return f"INT64_C({v})"
 
 
-def c_literal(v: Value, kind: str) -> str:
+def c_literal(v: Value, kind: str, real: str = "double") -> str:
     if kind == "bool":
         return "true" if v else "false"
     if kind == "int":
         return c_int(int(v))
-    return c_real(float(v))
+    return c_real(float(v), real)
 
 
 def trace_real(x: float) -> str:
