@@ -1,6 +1,7 @@
-"""The controller's footprint (docs/embedded.md): for the conveyor and the 1,000-subspace
-spec of bench/compile_scale.py, on the host, cortex-m4 and cortex-m0 at -Os: text, rodata,
-state and stack bytes, and on the targets (QEMU, -icount) the max and median instructions per
+"""The controller's footprint (docs/embedded.md): for the conveyor (its real a double, and a
+float: --real float) and the 1,000-subspace spec of bench/compile_scale.py, on the host,
+cortex-m4 and cortex-m0 at -Os: text (all of it, the step's, and what reset, set_param and
+step link), rodata, state and stack bytes, and on the targets (QEMU, -icount) the max and median instructions per
 step over a whole replay; examples/conveyor/handwritten.c, bound to the same harness by
 bench/handwritten_hx.c, is the denominator of the ratios.
 
@@ -72,20 +73,22 @@ def main() -> None:
         scale = work / "scale1000.react"
         scale.write_text(scale_spec(1000))
         inputs = {"conveyor": conveyor_input(work), "scale1000": (scale_input(work, 1000), [])}
-        for label, path in (("conveyor", CONVEYOR), ("scale1000", scale)):
+        inputs["conveyor-float"] = inputs["conveyor"]
+        for label, path, real in (("conveyor", CONVEYOR, "double"), ("conveyor-float", CONVEYOR, "float"),
+                                  ("scale1000", scale, "double")):
             fe = front_end(str(path))
             assert fe.model is not None, label
             name = prefix_of(fe.model.spec.name)
             for tname in TARGETS:
                 t = embedded.target(tname)
                 d = work / f"{label}-{tname}"
-                compile_to(fe, d, False)
+                compile_to(fe, d, False, real=real)
                 s = embedded.measure(t, d, name)
-                row = dict(spec=label, target=tname, text=s.text, step_text=s.step_text, rodata=s.rodata,
-                           state=s.state, stack=s.stack, linked_text=s.linked_text, max=None, at=None,
-                           median=None)
+                row = dict(spec=label, target=tname, text=s.text, step_text=s.step_text, api_text=s.api_text,
+                           rodata=s.rodata, state=s.state, stack=s.stack, linked_text=s.linked_text, max=None,
+                           at=None, median=None)
                 if qemu and t.machine:
-                    elf = embedded.build_target(fe, d / "image", tname, False)["elf"]
+                    elf = embedded.build_target(fe, d / "image", tname, False, real)["elf"]
                     inp, sets = inputs[label]
                     run = embedded.run_qemu(t, elf, inp, None, sets)
                     row["max"], row["at"] = run.worst
@@ -95,8 +98,9 @@ def main() -> None:
             t = embedded.target(tname)
             d = work / f"handwritten-{tname}"
             d.mkdir()
-            s = embedded.measure(t, d, "conveyor", c_file=HANDWRITTEN, step="conveyor_step")
-            row = dict(spec="handwritten", target=tname, text=s.text, step_text=s.step_text,
+            s = embedded.measure(t, d, "conveyor", c_file=HANDWRITTEN, step="conveyor_step",
+                                 api=("conveyor_reset", "conveyor_set_param", "conveyor_step"))
+            row = dict(spec="handwritten", target=tname, text=s.text, step_text=s.step_text, api_text=s.api_text,
                        rodata=s.rodata, state=None, stack=s.stack, linked_text=None, max=None, at=None,
                        median=None)
             if qemu and t.machine:
@@ -115,7 +119,7 @@ def main() -> None:
     def cell(v: object) -> str:
         return "-" if v is None else f"{v:g}" if isinstance(v, float) else str(v)
 
-    cols = ["spec", "target", "text", "step_text", "rodata", "state", "stack", "linked_text", "max", "at", "median"]
+    cols = ["spec", "target", "text", "step_text", "api_text", "rodata", "state", "stack", "linked_text", "max", "at", "median"]
     print("| " + " | ".join(cols) + " |")
     print("|" + "---|" * len(cols))
     for r in rows:
@@ -125,12 +129,22 @@ def main() -> None:
         g = next(r for r in rows if r["spec"] == "conveyor" and r["target"] == tname)
         h = next(r for r in rows if r["spec"] == "handwritten" and r["target"] == tname)
         line = (f"{tname}: generated/handwritten text {g['text'] / h['text']:.2f} (target <= 1.2), "
-                f"step's text {g['step_text'] / h['step_text']:.2f}")
+                f"step's text {g['step_text'] / h['step_text']:.2f}, "
+                f"reset+set_param+step {g['api_text'] / h['api_text']:.2f}")
         if g["median"] is not None and h["median"]:
             line += (f", instructions per step median {g['median'] / h['median']:.2f} "
                      f"max {g['max'] / h['max']:.2f}")
         print(line + f"; state {g['state']} B (target <= 256); step's text {g['step_text']} B"
               + (" (target <= 2048)" if tname == "cortex-m4" else ""))
+    for tname in TARGETS:
+        g = next(r for r in rows if r["spec"] == "conveyor" and r["target"] == tname)
+        f = next(r for r in rows if r["spec"] == "conveyor-float" and r["target"] == tname)
+        line = (f"{tname}: --real float/double text {f['text'] / g['text']:.2f}, step's text "
+                f"{f['step_text'] / g['step_text']:.2f}, state {f['state']} B against {g['state']} B")
+        if g["median"] is not None and f["median"]:
+            line += (f", instructions per step median {f['median'] / g['median']:.2f} "
+                     f"max {f['max'] / g['max']:.2f}")
+        print(line)
     for n in notes:
         print(n)
 

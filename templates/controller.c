@@ -543,12 +543,13 @@ void {{ c.prefix }}_reset({{ c.prefix }}_state *s, const {{ c.prefix }}_outputs 
 {% if c.params %}
 {% set kinds = c.params | map(attribute="ty") | unique | list %}
 /* The params set_param may change: the name, where the value is in the state, its type,
- * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * and the declared range, if one is. The names are arrays, not
  * pointers, so that the table holds no address to relocate and stays read-only data. */
 typedef struct {
     char name[{{ c.params | map(attribute="name") | map("length") | max + 1 }}];
     size_t at;
     uint8_t type;
+    bool ranged; /* a range is declared: lo .. hi */
     double lo, hi;
 } rc_param;
 
@@ -556,7 +557,7 @@ enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
 
 static const rc_param rc_params[{{ c.params | length }}] = {
 {% for v in c.params %}
-    {{ "{" }}{{ v.name_c }}, offsetof({{ c.prefix }}_state, p.{{ v.field }}), RC_PARAM_{{ v.ty | upper }}, {{ v.lo if v.lo is not none else "1.0" }}, {{ v.hi if v.hi is not none else "0.0" }}{{ "}" }}{{ "," if not loop.last }}
+    {{ "{" }}{{ v.name_c }}, offsetof({{ c.prefix }}_state, p.{{ v.field }}), RC_PARAM_{{ v.ty | upper }}, {{ "true" if v.lo is not none else "false" }}, {{ v.lo if v.lo is not none else "0.0" }}, {{ v.hi if v.hi is not none else "0.0" }}{{ "}" }}{{ "," if not loop.last }}
 {% endfor %}
 };
 
@@ -568,7 +569,7 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
         void *field = (char *)s + d->at;
         if (strcmp(name, d->name) != 0)
             continue;
-        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+        if (d->ranged && !(value >= d->lo && value <= d->hi))
             return -1; /* outside the declared range */
 {% if "bool" in kinds %}
         if (d->type == RC_PARAM_BOOL) {

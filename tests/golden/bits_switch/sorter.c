@@ -425,19 +425,20 @@ void sorter_reset(sorter_state *s, const sorter_outputs *initial)
 }
 
 /* The params set_param may change: the name, where the value is in the state, its type,
- * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * and the declared range, if one is. The names are arrays, not
  * pointers, so that the table holds no address to relocate and stays read-only data. */
 typedef struct {
     char name[6];
     size_t at;
     uint8_t type;
+    bool ranged; /* a range is declared: lo .. hi */
     double lo, hi;
 } rc_param;
 
 enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
 
 static const rc_param rc_params[1] = {
-    {"speed", offsetof(sorter_state, p.speed), RC_PARAM_REAL, 1.0, 0.0}
+    {"speed", offsetof(sorter_state, p.speed), RC_PARAM_REAL, false, 0.0, 0.0}
 };
 
 int sorter_set_param(sorter_state *s, const char *name, double value)
@@ -448,7 +449,7 @@ int sorter_set_param(sorter_state *s, const char *name, double value)
         void *field = (char *)s + d->at;
         if (strcmp(name, d->name) != 0)
             continue;
-        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+        if (d->ranged && !(value >= d->lo && value <= d->hi))
             return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
@@ -479,7 +480,7 @@ static void rc_period(sorter_state *s, const sorter_inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.v = (((int64_t)s->r.a << 2) | ((int64_t)s->r.b << 1) | (int64_t)s->r.c);
-#line 483 "sorter.c"
+#line 484 "sorter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

@@ -588,28 +588,29 @@ void conveyor_grasp_reset(conveyor_grasp_state *s, const conveyor_grasp_outputs 
 }
 
 /* The params set_param may change: the name, where the value is in the state, its type,
- * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * and the declared range, if one is. The names are arrays, not
  * pointers, so that the table holds no address to relocate and stays read-only data. */
 typedef struct {
     char name[11];
     size_t at;
     uint8_t type;
+    bool ranged; /* a range is declared: lo .. hi */
     double lo, hi;
 } rc_param;
 
 enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
 
 static const rc_param rc_params[10] = {
-    {"x_G1", offsetof(conveyor_grasp_state, p.x_G1), RC_PARAM_REAL, 0.0, 10.0},
-    {"l", offsetof(conveyor_grasp_state, p.l), RC_PARAM_REAL, 0.01, 2.0},
-    {"theta", offsetof(conveyor_grasp_state, p.theta), RC_PARAM_REAL, 0.1, 1.5},
-    {"w", offsetof(conveyor_grasp_state, p.w), RC_PARAM_REAL, 0.001, 1.0},
-    {"h_g", offsetof(conveyor_grasp_state, p.h_g), RC_PARAM_REAL, 0.0, 1.0},
-    {"h_l", offsetof(conveyor_grasp_state, p.h_l), RC_PARAM_REAL, 0.0, 1.0},
-    {"eps", offsetof(conveyor_grasp_state, p.eps), RC_PARAM_REAL, 0.0, 0.1},
-    {"delta_fast", offsetof(conveyor_grasp_state, p.delta_fast), RC_PARAM_REAL, 1.0, 2.0},
-    {"delta_slow", offsetof(conveyor_grasp_state, p.delta_slow), RC_PARAM_REAL, 0.0, 1.0},
-    {"v_a", offsetof(conveyor_grasp_state, p.v_a), RC_PARAM_REAL, 0.001, 2.0}
+    {"x_G1", offsetof(conveyor_grasp_state, p.x_G1), RC_PARAM_REAL, true, 0.0, 10.0},
+    {"l", offsetof(conveyor_grasp_state, p.l), RC_PARAM_REAL, true, 0.01, 2.0},
+    {"theta", offsetof(conveyor_grasp_state, p.theta), RC_PARAM_REAL, true, 0.1, 1.5},
+    {"w", offsetof(conveyor_grasp_state, p.w), RC_PARAM_REAL, true, 0.001, 1.0},
+    {"h_g", offsetof(conveyor_grasp_state, p.h_g), RC_PARAM_REAL, true, 0.0, 1.0},
+    {"h_l", offsetof(conveyor_grasp_state, p.h_l), RC_PARAM_REAL, true, 0.0, 1.0},
+    {"eps", offsetof(conveyor_grasp_state, p.eps), RC_PARAM_REAL, true, 0.0, 0.1},
+    {"delta_fast", offsetof(conveyor_grasp_state, p.delta_fast), RC_PARAM_REAL, true, 1.0, 2.0},
+    {"delta_slow", offsetof(conveyor_grasp_state, p.delta_slow), RC_PARAM_REAL, true, 0.0, 1.0},
+    {"v_a", offsetof(conveyor_grasp_state, p.v_a), RC_PARAM_REAL, true, 0.001, 2.0}
 };
 
 int conveyor_grasp_set_param(conveyor_grasp_state *s, const char *name, double value)
@@ -620,7 +621,7 @@ int conveyor_grasp_set_param(conveyor_grasp_state *s, const char *name, double v
         void *field = (char *)s + d->at;
         if (strcmp(name, d->name) != 0)
             continue;
-        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+        if (d->ranged && !(value >= d->lo && value <= d->hi))
             return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
@@ -681,21 +682,21 @@ static void rc_period(conveyor_grasp_state *s, const conveyor_grasp_inputs *in)
     s->v.x_t = ((s->p.x_G1 + (s->p.w * (rc_now(s) - s->m.t_p1))) - (s->m.d / 2.0));
 #line 49 "spec.react"
     s->v.v = (((int64_t)s->r.G3 << 1) | (int64_t)s->r.G4);
-#line 685 "conveyor_grasp.c"
+#line 686 "conveyor_grasp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_MEASURE_0:
 #line 52 "spec.react"
         if (s->m.t_k2 >= 0.0) {
-#line 692 "conveyor_grasp.c"
+#line 693 "conveyor_grasp.c"
             rc_task_ended(s);
         }
         break;
     case RC_TASK_APPROACH_1:
 #line 61 "spec.react"
         if (((fabs((s->e.robot.x + (s->p.w * RC_DT)) - s->v.x_t) < RC_K_tol) && (fabs(s->e.robot.y - (s->m.y - (s->m.d / 2.0))) < RC_K_tol)) && (fabs(s->e.robot.z - s->p.h_g) < RC_K_tol)) {
-#line 699 "conveyor_grasp.c"
+#line 700 "conveyor_grasp.c"
             rc_task_ended(s);
         }
         break;

@@ -346,19 +346,20 @@ void press_reset(press_state *s, const press_outputs *initial)
 }
 
 /* The params set_param may change: the name, where the value is in the state, its type,
- * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * and the declared range, if one is. The names are arrays, not
  * pointers, so that the table holds no address to relocate and stays read-only data. */
 typedef struct {
     char name[6];
     size_t at;
     uint8_t type;
+    bool ranged; /* a range is declared: lo .. hi */
     double lo, hi;
 } rc_param;
 
 enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
 
 static const rc_param rc_params[1] = {
-    {"depth", offsetof(press_state, p.depth), RC_PARAM_REAL, 1.0, 0.0}
+    {"depth", offsetof(press_state, p.depth), RC_PARAM_REAL, false, 0.0, 0.0}
 };
 
 int press_set_param(press_state *s, const char *name, double value)
@@ -369,7 +370,7 @@ int press_set_param(press_state *s, const char *name, double value)
         void *field = (char *)s + d->at;
         if (strcmp(name, d->name) != 0)
             continue;
-        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+        if (d->ranged && !(value >= d->lo && value <= d->hi))
             return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
@@ -419,7 +420,7 @@ static void rc_period(press_state *s, const press_inputs *in)
 #line 14 "spec.react"
         s->m.width = (double)0;
     }
-#line 423 "press.c"
+#line 424 "press.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

@@ -315,19 +315,20 @@ void doser_reset(doser_state *s, const doser_outputs *initial)
 }
 
 /* The params set_param may change: the name, where the value is in the state, its type,
- * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * and the declared range, if one is. The names are arrays, not
  * pointers, so that the table holds no address to relocate and stays read-only data. */
 typedef struct {
     char name[5];
     size_t at;
     uint8_t type;
+    bool ranged; /* a range is declared: lo .. hi */
     double lo, hi;
 } rc_param;
 
 enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
 
 static const rc_param rc_params[1] = {
-    {"dose", offsetof(doser_state, p.dose), RC_PARAM_INT, 1.0, 0.0}
+    {"dose", offsetof(doser_state, p.dose), RC_PARAM_INT, false, 0.0, 0.0}
 };
 
 int doser_set_param(doser_state *s, const char *name, double value)
@@ -338,7 +339,7 @@ int doser_set_param(doser_state *s, const char *name, double value)
         void *field = (char *)s + d->at;
         if (strcmp(name, d->name) != 0)
             continue;
-        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+        if (d->ranged && !(value >= d->lo && value <= d->hi))
             return -1; /* outside the declared range */
         if (d->type == RC_PARAM_INT) {
             if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
@@ -372,7 +373,7 @@ static void rc_period(doser_state *s, const doser_inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 8 "spec.react"
     s->v.state = (((int64_t)s->r.empty << 1) | (int64_t)s->r.bubble);
-#line 376 "doser.c"
+#line 377 "doser.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

@@ -342,19 +342,20 @@ void counter_reset(counter_state *s, const counter_outputs *initial)
 }
 
 /* The params set_param may change: the name, where the value is in the state, its type,
- * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * and the declared range, if one is. The names are arrays, not
  * pointers, so that the table holds no address to relocate and stays read-only data. */
 typedef struct {
     char name[7];
     size_t at;
     uint8_t type;
+    bool ranged; /* a range is declared: lo .. hi */
     double lo, hi;
 } rc_param;
 
 enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
 
 static const rc_param rc_params[1] = {
-    {"groups", offsetof(counter_state, p.groups), RC_PARAM_INT, 1.0, 0.0}
+    {"groups", offsetof(counter_state, p.groups), RC_PARAM_INT, false, 0.0, 0.0}
 };
 
 int counter_set_param(counter_state *s, const char *name, double value)
@@ -365,7 +366,7 @@ int counter_set_param(counter_state *s, const char *name, double value)
         void *field = (char *)s + d->at;
         if (strcmp(name, d->name) != 0)
             continue;
-        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+        if (d->ranged && !(value >= d->lo && value <= d->hi))
             return -1; /* outside the declared range */
         if (d->type == RC_PARAM_INT) {
             if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
@@ -399,7 +400,7 @@ static void rc_period(counter_state *s, const counter_inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.per = (s->r.count / 8);
-#line 403 "counter.c"
+#line 404 "counter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

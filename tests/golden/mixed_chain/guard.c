@@ -357,19 +357,20 @@ void guard_reset(guard_state *s, const guard_outputs *initial)
 }
 
 /* The params set_param may change: the name, where the value is in the state, its type,
- * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * and the declared range, if one is. The names are arrays, not
  * pointers, so that the table holds no address to relocate and stays read-only data. */
 typedef struct {
     char name[6];
     size_t at;
     uint8_t type;
+    bool ranged; /* a range is declared: lo .. hi */
     double lo, hi;
 } rc_param;
 
 enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
 
 static const rc_param rc_params[1] = {
-    {"limit", offsetof(guard_state, p.limit), RC_PARAM_INT, 1.0, 0.0}
+    {"limit", offsetof(guard_state, p.limit), RC_PARAM_INT, false, 0.0, 0.0}
 };
 
 int guard_set_param(guard_state *s, const char *name, double value)
@@ -380,7 +381,7 @@ int guard_set_param(guard_state *s, const char *name, double value)
         void *field = (char *)s + d->at;
         if (strcmp(name, d->name) != 0)
             continue;
-        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+        if (d->ranged && !(value >= d->lo && value <= d->hi))
             return -1; /* outside the declared range */
         if (d->type == RC_PARAM_INT) {
             if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
@@ -414,14 +415,14 @@ static void rc_period(guard_state *s, const guard_inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 9 "spec.react"
     s->v.warm = (s->r.temp > (double)s->p.limit);
-#line 418 "guard.c"
+#line 419 "guard.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_HOLD_0:
 #line 10 "spec.react"
         if (s->r.temp < (double)(-40)) {
-#line 425 "guard.c"
+#line 426 "guard.c"
             rc_task_ended(s);
         }
         break;

@@ -432,20 +432,21 @@ void rt__reset(rt__state *s, const rt__outputs *initial)
 }
 
 /* The params set_param may change: the name, where the value is in the state, its type,
- * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * and the declared range, if one is. The names are arrays, not
  * pointers, so that the table holds no address to relocate and stays read-only data. */
 typedef struct {
     char name[7];
     size_t at;
     uint8_t type;
+    bool ranged; /* a range is declared: lo .. hi */
     double lo, hi;
 } rc_param;
 
 enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
 
 static const rc_param rc_params[2] = {
-    {"int", offsetof(rt__state, p.int_), RC_PARAM_INT, 1.0, 0.0},
-    {"double", offsetof(rt__state, p.double_), RC_PARAM_REAL, 1.0, 0.0}
+    {"int", offsetof(rt__state, p.int_), RC_PARAM_INT, false, 0.0, 0.0},
+    {"double", offsetof(rt__state, p.double_), RC_PARAM_REAL, false, 0.0, 0.0}
 };
 
 int rt__set_param(rt__state *s, const char *name, double value)
@@ -456,7 +457,7 @@ int rt__set_param(rt__state *s, const char *name, double value)
         void *field = (char *)s + d->at;
         if (strcmp(name, d->name) != 0)
             continue;
-        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+        if (d->ranged && !(value >= d->lo && value <= d->hi))
             return -1; /* outside the declared range */
         if (d->type == RC_PARAM_INT) {
             if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
@@ -493,7 +494,7 @@ static void rc_period(rt__state *s, const rt__inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 18 "spec.react"
     s->v.char_ = (s->r.in_ * s->p.double_);
-#line 497 "rt_.c"
+#line 498 "rt_.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

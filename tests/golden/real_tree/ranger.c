@@ -385,19 +385,20 @@ void ranger_reset(ranger_state *s, const ranger_outputs *initial)
 }
 
 /* The params set_param may change: the name, where the value is in the state, its type,
- * and the declared range (lo > hi when none is declared). The names are arrays, not
+ * and the declared range, if one is. The names are arrays, not
  * pointers, so that the table holds no address to relocate and stays read-only data. */
 typedef struct {
     char name[2];
     size_t at;
     uint8_t type;
+    bool ranged; /* a range is declared: lo .. hi */
     double lo, hi;
 } rc_param;
 
 enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
 
 static const rc_param rc_params[1] = {
-    {"k", offsetof(ranger_state, p.k), RC_PARAM_REAL, 1.0, 0.0}
+    {"k", offsetof(ranger_state, p.k), RC_PARAM_REAL, false, 0.0, 0.0}
 };
 
 int ranger_set_param(ranger_state *s, const char *name, double value)
@@ -408,7 +409,7 @@ int ranger_set_param(ranger_state *s, const char *name, double value)
         void *field = (char *)s + d->at;
         if (strcmp(name, d->name) != 0)
             continue;
-        if (d->lo <= d->hi && !(value >= d->lo && value <= d->hi))
+        if (d->ranged && !(value >= d->lo && value <= d->hi))
             return -1; /* outside the declared range */
         if (isnan(value))
             return -1;
@@ -436,7 +437,7 @@ static void rc_period(ranger_state *s, const ranger_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 440 "ranger.c"
+#line 441 "ranger.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
