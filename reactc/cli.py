@@ -290,7 +290,7 @@ def cmd_interp(args: argparse.Namespace) -> int:
     fe = _checked(args.spec)
     if fe.model is None:
         return EXIT_SPEC
-    controller = lower(fe.model, args.spec, fe.source.text)
+    controller = lower(fe.model, args.spec, fe.source.text, real=args.real)
     params = _parse_sets(args.set)
     out = io.StringIO() if args.trace else None
     ended: dict = {}
@@ -556,6 +556,7 @@ def _parser() -> argparse.ArgumentParser:
     i.add_argument("--input", required=True, metavar="F")
     i.add_argument("--trace", metavar="F")
     i.add_argument("--set", action="append", metavar="NAME=VALUE")
+    _real_flag(i)
     i.set_defaults(func=cmd_interp)
 
     s = sub.add_parser("lsp", help="the language server, on stdin and stdout (docs/lsp.md)",

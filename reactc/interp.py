@@ -16,8 +16,10 @@ from typing import IO
 
 from . import ir
 from .expr.arith import runtime
-from .expr.literals import trace_real, trace_value
+from .expr.literals import to_float32, trace_real, trace_value
 from .replay import InputError, read_replay  # noqa: F401  (interp.InputError: the old name)
+
+FLT_MAX = 3.4028234663852886e38
 
 RUNNING, HALT_OK, HALT_ERROR, FAULT = "running", "ok", "error", "fault"
 CYCLE_MAX = 2**63 - 1  # the period counter stops here: time then reads CYCLE_MAX * dt
@@ -48,15 +50,20 @@ class Interpreter:
         self.fault_cause: ir.FaultCause | None = None
         self.fault_value = 0.0
         self.ns: dict[str, object] = runtime(on_fault=self._fault)
-        self.ns["DT"] = c.period
+        # --real float: every real is an IEEE single, as in the C the option gives; the
+        # expressions round each result with f32 (pyexpr), and so does the state here.
+        self.single = c.real == "float"
+        self.real = to_float32 if self.single else float
+        self.ns["f32"] = to_float32
+        self.ns["DT"] = self.real(c.period)
         self.reset(initial or {})
 
     # ---- set-up ----------------------------------------------------------------------
     def reset(self, initial: dict[str, float]) -> None:
         c = self.c
-        self.P = {v.name: v.init_value for v in c.params}
-        self.M = {v.name: v.init_value for v in c.memories}
-        self.E = {col: float(initial.get(col, 0.0)) for col in c.effector_columns}
+        self.P = {v.name: self.real(v.init_value) if v.ty == "real" else v.init_value for v in c.params}
+        self.M = {v.name: self.real(v.init_value) if v.ty == "real" else v.init_value for v in c.memories}
+        self.E = {col: self.real(float(initial.get(col, 0.0))) for col in c.effector_columns}
         self.V: dict[str, object] = {v.name: (False if v.ty == "bool" else 0) for v in c.virtuals}
         self.R: dict[str, object] = {}
         self.PREV: dict[str, object] = {}
@@ -83,8 +90,10 @@ class Interpreter:
             if not (-9.0e18 <= value <= 9.0e18) or value != math.floor(value):
                 raise ParamError(f"param {name} is int")
             self.P[name] = int(value)
+        elif self.single and math.isfinite(value) and abs(value) > FLT_MAX:
+            raise ParamError(f"param {name} is a float (--real float), which cannot hold {value!r}")
         else:
-            self.P[name] = float(value)
+            self.P[name] = self.real(float(value))
 
     # ---- helpers ---------------------------------------------------------------------
     def _fault(self, reason: str) -> None:
@@ -141,7 +150,7 @@ class Interpreter:
         elif a.op == "-=":
             value = space[a.place.name] - value
         if a.place.ty == "real":
-            value = float(value)
+            value = self.real(float(value))
         space[a.place.name] = value
 
     # ---- the structure ------------------------------------------------------------------
@@ -262,6 +271,8 @@ class Interpreter:
         fault = False
         for i, r in enumerate(self.c.receptors):
             x = raw[r.channel]
+            if self.single:  # the binding hands the controller (float)x
+                x = to_float32(x)
             if r.ty == "bool":
                 value: object = x == 1.0
                 bad = x not in (0.0, 1.0)
@@ -277,7 +288,7 @@ class Interpreter:
                 value = x
             if bad and self.fault_cause is None:
                 self.reading_fault("reading", i)
-                self.fault_value = x
+                self.fault_value = raw[r.channel]  # as read, before any conversion
             fault |= bad
             self.R[r.name] = value
         return fault
@@ -285,7 +296,7 @@ class Interpreter:
     def step(self, raw: dict[str, float]) -> str:
         if self.status != RUNNING:
             return self.status
-        self.ns["T"] = self.cycle * self.c.period
+        self.ns["T"] = self.real(self.real(self.cycle) * self.ns["DT"])  # type: ignore[operator]
         before = dict(self.E)
         self.fault_cause = None
         self.trace_task, self.trace_sub, self.trace_reaction, self.trace_step = self.task_id, None, None, 0
@@ -300,7 +311,7 @@ class Interpreter:
                     self.assign(a)
         for v in self.c.virtuals:
             value = self.eval(v.expr)  # type: ignore[arg-type]
-            self.V[v.name] = float(value) if v.ty == "real" else value
+            self.V[v.name] = self.real(float(value)) if v.ty == "real" else value
         if self.task.until is not None and self.eval(self.task.until):
             self.follow(self.task.next)
             self.trace_task = self.task_id

@@ -18,7 +18,7 @@ from .cexpr import CExpr, const_macro, strip_parens
 from .cnames import (CTYPE, Places, c_char_array, c_comment, c_string, fits_one_literal, make_comment, mangle,
                      prefix_of)
 from .expr.consteval import evaluate
-from .expr.literals import c_literal, c_real
+from .expr.literals import c_literal, c_real, single_cut
 from .expr.pyexpr import PyExpr
 from .source import Span
 
@@ -65,6 +65,17 @@ class _Lowerer:
         self.reaction_ids: dict[tuple[str, str], int] = {}
         self._messages: list[str] = []  # halt error messages, as out.messages numbers them
 
+    def _py_real(self, py: str) -> str:
+        """An int's Python value as a real: a float, and under --real float the nearest single."""
+        return f"f32(float({py}))" if self.real == "float" else f"float({py})"
+
+    def bound(self, lo, hi, kind: str, lo_op: str, hi_op: str) -> tuple[str, str]:
+        """A declared range's bounds as C literals, for the test `x lo_op lo` and `x hi_op hi`:
+        a float's are cut at the single that keeps the test exact (single_cut)."""
+        if kind != "real" or self.real != "float":
+            return c_literal(lo, kind, self.real), c_literal(hi, kind, self.real)
+        return (c_real(single_cut(lo_op, float(lo)), "float"), c_real(single_cut(hi_op, float(hi)), "float"))
+
     def c_text(self, text: str, where: list[tuple[str, str]]) -> str:
         """Spec text as a C expression of type const char *: a string literal, or, when it is
         too long for one, a static array declared in `where` (long_texts_c or _main)."""
@@ -82,7 +93,8 @@ class _Lowerer:
         """e as C and as Python; `local` maps step variables to their C names."""
         local = local or {}
         c = CExpr(self.m, self.places, local, self.helpers, self.real).expr(e)
-        py = PyExpr(self.m.kind, lambda x: self._py_name(x, local), lambda n: f"PREV[{n!r}]").expr(e)
+        py = PyExpr(self.m.kind, lambda x: self._py_name(x, local), lambda n: f"PREV[{n!r}]",
+                    single=self.real == "float", constant=CExpr(self.m, self.places, {}, set()).constant).expr(e)
         names = frozenset(n.name if isinstance(n, A.Name) else n.base for n in names_in(e))
         return ir.Expr(c, py, self.src(e), names)
 
@@ -112,7 +124,7 @@ class _Lowerer:
         rhs = value.c
         if place.ty == "real" and self.m.kind(st.expr) == "int":
             rhs = f"({self.real}){rhs}"
-            value = ir.Expr(rhs, f"float({value.py})", value.src, value.names)
+            value = ir.Expr(rhs, self._py_real(value.py), value.src, value.names)
         if place.ty == "int" and st.op != "=":  # the increment can overflow too
             helper = "rc_iadd" if st.op == "+=" else "rc_isub"
             self.helpers.add(helper)
@@ -153,8 +165,7 @@ class _Lowerer:
                     big = "9.0e18f" if single else "9.0e18"
                 else:
                     big = "HUGE_VALF" if single else "HUGE_VAL"
-                lo_c = c_real(lo_v, self.real) if lo_v is not None else "-" + big
-                hi_c = c_real(hi_v, self.real) if hi_v is not None else big
+                lo_c, hi_c = self.bound(lo_v, hi_v, "real", ">=", "<=") if lo_v is not None else ("-" + big, big)
                 read = self._helper(f"rc_read_{ty.kind}(s, {index}, in->{field}, {lo_c}, {hi_c})", f"rc_read_{ty.kind}")
             channel = r.channel or r.name
             out.receptors.append(ir.Receptor(
@@ -181,7 +192,7 @@ class _Lowerer:
             assert ty is not None
             e = self.expr(v.expr)
             if ty.kind == "real" and m.kind(v.expr) == "int":
-                e = ir.Expr(f"({self.real}){e.c}", f"float({e.py})", e.src, e.names)
+                e = ir.Expr(f"({self.real}){e.c}", self._py_real(e.py), e.src, e.names)
             val = ir.Value(v.name, mangle(v.name), ty.kind, ctype(ty.kind, self.real), "", None, v.span.line,
                            c_string(v.name), e)
             out.virtuals.append(val)
@@ -336,7 +347,7 @@ class _Lowerer:
                 py_parts.append(f"isnan({key})")
             natural_bits = self.m.bits_definition(name) is not None and sym.decl.type is None  # type: ignore[attr-defined]
             if ty.lo is not None and not natural_bits:  # bits() never leaves its own range
-                lo, hi = c_literal(ty.lo, ty.kind, self.real), c_literal(ty.hi, ty.kind, self.real)
+                lo, hi = self.bound(ty.lo, ty.hi, ty.kind, "<", ">")
                 c_parts.append(f"{place.c} < {lo} || {place.c} > {hi}")
                 py_parts.append(f"{key} < {ty.lo!r} or {key} > {ty.hi!r}")
             if c_parts:

@@ -7,12 +7,17 @@
 #include "{{ c.prefix }}.h"
 
 #include "hx.h"
+{% if c.real == "float" %}
+
+#include <math.h>
+{% endif %}
+{{ m.single_helper(c) }}
 
 static void rc_reset(void *state, const double *initial)
 {
     {{ c.prefix }}_outputs o;
 {% for col in outputs %}
-    o.{{ col.c }} = {{ m.narrow(c) }}initial[{{ loop.index0 }}];
+    o.{{ col.c }} = {{ m.narrow(c, "initial[" ~ loop.index0 ~ "]") }};
 {% endfor %}
 {% if not outputs %}
     (void)initial;

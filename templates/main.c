@@ -12,6 +12,9 @@
 
 #include <stdio.h>
 
+{% if c.real == "float" %}
+#include <math.h>
+{% endif %}
 #include <stddef.h>
 
 /* Backends beyond sim and replay: the generated Makefile writes backends.h from its
@@ -30,12 +33,13 @@
 #else
 #define RC_MUJOCO_BACKEND
 #endif
+{{ m.single_helper(c) }}
 
 static void rc_ctl_reset(void *state, const double *initial)
 {
     {{ c.prefix }}_outputs o;
 {% for col in outputs %}
-    o.{{ col.c }} = {{ m.narrow(c) }}initial[{{ loop.index0 }}];
+    o.{{ col.c }} = {{ m.narrow(c, "initial[" ~ loop.index0 ~ "]") }};
 {% endfor %}
 {% if not outputs %}
     (void)initial;

@@ -22,6 +22,7 @@ import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -34,6 +35,7 @@ from reactc.lower import lower
 
 TRACES_PER_SPEC = 5
 SPECS_DEFAULT, SPECS_MANY = 50, 200
+SPECS_FLOAT = 20  # --real float, in the core run (--many: 200 as for double)
 # The generated Makefile's flags at -O0 (quicker to compile; the strict-C tests prove -O2
 # warning-free), linked by gold where binutils has it, in two thirds of ld.bfd's time: the
 # link is not what these tests are about, and every other build links with the default.
@@ -416,7 +418,7 @@ def replay_inputs(draw, env: Env) -> str:
 
 # ---- running one spec both ways ----------------------------------------------------------
 
-def build(spec_text: str, d: Path):
+def build(spec_text: str, d: Path, real: str = "double"):
     """Check (it must pass), compile and make the C controller; returns (binary, IR)."""
     d.mkdir(parents=True, exist_ok=True)
     spec = d / "gen.react"
@@ -424,7 +426,7 @@ def build(spec_text: str, d: Path):
     fe = front_end(str(spec))
     source, diags, model = fe.source, fe.diags, fe.model
     assert model is not None, f"generator bug: the front end rejects\n{spec_text}\n{render_all(source, diags)}"
-    controller = lower(model, str(spec), source.text)
+    controller = lower(model, str(spec), source.text, real=real)
     from reactc.build import runtime_build_dir
 
     write_atomically(render(controller, str(runtime_build_dir())), d / "out")
@@ -464,8 +466,11 @@ class Tally:
     exits: dict[int, int] = field(default_factory=dict)
 
 
-def test_differential(many: bool, runtime_build: Path, tmp_path: Path) -> None:
-    n_specs = SPECS_MANY if many else SPECS_DEFAULT
+@pytest.mark.parametrize("real", ["double", "float"])
+def test_differential(real: str, many: bool, runtime_build: Path, tmp_path: Path) -> None:
+    """Under --real float the interpreter computes in singles too (every real result rounded
+    as the C's float arithmetic rounds it), so the traces must still be the same bytes."""
+    n_specs = SPECS_MANY if many else SPECS_DEFAULT if real == "double" else SPECS_FLOAT
     tally = Tally()
 
     @settings(max_examples=n_specs, deadline=None, derandomize=not many, database=None,
@@ -475,7 +480,7 @@ def test_differential(many: bool, runtime_build: Path, tmp_path: Path) -> None:
     def one_spec(data) -> None:
         spec_text, env, sets = data.draw(specs(), label="spec")
         d = tmp_path / f"s{tally.pairs}"
-        binary, controller = build(spec_text, d)
+        binary, controller = build(spec_text, d, real)
         for k in range(TRACES_PER_SPEC):
             input_text = data.draw(replay_inputs(env), label=f"input {k}")
             (code_c, trace_c), (code_py, trace_py), stderr = run_both(binary, controller, input_text, sets, d)

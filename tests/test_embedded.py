@@ -169,10 +169,13 @@ ON_M0 = ["effector_nan", "int_overflow_add", "int_div_zero", "edges", "correctiv
 
 
 @pytest.mark.qemu
-@pytest.mark.parametrize("case_name, tname", [(c, "cortex-m4") for c in SEMANTICS] + [(c, "cortex-m0") for c in ON_M0])
-def test_semantics_case_on_qemu(case_name: str, tname: str, tmp_path: Path) -> None:
+@pytest.mark.parametrize("case_name, tname, real", [(c, "cortex-m4", "double") for c in SEMANTICS]
+                         + [(c, "cortex-m0", "double") for c in ON_M0]
+                         + [(c, "cortex-m4", "float") for c in SEMANTICS])
+def test_semantics_case_on_qemu(case_name: str, tname: str, real: str, tmp_path: Path) -> None:
     """A case of the semantics suite, replayed on the target, traces as the reference
-    interpreter does (which the host binary matches byte for byte, test_semantics.py)."""
+    interpreter does (which the host binary matches byte for byte, test_semantics.py);
+    with --real float, as the interpreter does in singles (the M4's FPU computes them)."""
     _skip_without_qemu()
     sys.path.insert(0, str(Path(__file__).parent))
     from test_semantics import parse_case
@@ -187,12 +190,12 @@ def test_semantics_case_on_qemu(case_name: str, tname: str, tmp_path: Path) -> N
     assert fe.model is not None
     params = {k: float({"true": 1, "false": 0}.get(v, v)) for k, _, v in (s.partition("=") for s in case.sets)}
     out = io.StringIO()
-    code = interp.run(lower(fe.model, str(spec), fe.source.text), inp, out, params)
-    assert code == case.exit
-    elf = embedded.build_target(fe, tmp_path / "c", tname)["elf"]
+    code = interp.run(lower(fe.model, str(spec), fe.source.text, real=real), inp, out, params)
+    assert code == case.exit or real == "float"
+    elf = embedded.build_target(fe, tmp_path / "c", tname, real=real)["elf"]
     trace = tmp_path / "target.csv"
     run = embedded.run_qemu(embedded.target(tname), elf, inp, trace, target_sets(case.sets))
-    assert run.code == case.exit, run.stderr
+    assert run.code == code, run.stderr
     assert trace.read_text() == out.getvalue()
 
 

@@ -156,3 +156,27 @@ def test_the_target_computes_in_float_what_the_host_does(binaries: dict[str, Pat
         sizes[real] = run.worst[0]
     assert target.read_bytes() == host.read_bytes()
     assert sizes["float"] * 2 < sizes["double"]  # the FPU does what soft-float calls did
+
+
+def test_readings_beyond_a_float_become_infinities_as_in_the_interpreter(tmp_path: Path, runtime_build: Path,
+                                                                        reactc) -> None:
+    """The binding converts each double reading to the nearest float, an infinity beyond
+    (rc_single), and the interpreter rounds the same way: one trace."""
+    spec = tmp_path / "r.react"
+    spec.write_text("controller r\nperiod 1 s\nreceptor d : real\neffector e\nvirtual v = d * 0.5\n"
+                    "task t { main reaction m { steps 20 { e = 1 } } }\n")
+    values = ["3.4028234663852886e38", "3.4028235677973362e38", "3.4028235677973366e38", "1e39", "-1e300",
+              "1e-46", "0.1", "-0"]
+    inp = tmp_path / "in.csv"
+    inp.write_text("t,d\n" + "".join(f"{i},{v}\n" for i, v in enumerate(values)))
+    env = {"REACTC_CACHE": str(tmp_path / "cache")}
+    c_trace, py_trace = tmp_path / "c.csv", tmp_path / "py.csv"
+    ran = reactc("run", str(spec), "--backend", "replay", "--input", str(inp), "--real", "float",
+                 "--trace", str(c_trace), env=env)
+    interp = reactc("interp", str(spec), "--input", str(inp), "--real", "float", "--trace", str(py_trace))
+    assert ran.returncode == interp.returncode == 4, ran.stderr + interp.stderr
+    assert c_trace.read_text() == py_trace.read_text()
+    virtuals = [float(r["v"]) for r in _rows(c_trace)]
+    half = 3.4028234663852886e38 * 0.5
+    assert virtuals[:5] == [half, half, math.inf, math.inf, -math.inf]  # FLT_MAX, still FLT_MAX, then inf
+    assert virtuals[5] == 0.0 and virtuals[6] == to_float32(to_float32(0.1) * 0.5)

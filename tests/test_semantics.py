@@ -138,7 +138,7 @@ class Built:
     input: Path
 
 
-def _build(case: Case, root: Path) -> Built:
+def _build(case: Case, root: Path, real: str = "double") -> Built:
     d = root / case.name
     d.mkdir()
     spec = d / f"{case.name}.react"
@@ -146,7 +146,7 @@ def _build(case: Case, root: Path) -> Built:
     fe = front_end(str(spec))
     diags, model = fe.diags, fe.model
     assert model is not None, f"{case.name}: the spec does not check:\n{[str(x) for x in diags.items]}"
-    compile_to(fe, d / "out")
+    compile_to(fe, d / "out", real=real)
     binary = make(d / "out", prefix_of(model.spec.name), (f"CFLAGS={CFLAGS}",))
     inp = d / "input.csv"
     with inp.open("w") as f:
@@ -163,6 +163,15 @@ def built(tmp_path_factory, runtime_build) -> dict[str, Built]:
     cases = [parse_case(p) for p in case_paths()]
     with ThreadPoolExecutor(2) as pool:
         return dict(zip([c.name for c in cases], pool.map(lambda c: _build(c, root), cases)))
+
+
+@pytest.fixture(scope="module")
+def built_float(tmp_path_factory, runtime_build) -> dict[str, Built]:
+    """Every case's spec built with --real float."""
+    root = tmp_path_factory.mktemp("semantics-float")
+    cases = [parse_case(p) for p in case_paths()]
+    with ThreadPoolExecutor(2) as pool:
+        return dict(zip([c.name for c in cases], pool.map(lambda c: _build(c, root, "float"), cases)))
 
 
 def check_trace(case: Case, who: str, text: str) -> list[str]:
@@ -229,6 +238,26 @@ def test_case(path: Path, built: dict[str, Built]) -> None:
     if text_c != out.getvalue():
         failures.append("the C and interpreter traces differ:\n--- C\n" + text_c + "--- interp\n" + out.getvalue())
     assert not failures, "\n".join(failures)
+
+
+@pytest.mark.parametrize("path", case_paths(), ids=lambda p: p.stem)
+def test_case_in_float(path: Path, built_float: dict[str, Built]) -> None:
+    """--real float: the C controller computes in singles, and so does the interpreter; the
+    two traces and exit codes are the same (the expected values are double's, so not
+    compared here: a case of doubles beyond a float's range ends otherwise in float)."""
+    case = parse_case(path)
+    b = built_float[case.name]
+    sets = [x for kv in case.sets for x in ("--set", kv)]
+    trace_c = b.binary.parent / "trace.csv"
+    done = subprocess.run([str(b.binary), "--backend", "replay", "--input", str(b.input),
+                           "--trace", str(trace_c), *sets], capture_output=True, text=True, timeout=30)
+    fe = front_end(str(b.spec))
+    controller = lower(fe.model, str(b.spec), fe.source.text, real="float")
+    params = {kv.partition("=")[0]: float(kv.partition("=")[2]) for kv in case.sets}
+    out = io.StringIO()
+    code_py = interp.run(controller, b.input, out, params)
+    text_c = trace_c.read_text() if trace_c.exists() else ""
+    assert (done.returncode, text_c) == (code_py, out.getvalue()), done.stderr
 
 
 def test_cases_exist() -> None:
