@@ -43,6 +43,17 @@ static void hw_info(const void *state, hx_step_info *info)
     info->step = b->info.step;
 }
 
+static const char *hw_message(const void *state)
+{
+    return ((const bound_t *)state)->info.message;
+}
+
+static int hw_fault_receptor(const void *state)
+{
+    (void)state;
+    return -1; /* its fault message names no receptor */
+}
+
 int main(void)
 {
     static const char *const receptor_names[] = {"G1", "G2", "G3", "G4", 0};
@@ -65,5 +76,8 @@ int main(void)
     ctl.set_param = hw_set_param;
     ctl.step = hw_step;
     ctl.info = hw_info;
+    ctl.message = hw_message;
+    ctl.fault_receptor = hw_fault_receptor;
+    ctl.name = "conveyor_grasp";
     return hx_main(&ctl);
 }

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import tempfile
 from dataclasses import asdict
 from pathlib import Path
@@ -121,8 +122,8 @@ def cmd_run_target(args: argparse.Namespace) -> int:
             raise UsageError(f"no QEMU board is set up for {t.name}; run cortex-m4 or cortex-m3")
         run = run_qemu(t, built["elf"], Path(args.input), Path(args.trace) if args.trace else None,
                        target_sets(args.set))
-    if run.stderr.strip():
-        print(run.stderr.strip())
+    if run.stderr.strip():  # the harness's summary, as the host binary's on stderr
+        print(run.stderr.strip(), file=sys.stderr)
     ends = {0: "halted_ok", 1: "halted_error", 3: "fault", 4: "input_end"}  # the host report's words
     if run.code in ends:
         n = len(run.instructions)

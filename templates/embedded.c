@@ -50,6 +50,18 @@ static void rc_info(const void *state, hx_step_info *info)
     info->step = (long)s->trace_step;
 }
 
+static const char *rc_message(const void *state)
+{
+    const {{ c.prefix }}_state *s = (const {{ c.prefix }}_state *)state;
+    const char *fault = {{ c.prefix }}_fault(s);
+    return fault != NULL ? fault : {{ c.prefix }}_message(s);
+}
+
+static int rc_fault_receptor(const void *state)
+{
+    return {{ c.prefix }}_fault_receptor((const {{ c.prefix }}_state *)state);
+}
+
 int main(void)
 {
     static const char *const receptors[] = {
@@ -91,6 +103,9 @@ int main(void)
     ctl.set_param = rc_set_param;
     ctl.step = rc_step;
     ctl.info = rc_info;
+    ctl.message = rc_message;
+    ctl.fault_receptor = rc_fault_receptor;
+    ctl.name = {{ c.name_c }};
     return hx_main(&ctl);
 }
 {% endblock %}

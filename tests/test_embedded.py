@@ -189,14 +189,16 @@ def test_semantics_case_on_qemu(case_name: str, tname: str, real: str, tmp_path:
     fe = front_end(str(spec))
     assert fe.model is not None
     params = {k: float({"true": 1, "false": 0}.get(v, v)) for k, _, v in (s.partition("=") for s in case.sets)}
-    out = io.StringIO()
-    code = interp.run(lower(fe.model, str(spec), fe.source.text, real=real), inp, out, params)
+    out, said = io.StringIO(), io.StringIO()
+    code = interp.run(lower(fe.model, str(spec), fe.source.text, real=real), inp, out, params, summary=said)
     assert code == case.exit or real == "float"
     elf = embedded.build_target(fe, tmp_path / "c", tname, real=real)["elf"]
     trace = tmp_path / "target.csv"
     run = embedded.run_qemu(embedded.target(tname), elf, inp, trace, target_sets(case.sets))
     assert run.code == code, run.stderr
     assert trace.read_text() == out.getvalue()
+    # how it ended, in the host binary's words: the halt error's message, the fault's cause
+    assert run.stderr == said.getvalue()
 
 
 @needs_arm

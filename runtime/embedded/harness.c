@@ -106,6 +106,35 @@ static void say_error(const char *fmt, const char *a, const char *b)
         sh_write(h, text, strlen(text));
 }
 
+/* How the run ended, on stderr, in the host runtime's words (rt_main.c's summarize). */
+static void say_end(const hx_controller *c, int code, long periods, const double *inputs)
+{
+    char text[640], value[RT_VALUE_TEXT_MAX];
+    const char *what = code == 0 ? "halt ok" : code == 1 ? "halt error" : code == 3 ? "fault"
+                                                                              : "ran out of input or time";
+    const char *message = code == 1 || code == 3 ? c->message(c->state) : NULL;
+    int h = sh_open(":tt", 8), receptor;
+    size_t n = 0;
+    if (h < 0)
+        return;
+    text[0] = '\0';
+    if (code == 1) {
+        snprintf(text, sizeof text, "%s: halt error: %s\n", c->name, message != NULL ? message : "(no message)");
+    } else if (code == 3 && message != NULL) {
+        receptor = c->fault_receptor(c->state);
+        if (receptor >= 0 && (size_t)receptor < c->n_receptors) {
+            rt_value_format_real(value, inputs[receptor]);
+            snprintf(text, sizeof text, "%s: fault: %s (it read %s)\n", c->name, message, value);
+        } else {
+            snprintf(text, sizeof text, "%s: fault: %s\n", c->name, message);
+        }
+    }
+    n = strlen(text);
+    snprintf(text + n, sizeof text - n, "%s: %s after %ld period%s (%g s)\n", c->name, what, periods,
+             periods == 1 ? "" : "s", (double)periods * c->period);
+    sh_write(h, text, strlen(text));
+}
+
 /* ---- the trace's number format: the host runtime's own (rt_value.c, linked in) ------- */
 
 /* The harness's kinds as the runtime's (hx.h numbers them in another order). */
@@ -447,6 +476,7 @@ int hx_main(const hx_controller *c)
         write_row(&trace_out, c, (double)cycle * c->period, &info, inputs, virtuals, outputs);
         if (status != HX_RUNNING) {
             code = status == HX_HALT_OK ? 0 : status == HX_HALT_ERROR ? 1 : 3;
+            cycle++; /* this period ran */
             break;
         }
     }
@@ -461,5 +491,6 @@ int hx_main(const hx_controller *c)
     if (steps_out.handle >= 0)
         sh_close(steps_out.handle);
     sh_close(input.handle);
+    say_end(c, code, cycle, inputs);
     return code;
 }

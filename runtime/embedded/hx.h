@@ -41,10 +41,17 @@ typedef struct hx_controller {
     /* One period; returns an HX_* status. Only this call is counted. */
     int (*step)(void *state, const double *inputs, double *outputs, double *virtuals);
     void (*info)(const void *state, hx_step_info *info);
+    /* After a halt error, its message; after a fault, what faulted; else NULL. */
+    const char *(*message)(const void *state);
+    /* After a fault reading, the input slot of the receptor that read it; else -1. */
+    int (*fault_receptor)(const void *state);
+    const char *name; /* the controller's, for the summary on stderr */
 } hx_controller;
 
-/* Run the replay the semihosting command line asks for, then exit through semihosting with
- * the host binary's exit code (0 halt ok, 1 halt error, 2 usage, 3 fault, 4 out of input). */
+/* Run the replay the semihosting command line asks for, say on stderr how it ended as the
+ * host binary says it (the halt error's message, the fault's cause, the periods run), then
+ * exit through semihosting with the host binary's exit code (0 halt ok, 1 halt error,
+ * 2 usage, 3 fault, 4 out of input). */
 int hx_main(const hx_controller *ctl);
 
 #ifdef __cplusplus
