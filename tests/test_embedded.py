@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from reactc import embedded, interp
-from reactc.build import cached_binary, compile_file
+from reactc.build import cached_binary, compile_to
 from reactc.cli_embedded import TARGET_NAMES, target_sets
 from reactc.cnames import prefix_of
 from reactc.driver import front_end
@@ -52,12 +52,13 @@ def test_target_names_agree() -> None:
 
 
 @needs_arm
-@pytest.mark.parametrize("tname", ["cortex-m4", "cortex-m0"])
+@pytest.mark.parametrize("tname, real", [("cortex-m4", "double"), ("cortex-m0", "double"), ("cortex-m4", "float")])
 @pytest.mark.parametrize("key", list(STRICT_SPECS))
-def test_step_cross_compiles_strictly(key: str, tname: str, tmp_path: Path) -> None:
+def test_step_cross_compiles_strictly(key: str, tname: str, real: str, tmp_path: Path) -> None:
     """-Werror with the strict flags and -Wdouble-promotion, at -Os, for the target's CPU."""
-    fe = compile_file(str(STRICT_SPECS[key]), tmp_path / "c")
+    fe = front_end(str(STRICT_SPECS[key]))
     assert fe.model is not None
+    compile_to(fe, tmp_path / "c", real=real)
     name = prefix_of(fe.model.spec.name)
     obj = embedded.compile_object(embedded.target(tname), tmp_path / "c" / f"{name}.c", tmp_path / "c")
     assert obj.stat().st_size > 0
