@@ -154,6 +154,7 @@ class Sizes:
     functions: dict[str, int] = field(default_factory=dict)  # text bytes per function
     text: int = 0  # the controller's own code
     rodata: int = 0
+    rodata_objects: dict[str, int] = field(default_factory=dict)  # the named const objects, by name
     data: int = 0  # initialised globals (none: the controller has no globals)
     bss: int = 0
     state: int = 0
@@ -264,6 +265,9 @@ def measure(t: Target, d: Path, name: str, c_file: Path | None = None, step: str
     for sym, kind, size in _symbols(t, obj):
         if kind in "tT" and sym != "main":
             s.functions[sym] = size
+        elif kind in "rR":  # gcc's switch tables (CSWTCH.n) together, as one entry
+            key = "switch tables (CSWTCH)" if sym.startswith("CSWTCH.") else sym
+            s.rodata_objects[key] = s.rodata_objects.get(key, 0) + size
     s.text = sum(s.functions.values())
     for sec, size in _sections(t, obj):
         # .data.rel.ro holds const tables with pointers in them (the param names), which a
@@ -313,6 +317,11 @@ def size_table(s: Sizes) -> str:
     lines.append(f"{'the step and what it calls':<40} {s.step_text:>7}")
     lines.append(f"{'reset, set_param, step and their calls':<40} {s.api_text:>7}")
     lines.append(f"rodata {s.rodata} B, data {s.data} B, bss {s.bss} B")
+    named = sorted(s.rodata_objects.items(), key=lambda kv: -kv[1])
+    unnamed = s.rodata - sum(v for _, v in named)
+    if named or unnamed > 0:
+        parts = [f"{k} {v}" for k, v in named] + ([f"strings and other unnamed {unnamed}"] if unnamed > 0 else [])
+        lines.append("rodata by object: " + ", ".join(parts))
     lines.append(f"RAM: state {s.state} B, inputs {s.inputs} B, outputs {s.outputs} B")
     calls = f" (plus {', '.join(s.stack_calls)})" if s.stack_calls else ""
     lines.append(f"stack: {s.stack} B on the worst path from the step{calls}")

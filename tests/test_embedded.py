@@ -88,7 +88,11 @@ def test_size_of_the_conveyor(tname: str, reactc) -> None:
     assert s["data"] == 0 and s["bss"] == 0  # no globals
     assert 0 < s["state"] <= 256 and s["inputs"] == 4 * 8 and s["outputs"] == 8 * 8
     assert s["stack"] > 0
-    assert 0 < s["step_text"] <= s["text"]
+    assert 0 < s["step_text"] <= s["api_text"] <= s["text"]
+    # the const tables by name: the params' (10 names, offsets, ranges), their defaults
+    assert s["rodata_objects"]["rc_params"] >= 10 * (11 + 2 * 8)
+    assert s["rodata_objects"]["rc_param_defaults"] == 10 * 8
+    assert sum(s["rodata_objects"].values()) <= s["rodata"]
     if tname != "host":
         assert s["linked_text"] > s["text"]  # libm and the soft-float double helpers
 
@@ -97,6 +101,7 @@ def test_size_table_is_readable(reactc) -> None:
     done = reactc("size", str(SPEC))
     assert done.returncode == 0, done.stderr
     assert "conveyor_grasp_step" in done.stdout and "RAM: state" in done.stdout and "stack:" in done.stdout
+    assert "rodata by object: rc_params " in done.stdout and "reset, set_param, step and their calls" in done.stdout
 
 
 def test_target_sets() -> None:
