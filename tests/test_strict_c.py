@@ -4,6 +4,7 @@ the controller uses no heap and defines no global data."""
 
 from __future__ import annotations
 
+import hashlib
 import re
 import shutil
 import subprocess
@@ -11,7 +12,8 @@ from pathlib import Path
 
 import pytest
 
-from reactc.build import compile_file
+from reactc.build import compile_to
+from reactc.driver import front_end
 
 ROOT = Path(__file__).resolve().parent.parent
 # Every spec is compiled by one module fixture: under xdist the module stays on one worker.
@@ -25,15 +27,48 @@ COMPILERS = ["gcc", "clang"]
 
 @pytest.fixture(scope="module")
 def compiled(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[str, bool], Path]:
-    """Every spec compiled once with #line and once without."""
+    """Every spec checked once and compiled with #line and without."""
     base = tmp_path_factory.mktemp("strict")
     out = {}
     for i, (key, spec) in enumerate(SPECS.items()):
+        fe = front_end(str(spec))
+        assert fe.model is not None, key
         for line in (True, False):
             d = base / f"{i}-{'line' if line else 'noline'}"
-            assert compile_file(str(spec), d, line).model is not None, key
+            compile_to(fe, d, line)
             out[(key, line)] = d
     return out
+
+
+class Objects:
+    """One C file compiled to an object at the strict flags, once per compiler, level and
+    content: main.c and the header are the same with #line and without, so each is
+    compiled once per compiler; and test_no_globals reads the -O2 gcc object of the
+    controller that test_compiles_strictly made (if it has, else it makes it)."""
+
+    def __init__(self, root: Path):
+        self.root = root
+        self.done: dict[tuple[str, str, str], tuple[subprocess.CompletedProcess, Path]] = {}
+
+    def get(self, cc: str, opt: str, c: Path) -> tuple[subprocess.CompletedProcess, Path]:
+        """(the compiler's run, the object) for c, which includes only headers beside it and
+        the runtime's."""
+        h = hashlib.sha256(c.read_bytes())
+        for header in sorted(c.parent.glob("*.h")):
+            h.update(header.name.encode() + b"\0" + header.read_bytes())
+        key = (cc, opt, f"{c.name}:{h.hexdigest()}")
+        if key not in self.done:
+            d = self.root / str(len(self.done))
+            d.mkdir()
+            obj = d / c.with_suffix(".o").name
+            cmd = [cc, *STRICT, opt, f"-I{ROOT / 'runtime' / 'include'}", "-c", str(c), "-o", str(obj)]
+            self.done[key] = (subprocess.run(cmd, capture_output=True, text=True, cwd=d), obj)
+        return self.done[key]
+
+
+@pytest.fixture(scope="module")
+def objects(tmp_path_factory: pytest.TempPathFactory) -> Objects:
+    return Objects(tmp_path_factory.mktemp("objects"))
 
 
 def controller_c(d: Path) -> Path:
@@ -49,7 +84,7 @@ def test_there_is_something_to_check() -> None:
 @pytest.mark.parametrize("cc", COMPILERS)
 @pytest.mark.parametrize("line", [True, False], ids=["line", "no-line"])
 @pytest.mark.parametrize("key", list(SPECS))
-def test_compiles_strictly(key: str, line: bool, cc: str, compiled: dict, tmp_path: Path) -> None:
+def test_compiles_strictly(key: str, line: bool, cc: str, compiled: dict, objects: Objects) -> None:
     if shutil.which(cc) is None:
         if cc == "clang":
             pytest.skip("clang is not installed")
@@ -57,10 +92,10 @@ def test_compiles_strictly(key: str, line: bool, cc: str, compiled: dict, tmp_pa
     d = compiled[(key, line)]
     c = controller_c(d)
     assert ("#line" in c.read_text()) == line
-    cmd = [cc, *STRICT, "-O2", f"-I{ROOT / 'runtime' / 'include'}", "-c", str(c), str(d / "main.c")]
-    done = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp_path)
-    assert done.returncode == 0 and done.stderr == "", f"{key} with {cc}:\n{done.stderr}"
-    assert sorted(p.name for p in tmp_path.glob("*.o")) == sorted(["main.o", c.with_suffix(".o").name])
+    for src in (c, d / "main.c"):
+        done, obj = objects.get(cc, "-O2", src)
+        assert done.returncode == 0 and done.stderr == "", f"{key} with {cc}, {src.name}:\n{done.stderr}"
+        assert obj.is_file(), f"{key} with {cc}: no {obj.name}"
 
 
 @pytest.mark.parametrize("key", list(SPECS))
@@ -71,12 +106,12 @@ def test_no_heap(key: str, compiled: dict) -> None:
 
 
 @pytest.mark.parametrize("key", list(SPECS))
-def test_no_globals(key: str, compiled: dict, tmp_path: Path) -> None:
+def test_no_globals(key: str, compiled: dict, objects: Objects) -> None:
     """The controller object defines code and read-only data only: no D/B/C symbols."""
     c = controller_c(compiled[(key, True)])
-    obj = tmp_path / "ctl.o"
     for opt in ("-O0", "-O2"):
-        subprocess.run(["gcc", *STRICT, opt, "-c", str(c), "-o", str(obj)], check=True)
+        done, obj = objects.get("gcc", opt, c)
+        assert done.returncode == 0, f"{key} {opt}:\n{done.stderr}"
         nm = subprocess.run(["nm", "--defined-only", str(obj)], capture_output=True, text=True, check=True)
         symbols = [line.split() for line in nm.stdout.splitlines() if line.strip()]
         kinds = {parts[-2]: parts[-1] for parts in symbols}
