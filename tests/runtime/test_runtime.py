@@ -432,11 +432,15 @@ def test_every_failed_allocation_says_out_of_memory(repo_root: Path, runtime_bui
 
 # --- sanitizers -------------------------------------------------------------------------
 
+# runtime/build-san, the sanitized runtime of the checkout that the conveyor's sanitizer
+# tests link too: built once (make keeps it up to date), by the one worker of their group.
+@pytest.mark.xdist_group("build-san")
 def test_under_address_and_undefined_sanitizers(repo_root: Path, tmp_path: Path,
-                                                echo_builder) -> None:
-    build = tmp_path / "build-san"
-    made = subprocess.run(["make", "-s", "-j2", "-C", str(repo_root / "runtime"), "SAN=1",
-                           f"BUILD={build}", "rt"], capture_output=True, text=True)
+                                                echo_builder, build_lock) -> None:
+    build = repo_root / "runtime" / "build-san"
+    with build_lock(build):
+        made = subprocess.run(["make", "-s", "-j2", "-C", str(repo_root / "runtime"), "SAN=1",
+                               f"BUILD={build}", "rt"], capture_output=True, text=True)
     assert made.returncode == 0, made.stdout + made.stderr
     san = ["-fsanitize=address,undefined", "-fno-omit-frame-pointer", "-g"]
     binary = echo_builder(repo_root, build, tmp_path / "echo-san", san)
