@@ -249,8 +249,10 @@ def _bad_inputs() -> dict[str, tuple[bytes, int | None, str | None]]:
                              "nested too deeply"),
         "not_10000_deep": ((HEAD + "virtual a = " + "not " * 10000 + "true\n" + TASK).encode(), 4,
                            "nested too deeply"),
-        "sum_of_100000_terms": ((HEAD + "const a = " + " + ".join(["1"] * 100_000) + "\n" + TASK).encode(),
-                                4, "nested too deeply"),
+        # a left-deep sum 20 times deeper than Python's recursion limit: a pass that recursed
+        # over it before the depth check would raise
+        "sum_of_20000_terms": ((HEAD + "const a = " + " + ".join(["1"] * 20_000) + "\n" + TASK).encode(),
+                               4, "nested too deeply"),
         "if_chain_5000": ((HEAD + "const a = " + "if true then 1 else " * 5000 + "0\n" + TASK).encode(),
                           4, "nested too deeply"),
     }
