@@ -32,6 +32,10 @@ ROOT = Path(__file__).resolve().parent.parent.parent
 INCLUDE = ROOT / "runtime" / "include"
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Wshadow", "-Werror"]
 CXX = ["-std=c++17", "-Wall", "-Wextra", "-Werror"]
+# The binary that is compared with the interpreter: built at -O0 and linked by gold where
+# binutils has it, as the differential tests build (the strict compiles above are the
+# names' test; the strict-C tests prove -O2 warning-free).
+BINARY_CFLAGS = " ".join([*STRICT, "-O0"] + (["-fuse-ld=gold"] if shutil.which("ld.gold") else []))
 IDENT = re.compile(r"\b[A-Za-z_][A-Za-z0-9_]*\b")
 TRACE_COLUMNS = {"t", "task", "subspace", "reaction", "step"}
 KEYWORDS = set(re.findall(r'"([A-Za-z_][A-Za-z0-9_]*)"', (ROOT / "grammar" / "react.lark").read_text()))
@@ -198,7 +202,8 @@ def build_and_compare(roles: dict[str, str], d: Path) -> None:
     (out / "h.cpp").write_text(f'#include "{prefix}.h"\nint main() {{ {prefix}_state s; (void)s; return 0; }}\n')
     done = subprocess.run(["g++", *CXX, "-fsyntax-only", "h.cpp"], cwd=out, capture_output=True, text=True)
     assert done.returncode == 0 and done.stderr == "", f"g++:\n{text}\n{done.stderr[:4000]}"
-    done = subprocess.run(["make", "-s", "-C", str(out), prefix], capture_output=True, text=True)
+    done = subprocess.run(["make", "-s", "-C", str(out), f"CFLAGS={BINARY_CFLAGS}", prefix], capture_output=True,
+                          text=True)
     assert done.returncode == 0, f"{text}\n{done.stdout}{done.stderr[:4000]}"
     inp, trace = d / "in.csv", d / "trace.csv"
     inp.write_text(INPUT.format(**roles))
