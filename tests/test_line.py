@@ -16,6 +16,9 @@ from reactc.cli import outcome_line
 from reactc.driver import front_end
 from reactc.lower import lower
 
+# The module's fixtures build and run once: under xdist the module stays on one worker.
+pytestmark = pytest.mark.xdist_group("test_line")
+
 ROOT = Path(__file__).resolve().parent.parent
 SPEC = ROOT / "examples" / "conveyor" / "line.react"
 LINE = ROOT / "examples" / "conveyor" / "scenarios" / "line.toml"

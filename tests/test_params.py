@@ -9,6 +9,9 @@ import pytest
 
 from reactc.cli import main
 
+# The module's fixtures build and run once: under xdist the module stays on one worker.
+pytestmark = pytest.mark.xdist_group("test_params")
+
 SPEC = """controller pr
 period 10 ms
 param gain : real [0 .. 2] = 1

@@ -16,6 +16,9 @@ from reactc.cli import main
 from reactc.driver import front_end
 from reactc.lower import lower
 
+# The module's fixtures build and run once: under xdist the module stays on one worker.
+pytestmark = pytest.mark.xdist_group("test_replay_input")
+
 ROOT = Path(__file__).resolve().parent.parent
 SPEC = """\
 controller rin

@@ -10,6 +10,9 @@ import pytest
 
 from reactc.cli import main
 
+# The module's fixtures build and run once: under xdist the module stays on one worker.
+pytestmark = pytest.mark.xdist_group("test_user_backend")
+
 ROOT = Path(__file__).resolve().parent.parent
 SPEC = ROOT / "examples" / "distance" / "distance.react"
 FAKE = ROOT / "tests" / "codegen" / "c" / "fake_hw.c"

@@ -13,6 +13,9 @@ from pathlib import Path
 
 import pytest
 
+# The module's fixtures build and run once: under xdist the module stays on one worker.
+pytestmark = pytest.mark.xdist_group("test_batch")
+
 ROOT = Path(__file__).resolve().parent.parent.parent
 SPEC = ROOT / "examples" / "conveyor" / "conveyor.react"
 SCENARIOS = ROOT / "examples" / "conveyor" / "scenarios"
