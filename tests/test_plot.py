@@ -44,6 +44,21 @@ def by_label(fig) -> dict:
     return {ax.get_label(): ax for ax in fig.get_axes()}
 
 
+@pytest.fixture
+def cli_figures(monkeypatch: pytest.MonkeyPatch) -> list:
+    """The figures `reactc plot` builds in this test, in order: a test checks the figure the
+    command rendered, rather than building it again."""
+    made = []
+    build = plot.figure
+
+    def figure(*args, **kwargs):
+        made.append(build(*args, **kwargs))
+        return made[-1]
+
+    monkeypatch.setattr(plot, "figure", figure)
+    return made
+
+
 def mark_labels(ax) -> list[str]:
     """The labels of the vertical marks (halt, fault, impact), written over the top panel."""
     return [t.get_text() for t in ax.texts if t.get_gid() == "mark"]
@@ -51,9 +66,11 @@ def mark_labels(ax) -> list[str]:
 
 # --- the panels of a hand-made trace -------------------------------------------------------
 
-def test_hand_made_trace_has_a_panel_per_column(tmp_path: Path) -> None:
+def test_hand_made_trace_has_a_panel_per_column(tmp_path: Path, cli_figures: list) -> None:
     trace = hand_trace(tmp_path / "t.csv")
-    fig = plot.figure(str(trace))
+    out = tmp_path / "t.png"
+    assert main(["plot", str(trace), "-o", str(out), "-q"]) == 0
+    (fig,) = cli_figures
     axes = fig.get_axes()
     assert [ax.get_label() for ax in axes] == ["task", "subspace", "reaction", "G3", "x_t", "v",
                                                "robot.x", "robot.y", "gripper"]
@@ -68,9 +85,6 @@ def test_hand_made_trace_has_a_panel_per_column(tmp_path: Path) -> None:
     assert len(panels["robot.x"].get_lines()) == 1
     assert panels["gripper"].get_xlim() == pytest.approx((0.0, 0.04))
     assert panels["gripper"].get_xlabel() == "t [s]"
-
-    out = tmp_path / "t.png"
-    assert main(["plot", str(trace), "-o", str(out), "-q"]) == 0
     # 11 in wide; 1.1 in of margins, four 0.45 in bands, five 1.1 in curves; 100 dpi
     assert png_size(out) == (1100, 840)
     assert [p.name for p in tmp_path.iterdir()] != [] and not list(tmp_path.glob(".*tmp"))
@@ -143,9 +157,12 @@ def nominal(runtime_build: Path, tmp_path: Path, reactc) -> dict[str, Path]:
     return files
 
 
-def test_nominal_with_report_and_world(nominal: dict[str, Path], tmp_path: Path) -> None:
+def test_nominal_with_report_and_world(nominal: dict[str, Path], tmp_path: Path, cli_figures: list) -> None:
     spec = str(CONVEYOR / "conveyor.react")
-    fig = plot.figure(str(nominal["csv"]), str(nominal["json"]), str(nominal["world"]), spec=spec)
+    out = tmp_path / "nominal.png"
+    assert main(["plot", str(nominal["csv"]), "--report", str(nominal["json"]), "--world",
+                 str(nominal["world"]), "--spec", spec, "-o", str(out), "-q"]) == 0
+    (fig,) = cli_figures
     panels = by_label(fig)
     assert {"world:x", "world:y", "world:top"} <= set(panels)
     assert panels["world:x"].get_ylabel() == "tips x −\ncylinder x [m]"
@@ -154,9 +171,6 @@ def test_nominal_with_report_and_world(nominal: dict[str, Path], tmp_path: Path)
     assert "outcome: grasped, no impact, 2938 periods" in fig._suptitle.get_text()
     # with the spec v is the int it is declared (0 throughout), not a 0/1 band
     assert list(panels["v"].get_yticks()) != [] and panels["G1"].get_ylim() == (0, 1)
-    out = tmp_path / "nominal.png"
-    assert main(["plot", str(nominal["csv"]), "--report", str(nominal["json"]), "--world",
-                 str(nominal["world"]), "--spec", spec, "-o", str(out), "-q"]) == 0
     width, height = png_size(out)
     assert width == 1650 and height == round(100 * fig.get_size_inches()[1])
 
