@@ -94,7 +94,8 @@ def test_episode_rows_equal_single_runs(reference: Path, tmp_path: Path, reactc)
 
 
 def test_jobs_do_not_change_the_results(reference: Path, tmp_path: Path, sweep) -> None:
-    done = sweep(str(SPEC), *BASE, "--runs", "40", "--jobs", "2", "--batch-size", "7", "-o", str(tmp_path / "j2"))
+    done = sweep(str(SPEC), *BASE, "--runs", "40", "--jobs", "2", "--batch-size", "7", "--no-plot",
+                 "-o", str(tmp_path / "j2"))
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "j2" / "episodes.csv").read_bytes() == (reference / "episodes.csv").read_bytes()
     a = json.loads((reference / "summary.json").read_text())
