@@ -104,15 +104,17 @@ def generated_names(tmp: Path) -> set[str]:
     return {n for _, text in _rendered() for n in IDENT.findall(strip_c(text))}
 
 
-def api_suffixes() -> set[str]:
-    """What the generated code puts after a controller's prefix: `_state`, `_RUNNING` ..."""
+@functools.cache
+def api_suffixes() -> frozenset[str]:
+    """What the generated code puts after a controller's prefix: `_state`, `_RUNNING` ...
+    (made once, like _rendered: every spec batch asks for it)"""
     out = set()
     for prefix, text in _rendered():
         for n in IDENT.findall(strip_c(text)):
             for p in (prefix, prefix.upper()):
                 if n.startswith(p + "_"):
                     out.add(n[len(p):].upper())
-    return out
+    return frozenset(out)
 
 
 def risky_controllers(pool: list[str]) -> list[str]:
