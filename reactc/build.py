@@ -19,7 +19,7 @@ from . import __version__
 from .driver import FrontEnd, UsageError
 from .emit import vendor_trees, render, write_atomically
 from .lower import lower
-from .resources import cache_root, eigen_include, mujoco_paths, runtime_dir, templates_dir
+from .resources import cache_root, eigen_include, grammar_path, mujoco_paths, runtime_dir, templates_dir
 
 
 def runtime_build_dir() -> Path:
@@ -98,13 +98,16 @@ def _cache_key(fe: FrontEnd, real: str = "double") -> str:
 
 @functools.cache
 def _compiler_digest() -> str:
-    """reactc's own Python sources, which lower the spec and print the C: a change to the
-    code generator is a new build too, even at the same version (a checkout being worked on)."""
+    """reactc's own Python sources and its grammar, which parse and lower the spec and print
+    the C: a change to either is a new build too, even at the same version (a checkout being
+    worked on)."""
     pkg = Path(__file__).resolve().parent
     h = hashlib.sha256()
     for f in sorted(pkg.rglob("*.py")):
         h.update(str(f.relative_to(pkg)).encode())
         h.update(f.read_bytes())
+    h.update(b"grammar\0")
+    h.update(grammar_path().read_bytes())
     return h.hexdigest()
 
 

@@ -140,8 +140,8 @@ def example_binary(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory
     """example_binary(spec): the binary of a spec of the checkout, as `reactc build` makes
     it, built once per test session (per xdist worker) and shared by the modules that only
     run it; a test of `reactc build` itself, or one that makes in the directory, builds its
-    own. Not reactc's build cache: its key does not cover reactc's own code, so a change to
-    the code generator would be tested against binaries it made before."""
+    own. Not reactc's build cache: a session's binaries are made fresh from this checkout,
+    whatever a cache outside the test session holds."""
     from reactc.build import compile_to, make
     from reactc.cnames import prefix_of
     from reactc.diagnostics import render_all

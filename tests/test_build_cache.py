@@ -1,5 +1,5 @@
-"""What the build cache keys a binary on: the spec, the templates, reactc's own Python and
-the runtime's sources (a binary built by an older generator or against an older runtime
+"""What the build cache keys a binary on: the spec, the templates, reactc's own Python, its
+grammar and the runtime's sources (a binary built by an older generator or against an older runtime
 must not be reused); and the grammar
 table cache, which a parser run writes whole under a name of its own."""
 
@@ -49,6 +49,26 @@ def test_cache_key_follows_the_code_generator(tmp_path: Path, monkeypatch: pytes
         assert build._cache_key(fe) == before  # the same sources elsewhere: the same key
         lower = pkg / "lower.py"
         lower.write_text(lower.read_text() + "\n# changed\n")
+        build._compiler_digest.cache_clear()
+        assert build._cache_key(fe) != before
+    finally:
+        build._compiler_digest.cache_clear()
+
+
+def test_cache_key_follows_the_grammar(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The grammar parses the spec: a change to it is a new build too."""
+    from reactc import build
+    from reactc.driver import front_end
+
+    fe = front_end(str(ROOT / "examples" / "conveyor" / "conveyor.react"))
+    before = build._cache_key(fe)
+    grammar = tmp_path / "react.lark"
+    shutil.copyfile(ROOT / "grammar" / "react.lark", grammar)
+    monkeypatch.setattr(build, "grammar_path", lambda: grammar)
+    build._compiler_digest.cache_clear()
+    try:
+        assert build._cache_key(fe) == before
+        grammar.write_text(grammar.read_text() + "\n// changed\n")
         build._compiler_digest.cache_clear()
         assert build._cache_key(fe) != before
     finally:
