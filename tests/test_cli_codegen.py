@@ -163,17 +163,19 @@ def test_make_relinks_when_a_runtime_library_changed(probe: Path, runtime_build:
     with locked(runtime_build / ".lock"):  # no build of another worker's is writing it meanwhile
         shutil.copytree(runtime_build, libs, ignore=shutil.ignore_patterns("*.lock"))
     make = ["make", "--no-print-directory", "-C", str(out), f"RC_BUILD={libs}"]
+    # not the flags of a make this suite runs under (`make -s test` would silence the recipe)
+    env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
     # The runtime may have been built again since the probe was (another test of the run
     # can rebuild it), so the first make may relink; the second must find all up to date.
-    first = subprocess.run(make, capture_output=True, text=True)
+    first = subprocess.run(make, capture_output=True, text=True, env=env)
     assert first.returncode == 0, first.stdout + first.stderr
-    again = subprocess.run(make, capture_output=True, text=True)
+    again = subprocess.run(make, capture_output=True, text=True, env=env)
     assert (again.returncode, again.stdout) == (0, ""), again.stdout + again.stderr
     before = _mtimes(out)
     # newer than everything in out by a whole second, whatever the file system's clock grain
     newer = max(before.values()) + 1_000_000_000
     os.utime(libs / "libreactc_sim.a", ns=(newer, newer))
-    done = subprocess.run(make, capture_output=True, text=True)
+    done = subprocess.run(make, capture_output=True, text=True, env=env)
     assert done.returncode == 0 and "-o probe" in done.stdout, done.stdout + done.stderr
     after = _mtimes(out)
     assert after["probe"] > before["probe"]

@@ -135,7 +135,10 @@ def test_several_specs_see_identical_worlds(reference: Path, tmp_path: Path, swe
 def test_interrupted_sweep_resumes_losing_and_duplicating_nothing(reference: Path, tmp_path: Path, sweep) -> None:
     out = tmp_path / "int"
     args = [*REACTC, "sweep", str(SPEC), *BASE, "--runs", "40", "--jobs", "1", "--batch-size", "4", "-o", str(out)]
-    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    # SIGINT as a terminal delivers it, even when this suite runs with it ignored (nohup, a
+    # background job): Python keeps an ignored SIGINT ignored, and the sweep would run on.
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     done_dir = out / ".sweep" / "done"
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and not (done_dir.is_dir() and len(list(done_dir.glob("*.csv"))) >= 3):
