@@ -16,7 +16,7 @@ from typing import IO
 
 from . import ir
 from .expr.arith import runtime
-from .expr.literals import to_float32, trace_real, trace_value
+from .expr.literals import int_to_float32, to_float32, trace_real, trace_value
 from .replay import InputError, read_replay  # noqa: F401  (interp.InputError: the old name)
 
 FLT_MAX = 3.4028234663852886e38
@@ -54,7 +54,7 @@ class Interpreter:
         # expressions round each result with f32 (pyexpr), and so does the state here.
         self.single = c.real == "float"
         self.real = to_float32 if self.single else float
-        self.ns["f32"] = to_float32
+        self.ns["f32"], self.ns["f32i"] = to_float32, int_to_float32
         self.ns["DT"] = self.real(c.period)
         self.reset(initial or {})
 
@@ -296,7 +296,8 @@ class Interpreter:
     def step(self, raw: dict[str, float]) -> str:
         if self.status != RUNNING:
             return self.status
-        self.ns["T"] = self.real(self.real(self.cycle) * self.ns["DT"])  # type: ignore[operator]
+        cycle = int_to_float32(self.cycle) if self.single else float(self.cycle)
+        self.ns["T"] = self.real(cycle * self.ns["DT"])  # type: ignore[operator]
         before = dict(self.E)
         self.fault_cause = None
         self.trace_task, self.trace_sub, self.trace_reaction, self.trace_step = self.task_id, None, None, 0

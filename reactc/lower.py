@@ -67,7 +67,7 @@ class _Lowerer:
 
     def _py_real(self, py: str) -> str:
         """An int's Python value as a real: a float, and under --real float the nearest single."""
-        return f"f32(float({py}))" if self.real == "float" else f"float({py})"
+        return f"f32i({py})" if self.real == "float" else f"float({py})"
 
     def bound(self, lo, hi, kind: str, lo_op: str, hi_op: str) -> tuple[str, str]:
         """A declared range's bounds as C literals, for the test `x lo_op lo` and `x hi_op hi`:

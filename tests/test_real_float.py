@@ -180,3 +180,23 @@ def test_readings_beyond_a_float_become_infinities_as_in_the_interpreter(tmp_pat
     half = 3.4028234663852886e38 * 0.5
     assert virtuals[:5] == [half, half, math.inf, math.inf, -math.inf]  # FLT_MAX, still FLT_MAX, then inf
     assert virtuals[5] == 0.0 and virtuals[6] == to_float32(to_float32(0.1) * 0.5)
+
+
+def test_an_int_becomes_the_nearest_single_in_one_rounding(tmp_path: Path) -> None:
+    """C converts an int64_t to float in one rounding; through a double it would round twice
+    beyond 2^53 (these values were found so: each differs that way)."""
+    from reactc.expr.literals import int_to_float32
+
+    src = tmp_path / "i2f.c"
+    src.write_text("#include <stdio.h>\n#include <stdint.h>\n#include <stdlib.h>\n"
+                   "int main(void) { char line[64]; while (fgets(line, sizeof line, stdin)) {\n"
+                   "  float f = (float)(int64_t)strtoll(line, NULL, 10); printf(\"%.17g\\n\", (double)f); }\n"
+                   "  return 0; }\n")
+    exe = tmp_path / "i2f"
+    subprocess.run(["cc", "-std=c99", "-o", str(exe), str(src)], check=True)
+    xs = [-1945966050214412320, 423641503764578336, 2**63 - 1, -2**63, 2**53 + 1, 16777217, -16777219,
+          (1 << 60) + (1 << 36) + 1, (1 << 40) + (1 << 16), 12345]
+    out = subprocess.run([str(exe)], input="".join(f"{x}\n" for x in xs), capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert [int_to_float32(x) for x in xs] == [float(o) for o in out]
+    assert to_float32(float(xs[0])) != int_to_float32(xs[0])  # the double way rounds twice

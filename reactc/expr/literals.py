@@ -18,6 +18,19 @@ def to_float32(v: float) -> float:
         return math.copysign(flt_max if abs(v) < flt_max + 2.0**103 else math.inf, v)  # half an ulp
 
 
+def int_to_float32(i: int) -> float:
+    """The int i as the nearest single (ties to even), as C converts an int64_t to float: in
+    one rounding, not through a double, which would round twice beyond 2^53."""
+    if abs(i) < 2**53:
+        return to_float32(float(i))
+    shift = abs(i).bit_length() - 24
+    q, r = divmod(abs(i), 1 << shift)
+    half = 1 << (shift - 1)
+    if r > half or (r == half and q & 1):
+        q += 1
+    return math.copysign(float(q << shift), i)
+
+
 def _next_single(f: float, up: bool) -> float:
     """The single next to the single f, towards +inf (up) or -inf."""
     if math.isinf(f):

@@ -30,7 +30,9 @@ class PyExpr:
 
     def real(self, e: A.Expr) -> str:
         s = self.expr(e)
-        return self.rounded(f"float({s})") if self.kind(e) == "int" else s
+        if self.kind(e) != "int":
+            return s
+        return f"f32i({s})" if self.single else f"float({s})"
 
     def as_kind(self, e: A.Expr, kind: str) -> str:
         return self.real(e) if kind == "real" else self.expr(e)
