@@ -10,6 +10,7 @@
 {% if c.real == "float" %}
 
 #include <math.h>
+#include <string.h>
 {% endif %}
 {{ m.single_helper(c) }}
 

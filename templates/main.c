@@ -16,6 +16,9 @@
 #include <math.h>
 {% endif %}
 #include <stddef.h>
+{% if c.real == "float" %}
+#include <string.h>
+{% endif %}
 
 /* Backends beyond sim and replay: the generated Makefile writes backends.h from its
  * BACKENDS variable (make BACKENDS=rt_backend_mybot BACKEND_SRC=rt_mybot.c). */
