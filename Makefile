@@ -38,7 +38,8 @@ graphviz:
 
 # clang is used by the strict-C tests, frama-c (Eva) by the analysis test, the Cortex-M
 # toolchain and QEMU by the embedded tests (docs/embedded.md), chromium by the report page's
-# browser test; install them where they are missing and we may.
+# browser test, node/npm and vim by the editors' tests; install them where they are missing
+# and we may.
 tools: graphviz
 	@command -v clang >/dev/null 2>&1 || { \
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
@@ -65,6 +66,18 @@ tools: graphviz
 	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) >/dev/null 2>&1 \
 	      || echo "warning: could not install chromium; the browser test is skipped"; \
 	  else echo "warning: chromium not found; the browser test is skipped"; fi; }
+	@{ command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1; } || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "installing nodejs and npm for the editors' tests (the TextMate engine, the VS Code package)"; \
+	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq nodejs npm) >/dev/null 2>&1 \
+	      || echo "warning: could not install nodejs and npm; the editors' engine tests are skipped"; \
+	  else echo "warning: node or npm not found; the editors' engine tests are skipped"; fi; }
+	@command -v vim >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "installing vim for the Vim syntax test"; \
+	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq vim) >/dev/null 2>&1 \
+	      || echo "warning: could not install vim; the Vim syntax test is skipped"; \
+	  else echo "warning: vim not found; the Vim syntax test is skipped"; fi; }
 
 # Frama-C's Eva on every shipped example: alarms and unproven properties, per spec.
 analyze: $(STAMP)

@@ -53,7 +53,7 @@ def test_beyond_a_float_is_an_infinity() -> None:
 @pytest.mark.parametrize("cc", ["gcc", "clang"])
 def test_every_spec_compiles_strictly_with_float(cc: str, tmp_path: Path, runtime_build: Path) -> None:
     if shutil.which(cc) is None:
-        pytest.skip(f"{cc} is not installed")
+        pytest.skip(f"{cc} is not installed (`make test` installs clang with apt where it may)")
     failures = []
     for i, spec in enumerate(SPECS):
         fe = front_end(str(spec))

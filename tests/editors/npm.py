@@ -20,7 +20,7 @@ def need_node(why: str) -> str:
     """npm's path; skips the test where node or npm is missing."""
     node, npm = shutil.which("node"), shutil.which("npm")
     if node is None or npm is None:
-        pytest.skip(f"node and npm are needed {why}")
+        pytest.skip(f"node and npm are needed {why} (`make test` installs them with apt where it may)")
     return npm
 
 

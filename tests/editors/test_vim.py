@@ -117,7 +117,7 @@ qall!
 """
 
 
-@pytest.mark.skipif(shutil.which("vim") is None, reason="vim is not installed")
+@pytest.mark.skipif(shutil.which("vim") is None, reason="vim is not installed (`make test` installs it with apt where it may)")
 def test_vim_highlights_every_token_as_the_lexer_reads_it(tmp_path):
     words = tmp_path / "words.react"
     words.write_text(words_in_place())
