@@ -27,57 +27,35 @@ venv: $(STAMP)
 runtime: $(STAMP)
 	$(MAKE) -s -C runtime EIGEN_INC="$$($(PY) -m reactc.resources eigen)"
 
+# $(call apt_tool,TEST,PACKAGES,FOR WHAT,WITHOUT IT): when the shell command TEST fails, install
+# the Debian PACKAGES with apt where we are root and may, else say plainly what is given up.
+# (No commas in the arguments: they would split them.)
+define apt_tool
+@{ $(1); } >/dev/null 2>&1 || { \
+  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+    echo "installing $(2) $(3)"; \
+    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(2)) >/dev/null 2>&1 \
+      || echo "warning: could not install $(2); $(4)"; \
+  else echo "warning: $(2) not found; $(4) (apt-get install $(2))"; fi; }
+endef
+
 # Graphviz's dot renders `reactc graph`'s SVG and PNG (its DOT output needs nothing).
 graphviz:
-	@command -v dot >/dev/null 2>&1 || { \
-	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
-	    echo "installing graphviz for reactc graph"; \
-	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq graphviz) >/dev/null 2>&1 \
-	      || echo "warning: could not install graphviz; reactc graph writes .dot only"; \
-	  else echo "warning: Graphviz's dot not found; reactc graph writes .dot only (apt-get install graphviz)"; fi; }
+	$(call apt_tool,command -v dot,graphviz,for reactc graph,reactc graph writes .dot only)
 
 # clang is used by the strict-C tests, frama-c (Eva) by the analysis test, the Cortex-M
 # toolchain and QEMU by the embedded tests (docs/embedded.md), chromium by the report page's
 # browser test, node/npm and vim by the editors' tests; install them where they are missing
 # and we may.
 tools: graphviz
-	@command -v clang >/dev/null 2>&1 || { \
-	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
-	    echo "installing clang for the strict-C tests"; \
-	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq clang) >/dev/null 2>&1 \
-	      || echo "warning: could not install clang; strict-C tests run with gcc only"; \
-	  else echo "warning: clang not found; strict-C tests run with gcc only"; fi; }
-	@command -v frama-c >/dev/null 2>&1 || { \
-	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
-	    echo "installing frama-c-base for the Eva analysis test"; \
-	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq frama-c-base) >/dev/null 2>&1 \
-	      || echo "warning: could not install frama-c-base; the Eva test is skipped"; \
-	  else echo "warning: frama-c not found; the Eva test is skipped"; fi; }
-	@{ command -v arm-none-eabi-gcc >/dev/null 2>&1 && command -v qemu-system-arm >/dev/null 2>&1; } || { \
-	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
-	    echo "installing gcc-arm-none-eabi, newlib and qemu-system-arm for the embedded tests"; \
-	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq gcc-arm-none-eabi \
-	      libnewlib-arm-none-eabi qemu-system-arm) >/dev/null 2>&1 \
-	      || echo "warning: could not install the Cortex-M toolchain or QEMU; the qemu tests are skipped"; \
-	  else echo "warning: arm-none-eabi-gcc or qemu-system-arm not found; the embedded and qemu tests are skipped"; fi; }
-	@command -v chromium >/dev/null 2>&1 || { \
-	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
-	    echo "installing chromium for the report page's browser test"; \
-	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) >/dev/null 2>&1 \
-	      || echo "warning: could not install chromium; the browser test is skipped"; \
-	  else echo "warning: chromium not found; the browser test is skipped"; fi; }
-	@{ command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1; } || { \
-	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
-	    echo "installing nodejs and npm for the editors' tests (the TextMate engine, the VS Code package)"; \
-	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq nodejs npm) >/dev/null 2>&1 \
-	      || echo "warning: could not install nodejs and npm; the editors' engine tests are skipped"; \
-	  else echo "warning: node or npm not found; the editors' engine tests are skipped"; fi; }
-	@command -v vim >/dev/null 2>&1 || { \
-	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
-	    echo "installing vim for the Vim syntax test"; \
-	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq vim) >/dev/null 2>&1 \
-	      || echo "warning: could not install vim; the Vim syntax test is skipped"; \
-	  else echo "warning: vim not found; the Vim syntax test is skipped"; fi; }
+	$(call apt_tool,command -v clang,clang,for the strict-C tests,the strict-C tests run with gcc only)
+	$(call apt_tool,command -v frama-c,frama-c-base,for the Eva analysis test,the Eva test is skipped)
+	$(call apt_tool,command -v arm-none-eabi-gcc && command -v qemu-system-arm,gcc-arm-none-eabi \
+	  libnewlib-arm-none-eabi qemu-system-arm,for the embedded tests,the embedded and qemu tests are skipped)
+	$(call apt_tool,command -v chromium,chromium,for the report page's browser test,the browser test is skipped)
+	$(call apt_tool,command -v node && command -v npm,nodejs npm,for the editors' tests (the TextMate \
+	  engine and the VS Code package),the editors' engine tests are skipped)
+	$(call apt_tool,command -v vim,vim,for the Vim syntax test,the Vim syntax test is skipped)
 
 # Frama-C's Eva on every shipped example: alarms and unproven properties, per spec.
 analyze: $(STAMP)
