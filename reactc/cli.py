@@ -24,6 +24,16 @@ def prefix_of(name: str) -> str:
     return prefix(name)
 
 
+def _compile_flags(p: argparse.ArgumentParser) -> None:
+    """What compile and build both take: the spec, the directory and how to write the C."""
+    p.add_argument("spec", metavar="SPEC")
+    p.add_argument("-o", "--output", required=True, metavar="DIR")
+    p.add_argument("--no-line", action="store_true", help="emit no #line directives")
+    p.add_argument("--standalone", action="store_true",
+                   help="copy the runtime (and Eigen's headers) into DIR, so that it builds wherever it is moved")
+    _real_flag(p)
+
+
 def _real_flag(p: argparse.ArgumentParser) -> None:
     p.add_argument("--real", choices=["double", "float"], default="double",
                    help="the C type of the language's real (default double; float suits a single-precision "
@@ -451,22 +461,12 @@ def _parser() -> argparse.ArgumentParser:
     c.set_defaults(func=cmd_fmt)
 
     c = sub.add_parser("compile", help="write DIR/<name>.h, <name>.c, main.c and Makefile")
-    c.add_argument("spec", metavar="SPEC")
-    c.add_argument("-o", "--output", required=True, metavar="DIR")
-    c.add_argument("--no-line", action="store_true", help="emit no #line directives")
-    c.add_argument("--standalone", action="store_true",
-                     help="copy the runtime (and Eigen's headers) into DIR, so that it builds wherever it is moved")
-    _real_flag(c)
+    _compile_flags(c)
     c.set_defaults(func=cmd_compile)
 
     b = sub.add_parser("build", help="compile, then make: the binary is DIR/<name>")
-    b.add_argument("spec", metavar="SPEC")
-    b.add_argument("-o", "--output", required=True, metavar="DIR")
-    b.add_argument("--no-line", action="store_true", help="emit no #line directives")
-    b.add_argument("--standalone", action="store_true",
-                     help="copy the runtime (and Eigen's headers) into DIR, so that it builds wherever it is moved")
+    _compile_flags(b)
     b.add_argument("-q", "--quiet", action="store_true")
-    _real_flag(b)
     b.set_defaults(func=cmd_build)
 
     r = sub.add_parser("run", help="build into a cache and run against a backend")
