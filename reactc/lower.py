@@ -46,8 +46,9 @@ class _Lowerer:
                  real: str = "double"):
         self.m = model
         self.real = real
-        self.text = source_text
         self.places = Places(model)
+        self._constants = CExpr(model, self.places, {}, set())  # folds constants for the Python text
+        self.text = source_text
         self.helpers: set[str] = set()
         spec = model.spec
         prefix = prefix_of(spec.name)
@@ -94,7 +95,7 @@ class _Lowerer:
         local = local or {}
         c = CExpr(self.m, self.places, local, self.helpers, self.real).expr(e)
         py = PyExpr(self.m.kind, lambda x: self._py_name(x, local), lambda n: f"PREV[{n!r}]",
-                    single=self.real == "float", constant=CExpr(self.m, self.places, {}, set()).constant).expr(e)
+                    single=self.real == "float", constant=self._constants.constant).expr(e)
         names = frozenset(n.name if isinstance(n, A.Name) else n.base for n in names_in(e))
         return ir.Expr(c, py, self.src(e), names)
 
