@@ -100,7 +100,7 @@ def test_list_keys_of_the_model(runtime_build: Path) -> None:
 def test_dask_workers_get_the_model(reference: Path, tmp_path: Path) -> None:
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", processes=True,
-                                  dashboard_address=None) as cluster:
+                                  dashboard_address=":0") as cluster:  # any free port: two run at once
         env = dict(os.environ, REACTC_CACHE=str(tmp_path / "worker-cache"))
         done = sweep(str(SPEC), *BASE, "--batch-size", "4", "--no-plot", "--scheduler", cluster.scheduler_address,
                      "-o", str(tmp_path / "dask"), env=env)

@@ -239,7 +239,7 @@ def test_base_values_come_from_the_scenario_and_set(runtime_build: Path, tmp_pat
 def test_dask_local_cluster_gives_the_same_bytes(reference: Path, tmp_path: Path) -> None:
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", processes=True,
-                                  dashboard_address=None) as cluster:
+                                  dashboard_address=":0") as cluster:  # any free port: two run at once
         env = dict(os.environ, REACTC_CACHE=str(tmp_path / "worker-cache"))
         # the workers build the spec from its text into their own cache (not this one's)
         done = subprocess.run([*REACTC, "sweep", str(SPEC), *BASE, "--runs", "40", "--batch-size", "30",
