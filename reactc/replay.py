@@ -1,7 +1,7 @@
 """Replay input: the receptor rows of a trace CSV, read exactly as the replay backend reads them.
 
 The format is docs/replay-input.md; runtime/replay/replay.c is the other reader of it, and
-tests/test_replay_input.py holds both to the same values and the same error texts.
+tests/runtime/test_replay_input.py holds both to the same values and the same error texts.
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """Specs that once compiled to C the strict compilers refused: each checks, compiles with
-gcc and clang at the strict flags of tests/test_strict_c.py, and runs like the reference
+gcc and clang at the strict flags of tests/codegen/test_strict_c.py, and runs like the reference
 interpreter on a replay input."""
 
 from __future__ import annotations

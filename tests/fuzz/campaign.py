@@ -1,5 +1,5 @@
 """A long mutation campaign through the front end: N mutants of the seed specs (the mutator
-of tests/test_fuzz_frontend.py), counted by outcome; every failure is saved with its
+of tests/fuzz/test_fuzz_frontend.py), counted by outcome; every failure is saved with its
 traceback. Seeded: mutant k of a campaign is always the same text.
 
     python -m tests.fuzz.campaign [-n 100000] [-j 2] [--seed 0] [--out out/fuzz/campaign]
@@ -18,7 +18,7 @@ from collections import Counter
 from pathlib import Path
 
 from tests.fuzz.frontend import run_front_end, seed_specs
-from tests.test_fuzz_frontend import mutate
+from tests.fuzz.test_fuzz_frontend import mutate
 
 SLOW_SECONDS = 20  # one mutant taking longer than this is reported, as a hang would be
 

@@ -134,7 +134,7 @@ def test_binding_d3_d4_keeps_the_old_readings(sim_probe: Path, tmp_path: Path) -
 
 def test_distance_channel_must_be_real(sim_probe: Path, tmp_path: Path) -> None:
     # the probe binds a channel named D... as a real; any other kind is refused by the sim,
-    # which the e2e test of v3 checks through a spec (tests/test_v3.py)
+    # which the e2e test of v3 checks through a spec (tests/examples/test_v3.py)
     probe = run_probe(sim_probe, tmp_path, "", extra=("--receptors", "G1,D5"))
     assert probe.code == 2
     assert "no receptor channel 'D5' (available: G1 G2 G3 G4 D3 D4)" in probe.stderr
