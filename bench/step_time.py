@@ -22,13 +22,14 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from reactc.facts import strict_cflags  # noqa: E402
 from reactc.resources import eigen_include  # noqa: E402
 
 SPEC = ROOT / "examples" / "conveyor" / "conveyor.react"
 SCENARIO = ROOT / "examples" / "conveyor" / "scenarios" / "nominal.toml"
 RECEPTORS = ["G1", "G2", "G3", "G4"]
 OUTPUTS = ["conveyor", "robot.x", "robot.y", "robot.z", "robot.a", "robot.b", "robot.c", "gripper"]
-CFLAGS = ["-std=c99", "-O2"]
+CFLAGS = [*strict_cflags(), "-O2"]  # runtime/strict.mk, as every build
 
 
 def sh(*cmd: str, cwd: Path | None = None) -> str:

@@ -279,14 +279,16 @@ def _summarise(report: str, trace: str | None, world: str | None, shown: bool) -
         print(f"report: {report}")
 
 
-def _parse_sets(pairs: list[str] | None) -> dict[str, float]:
-    out = {}
+def _parse_sets(pairs: list[str] | None) -> dict[str, float | str]:
+    """--set NAME=VALUE: a param's value as its text (the interpreter reads it by the param's
+    kind, as the binary does), an init.COLUMN's as a number."""
+    out: dict[str, float | str] = {}
     for kv in pairs or []:
         name, sep, value = kv.partition("=")
         try:
             if not sep or not name:
                 raise ValueError
-            out[name] = {"true": 1.0, "false": 0.0}[value] if value in ("true", "false") else float(value)
+            out[name] = float(value) if name.startswith("init.") else value
         except ValueError:
             raise UsageError(f"--set {kv}: expected NAME=NUMBER") from None
     return out

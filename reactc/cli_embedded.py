@@ -12,6 +12,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from .driver import EXIT_OK, EXIT_SPEC, UsageError
+from .facts import BY_EXIT, RAN
 
 # embedded.TARGETS' keys (not imported here: the parser is built on every reactc command)
 TARGET_NAMES = ["host", "cortex-m4", "cortex-m3", "cortex-m0"]
@@ -124,10 +125,9 @@ def cmd_run_target(args: argparse.Namespace) -> int:
                        target_sets(args.set))
     if run.stderr.strip():  # the harness's summary, as the host binary's on stderr
         print(run.stderr.strip(), file=sys.stderr)
-    ends = {0: "halted_ok", 1: "halted_error", 3: "fault", 4: "input_end"}  # the host report's words
-    if run.code in ends:
+    if run.code in RAN:  # in the host report's words
         n = len(run.instructions)
-        print(f"outcome: {ends[run.code]}, {n} period{'' if n == 1 else 's'} on {t.name} "
+        print(f"outcome: {BY_EXIT[run.code].outcome}, {n} period{'' if n == 1 else 's'} on {t.name} "
               f"({t.machine}, QEMU)")
         if run.instructions:
             worst, at = run.worst

@@ -15,14 +15,18 @@ from pathlib import Path
 
 from .driver import FrontEnd, UsageError
 from .emit import _env, output_columns, write_atomically
+from .facts import KIND_C, RAN, strict_cflags
 from .cnames import c_string, prefix_of
 from .lower import lower
 from .resources import runtime_dir
 
-# The strict flags of docs/generated-code.md, and -Wdouble-promotion: on an M4F a double is
-# soft-float, so a float silently promoted to one would be a cost worth a warning.
-STRICT = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Wshadow",
-          "-Wdouble-promotion", "-Werror"]
+
+def strict() -> list[str]:
+    """The strict flags (runtime/strict.mk), and -Wdouble-promotion: on an M4F a double is
+    soft-float, so a float silently promoted to one would be a cost worth a warning."""
+    return [*strict_cflags(), "-Wdouble-promotion"]
+
+
 SIZE_FLAGS = ["-Os", "-ffunction-sections", "-fdata-sections", "-fstack-usage",
               "-fcallgraph-info=su"]
 HARNESS = ["startup.c", "semihost.c", "syscalls.c", "harness.c"]
@@ -57,8 +61,6 @@ TARGETS = {
                          "-DHX_IO_BUF=256")),
 }
 
-_HX_KINDS = {"real": "HX_REAL", "int": "HX_INT", "bool": "HX_BOOL"}
-
 
 def target(name: str) -> Target:
     try:
@@ -87,7 +89,7 @@ def embedded_glue(fe: FrontEnd, real: str = "double") -> tuple[str, str]:
     c = lower(fe.model, fe.path, fe.source.text, False, real)
     outs = output_columns(c)
     text = _env().get_template("embedded.c").render(
-        file=f"{c.prefix}_embedded.c", c=c, outputs=outs, hx_kinds=_HX_KINDS,
+        file=f"{c.prefix}_embedded.c", c=c, outputs=outs, kinds=KIND_C,
         output_names=[c_string(col.name) for col in outs])
     return f"{c.prefix}_embedded.c", text
 
@@ -102,7 +104,7 @@ def _run(cmd: list[str], what: str, cwd: Path | None = None) -> str:
 def compile_object(t: Target, c_file: Path, out_dir: Path, extra: tuple[str, ...] = ()) -> Path:
     """c_file at -Os with the strict flags, for sizing: out_dir/<stem>.o, .su and .ci."""
     obj = out_dir / (c_file.stem + ".o")
-    _run([t.cc, *t.flags, *STRICT, *SIZE_FLAGS, *extra, "-c", str(c_file), "-o", str(obj)],
+    _run([t.cc, *t.flags, *strict(), *SIZE_FLAGS, *extra, "-c", str(c_file), "-o", str(obj)],
          f"compiling {c_file.name} for {t.name}", cwd=out_dir)
     return obj
 
@@ -139,7 +141,7 @@ def link_image(t: Target, elf: Path, sources: list[Path], includes: list[Path]) 
     hx = runtime_dir() / "embedded"
     rt = runtime_dir()
     srcs = [str(hx / s) for s in HARNESS] + [str(rt / "src" / "rt_value.c")] + [str(s) for s in sources]
-    _run([t.cc, *t.flags, *STRICT, "-Os", "-ffunction-sections", "-fdata-sections", f"-I{hx}",
+    _run([t.cc, *t.flags, *strict(), "-Os", "-ffunction-sections", "-fdata-sections", f"-I{hx}",
           f"-I{rt / 'include'}", *(f"-I{i}" for i in includes),
           *t.hx_limits, "--specs=nano.specs", "-nostartfiles", "-T", str(hx / t.ld), "-Wl,--gc-sections",
           "-u", "_printf_float", *srcs, "-lm", "-o", str(elf)], f"linking the {t.name} harness", cwd=elf.parent)
@@ -376,7 +378,7 @@ def run_qemu(t: Target, elf: Path, input_csv: Path, trace: Path | None, inits: l
         except subprocess.TimeoutExpired:
             raise UsageError(f"QEMU did not finish in {timeout:g} s") from None
         instructions = _instructions((w / "steps.txt").read_text() if (w / "steps.txt").exists() else "")
-        if trace is not None and (w / "trace.csv").exists() and done.returncode in (0, 1, 3, 4):
+        if trace is not None and (w / "trace.csv").exists() and done.returncode in RAN:
             trace.parent.mkdir(parents=True, exist_ok=True)
             tmp_trace = trace.with_name(f".{trace.name}.tmp{os.getpid()}")
             shutil.copyfile(w / "trace.csv", tmp_trace)

@@ -12,10 +12,9 @@ from pathlib import Path
 import jinja2
 
 from . import ir
+from .facts import INT_VALUE_MAX_C, KIND_C
 from .cnames import make_value
 from .resources import eigen_include, mujoco_paths, runtime_dir, templates_dir
-
-_KINDS = {"bool": "RT_BOOL", "int": "RT_INT", "real": "RT_REAL"}
 
 
 @dataclass(frozen=True)
@@ -59,7 +58,7 @@ def render(c: ir.Controller, runtime_build: str | None = None, standalone: bool 
     env = _env()
     rt = runtime_dir()
     mujoco = mujoco_paths()
-    ctx = dict(c=c, kinds=_KINDS, outputs=output_columns(c), standalone=standalone,
+    ctx = dict(c=c, kinds=KIND_C, int_value_max=INT_VALUE_MAX_C, outputs=output_columns(c), standalone=standalone,
                runtime_dir=make_value(str(rt)),
                runtime_build=make_value(runtime_build or str(rt / "build")),
                runtime_build_default=(runtime_build is None or Path(runtime_build) == rt / "build"),

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO
 
-from . import ir
+from . import facts, ir
 from .expr.arith import runtime
 from .expr.literals import int_to_float32, to_float32, trace_real, trace_value
 from .replay import InputError, read_replay  # noqa: F401  (interp.InputError: the old name)
@@ -23,8 +23,11 @@ FLT_MAX = 3.4028234663852886e38
 
 RUNNING, HALT_OK, HALT_ERROR, FAULT = "running", "ok", "error", "fault"
 CYCLE_MAX = 2**63 - 1  # the period counter stops here: time then reads CYCLE_MAX * dt
-EXIT = {HALT_OK: 0, HALT_ERROR: 1, FAULT: 3}
-EXIT_END = 4
+# How a run ends (reactc.facts), by the status the controller halted with.
+ENDING = {HALT_OK: facts.ENDING["HALT_OK"], HALT_ERROR: facts.ENDING["HALT_ERROR"],
+          FAULT: facts.ENDING["FAULT"]}
+EXIT = {status: e.exit for status, e in ENDING.items()}
+EXIT_END = facts.EXIT["END"]
 _FAULT_SUB = "fault"
 
 
@@ -76,10 +79,15 @@ class Interpreter:
         self.enter(0)
         self.trace_task, self.trace_sub, self.trace_reaction, self.trace_step = 0, None, None, 0
 
-    def set_param(self, name: str, value: float) -> None:
+    def set_param(self, name: str, value: float | str) -> None:
         v = next((p for p in self.c.params if p.name == name), None)
         if v is None:
             raise ParamError(f"'{name}' is not a param of {self.c.name}")
+        if isinstance(value, str):  # the text of a --set, read as the binary reads it
+            parsed = facts.parse_value(v.ty, value)
+            if parsed is None:
+                raise ParamError(f"param {name} is {v.ty}, '{value}' is not {facts.KIND_TAKES[v.ty]}")
+            value = parsed
         if v.lo_value is not None and not (v.lo_value <= value <= v.hi_value):  # type: ignore[operator]
             raise ParamError(f"param {name} is declared in [{v.lo_value} .. {v.hi_value}]")
         if v.ty == "bool":
@@ -87,7 +95,7 @@ class Interpreter:
                 raise ParamError(f"param {name} is bool: 0 or 1")
             self.P[name] = value == 1.0
         elif v.ty == "int":
-            if not (-9.0e18 <= value <= 9.0e18) or value != math.floor(value):
+            if not (-facts.INT_VALUE_MAX <= value <= facts.INT_VALUE_MAX) or value != math.floor(value):
                 raise ParamError(f"param {name} is int")
             self.P[name] = int(value)
         elif self.single and math.isfinite(value) and abs(value) > FLT_MAX:
@@ -129,8 +137,8 @@ class Interpreter:
             lines.append(f"{name}: halt error: {self.message or '(no message)'}")
         elif not ran_out and self.status == FAULT and self.fault_text is not None:
             lines.append(f"{name}: fault: {self.fault_text}")
-        what = ("ran out of input or time" if ran_out else
-                {HALT_OK: "halt ok", HALT_ERROR: "halt error", FAULT: "fault"}.get(self.status, "ran out of input or time"))
+        end = facts.ENDING["END"]
+        what = (end if ran_out else ENDING.get(self.status, end)).says
         lines.append(f"{name}: {what} after {n} period{'' if n == 1 else 's'} ({n * self.c.period:g} s)")
         return "\n".join(lines) + "\n"
 
@@ -277,8 +285,8 @@ class Interpreter:
                 value: object = x == 1.0
                 bad = x not in (0.0, 1.0)
             elif r.ty == "int":
-                lo = r.lo_value if r.lo_value is not None else -9.0e18
-                hi = r.hi_value if r.hi_value is not None else 9.0e18
+                lo = r.lo_value if r.lo_value is not None else -facts.INT_VALUE_MAX
+                hi = r.hi_value if r.hi_value is not None else facts.INT_VALUE_MAX
                 bad = not (lo <= x <= hi and x == math.floor(x))
                 value = 0 if bad else int(x)
             else:
@@ -332,7 +340,7 @@ class Interpreter:
     # ---- traces -----------------------------------------------------------------------
     def header(self) -> list[str]:
         c = self.c
-        return (["t", "task", "subspace", "reaction", "step"] + [r.channel for r in c.receptors]
+        return (list(facts.TRACE_FIXED_COLUMNS) + [r.channel for r in c.receptors]
                 + [v.name for v in c.virtual_columns] + c.effector_columns)
 
     def row(self, t: float, raw: dict[str, float]) -> list[str]:
@@ -360,9 +368,8 @@ def run(c: ir.Controller, input_path: str | Path, trace: IO[str] | None,
         summary.write(interp.summary(code == EXIT_END))
     if report is not None:
         ended = code != EXIT_END
-        report["outcome"] = ({HALT_OK: "halted_ok", HALT_ERROR: "halted_error", FAULT: "fault"}[interp.status]
-                             if ended else "input_end")
-        report["halt"] = {HALT_OK: "ok", HALT_ERROR: "error", FAULT: "fault"}[interp.status] if ended else "none"
+        ending = ENDING[interp.status] if ended else facts.ENDING["END"]
+        report["outcome"], report["halt"] = ending.outcome, ending.halt
         report["cycles"] = interp.cycle
         report["message"] = (interp.message if interp.status == HALT_ERROR else interp.fault_text) if ended else None
     return code

@@ -20,6 +20,7 @@ from .cnames import (CTYPE, Places, c_char_array, c_comment, c_string, fits_one_
 from .expr.consteval import evaluate
 from .expr.literals import c_literal, c_real, single_cut
 from .expr.pyexpr import PyExpr
+from .facts import INT_VALUE_MAX_C
 from .source import Span
 
 
@@ -163,7 +164,7 @@ class _Lowerer:
             else:
                 single = self.real == "float"
                 if ty.kind == "int":
-                    big = "9.0e18f" if single else "9.0e18"
+                    big = INT_VALUE_MAX_C + ("f" if single else "")
                 else:
                     big = "HUGE_VALF" if single else "HUGE_VAL"
                 lo_c, hi_c = self.bound(lo_v, hi_v, "real", ">=", "<=") if lo_v is not None else ("-" + big, big)

@@ -22,10 +22,11 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from .driver import UsageError
+from .facts import ENDING, GENERIC_OUTCOMES, TRACE_FIXED_COLUMNS
 from .files import write_whole
 from .replay import InputError, is_replay_number, read_lines, show_field
 
-FIXED = ("t", "task", "subspace", "reaction", "step")
+FIXED = TRACE_FIXED_COLUMNS
 CATEGORIES = ("task", "subspace", "reaction")
 # The world trace's columns that the plot reads (runtime/sim/README.md, "World trace").
 WORLD_COLUMNS = ("t", "cylinder_x", "cylinder_y", "cylinder_r", "held", "rear_tip_x", "rear_tip_y",
@@ -42,9 +43,8 @@ CURVE_HEIGHT = 1.1    # inches: a curve panel
 MARGIN = 1.1          # inches: the title and the time axis
 FAULT_COLOR = "#d62728"
 ROLE_COLORS = {"receptor": "#1f77b4", "virtual": "#9467bd", "effector": "#2ca02c", "value": "#1f77b4"}
-HALT_STYLE = {"ok": ("#2ca02c", "halt ok"), "error": ("#ff7f0e", "halt error"),
-              "fault": (FAULT_COLOR, "fault"), "none": ("#7f7f7f", "ran out")}
-GENERIC_OUTCOMES = ("halted_ok", "halted_error", "fault", "input_end")  # say no more than the halt
+HALT_STYLE = {ENDING["HALT_OK"].halt: ("#2ca02c", "halt ok"), ENDING["HALT_ERROR"].halt: ("#ff7f0e", "halt error"),
+              ENDING["FAULT"].halt: (FAULT_COLOR, "fault"), ENDING["END"].halt: ("#7f7f7f", "ran out")}
 
 
 # --- reading ----------------------------------------------------------------------------
@@ -117,7 +117,7 @@ def _read_table(f, path: str, what: str, required: Sequence[str], text_columns: 
 
 
 def read_trace(path: str) -> Table:
-    trace = read_table(path, "a trace CSV (t,task,subspace,reaction,step, then the values)", FIXED, CATEGORIES)
+    trace = read_table(path, f"a trace CSV ({','.join(FIXED)}, then the values)", FIXED, CATEGORIES)
     for t in trace.column("t"):
         if not math.isfinite(t):
             raise UsageError(f"{path}: column 't' holds '{t}'; a trace's times are finite")

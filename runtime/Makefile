@@ -8,6 +8,7 @@
 # before -lreactc_rt, followed by the wheel's libmujoco.so.* and -Wl,-rpath to its directory.
 
 HERE := $(patsubst %/,%,$(dir $(abspath $(lastword $(MAKEFILE_LIST)))))
+include $(HERE)/strict.mk
 
 ifeq ($(SAN),1)
 BUILD ?= build-san
@@ -42,12 +43,10 @@ ifeq ($(strip $(MUJOCO_INC)),)
 override MUJOCO_INC := $(firstword $(shell cd $(HERE)/.. && $(PYTHON) -m reactc.resources mujoco 2>/dev/null))
 endif
 
-CFLAGS_RT := -std=c99 -O2 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror \
-             $(SANFLAGS) -I$(HERE)/include
-CXXFLAGS_SIM := -std=c++17 -O2 -Wall -Wextra -Wpedantic -Werror $(SANFLAGS) \
+CFLAGS_RT := $(RC_STRICT_CFLAGS) -O2 $(SANFLAGS) -I$(HERE)/include
+CXXFLAGS_SIM := $(RC_STRICT_CXXFLAGS) -O2 $(SANFLAGS) \
                 $(if $(EIGEN_INC),-isystem $(EIGEN_INC)) -I$(HERE)/include
-CXXFLAGS_MUJOCO := -std=c++17 -O2 -Wall -Wextra -Wpedantic -Werror $(SANFLAGS) \
-                   -isystem $(MUJOCO_INC) -I$(HERE)/include
+CXXFLAGS_MUJOCO := $(RC_STRICT_CXXFLAGS) -O2 $(SANFLAGS) -isystem $(MUJOCO_INC) -I$(HERE)/include
 DEPFLAGS = -MMD -MP -MF $(@:.o=.d)
 
 RT_SRC := $(sort $(wildcard $(HERE)/src/*.c $(HERE)/replay/*.c))

@@ -30,7 +30,9 @@ EIGEN_INC ?= {{ eigen_inc }}
 MUJOCO_INC ?= {{ mujoco_inc }}
 MUJOCO_LIB ?= {{ mujoco_lib }}
 CC ?= cc
-CFLAGS ?= -std=c99 -O2 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror
+# The strict flags (the runtime's strict.mk, the one place they are written), at -O2.
+include $(RC_RUNTIME)/strict.mk
+CFLAGS ?= $(RC_STRICT_CFLAGS) -O2
 LDLIBS ?= -lreactc_rt -lreactc_sim -lstdc++ -lm
 SAN ?=
 # Your own backends (real hardware), each one C file implementing rt_backend_ops_t:

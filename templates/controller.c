@@ -581,7 +581,7 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
 {% endif %}
 {% if "int" in kinds %}
         if (d->type == RC_PARAM_INT) {
-            if (!(value >= -9.0e18 && value <= 9.0e18) || value != floor(value))
+            if (!(value >= -{{ int_value_max }} && value <= {{ int_value_max }}) || value != floor(value))
                 return -1;
             *(int64_t *)field = (int64_t)value;
             return 0;

@@ -79,7 +79,7 @@ int main(void)
     };
     static const unsigned char virtual_kinds[] = {
 {% for v in c.virtual_columns %}
-        {{ hx_kinds[v.ty] }},
+        {{ kinds[v.ty] }},
 {% endfor %}
         0
     };

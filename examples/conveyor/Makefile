@@ -3,6 +3,7 @@
 # builds build/handwritten (SAN=1: build/san/handwritten, against runtime/build-san).
 
 RUNTIME := ../../runtime
+include $(RUNTIME)/strict.mk
 CC ?= cc
 
 # Eigen: given, else found by the runtime's Makefile (`python -m reactc.resources eigen`,
@@ -19,8 +20,7 @@ RT_BUILD := $(RUNTIME)/build
 SANFLAGS :=
 endif
 
-CFLAGS := -std=c99 -O2 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror $(SANFLAGS) \
-          -I$(RUNTIME)/include
+CFLAGS := $(RC_STRICT_CFLAGS) -O2 $(SANFLAGS) -I$(RUNTIME)/include
 LDLIBS := -L$(RT_BUILD) -lreactc_rt -lreactc_sim -lstdc++ -lm
 
 .PHONY: handwritten runtime clean

@@ -8,6 +8,7 @@ from typing import Iterable, Iterator
 
 from .. import ast as A
 from ..diagnostics import Diagnostics, Note
+from ..facts import TRACE_FIXED_COLUMNS
 from .model import BUILTIN_FUNCS, BUILTIN_VALUES, BUILTINS, Model, Symbol
 from .walk import subexprs
 
@@ -78,9 +79,6 @@ def _declare(model: Model, diags: Diagnostics) -> None:
     _check_trace_columns(spec, diags)
 
 
-_FIXED_COLUMNS = ("t", "task", "subspace", "reaction", "step")
-
-
 def _check_trace_columns(spec: A.Spec, diags: Diagnostics) -> None:
     """Every trace column has its own name: a receptor's channel, a virtual or an effector
     (component) named like a fixed column or like another column would make the trace
@@ -95,9 +93,9 @@ def _check_trace_columns(spec: A.Spec, diags: Diagnostics) -> None:
             declared.add(d.ident.name)
 
     def claim(column: str, what: str, node: A.Node) -> None:
-        if column in _FIXED_COLUMNS:
+        if column in TRACE_FIXED_COLUMNS:
             diags.error(node.span, f"{what} would be the trace column '{column}', which every trace "
-                        f"already has ({', '.join(_FIXED_COLUMNS)}); rename it")
+                        f"already has ({', '.join(TRACE_FIXED_COLUMNS)}); rename it")
             return
         if column in columns:
             first, where = columns[column]

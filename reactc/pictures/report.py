@@ -18,6 +18,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..driver import FrontEnd
+from ..facts import EXIT
 
 CSP = "default-src 'none'; img-src data:; style-src 'unsafe-inline'"
 
@@ -180,7 +181,7 @@ def run_sections(page: Page, fe: FrontEnd, scenario: str | None, sets: list[str]
 
     with tempfile.TemporaryDirectory(prefix="reactc-report-") as tmp:
         files = run_in_sim(fe, scenario, sets, Path(tmp), world=True)
-        if files.code == 2 or not files.report.exists():
+        if files.code == EXIT["USAGE"] or not files.report.exists():
             raise UsageError(f"the run failed:\n{files.stderr.strip()}")
         report = json.loads(files.report.read_text())
         rows = [("outcome", outcome_line(report).removeprefix("outcome: ")),

@@ -21,11 +21,11 @@ from pathlib import Path
 
 from .. import __version__
 from ..driver import EXIT_OK, EXIT_SPEC, UsageError
+from ..facts import EXIT, RESULT_COLUMNS
 from .plan import SEED_KEY, Key, Plan, episode_values, make_plan
 from .runner import DaskPool, Job, LocalPool, SpecBuild, run_jobs
 from .stats import summarize_point
 
-RESULT_COLUMNS = ["exit", "outcome", "halt", "impact", "impact_time", "cycles", "settle_periods", "message"]
 WORK = ".sweep"
 
 
@@ -73,7 +73,7 @@ def _labels(paths: list[str]) -> list[str]:
 
 def _binary_json(cmd: list[str], what: str) -> dict:
     done = subprocess.run(cmd, capture_output=True, text=True)
-    if done.returncode not in (0, 4):
+    if done.returncode not in (EXIT["HALT_OK"], EXIT["END"]):
         raise UsageError(f"{what}:\n{done.stderr.strip()}")
     try:
         return json.loads(done.stdout)

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Callable, Iterable
 
 from ..driver import UsageError
+from ..facts import EXIT, RESULT_COLUMNS
 
 
 @dataclass(frozen=True)
@@ -51,10 +52,10 @@ def batch_command(binary: Path | str, scenario: str | None, sets: list[str], bac
 
 
 def check_results(text: str, job_rows: int, stderr: str, code: int, what: str) -> str:
-    if code != 0:
+    if code != EXIT["HALT_OK"]:  # a --batch run exits 0 whatever its episodes did
         raise BatchFailed(f"{what}: the controller exited {code}:\n{stderr.strip()}")
     lines = text.splitlines()
-    if not lines or not lines[0].startswith("row,exit,outcome,") or len(lines) - 1 < job_rows:
+    if not lines or lines[0] != ",".join(("row", *RESULT_COLUMNS)) or len(lines) - 1 < job_rows:
         raise BatchFailed(f"{what}: the controller wrote {max(len(lines) - 1, 0)} result rows "
                           f"for {job_rows} episodes:\n{stderr.strip()}")
     return text

@@ -35,8 +35,6 @@
 #define HX_IO_BUF 4096 /* bytes buffered per semihosting read or write */
 #endif
 #define HX_TEXT RT_VALUE_TEXT_MAX
-#define HX_EXIT_USAGE 2
-#define HX_EXIT_END 4
 
 /* ---- the step counter: SysTick, counting down at the core clock, 24 bits ------------- */
 
@@ -110,17 +108,19 @@ static void say_error(const char *fmt, const char *a, const char *b)
 static void say_end(const hx_controller *c, int code, long periods, const double *inputs)
 {
     char text[640], value[RT_VALUE_TEXT_MAX];
-    const char *what = code == 0 ? "halt ok" : code == 1 ? "halt error" : code == 3 ? "fault"
-                                                                              : "ran out of input or time";
-    const char *message = code == 1 || code == 3 ? c->message(c->state) : NULL;
+    const char *what = code == RT_EXIT_HALT_OK      ? RT_SAYS_HALT_OK
+                       : code == RT_EXIT_HALT_ERROR ? RT_SAYS_HALT_ERROR
+                       : code == RT_EXIT_FAULT      ? RT_SAYS_FAULT
+                                                    : RT_SAYS_END;
+    const char *message = code == RT_EXIT_HALT_ERROR || code == RT_EXIT_FAULT ? c->message(c->state) : NULL;
     int h = sh_open(":tt", 8), receptor;
     size_t n = 0;
     if (h < 0)
         return;
     text[0] = '\0';
-    if (code == 1) {
+    if (code == RT_EXIT_HALT_ERROR) {
         snprintf(text, sizeof text, "%s: halt error: %s\n", c->name, message != NULL ? message : "(no message)");
-    } else if (code == 3 && message != NULL) {
+    } else if (code == RT_EXIT_FAULT && message != NULL) {
         receptor = c->fault_receptor(c->state);
         if (receptor >= 0 && (size_t)receptor < c->n_receptors) {
             rt_value_format_real(value, inputs[receptor]);
@@ -137,15 +137,9 @@ static void say_end(const hx_controller *c, int code, long periods, const double
 
 /* ---- the trace's number format: the host runtime's own (rt_value.c, linked in) ------- */
 
-/* The harness's kinds as the runtime's (hx.h numbers them in another order). */
-static rt_kind_t rt_kind(int kind)
-{
-    return kind == HX_BOOL ? RT_BOOL : kind == HX_INT ? RT_INT : RT_REAL;
-}
-
 static void format_value(char *buf, int kind, double v)
 {
-    rt_value_format(buf, rt_kind(kind), v);
+    rt_value_format(buf, (rt_kind_t)kind, v);
 }
 
 static void put_value(out_t *o, int kind, double v)
@@ -165,7 +159,7 @@ static void put_field(out_t *o, const char *s)
 static void write_header(out_t *o, const hx_controller *c)
 {
     size_t i;
-    out_put(o, "t,task,subspace,reaction,step");
+    out_put(o, RT_TRACE_FIXED_COLUMNS);
     for (i = 0; i < c->n_receptors; i++)
         put_field(o, c->receptor_channels[i]);
     for (i = 0; i < c->n_virtuals; i++)
@@ -180,7 +174,7 @@ static void write_row(out_t *o, const hx_controller *c, double t, const hx_step_
 {
     char text[HX_TEXT + 8];
     size_t i;
-    format_value(text, HX_REAL, t);
+    format_value(text, RT_REAL, t);
     out_put(o, text);
     put_field(o, info->task);
     put_field(o, info->subspace);
@@ -188,11 +182,11 @@ static void write_row(out_t *o, const hx_controller *c, double t, const hx_step_
     snprintf(text, sizeof text, ",%ld", info->step);
     out_put(o, text);
     for (i = 0; i < c->n_receptors; i++)
-        put_value(o, HX_REAL, in[i]);
+        put_value(o, RT_REAL, in[i]);
     for (i = 0; i < c->n_virtuals; i++)
         put_value(o, c->virtual_kinds[i], virt[i]);
     for (i = 0; i < c->n_outputs; i++)
-        put_value(o, HX_REAL, outs[i]);
+        put_value(o, RT_REAL, outs[i]);
     out_put(o, "\n");
 }
 
@@ -334,11 +328,11 @@ int hx_main(const hx_controller *c)
 
     if (c->n_receptors > HX_MAX_SLOTS || c->n_outputs > HX_MAX_SLOTS || c->n_virtuals > HX_MAX_SLOTS) {
         say_error("%s%s: too many channels for this harness", "", "");
-        return HX_EXIT_USAGE;
+        return RT_EXIT_USAGE;
     }
     if (sh_cmdline(cmdline, sizeof cmdline) != 0) {
         say_error("%s%s: no semihosting command line", "", "");
-        return HX_EXIT_USAGE;
+        return RT_EXIT_USAGE;
     }
     rest = cmdline;
     next_word(&rest); /* the program's name */
@@ -357,48 +351,48 @@ int hx_main(const hx_controller *c)
             inits[n_init].value = strtod(eq + 1, &end);
             if (end == eq + 1 || *end != '\0') {
                 say_error("%s=%s: not a number", tok, eq + 1);
-                return HX_EXIT_USAGE;
+                return RT_EXIT_USAGE;
             }
             n_init++;
         } else {
             say_error("unknown argument '%s'%s", tok, "");
-            return HX_EXIT_USAGE;
+            return RT_EXIT_USAGE;
         }
     }
     if (in_path == NULL) {
         say_error("replay needs in=F, a trace CSV to read receptors from%s%s", "", "");
-        return HX_EXIT_USAGE;
+        return RT_EXIT_USAGE;
     }
     input.handle = sh_open(in_path, SH_MODE_READ);
     if (input.handle < 0) {
         say_error("cannot read '%s'%s", in_path, "");
-        return HX_EXIT_USAGE;
+        return RT_EXIT_USAGE;
     }
     rc = next_line(&input, in_path);
     if (rc < 0)
-        return HX_EXIT_USAGE;
+        return RT_EXIT_USAGE;
     if (rc == 0 || input.line[0] == '\0') {
         say_error("%s:1: no header line; expected a trace CSV%s", in_path, "");
-        return HX_EXIT_USAGE;
+        return RT_EXIT_USAGE;
     }
     strcpy(header, input.line);
     n_columns = split(header, names, HX_MAX_COLUMNS);
     if (n_columns > HX_MAX_COLUMNS) {
         say_error("%s:1: more than 512 columns%s", in_path, "");
-        return HX_EXIT_USAGE;
+        return RT_EXIT_USAGE;
     }
     for (k = 0; k < n_columns && strcmp(names[k], "t") != 0; k++) {
     }
     if (k == n_columns) {
         say_error("%s:1: the header has no 't' column; expected a trace CSV%s", in_path, "");
-        return HX_EXIT_USAGE;
+        return RT_EXIT_USAGE;
     }
     for (i = 0; i < c->n_receptors; i++) {
         for (k = 0; k < n_columns && strcmp(names[k], c->receptor_channels[i]) != 0; k++) {
         }
         if (k == n_columns) {
             say_error("replay input %s has no column '%s'", in_path, c->receptor_channels[i]);
-            return HX_EXIT_USAGE;
+            return RT_EXIT_USAGE;
         }
         column_of[i] = k;
     }
@@ -412,7 +406,7 @@ int hx_main(const hx_controller *c)
         }
         if (i == c->n_outputs) {
             say_error("replay: --set %s names no effector output%s", name, "");
-            return HX_EXIT_USAGE;
+            return RT_EXIT_USAGE;
         }
         outputs[i] = inits[k].value;
     }
@@ -420,7 +414,7 @@ int hx_main(const hx_controller *c)
     steps_out.handle = steps_path != NULL ? sh_open(steps_path, SH_MODE_WRITE) : -1;
     if ((trace_path != NULL && trace_out.handle < 0) || (steps_path != NULL && steps_out.handle < 0)) {
         say_error("cannot write '%s'%s", trace_path != NULL && trace_out.handle < 0 ? trace_path : steps_path, "");
-        return HX_EXIT_USAGE;
+        return RT_EXIT_USAGE;
     }
     write_header(&trace_out, c);
     counter_start();
@@ -429,11 +423,11 @@ int hx_main(const hx_controller *c)
     for (k = 0; k < n_init; k++) {
         if (inits[k].name[0] == 's' && c->set_param(c->state, inits[k].name + 4, inits[k].value) != 0) {
             say_error("--set %s: no such param, or a value it refuses%s", inits[k].name + 4, "");
-            return HX_EXIT_USAGE;
+            return RT_EXIT_USAGE;
         }
     }
 
-    code = HX_EXIT_END;
+    code = RT_EXIT_END;
     for (cycle = 0;; cycle++) {
         hx_step_info info;
         uint32_t t0, t1;
@@ -446,24 +440,24 @@ int hx_main(const hx_controller *c)
                 input.blank_line = input.line_no;
         }
         if (rc < 0)
-            return HX_EXIT_USAGE;
+            return RT_EXIT_USAGE;
         if (rc == 0)
             break;
         if (input.blank_line != 0) {
             snprintf(where, sizeof where, "%ld", input.blank_line);
             say_error("%s:%s: blank line inside the trace", in_path, where);
-            return HX_EXIT_USAGE;
+            return RT_EXIT_USAGE;
         }
         snprintf(where, sizeof where, "%ld", input.line_no);
         if (split(input.line, fields, HX_MAX_COLUMNS) != n_columns) {
             say_error("%s:%s: row has the wrong number of fields", in_path, where);
-            return HX_EXIT_USAGE;
+            return RT_EXIT_USAGE;
         }
         for (i = 0; i < c->n_receptors; i++) {
             const char *text_in = fields[column_of[i]];
             if (!rt_value_is_number(text_in)) {
                 say_error("%s:%s: a receptor field is not a number", in_path, where);
-                return HX_EXIT_USAGE;
+                return RT_EXIT_USAGE;
             }
             inputs[i] = strtod(text_in, NULL);
         }
@@ -475,7 +469,7 @@ int hx_main(const hx_controller *c)
         out_put(&steps_out, text);
         write_row(&trace_out, c, (double)cycle * c->period, &info, inputs, virtuals, outputs);
         if (status != HX_RUNNING) {
-            code = status == HX_HALT_OK ? 0 : status == HX_HALT_ERROR ? 1 : 3;
+            code = status == HX_HALT_OK ? RT_EXIT_HALT_OK : status == HX_HALT_ERROR ? RT_EXIT_HALT_ERROR : RT_EXIT_FAULT;
             cycle++; /* this period ran */
             break;
         }
@@ -484,7 +478,7 @@ int hx_main(const hx_controller *c)
     out_flush(&steps_out);
     if (trace_out.failed || steps_out.failed) {
         say_error("writing the trace failed%s%s", "", "");
-        return HX_EXIT_USAGE;
+        return RT_EXIT_USAGE;
     }
     if (trace_out.handle >= 0)
         sh_close(trace_out.handle);

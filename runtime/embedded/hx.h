@@ -5,14 +5,13 @@
 #ifndef REACTC_HX_H
 #define REACTC_HX_H
 
+#include "rt_facts.h" /* rt_kind_t, the exit codes */
+
 #include <stddef.h>
 
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-/* Kinds of a virtual column, in the harness's own numbering (not rt.h's rt_kind_t). */
-enum { HX_REAL = 0, HX_INT = 1, HX_BOOL = 2 };
 
 /* What one period did, for its trace row. */
 typedef struct hx_step_info {
@@ -31,7 +30,7 @@ typedef struct hx_controller {
     const char *const *receptor_channels;  /* trace column of each input slot */
     size_t n_virtuals;
     const char *const *virtual_names;
-    const unsigned char *virtual_kinds;    /* HX_REAL, HX_INT or HX_BOOL */
+    const unsigned char *virtual_kinds;    /* rt_kind_t: RT_BOOL, RT_INT or RT_REAL */
     size_t n_outputs;
     const char *const *output_names;       /* "conveyor", "robot.x", ... */
     void *state;

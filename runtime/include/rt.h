@@ -2,6 +2,8 @@
 #ifndef REACTC_RT_H
 #define REACTC_RT_H
 
+#include "rt_facts.h" /* exit codes, value kinds, the trace's columns, outcome words */
+
 #include <stddef.h>
 #include <stdio.h>
 
@@ -15,18 +17,6 @@ extern "C" {
 #define RT_ERR_BIND (-2)    /* a channel the backend does not have */
 #define RT_ERR_INPUT (-3)   /* malformed input (replay row, scenario line) */
 #define RT_END (-4)         /* the backend has no more input or time */
-
-/* Process exit codes of a controller binary (README.md, docs/generated-code.md). */
-#define RT_EXIT_HALT_OK 0
-#define RT_EXIT_HALT_ERROR 1
-#define RT_EXIT_USAGE 2
-#define RT_EXIT_FAULT 3
-#define RT_EXIT_END 4
-#define RT_EXIT_STOPPED 5 /* SIGTERM or SIGINT: the period in hand finished, outputs dropped */
-#define RT_EXIT_OVERRUN 6 /* --realtime --max-overruns N: the Nth overrun halted the run */
-
-/* Kind of a channel value; all values travel as double (bool as 0/1). */
-typedef enum rt_kind { RT_BOOL = 0, RT_INT = 1, RT_REAL = 2 } rt_kind_t;
 
 /* What one controller step returned. */
 typedef enum rt_status {

@@ -17,7 +17,9 @@ void rt_value_format_real(char buf[RT_VALUE_TEXT_MAX], double v);
 /* Write v by kind: bool 0/1, int as a decimal integer (truncated), real as above. */
 void rt_value_format(char buf[RT_VALUE_TEXT_MAX], rt_kind_t kind, double v);
 
-/* Parse text as a value of kind (bool true/false/0/1, int decimal, real finite); 0 or RT_ERR_USAGE. */
+/* Parse the text of a --set value of kind: bool true/false/0/1, int a decimal integer that
+ * int64 holds, real a finite number in the replay's syntax; 0 or RT_ERR_USAGE. reactc.facts'
+ * parse_value reads it the same (tests/runtime/test_facts.py). */
 int rt_value_parse(rt_kind_t kind, const char *text, double *out);
 
 /* Whether text is a replay number (docs/replay-input.md): [+-]?(D+(.D+)?|.D+)([eE][+-]?D+)?
@@ -27,6 +29,9 @@ int rt_value_is_number(const char *text);
 
 /* The kind's name as the language spells it ("bool", "int", "real"). */
 const char *rt_kind_name(rt_kind_t kind);
+
+/* What rt_value_parse takes for kind, in words ("true, false, 0 or 1", "an integer", ...). */
+const char *rt_kind_takes(rt_kind_t kind);
 
 #ifdef __cplusplus
 }

@@ -163,8 +163,7 @@ const Alias kAliases[] = {
 const char* const kGeometryKeys[] = {"cylinder.diameter", "cylinder.height"};
 
 // Outcomes the backend reports whatever the model: a success or failure name may not be one.
-const char* const kReservedOutcomes[] = {"impact", "halted_error", "halted_ok", "fault", "timeout",
-                                         "input_end", "overrun"};
+const char* const kReservedOutcomes[] = {RT_RESERVED_OUTCOMES};
 
 // A reason is one line: MuJoCo's XML errors come over several, which are joined with "; ".
 int fail(char* err, std::size_t errlen, int code, const std::string& why)
@@ -844,8 +843,8 @@ std::string resolve(Backend* b)
     // The outcome names: the scenario's, else the model's <text>, else grasped and missed.
     b->success_name = !b->sc.success_name.empty() ? b->sc.success_name : text_field(m, "outcome.success_name");
     b->failure_name = !b->sc.failure_name.empty() ? b->sc.failure_name : text_field(m, "outcome.failure_name");
-    if (b->success_name.empty()) b->success_name = "grasped";
-    if (b->failure_name.empty()) b->failure_name = "missed";
+    if (b->success_name.empty()) b->success_name = RT_OUTCOME_SUCCESS;
+    if (b->failure_name.empty()) b->failure_name = RT_OUTCOME_FAILURE;
     for (const std::string* name : {&b->success_name, &b->failure_name}) {
         const std::string why = check_outcome_name(*name);
         if (!why.empty())
@@ -1119,18 +1118,18 @@ const char* judge(Backend* b, rt_status_t status, int ran_out, const char** outc
     if (!b->judged) {
         b->judged = true;
         b->settled = 0;
-        if (std::strcmp(halt, "none") != 0 && b->sc.settle > 0) {
+        if (std::strcmp(halt, RT_HALT_WORD_NONE) != 0 && b->sc.settle > 0) {
             const long n = static_cast<long>(std::ceil(b->sc.settle / b->period - 1e-9));
             for (long i = 0; i < n; i++) advance(b, -1, 0);
             b->settled = n;
         }
     }
     const bool grasped = b->has_success && b->success.holds(body_coordinate(b, b->success.lhs));
-    if (b->impact) *outcome = "impact";
-    else if (std::strcmp(halt, "error") == 0) *outcome = "halted_error";
-    else if (std::strcmp(halt, "fault") == 0) *outcome = "fault";
-    else if (std::strcmp(halt, "ok") != 0) *outcome = "timeout";
-    else *outcome = !b->has_success ? "halted_ok" : grasped ? b->success_name.c_str() : b->failure_name.c_str();
+    if (b->impact) *outcome = RT_OUTCOME_IMPACT;
+    else if (std::strcmp(halt, RT_HALT_WORD_HALT_ERROR) == 0) *outcome = RT_OUTCOME_HALT_ERROR;
+    else if (std::strcmp(halt, RT_HALT_WORD_FAULT) == 0) *outcome = RT_OUTCOME_FAULT;
+    else if (std::strcmp(halt, RT_HALT_WORD_HALT_OK) != 0) *outcome = RT_OUTCOME_TIMEOUT;
+    else *outcome = !b->has_success ? RT_OUTCOME_HALT_OK : grasped ? b->success_name.c_str() : b->failure_name.c_str();
     return halt;
 }
 
@@ -1153,7 +1152,7 @@ int mj_report(void* impl, FILE* f, rt_status_t status, int ran_out, long cycles)
     std::fprintf(f, "{\n  \"backend\": \"mujoco\",\n  \"outcome\": \"%s\",\n", outcome);
     if (b->impact_rule.declared)
         std::fprintf(f, "  \"impact\": %s,\n", b->impact ? "true" : "false");
-    if (b->has_success) {  // named after the success outcome: "grasped": true, "reached": true
+    if (b->has_success) {  // named after the success outcome: grasped: true, reached: true
         std::fputs("  ", f);
         rt_report_json_string(f, b->success_name.c_str());
         std::fprintf(f, ": %s,\n", grasped ? "true" : "false");
@@ -1352,8 +1351,8 @@ try {
         {"outcome.success_name", &s.success_name}, {"outcome.failure_name", &s.failure_name}};
     for (const auto& t : texts) {
         std::string value = !t.second->empty() ? *t.second : text_field(m, t.first);
-        if (value.empty() && t.second == &s.success_name) value = "grasped";
-        if (value.empty() && t.second == &s.failure_name) value = "missed";
+        if (value.empty() && t.second == &s.success_name) value = RT_OUTCOME_SUCCESS;
+        if (value.empty() && t.second == &s.failure_name) value = RT_OUTCOME_FAILURE;
         w.text(t.first, value, "docs/mujoco.md, Outcomes (default: the model's <text name=\"" +
                                    std::string(t.first) + "\">)");
     }

@@ -346,18 +346,18 @@ int sim_write(void* impl, long cycle, double t, const double* outputs, char*, st
 const char* outcome_name(const World& w, const char* halt)
 {
     if (w.impact())
-        return "impact";
-    if (std::strcmp(halt, "error") == 0)
-        return "halted_error";
-    if (std::strcmp(halt, "fault") == 0)
-        return "fault";
-    if (std::strcmp(halt, "ok") != 0)
-        return "timeout";
+        return RT_OUTCOME_IMPACT;
+    if (std::strcmp(halt, RT_HALT_WORD_HALT_ERROR) == 0)
+        return RT_OUTCOME_HALT_ERROR;
+    if (std::strcmp(halt, RT_HALT_WORD_FAULT) == 0)
+        return RT_OUTCOME_FAULT;
+    if (std::strcmp(halt, RT_HALT_WORD_HALT_OK) != 0)
+        return RT_OUTCOME_TIMEOUT;
     if (w.line())  // a production line is judged by its picks
         return w.picks() == w.cylinder_count() ? "all_picked"
                : w.picks() > 0                 ? "picked_some"
-                                               : "missed";
-    return w.grasped() ? "grasped" : "missed";
+                                               : RT_OUTCOME_FAILURE;
+    return w.grasped() ? RT_OUTCOME_SUCCESS : RT_OUTCOME_FAILURE;
 }
 
 // A line run's counts (only when the line's keys are in use): picks at the place, drops
@@ -404,7 +404,7 @@ const char* judge(SimBackend* b, rt_status_t status, int ran_out)
     if (!b->judged) {
         b->judged = true;
         b->settled = 0;
-        if (std::strcmp(halt, "none") != 0 && b->scenario.settle != 0)
+        if (std::strcmp(halt, RT_HALT_WORD_NONE) != 0 && b->scenario.settle != 0)
             b->settled = w.settle(1.0);
     }
     return halt;

@@ -209,10 +209,7 @@ static int apply_kv(run_t *r, const char *key, const char *value, const char *sh
         const rt_param_desc_t *d = &r->ctl->params[p];
         if (rt_value_parse(d->kind, value, &r->param_values[p]) < 0)
             return fail(r, RT_ERR_USAGE, "bad %s: param '%s' is %s, '%s' is not %s", shown,
-                        d->name, rt_kind_name(d->kind), value,
-                        d->kind == RT_BOOL  ? "true, false, 0 or 1"
-                        : d->kind == RT_INT ? "an integer"
-                                            : "a finite number");
+                        d->name, rt_kind_name(d->kind), value, rt_kind_takes(d->kind));
         r->param_given[p] = 1;
         return RT_OK;
     }
@@ -379,8 +376,7 @@ static int check_rows(run_t *r)
     return rc;
 }
 
-static const char results_header[] =
-    "row,exit,outcome,halt,impact,impact_time,cycles,settle_periods,message\n";
+static const char results_header[] = RT_RESULTS_HEADER "\n";
 
 static int open_results(run_t *r)
 {
@@ -541,7 +537,7 @@ static int write_report(run_t *r)
         rt_realtime_stats_t st;
         rt_realtime_stats(&r->rt, &st);
         rt_report_write_generic_fields(
-            f, r->overrun_halt ? "overrun" : rt_report_outcome(r->status, r->ran_out),
+            f, r->overrun_halt ? RT_OUTCOME_OVERRUN : rt_report_outcome(r->status, r->ran_out),
             rt_report_halt(r->ran_out || r->overrun_halt ? RT_RUNNING : r->status), r->cycles,
             r->last.message);
         fprintf(f, ", \"realtime\": {\"period_us\": ");
@@ -569,11 +565,11 @@ static int write_report(run_t *r)
 static void summarize(const run_t *r)
 {
     const char *name = r->ctl->name;
-    const char *what = r->overrun_halt             ? "halted by overruns"
-                       : r->ran_out                ? "ran out of input or time"
-                       : r->status == RT_HALT_OK    ? "halt ok"
-                       : r->status == RT_HALT_ERROR ? "halt error"
-                                                    : "fault";
+    const char *what = r->overrun_halt             ? RT_SAYS_OVERRUN
+                       : r->ran_out                ? RT_SAYS_END
+                       : r->status == RT_HALT_OK    ? RT_SAYS_HALT_OK
+                       : r->status == RT_HALT_ERROR ? RT_SAYS_HALT_ERROR
+                                                    : RT_SAYS_FAULT;
     if (!r->ran_out && r->status == RT_HALT_ERROR)
         fprintf(stderr, "%s: halt error: %s\n", name,
                 r->last.message != NULL ? r->last.message : "(no message)");

@@ -7,26 +7,26 @@
 const char *rt_report_outcome(rt_status_t status, int ran_out)
 {
     if (ran_out || status == RT_RUNNING)
-        return "input_end";
+        return RT_OUTCOME_END;
     if (status == RT_HALT_OK)
-        return "halted_ok";
+        return RT_OUTCOME_HALT_OK;
     if (status == RT_HALT_ERROR)
-        return "halted_error";
-    return "fault";
+        return RT_OUTCOME_HALT_ERROR;
+    return RT_OUTCOME_FAULT;
 }
 
 const char *rt_report_halt(rt_status_t status)
 {
     switch (status) {
     case RT_HALT_OK:
-        return "ok";
+        return RT_HALT_WORD_HALT_OK;
     case RT_HALT_ERROR:
-        return "error";
+        return RT_HALT_WORD_HALT_ERROR;
     case RT_FAULT:
-        return "fault";
+        return RT_HALT_WORD_FAULT;
     case RT_RUNNING:
     default:
-        return "none";
+        return RT_HALT_WORD_NONE;
     }
 }
 

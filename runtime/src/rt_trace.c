@@ -10,7 +10,7 @@
 void rt_trace_write_header(FILE *f, const rt_controller_t *ctl)
 {
     size_t i, k;
-    fputs("t,task,subspace,reaction,step", f);
+    fputs(RT_TRACE_FIXED_COLUMNS, f);
     for (i = 0; i < ctl->n_receptors; i++)
         fprintf(f, ",%s", ctl->receptors[i].channel);
     for (i = 0; i < ctl->n_virtuals; i++)

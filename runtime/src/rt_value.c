@@ -69,25 +69,35 @@ static int parse_bool(const char *text, double *out)
     return RT_ERR_USAGE;
 }
 
+static int is_digit(char c);
+
+/* A decimal integer, [+-]?D+, that int64 holds. */
 static int parse_int(const char *text, double *out)
 {
-    char *end = NULL;
+    const char *p = text + (text[0] == '+' || text[0] == '-');
     long long n;
+    if (*p == '\0')
+        return RT_ERR_USAGE;
+    for (; *p != '\0'; p++)
+        if (!is_digit(*p))
+            return RT_ERR_USAGE;
     errno = 0;
-    n = strtoll(text, &end, 10);
-    if (end == text || *end != '\0' || errno == ERANGE)
+    n = strtoll(text, NULL, 10);
+    if (errno == ERANGE)
         return RT_ERR_USAGE;
     *out = (double)n;
     return RT_OK;
 }
 
+/* A finite number in the replay's syntax (no hex, no "infinity"); an underflow reads as the
+ * nearest double, as Python's float() reads it. */
 static int parse_real(const char *text, double *out)
 {
-    char *end = NULL;
     double x;
-    errno = 0;
-    x = strtod(text, &end);
-    if (end == text || *end != '\0' || errno == ERANGE || !isfinite(x))
+    if (!rt_value_is_number(text))
+        return RT_ERR_USAGE;
+    x = strtod(text, NULL);
+    if (!isfinite(x))
         return RT_ERR_USAGE;
     *out = x;
     return RT_OK;
@@ -95,9 +105,6 @@ static int parse_real(const char *text, double *out)
 
 int rt_value_parse(rt_kind_t kind, const char *text, double *out)
 {
-    /* strtod and strtoll skip leading blanks; a value with blanks is a typo, not a number. */
-    if (text[0] == '\0' || text[0] == ' ' || text[0] == '\t')
-        return RT_ERR_USAGE;
     switch (kind) {
     case RT_BOOL:
         return parse_bool(text, out);
@@ -111,15 +118,14 @@ int rt_value_parse(rt_kind_t kind, const char *text, double *out)
 
 const char *rt_kind_name(rt_kind_t kind)
 {
-    switch (kind) {
-    case RT_BOOL:
-        return "bool";
-    case RT_INT:
-        return "int";
-    case RT_REAL:
-    default:
-        return "real";
-    }
+    static const char *const names[] = {RT_KIND_NAMES};
+    return (size_t)kind < sizeof names / sizeof names[0] ? names[kind] : names[RT_REAL];
+}
+
+const char *rt_kind_takes(rt_kind_t kind)
+{
+    static const char *const takes[] = {RT_KIND_TAKES};
+    return (size_t)kind < sizeof takes / sizeof takes[0] ? takes[kind] : takes[RT_REAL];
 }
 
 static int is_digit(char c)

@@ -17,9 +17,10 @@ from reactc.diagnostics import render_all
 from reactc.driver import front_end
 from reactc.emit import render, write_atomically
 from reactc.lower import lower
+from reactc.facts import strict_cflags
 
 ROOT = Path(__file__).resolve().parent.parent.parent
-STRICT = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Wshadow", "-Werror"]
+STRICT = strict_cflags()
 
 # A lone `a == b` in a chain classifier once printed `if ((a == b))`: clang's
 # -Wparentheses-equality refuses it.

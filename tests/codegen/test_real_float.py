@@ -20,13 +20,13 @@ from reactc.build import _cache_key, cached_binary, compile_to
 from reactc.cnames import prefix_of
 from reactc.driver import front_end
 from reactc.expr.literals import c_real, to_float32
+from reactc.facts import strict_cflags
 
 ROOT = Path(__file__).resolve().parents[2]
 SPEC = ROOT / "examples" / "conveyor" / "conveyor.react"
 SCENARIOS = ROOT / "examples" / "conveyor" / "scenarios"
 SPECS = sorted((ROOT / "tests" / "golden").glob("*/spec.react")) + sorted((ROOT / "examples").glob("*/*.react"))
-STRICT = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Wshadow", "-Wdouble-promotion",
-          "-Werror", "-fsyntax-only"]
+STRICT = [*strict_cflags(), "-Wdouble-promotion", "-fsyntax-only"]
 DISCRETE = ["task", "subspace", "reaction", "step"]
 
 

@@ -7,6 +7,7 @@ import subprocess
 from pathlib import Path
 
 from reactc.build import compile_file
+from reactc.facts import strict_cflags
 
 HERE = Path(__file__).resolve().parent
 
@@ -15,7 +16,7 @@ def test_two_instances_do_not_interfere(tmp_path: Path) -> None:
     out = tmp_path / "reent"
     assert compile_file(str(HERE / "reent.react"), out).model is not None
     exe = tmp_path / "two_instances"
-    subprocess.run(["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Wconversion", "-Werror",
+    subprocess.run(["gcc", *strict_cflags(), "-O2",
                     f"-I{out}", str(HERE / "c" / "two_instances.c"), str(out / "reent.c"),
                     "-lm", "-o", str(exe)], check=True)
     done = subprocess.run([str(exe)], capture_output=True, text=True, timeout=60)

@@ -14,6 +14,7 @@ import pytest
 
 from reactc.build import compile_to
 from reactc.driver import front_end
+from reactc.facts import strict_cflags
 
 ROOT = Path(__file__).resolve().parents[2]
 # Every spec is compiled by one module fixture: under xdist the module stays on one worker.
@@ -21,7 +22,7 @@ pytestmark = pytest.mark.xdist_group("test_strict_c")
 GOLDEN = ROOT / "tests" / "golden"
 SPECS = {f"golden/{p.parent.name}": p for p in sorted(GOLDEN.glob("*/spec.react"))}
 SPECS.update({f"example/{p.parent.name}/{p.stem}": p for p in sorted((ROOT / "examples").glob("*/*.react"))})
-STRICT = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Wshadow", "-Werror"]
+STRICT = strict_cflags()
 COMPILERS = ["gcc", "clang"]
 
 

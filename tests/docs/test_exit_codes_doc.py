@@ -11,7 +11,7 @@ from reactc.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 DOC = (ROOT / "docs" / "exit-codes.md").read_text()
-RT_H = (ROOT / "runtime" / "include" / "rt.h").read_text()
+RT_H = (ROOT / "runtime" / "include" / "rt_facts.h").read_text()  # generated from reactc/facts.py
 
 
 def _rows() -> dict[int, list[str]]:

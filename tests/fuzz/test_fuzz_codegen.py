@@ -10,12 +10,13 @@ from pathlib import Path
 from reactc.driver import front_end
 from reactc.emit import render
 from reactc.lower import lower
+from reactc.facts import strict_cflags
 from .test_fuzz_frontend import mutate
 
 ROOT = Path(__file__).resolve().parents[2]
 SEEDS = [ROOT / "examples/conveyor/conveyor.react", ROOT / "examples/distance/distance.react",
          ROOT / "tests/diagnostics/accept_language.react", *sorted((ROOT / "tests/golden").glob("*/spec.react"))]
-STRICT = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Wshadow", "-Werror", "-fsyntax-only"]
+STRICT = [*strict_cflags(), "-fsyntax-only"]
 
 
 def test_accepted_mutants_compile(tmp_path: Path, many: bool) -> None:

@@ -32,6 +32,7 @@ from reactc.diagnostics import render_all
 from reactc.emit import render, write_atomically
 from reactc.cnames import prefix_of
 from reactc.lower import lower
+from reactc.facts import strict_cflags
 
 TRACES_PER_SPEC = 5
 SPECS_DEFAULT, SPECS_MANY = 50, 200
@@ -39,8 +40,7 @@ SPECS_FLOAT = 20  # --real float, in the core run (--many: 200 as for double)
 # The generated Makefile's flags at -O0 (quicker to compile; the strict-C tests prove -O2
 # warning-free), linked by gold where binutils has it, in two thirds of ld.bfd's time: the
 # link is not what these tests are about, and every other build links with the default.
-CFLAGS = "-std=c99 -O0 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror" + \
-    (" -fuse-ld=gold" if shutil.which("ld.gold") else "")
+CFLAGS = " ".join([*strict_cflags(), "-O0"] + (["-fuse-ld=gold"] if shutil.which("ld.gold") else []))
 
 REAL_LITERALS = ["1", "0.5", "2", "0", "0.25", "3", "1.5", "0.1", "10", "7"]
 INT_LITERALS = ["1", "2", "0", "3", "5", "7"]

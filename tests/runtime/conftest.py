@@ -8,9 +8,10 @@ from pathlib import Path
 
 import pytest
 
+from reactc.facts import strict_cflags
+
 HERE = Path(__file__).resolve().parent
-STRICT_C = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Wshadow",
-            "-Werror"]
+STRICT_C = [*strict_cflags(), "-O2"]
 
 
 def build_echo(root: Path, lib_dir: Path, out: Path, extra: list[str] = (),

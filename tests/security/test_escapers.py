@@ -15,8 +15,9 @@ from hypothesis import strategies as st
 
 from reactc.cnames import (BIDI, C_STRING_MAX, _utf8, c_char_array, c_comment, c_string,
                            fits_one_literal, make_comment, make_value)
+from reactc.facts import strict_cflags
 
-STRICT = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Woverlength-strings", "-Werror"]
+STRICT = [*strict_cflags(), "-Woverlength-strings"]
 COMPILERS = [cc for cc in ("gcc", "clang") if shutil.which(cc)]
 SETTINGS = settings(max_examples=25, deadline=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])

@@ -27,10 +27,11 @@ from reactc.diagnostics import render_all
 from reactc.driver import front_end
 from reactc.emit import render, write_atomically
 from reactc.lower import lower
+from reactc.facts import strict_cflags
 
 ROOT = Path(__file__).resolve().parent.parent.parent
 INCLUDE = ROOT / "runtime" / "include"
-STRICT = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Wshadow", "-Werror"]
+STRICT = strict_cflags()
 CXX = ["-std=c++17", "-Wall", "-Wextra", "-Werror"]
 # The binary that is compared with the interpreter: built at -O0 and linked by gold where
 # binutils has it, as the differential tests build (the strict compiles above are the

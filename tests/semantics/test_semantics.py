@@ -40,6 +40,7 @@ from reactc.build import compile_to, make
 from reactc.cnames import prefix_of
 from reactc.driver import front_end
 from reactc.lower import lower
+from reactc.facts import strict_cflags
 
 CASES = Path(__file__).parent
 # Every case is built by one module fixture: under xdist the module stays on one worker.
@@ -48,8 +49,7 @@ NOT_READ = "~"
 # The generated Makefile's flags at -O0, as the differential tests build: quicker to compile,
 # and the strict-C tests prove -O2 warning-free; linked by gold where binutils has it (in two
 # thirds of ld.bfd's time; every other build links with the default).
-CFLAGS = "-std=c99 -O0 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror" + \
-    (" -fuse-ld=gold" if shutil.which("ld.gold") else "")
+CFLAGS = " ".join([*strict_cflags(), "-O0"] + (["-fuse-ld=gold"] if shutil.which("ld.gold") else []))
 
 
 @dataclass
