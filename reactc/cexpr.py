@@ -11,25 +11,14 @@ from . import ast as A
 from .checks.model import Model
 from .checks.walk import names_in
 from .cnames import Places, mangle
-from .expr.arith import edge, operand_kind
+from .expr.arith import operand_kind
+from .expr.builtins import ARITHMETIC, FUNCTIONS, OPERATORS, CText, strip_parens, unary_name
 from .expr.consteval import ConstError, NotConstant, evaluate
 from .expr.literals import c_literal, c_real, single_cut
 
 _MIRROR = {"<": ">", "<=": ">=", ">": "<", ">=": "<="}  # v op x is x _MIRROR[op] v
-_CHECKED = {"+": "rc_iadd", "-": "rc_isub", "*": "rc_imul", "/": "rc_idiv", "%": "rc_imod"}
 
-
-def strip_parens(c: str) -> str:
-    """Drop one pair of parentheses that encloses the whole expression."""
-    if not (c.startswith("(") and c.endswith(")")):
-        return c
-    depth = 0
-    for i, ch in enumerate(c):
-        depth += ch == "("
-        depth -= ch == ")"
-        if depth == 0 and i < len(c) - 1:
-            return c
-    return c[1:-1]
+__all__ = ["CExpr", "const_macro", "strip_parens"]
 
 
 def const_macro(name: str) -> str:
@@ -85,14 +74,14 @@ class CExpr:
         if isinstance(e, A.Field):
             return self.places.place(e.base, e.component).c
         if isinstance(e, A.Unary):
-            if e.op == "not":
-                return f"(!{self.expr(e.operand)})"
-            if self.kind(e) == "int" and self.constant(e.operand) is None:
-                return self.call("rc_ineg", "s", strip_parens(self.expr(e.operand)))
-            return f"(-{self.expr(e.operand)})"
+            op = OPERATORS[unary_name(e.op)]
+            k = "bool" if e.op == "not" else self.kind(e)
+            checked = k == "int" and self.constant(e.operand) is None
+            return op.c[k]([self.expr(e.operand)], self.text(checked))
         if isinstance(e, A.IfExpr):
             k = self.kind(e)
-            return f"({self.expr(e.cond)} ? {self.as_kind(e.then, k)} : {self.as_kind(e.other, k)})"
+            return OPERATORS["if"].c[k]([self.expr(e.cond), self.as_kind(e.then, k), self.as_kind(e.other, k)],
+                                        self.text())
         if isinstance(e, A.Binary):
             return self._binary(e)
         if isinstance(e, A.Call):
@@ -110,24 +99,23 @@ class CExpr:
             return const_macro(name)
         return self.places.place(name).c
 
+    def text(self, checked: bool = True) -> CText:
+        """What the table's C texts need: the helper recorder, <math.h>'s suffix, and
+        whether an int operation may fault."""
+        return CText(self.call, self.math, checked)
+
     def _binary(self, e: A.Binary) -> str:
-        op = e.op
-        if op in ("and", "or"):
-            cop = "&&" if op == "and" else "||"
-            return f"({self.expr(e.left)} {cop} {self.expr(e.right)})"
+        op = OPERATORS[e.op]
+        if op.operands == "bool":
+            return op.c["bool"]([self.expr(e.left), self.expr(e.right)], self.text())
         k = operand_kind(self.kind(e.left), self.kind(e.right))
         a, b = self.as_kind(e.left, k), self.as_kind(e.right, k)
-        if op in _MIRROR and k == "real" and self.real == "float":
-            a, b = self._single_cut(e, op, a, b)
-        if op in ("==", "!=", "<", "<=", ">", ">="):
-            if a == b:  # x op x: C compilers reject the tautology, so say what it means
-                return self._self_compare(op, a, k)
-            return f"({a} {op} {b})"
-        if k == "int" and not self._cannot_fault(e):
-            return self.call(_CHECKED[op], "s", strip_parens(a), strip_parens(b))
-        if op == "%" and k == "real":
-            return f"fmod{self.math}({strip_parens(a)}, {strip_parens(b)})"
-        return f"({a} {op} {b})"
+        if e.op in _MIRROR and k == "real" and self.real == "float":
+            a, b = self._single_cut(e, e.op, a, b)
+        if e.op in ("==", "!=", "<", "<=", ">", ">=") and a == b:
+            return self._self_compare(e.op, a, k)  # x op x: C compilers reject the tautology
+        checked = k == "int" and e.op in ARITHMETIC and not self._cannot_fault(e)
+        return op.c[k]([a, b], self.text(checked))
 
     def _single_cut(self, e: A.Binary, op: str, a: str, b: str) -> tuple[str, str]:
         """A float compared with a constant: the constant as the single that keeps the
@@ -159,33 +147,15 @@ class CExpr:
         return f"((void){a}, {'true' if holds else 'false'})"
 
     def _call(self, e: A.Call) -> str:
-        f, args = e.func, e.args
-        if f == "bits":
-            n = len(args)
-            parts = [f"((int64_t){self.expr(a)} << {n - 1 - i})" for i, a in enumerate(args[:-1])]
-            return "(" + " | ".join(parts + [f"(int64_t){self.expr(args[-1])}"]) + ")"
-        if f in ("rise", "fall"):
-            r = mangle(args[0].name)  # type: ignore[attr-defined]
-            true, false = edge(f, f"s->r.{r}", f"s->prev.{r}")
-            return f"({true} && !{false})"
+        fn = FUNCTIONS[e.func]
+        if fn.takes == "bool receptor":
+            r = mangle(e.args[0].name)  # type: ignore[attr-defined]
+            return fn.c("bool", [f"s->r.{r}", f"s->prev.{r}"], self.text())
+        if fn.takes == "bool":
+            return fn.c("int", [self.expr(a) for a in e.args], self.text())
         k = self.kind(e)
-        conv = [strip_parens(self.as_kind(a, k)) for a in args]
-        pre = "rc_i" if k == "int" else "rc_f"
-        if f == "abs":
-            if k != "int":
-                return f"fabs{self.math}({conv[0]})"
+        if e.func == "abs" and k == "int":
             folded = self.constant(e)
             if folded is not None:  # checked when folded: print the value
                 return c_literal(folded, "int")
-            return self.call("rc_iabs", "s", conv[0])
-        if f in ("min", "max"):
-            out = conv[0]
-            for a in conv[1:]:
-                out = self.call(f"{pre}{f}", out, a)
-            return out
-        if f == "clamp":
-            return self.call(f"{pre}min", self.call(f"{pre}max", conv[0], conv[1]), conv[2])
-        if f == "atan2":
-            return (f"atan2{self.math}({strip_parens(self.as_real(args[0]))}, "
-                    f"{strip_parens(self.as_real(args[1]))})")
-        return f"{f}{self.math}({strip_parens(self.as_real(args[0]))})"
+        return fn.c(k, [strip_parens(self.as_kind(a, k)) for a in e.args], self.text())

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 from .. import ast as A
 from ..expr.arith import Value
+from ..expr.builtins import FUNCTIONS, VALUES
 from ..expr.consteval import NotConstant
 from .intervals import Set
 
@@ -32,9 +33,8 @@ class Ty:
 BOOL, INT, REAL = Ty("bool"), Ty("int"), Ty("real")
 TYPE_NAMES = ("bool", "int", "real")  # the words a declared type may be
 
-BUILTIN_VALUES = {"time": REAL, "dt": REAL}
-BUILTIN_FUNCS = {"bits", "rise", "fall", "abs", "min", "max", "sqrt", "sin", "cos", "tan",
-                 "atan2", "floor", "ceil", "clamp"}
+BUILTIN_VALUES = {name: Ty(kind) for name, kind in VALUES.items()}
+BUILTIN_FUNCS = set(FUNCTIONS)  # the names, from the one table (expr/builtins.py)
 BUILTINS = set(BUILTIN_VALUES) | BUILTIN_FUNCS
 
 

@@ -8,12 +8,12 @@ import math
 from .. import ast as A
 from ..diagnostics import Diagnostics, Note
 from ..expr.consteval import ConstError, NotConstant, evaluate, literal_problem
-from ..expr.arith import Value, arity_problem
+from ..expr.arith import Value, operand_kind
+from ..expr.builtins import FUNCTIONS, OPERATORS, VALUES, unary_name
 from .model import BOOL, INT, REAL, TYPE_NAMES, Model, Ty
 from .walk import names_in
 
 UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6}  # the period's units, in seconds
-_REAL_FUNCS_1 = {"sqrt", "sin", "cos", "tan", "floor", "ceil"}
 
 
 def _kind_of(v: Value) -> Ty:
@@ -110,8 +110,8 @@ class _Typer:
         if isinstance(e, A.Name):
             if e.name in local:
                 return INT
-            if e.name in ("time", "dt"):
-                return REAL
+            if e.name in VALUES:
+                return Ty(VALUES[e.name])
             sym = self.m.symbols.get(e.name)
             if sym is None:
                 return None
@@ -127,9 +127,10 @@ class _Typer:
             t = self.type_of(e.operand, local)
             if t is None:
                 return None
-            if e.op == "not":
-                return BOOL if self._want(e.operand, t, "bool", "'not'") else None
-            return Ty(t.kind) if self._want(e.operand, t, "number", "'-'") else None
+            op = OPERATORS[unary_name(e.op)]
+            if not self._want(e.operand, t, op.operands, f"'{e.op}'"):
+                return None
+            return Ty(op.kind(t.kind))
         if isinstance(e, A.Binary):
             return self._binary(e, local)
         if isinstance(e, A.IfExpr):
@@ -160,25 +161,19 @@ class _Typer:
         a, b = self.type_of(e.left, local), self.type_of(e.right, local)
         if a is None or b is None:
             return None
-        op = e.op
-        if op in ("and", "or"):
-            ok = self._want(e.left, a, "bool", f"'{op}'") & self._want(e.right, b, "bool", f"'{op}'")
-            return BOOL if ok else None
-        if op in ("==", "!="):
+        op = OPERATORS[e.op]
+        if op.operands == "any":  # == and !=: two bools or two numbers
             if (a.kind == "bool") != (b.kind == "bool"):
-                self.d.error(e.span, f"'{op}' compares {a.kind} with {b.kind}")
+                self.d.error(e.span, f"'{e.op}' compares {a.kind} with {b.kind}")
                 return None
             return BOOL
-        if op in ("<", "<=", ">", ">="):
-            ok = self._want(e.left, a, "number", f"'{op}'") & self._want(e.right, b, "number", f"'{op}'")
-            return BOOL if ok else None
-        ok = self._want(e.left, a, "number", f"'{op}'") & self._want(e.right, b, "number", f"'{op}'")
+        ok = self._want(e.left, a, op.operands, f"'{e.op}'") & self._want(e.right, b, op.operands, f"'{e.op}'")
         if not ok:
             return None
-        ints = a.kind == b.kind == "int"
-        if op in ("/", "%"):
-            self._division(e, ints)
-        return INT if ints else REAL
+        kind = op.kind(operand_kind(a.kind, b.kind))
+        if e.op in ("/", "%"):
+            self._division(e, kind == "int")
+        return Ty(kind)
 
     def _division(self, e: A.Binary, ints: bool) -> None:
         if any(not (isinstance(n, A.Name) and self.m.symbols.get(n.name) is not None
@@ -196,32 +191,29 @@ class _Typer:
                 self.d.warning(e.right.span, "division by zero: the result is infinite or NaN")
 
     def _call(self, e: A.Call, local: frozenset[str]) -> Ty | None:
-        f, n = e.func, len(e.args)
-        problem = arity_problem(f, n)
+        fn, n = FUNCTIONS[e.func], len(e.args)
+        problem = fn.arity_problem(n)
         if problem:
             self.d.error(e.span, problem)
             return None
-        if f in ("rise", "fall"):
+        if fn.takes == "bool receptor":
             arg = e.args[0]
             sym = self.m.symbols.get(arg.name) if isinstance(arg, A.Name) else None
             if sym is None or sym.kind != "receptor" or sym.ty != BOOL:
-                self.d.error(arg.span, f"{f}() takes a bool receptor")
+                self.d.error(arg.span, f"{e.func}() takes a bool receptor")
                 return None
             self.m.types[arg] = BOOL
             return BOOL
         tys = [self.type_of(a, local) for a in e.args]
         if any(t is None for t in tys):
             return None
-        want = "bool" if f == "bits" else "number"
-        ok = all([self._want(a, t, want, f"{f}()") for a, t in zip(e.args, tys)])  # type: ignore[arg-type]
+        ok = all([self._want(a, t, fn.takes, f"{e.func}()") for a, t in zip(e.args, tys)])  # type: ignore[arg-type]
         if not ok:
             return None
-        if f == "bits":
+        kind = fn.kind([t.kind for t in tys])  # type: ignore[union-attr]
+        if e.func == "bits":  # n bools packed: every value of [0 .. 2^n - 1]
             return Ty("int", 0, 2 ** n - 1)
-        ints = all(t.kind == "int" for t in tys)  # type: ignore[union-attr]
-        if f in ("abs", "min", "max", "clamp"):
-            return INT if ints else REAL
-        return REAL
+        return Ty(kind)
 
     # ---- statements ---------------------------------------------------------------
     def assign(self, st: A.Assign, local: frozenset[str]) -> None:

@@ -156,21 +156,6 @@ def edge(func: str, current: str, previous: str) -> tuple[str, str]:
     return (current, previous) if func == "rise" else (previous, current)
 
 
-# How many arguments each built-in function takes: (fewest, most).
-ARITY = {"bits": (1, 62), "rise": (1, 1), "fall": (1, 1), "abs": (1, 1), "min": (2, 16),
-         "max": (2, 16), "atan2": (2, 2), "clamp": (3, 3), "sqrt": (1, 1), "sin": (1, 1),
-         "cos": (1, 1), "tan": (1, 1), "floor": (1, 1), "ceil": (1, 1)}
-
-
-def arity_problem(func: str, n: int) -> str | None:
-    """Why `func` cannot take n arguments, or None."""
-    lo, hi = ARITY[func]
-    if lo <= n <= hi:
-        return None
-    want = str(lo) if lo == hi else f"{lo} to {hi}"
-    return f"{func}() takes {want} argument{'s' if hi > 1 else ''}, not {n}"
-
-
 def operand_kind(left: str, right: str) -> str:
     """The kind a binary operator works in: int when both operands are int, bool when
     they are bools (== and !=), else real (an int operand is converted to a double)."""

@@ -1,4 +1,5 @@
-"""Compile-time evaluation of constant expressions, by the rules of `arith`."""
+"""Compile-time evaluation of constant expressions, by the rules of `arith`, through the
+one table of built-ins and operators (`builtins`)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from typing import Callable
 from .. import ast as A
 from . import arith
 from .arith import Fault, Value, is_int
+from .builtins import FUNCTIONS, OPERATORS, unary_name
 
 
 class NotConstant(Exception):
@@ -36,9 +38,8 @@ def evaluate(e: A.Expr, lookup: Callable[[str], Value]) -> Value:
         return lookup(e.name)
     if isinstance(e, A.Unary):
         v = evaluate(e.operand, lookup)
-        if e.op == "not":
-            return not v
-        return _faulting(e, arith.int_neg, v) if is_int(v) else -v
+        op = OPERATORS[unary_name(e.op)]
+        return _faulting(e, _by_kind(op.value, "bool" if e.op == "not" else _kind(v)), v)
     if isinstance(e, A.IfExpr):
         c = evaluate(e.cond, lookup)
         a, b = evaluate(e.then, lookup), evaluate(e.other, lookup)
@@ -69,26 +70,21 @@ def _faulting(node: A.Node, f, *args):
         raise ConstError(node, err.reason) from None
 
 
+def _by_kind(entries, kind: str):
+    """The entry for kind; an ill-typed constant (the type pass reports it) takes Python's
+    meaning of the operator, as a real."""
+    return entries.get(kind) or entries.get("real") or entries["bool"]
+
+
 def _binary(e: A.Binary, a: Value, b: Value) -> Value:
-    op = e.op
-    if op == "and":
-        return bool(a) and bool(b)
-    if op == "or":
-        return bool(a) or bool(b)
+    op = OPERATORS[e.op]
+    if op.operands == "bool":
+        return op.value["bool"](a, b)
     kind = arith.operand_kind(_kind(a), _kind(b))
     if kind == "real":
         a, b = float(a), float(b)
-    if op in ("==", "!=", "<", "<=", ">", ">="):
-        return {"==": a == b, "!=": a != b, "<": a < b, "<=": a <= b, ">": a > b, ">=": a >= b}[op]
-    if kind == "int":
-        node = e.right if op in "/%" and b == 0 else e
-        return _faulting(node, {"+": arith.int_add, "-": arith.int_sub, "*": arith.int_mul,
-                                "/": arith.int_div, "%": arith.int_mod}[op], a, b)
-    if op == "/":
-        return arith.real_div(a, b)  # type: ignore[arg-type]
-    if op == "%":
-        return arith.real_mod(a, b)  # type: ignore[arg-type]
-    return {"+": a + b, "-": a - b, "*": a * b}[op]  # type: ignore[operator]
+    node = e.right if kind == "int" and e.op in "/%" and b == 0 else e
+    return _faulting(node, _by_kind(op.value, kind), a, b)
 
 
 def _kind(v: Value) -> str:
@@ -96,26 +92,15 @@ def _kind(v: Value) -> str:
 
 
 def _call(e: A.Call, args: list[Value]) -> Value:
-    f = e.func
-    problem = arith.arity_problem(f, len(args)) if f in arith.ARITY else None
+    fn = FUNCTIONS.get(e.func)
+    if fn is None:  # the names pass reports it
+        raise NotConstant()
+    problem = fn.arity_problem(len(args))
     if problem:
         raise ConstError(e, problem)
-    if f in ("rise", "fall"):
+    if fn.value is None:
         raise NotConstant()
-    if f == "bits":
-        return arith.bits(*(bool(a) for a in args))
-    ints = all(is_int(a) for a in args)
-    xs = args if ints else [float(a) for a in args]
-    if f == "abs":
-        return _faulting(e, arith.int_abs, xs[0]) if ints else arith.fabs(xs[0])  # type: ignore[arg-type]
-    if f in ("min", "max"):
-        fn = arith.c_min if f == "min" else arith.c_max
-        out = xs[0]
-        for a in xs[1:]:
-            out = fn(out, a)
-        return out
-    if f == "clamp":
-        return arith.c_min(arith.c_max(xs[0], xs[1]), xs[2])
-    reals = [float(a) for a in args]
-    return {"atan2": arith.atan2, "sqrt": arith.sqrt, "sin": arith.sin, "cos": arith.cos,
-            "tan": arith.tan, "floor": arith.floor, "ceil": arith.ceil}[f](*reals)
+    kind = fn.kind([_kind(a) for a in args])
+    if fn.takes == "number" and kind == "real":
+        args = [float(a) for a in args]
+    return _faulting(e, fn.value, kind, *args)

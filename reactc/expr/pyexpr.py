@@ -1,5 +1,6 @@
 """Typed expressions printed as Python over `arith.runtime()`: the text the interpreter
-evaluates each period and the partition checker evaluates per enumerated reading."""
+evaluates each period and the partition checker evaluates per enumerated reading. The
+operators and built-ins print through the one table (`builtins`)."""
 
 from __future__ import annotations
 
@@ -7,9 +8,8 @@ import math
 from typing import Callable
 
 from .. import ast as A
-from .arith import edge, operand_kind
-
-_INT_OP = {"+": "i_add", "-": "i_sub", "*": "i_mul", "/": "i_div", "%": "i_mod"}
+from .arith import operand_kind
+from .builtins import FUNCTIONS, OPERATORS, unary_name
 
 
 class PyExpr:
@@ -47,14 +47,12 @@ class PyExpr:
                 return self.rounded(self.name(e))  # a real const: the C's literal is its nearest single
             return self.name(e)
         if isinstance(e, A.Unary):
-            if e.op == "not":
-                return f"(not {self.expr(e.operand)})"
-            if self.kind(e) == "int":
-                return f"i_neg({self.expr(e.operand)})"
-            return f"(-{self.expr(e.operand)})"
+            op = OPERATORS[unary_name(e.op)]
+            k = "bool" if e.op == "not" else self.kind(e)
+            return op.py[k]([self.expr(e.operand)])
         if isinstance(e, A.IfExpr):
             k = self.kind(e)
-            return f"({self.as_kind(e.then, k)} if {self.expr(e.cond)} else {self.as_kind(e.other, k)})"
+            return OPERATORS["if"].py[k]([self.expr(e.cond), self.as_kind(e.then, k), self.as_kind(e.other, k)])
         if isinstance(e, A.Binary):
             return self._binary(e)
         if isinstance(e, A.Call):
@@ -62,22 +60,15 @@ class PyExpr:
         raise AssertionError(f"no Python for {type(e).__name__}")
 
     def _binary(self, e: A.Binary) -> str:
-        op = e.op
-        if op in ("and", "or"):
-            return f"({self.expr(e.left)} {op} {self.expr(e.right)})"
+        op = OPERATORS[e.op]
+        if op.operands == "bool":
+            return op.py["bool"]([self.expr(e.left), self.expr(e.right)])
         k = operand_kind(self.kind(e.left), self.kind(e.right))
         a, b = self.as_kind(e.left, k), self.as_kind(e.right, k)
-        if op in ("==", "!=", "<", "<=", ">", ">="):
-            if self.single and k == "real" and op not in ("==", "!="):
-                a, b = self._exact_side(e, a, b)
-            return f"({a} {op} {b})"
-        if k == "int":
-            return f"{_INT_OP[op]}({a}, {b})"
-        if op == "/":
-            return self.rounded(f"r_div({a}, {b})")
-        if op == "%":
-            return self.rounded(f"r_mod({a}, {b})")
-        return self.rounded(f"({a} {op} {b})")
+        if self.single and k == "real" and e.op in ("<", "<=", ">", ">="):
+            a, b = self._exact_side(e, a, b)
+        text = op.py[k]([a, b])
+        return self.rounded(text) if op.rounds and k == "real" else text
 
     def _exact_side(self, e: A.Binary, a: str, b: str) -> tuple[str, str]:
         """A single compared with a constant: the constant's exact (double) value, which the
@@ -90,28 +81,11 @@ class PyExpr:
         return a, b
 
     def _call(self, e: A.Call) -> str:
-        f, args = e.func, e.args
-        if f == "bits":
-            n = len(args)
-            parts = [f"({self.expr(a)} << {n - 1 - i})" for i, a in enumerate(args[:-1])]
-            return "(" + " | ".join(parts + [f"int({self.expr(args[-1])})"]) + ")"
-        if f in ("rise", "fall"):
-            n = args[0].name  # type: ignore[attr-defined]
-            true, false = edge(f, self.name(args[0]), self.previous(n))
-            return f"({true} and not {false})"
+        fn = FUNCTIONS[e.func]
+        if fn.takes == "bool receptor":
+            n = e.args[0].name  # type: ignore[attr-defined]
+            return fn.py("bool", [self.name(e.args[0]), self.previous(n)])
         k = self.kind(e)
-        conv = [self.as_kind(a, k) for a in args]
-        if f == "abs":
-            return f"i_abs({conv[0]})" if k == "int" else f"c_fabs({conv[0]})"
-        if f in ("min", "max"):
-            out = conv[0]
-            for a in conv[1:]:
-                out = f"c_{f}({out}, {a})"
-            return out
-        if f == "clamp":
-            return f"c_min(c_max({conv[0]}, {conv[1]}), {conv[2]})"
-        if f == "atan2":
-            return self.rounded(f"c_atan2({self.real(args[0])}, {self.real(args[1])})")
-        if f in ("floor", "ceil"):  # exact in either type
-            return f"c_{f}({self.real(args[0])})"
-        return self.rounded(f"c_{f}({self.real(args[0])})")
+        args = [self.expr(a) for a in e.args] if fn.takes == "bool" else [self.as_kind(a, k) for a in e.args]
+        text = fn.py(k, args)
+        return self.rounded(text) if fn.rounds else text
