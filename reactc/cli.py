@@ -36,13 +36,14 @@ def _compile_flags(p: argparse.ArgumentParser) -> None:
 
 def _real_flag(p: argparse.ArgumentParser) -> None:
     p.add_argument("--real", choices=["double", "float"], default="double",
-                   help="the C type of the language's real (default double; float suits a single-precision "
-                   "FPU such as a Cortex-M4F's, and gives up what docs/embedded.md says)")
+                   help="the C type of the language's real, and the arithmetic the partitions are proven in "
+                   "(default double; float suits a single-precision FPU such as a Cortex-M4F's, and gives up "
+                   "what docs/embedded.md says)")
 
 
-def _checked(path: str) -> FrontEnd:
-    """The front end of one spec, its diagnostics printed."""
-    fe = front_end(path)
+def _checked(path: str, real: str = "double") -> FrontEnd:
+    """The front end of one spec, its partitions proven in `real`, its diagnostics printed."""
+    fe = front_end(path, real)
     fe.report()
     return fe
 
@@ -50,7 +51,7 @@ def _checked(path: str) -> FrontEnd:
 def cmd_check(args: argparse.Namespace) -> int:
     status = EXIT_OK
     for path in args.specs:
-        fe = _checked(path)
+        fe = _checked(path, args.real)
         if fe.model is None:
             status = EXIT_SPEC
         elif not args.quiet:
@@ -139,7 +140,7 @@ def _compiled(args: argparse.Namespace) -> FrontEnd:
     """Check the spec and, when it has no errors, write its files to args.output."""
     from .build import compile_to  # what goes past checking is imported only when needed
 
-    fe = _checked(args.spec)
+    fe = _checked(args.spec, args.real)
     if fe.model is not None:
         compile_to(fe, Path(args.output), not args.no_line, args.standalone, args.real)
     return fe
@@ -179,7 +180,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     _check_run_flags(args)
     if args.world is not None and args.backend != "sim":
         raise UsageError("--world writes the sim's world trace; it needs --backend sim")
-    fe = _checked(args.spec)
+    fe = _checked(args.spec, args.real)
     if fe.model is None:
         return EXIT_SPEC
     binary, built = cached_binary(fe, prefix_of(fe.model.spec.name), args.real)
@@ -299,7 +300,7 @@ def cmd_interp(args: argparse.Namespace) -> int:
     from .emit import write_atomically
     from .lower import lower
 
-    fe = _checked(args.spec)
+    fe = _checked(args.spec, args.real)
     if fe.model is None:
         return EXIT_SPEC
     controller = lower(fe.model, args.spec, fe.source.text, real=args.real)
@@ -327,7 +328,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
     from .plot import plot
 
     plot(args.trace, args.output, report=args.report, world=args.world, spec=args.spec, only=args.only,
-         window=args.time)
+         window=args.time, real=args.real)
     if not args.quiet:
         print(f"plot: {args.output}")
     return EXIT_OK
@@ -340,7 +341,7 @@ def cmd_refine(args: argparse.Namespace) -> int:
     from .diagnostics import Diagnostics, render_all
     from .refinement import c_changes, structure_changes
 
-    old, new = _checked(args.old), _checked(args.new)
+    old, new = _checked(args.old, args.real), _checked(args.new, args.real)
     if old.model is None or new.model is None:
         raise UsageError("refine compares two specs that check; fix the errors above first")
     diags = Diagnostics()
@@ -354,8 +355,10 @@ def cmd_refine(args: argparse.Namespace) -> int:
     for line in structure_changes(old.model, new.model, old.source.text, new.source.text):
         print(f"changed: {line}")
     if args.c:
-        old_c = next(t for n, t in render_files(old, line_directives=False).items() if n.endswith(".c") and n != "main.c")
-        new_c = next(t for n, t in render_files(new, line_directives=False).items() if n.endswith(".c") and n != "main.c")
+        old_c = next(t for n, t in render_files(old, line_directives=False, real=args.real).items()
+                     if n.endswith(".c") and n != "main.c")
+        new_c = next(t for n, t in render_files(new, line_directives=False, real=args.real).items()
+                     if n.endswith(".c") and n != "main.c")
         other = c_changes(old_c, new_c)
         if not other:
             print("C: the new controller differs from the old only by new case labels, new reaction "
@@ -373,7 +376,7 @@ def cmd_graph(args: argparse.Namespace) -> int:
     red, and the exit is 1 as for `check`."""
     from .pictures.render import graph_files
 
-    fe = _checked(args.spec)
+    fe = _checked(args.spec, args.real)
     written, notes = graph_files(fe, Path(args.output), maps=not args.no_maps)
     for note in notes:
         print(note, file=sys.stderr)
@@ -385,7 +388,7 @@ def cmd_graph(args: argparse.Namespace) -> int:
 def cmd_report(args: argparse.Namespace) -> int:
     from .pictures.report import write_report
 
-    fe = _checked(args.spec)
+    fe = _checked(args.spec, args.real)
     code = write_report(fe, Path(args.output), args.scenario, args.set or [])
     print(f"wrote {args.output}")
     return code
@@ -403,7 +406,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                       jobs=args.jobs if args.jobs is not None else (os.cpu_count() or 1),
                       scheduler=args.scheduler, output=args.output, resume=args.resume, json=args.json,
                       success=args.success.split(","), plot=not args.no_plot, batch_size=args.batch_size,
-                      backend=args.backend, model=args.model)
+                      backend=args.backend, model=args.model, real=args.real)
     return sweep.run(o)
 
 
@@ -413,14 +416,14 @@ def _list_keys(args: argparse.Namespace) -> int:
     from .build import cached_binary
     from .sweep import collect_keys
 
-    fe = _checked(args.specs[0])
+    fe = _checked(args.specs[0], args.real)
     if fe.model is None:
         return EXIT_SPEC
     if args.model is not None and args.backend != "mujoco":
         raise UsageError("--model is the mujoco backend's MJCF model; it needs --backend mujoco")
     if args.backend == "mujoco" and args.model is None:
         raise UsageError("--backend mujoco needs --model F.xml, the MJCF model of the world")
-    binary, _ = cached_binary(fe, prefix_of(fe.model.spec.name))
+    binary, _ = cached_binary(fe, prefix_of(fe.model.spec.name), args.real)
     keys = collect_keys(fe, binary, args.scenario, args.set or [], args.backend, args.model)
     width = max([24, *(len(k.name) for k in keys.values())])
     for k in keys.values():
@@ -439,7 +442,7 @@ def cmd_lsp(args: argparse.Namespace) -> int:
         if (e.name or "").split(".")[0] not in ("pygls", "lsprotocol"):
             raise
         raise UsageError("the language server needs pygls: pip install 'reactc[lsp]'") from None
-    return run()
+    return run(args.real)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -450,6 +453,7 @@ def _parser() -> argparse.ArgumentParser:
     c = sub.add_parser("check", help="check specs and print diagnostics")
     c.add_argument("specs", nargs="+", metavar="SPEC")
     c.add_argument("-q", "--quiet", action="store_true", help="print only diagnostics")
+    _real_flag(c)
     c.set_defaults(func=cmd_check)
 
     c = sub.add_parser("fmt", help="rewrite specs in the canonical layout (--check: only say which are not)",
@@ -499,12 +503,14 @@ def _parser() -> argparse.ArgumentParser:
     g.add_argument("--time", metavar="T0:T1", help="only the periods from T0 to T1 s (either may be left out)")
     g.add_argument("-o", "--output", required=True, metavar="F.png|F.svg")
     g.add_argument("-q", "--quiet", action="store_true")
+    _real_flag(g)
     g.set_defaults(func=cmd_plot)
 
     f = sub.add_parser("refine", help="prove that NEW's partitions refine OLD's (exit 0 yes, 1 no)")
     f.add_argument("old", metavar="OLD")
     f.add_argument("new", metavar="NEW")
     f.add_argument("--c", action="store_true", help="also compare the two generated controllers")
+    _real_flag(f)
     f.set_defaults(func=cmd_refine)
 
     g = sub.add_parser("graph", help="draw the task graph and the partitions (F.dot, F.svg or F.png)")
@@ -513,6 +519,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="F.dot (DOT text), F.svg or F.png (rendered by Graphviz's dot); each partition's "
                         "map goes beside it as F.TASK.partition.svg (.png)")
     g.add_argument("--no-maps", action="store_true", help="draw the task graph only")
+    _real_flag(g)
     g.set_defaults(func=cmd_graph)
 
     h = sub.add_parser("report", help="one self-contained HTML page: the spec, its graph, a sim run and its plots")
@@ -520,6 +527,7 @@ def _parser() -> argparse.ArgumentParser:
     h.add_argument("--scenario", metavar="F")
     h.add_argument("--set", action="append", metavar="KEY=VALUE")
     h.add_argument("-o", "--output", required=True, metavar="F.html")
+    _real_flag(h)
     h.set_defaults(func=cmd_report)
 
     w = sub.add_parser("sweep", help="run many simulated episodes; success and impact rates with intervals",
@@ -551,6 +559,7 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--batch-size", type=int, default=250, metavar="N",
                    help="episodes per controller process (default 250; a resumed sweep keeps its own)")
     w.add_argument("--list-keys", action="store_true", help="list the keys --vary and --jitter take, and exit")
+    _real_flag(w)
     w.set_defaults(func=cmd_sweep)
 
     i = sub.add_parser("interp", help="run the reference interpreter on a replay input")
@@ -564,7 +573,9 @@ def _parser() -> argparse.ArgumentParser:
     s = sub.add_parser("lsp", help="the language server, on stdin and stdout (docs/lsp.md)",
                        description="Serve the Language Server Protocol on stdin and stdout: the checker's "
                        "diagnostics as you type, hover, go to definition, completion and formatting. "
-                       "Needs the lsp extra: pip install 'reactc[lsp]'.")
+                       "Needs the lsp extra: pip install 'reactc[lsp]'. --real float proves the partitions "
+                       "in single precision (so does the initialization option {\"real\": \"float\"}).")
+    _real_flag(s)
     s.set_defaults(func=cmd_lsp)
 
     # The embedded targets: build --target, run --target, size (reactc/cli_embedded.py).

@@ -57,10 +57,10 @@ def _run_or_target(host):
     return cmd
 
 
-def _front_end(path: str):
+def _front_end(path: str, real: str):
     from .cli import _checked
 
-    return _checked(path)
+    return _checked(path, real)
 
 
 def cmd_build_target(args: argparse.Namespace) -> int:
@@ -69,7 +69,7 @@ def cmd_build_target(args: argparse.Namespace) -> int:
     if args.standalone:
         raise UsageError(f"--standalone is for host builds: a {args.target} build is the controller's object "
                          "and the harness image, which need no runtime to move with them")
-    fe = _front_end(args.spec)
+    fe = _front_end(args.spec, args.real)
     if fe.model is None:
         return EXIT_SPEC
     built = build_target(fe, Path(args.output), args.target, not args.no_line, args.real)
@@ -82,7 +82,7 @@ def cmd_build_target(args: argparse.Namespace) -> int:
 def cmd_size(args: argparse.Namespace) -> int:
     from .embedded import size_spec, size_table
 
-    fe = _front_end(args.spec)
+    fe = _front_end(args.spec, args.real)
     if fe.model is None:
         return EXIT_SPEC
     with tempfile.TemporaryDirectory(prefix="reactc-size-") as tmp:
@@ -113,7 +113,7 @@ def cmd_run_target(args: argparse.Namespace) -> int:
             raise UsageError(f"--{flag} is not taken with --target (the target replays a trace)")
     if args.trace == "-":
         raise UsageError("--trace - is not taken with --target; name a file")
-    fe = _front_end(args.spec)
+    fe = _front_end(args.spec, args.real)
     if fe.model is None:
         return EXIT_SPEC
     t = target(args.target)

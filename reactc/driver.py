@@ -43,10 +43,11 @@ def read_source(path: str) -> Source:
         raise UsageError(f"cannot read {path}: {e.strerror or e}") from None
 
 
-def front_end(path: str) -> FrontEnd:
-    """Read, parse and check one spec. Raises UsageError if the file cannot be read."""
+def front_end(path: str, real: str = "double") -> FrontEnd:
+    """Read, parse and check one spec, its partitions proven in the arithmetic of the C's
+    real type `real` (double, or float). Raises UsageError if the file cannot be read."""
     source = read_source(path)
     diags = Diagnostics()
     spec = parse(source, diags)
-    model = check(spec, diags) if spec is not None else None
+    model = check(spec, diags, real) if spec is not None else None
     return FrontEnd(path, source, diags, model)

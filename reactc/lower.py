@@ -388,9 +388,11 @@ def _small_types(c: ir.Controller) -> None:
 
 
 def lower(model: Model, source_path: str | Path, source_text: str, line_directives: bool = True,
-          real: str = "double") -> ir.Controller:
+          real: str | None = None) -> ir.Controller:
     """The IR of a checked spec. Pure: the same model always gives the same IR. `real` is
-    the C type of the language's real: double, or float (--real float, docs/embedded.md)."""
+    the C type of the language's real: double, or float (--real float, docs/embedded.md);
+    by default the arithmetic the model's partitions were proven in."""
+    real = real or model.real
     lw = _Lowerer(model, str(source_path), source_text, line_directives, real)
     lw.declarations()
     lw.tasks()

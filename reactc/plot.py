@@ -204,12 +204,12 @@ def classify(trace: Table, controller=None) -> list[Signal]:
     return signals
 
 
-def load_controller(spec: str):
-    """The IR of a spec that checks, for the exact kinds of its trace's columns."""
+def load_controller(spec: str, real: str = "double"):
+    """The IR of a spec that checks (proven in `real`), for the exact kinds of its trace's columns."""
     from .driver import front_end
     from .lower import lower
 
-    fe = front_end(spec)
+    fe = front_end(spec, real)
     fe.report()
     if fe.model is None:
         raise UsageError(f"{spec} has errors (above); fix them or plot without --spec")
@@ -553,11 +553,11 @@ def _title(run: Run) -> str:
 
 
 def figure(trace: str, report: str | None = None, world: str | None = None, spec: str | None = None,
-           only: str | None = None, window: str | None = None):
+           only: str | None = None, window: str | None = None, real: str = "double"):
     """Read the files and build the figure; UsageError for anything wrong with them."""
     span = parse_window(window) if window is not None else None
     table = read_trace(trace)
-    controller = load_controller(spec) if spec is not None else None
+    controller = load_controller(spec, real) if spec is not None else None
     signals = classify(table, controller)
     run = make_run(table, signals, read_report(report, table) if report is not None else None,
                    read_world(world, table) if world is not None else None, span)
@@ -602,8 +602,9 @@ def _stable_clip_ids(svg: bytes) -> bytes:
 
 
 def plot(trace: str, output: str, report: str | None = None, world: str | None = None,
-         spec: str | None = None, only: str | None = None, window: str | None = None) -> None:
+         spec: str | None = None, only: str | None = None, window: str | None = None,
+         real: str = "double") -> None:
     """`reactc plot`: every input is read and checked before anything is written."""
     fmt = image_format(output)
-    fig = figure(trace, report, world, spec, only, window)
+    fig = figure(trace, report, world, spec, only, window, real)
     write_whole(output, render(fig, fmt))

@@ -11,10 +11,15 @@ from .reactions import check_reactions
 from .types import check_types
 
 
-def run_passes(spec: A.Spec, diags: Diagnostics) -> Model:
+REALS = ("double", "float")  # the arithmetic a proof is about: the C's real type
+
+
+def run_passes(spec: A.Spec, diags: Diagnostics, real: str = "double") -> Model:
     """Run the passes in order, stopping after the first one that found errors. The model
-    holds what the passes that ran learnt, errors or not (an editor shows it)."""
-    model = Model(spec)
+    holds what the passes that ran learnt, errors or not (an editor shows it). `real` is
+    the arithmetic the partitions are proven in: IEEE double, or single (--real float)."""
+    assert real in REALS, real
+    model = Model(spec, real=real)
     for phase in (check_names, check_types, check_reactions, check_partitions):
         phase(model, diags)
         if diags.has_errors:
@@ -22,7 +27,7 @@ def run_passes(spec: A.Spec, diags: Diagnostics) -> Model:
     return model
 
 
-def check(spec: A.Spec, diags: Diagnostics) -> Model | None:
+def check(spec: A.Spec, diags: Diagnostics, real: str = "double") -> Model | None:
     """The checked model, or None when the spec has errors."""
-    model = run_passes(spec, diags)
+    model = run_passes(spec, diags, real)
     return None if diags.has_errors else model

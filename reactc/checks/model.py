@@ -71,6 +71,7 @@ class Model:
     """The checked spec: the AST plus everything the passes derived from it."""
 
     spec: A.Spec
+    real: str = "double"  # the arithmetic of the proofs: the C's real type (double or float)
     symbols: dict[str, Symbol] = field(default_factory=dict)
     types: dict[A.Expr, Ty] = field(default_factory=dict)  # every checked expression
     const_values: dict[str, Value] = field(default_factory=dict)

@@ -87,9 +87,9 @@ def text_of(text: str, span: Span) -> str:
     return text[offset(span.line, span.col):offset(span.end_line, span.end_col)]
 
 
-def analyse(text: str, path: str) -> Analysis:
-    """Parse and check text as `reactc check` would the file path, and index its names.
-    A failure inside reactc becomes a diagnostic too."""
+def analyse(text: str, path: str, real: str = "double") -> Analysis:
+    """Parse and check text as `reactc check --real REAL` would the file path, and index its
+    names. A failure inside reactc becomes a diagnostic too."""
     text = text.encode("utf-8", "replace").decode("utf-8")  # as Source.read: no lone surrogates
     source = Source(path, text)
     diags = Diagnostics()
@@ -100,7 +100,7 @@ def analyse(text: str, path: str) -> Analysis:
         else:
             spec, rest = parse_with_rest(source, diags)
             if spec is not None:
-                model = run_passes(spec, diags)
+                model = run_passes(spec, diags, real)
     except Exception as e:  # noqa: BLE001 - a bug in reactc: shown on the document, not a crash
         diags.error(NO_SPAN, f"internal error: {type(e).__name__}: {e}; this is a bug in reactc, "
                     "not in your spec (`REACTC_TRACEBACK=1 reactc check` shows where)")

@@ -50,6 +50,7 @@ class ReactServer(LanguageServer):
         self.last_parsed: dict[str, Analysis] = {}  # the newest version without syntax errors
         self.checker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="reactc-check")
         self.shut_down = False
+        self.real = "double"  # the arithmetic of the proofs: --real, or initializationOptions.real
 
     # ---- documents ------------------------------------------------------------------
     async def update(self, uri: str, number: int | None, text: str) -> None:
@@ -61,7 +62,7 @@ class ReactServer(LanguageServer):
         self.docs[uri] = version
 
         def job() -> Analysis | None:
-            return analyse(text, path) if self.docs.get(uri) is version else None
+            return analyse(text, path, self.real) if self.docs.get(uri) is version else None
 
         an = None
         try:
@@ -233,15 +234,25 @@ def _end(ls: ReactServer, text: str) -> T.Position:
     return T.Position(line=len(lines) - 1, character=ls.workspace.position_codec.client_num_units(lines[-1]))
 
 
+@server.feature(T.INITIALIZE)
+def on_initialize(ls: ReactServer, params: T.InitializeParams) -> None:
+    """initializationOptions {"real": "float"} proves in single precision, as --real float."""
+    options = params.initialization_options
+    if isinstance(options, dict) and options.get("real") in ("double", "float"):
+        ls.real = options["real"]
+
+
 @server.feature(T.SHUTDOWN)
 def on_shutdown(ls: ReactServer, params: None) -> None:
     ls.shut_down = True
 
 
-def run() -> int:
+def run(real: str = "double") -> int:
     """Serve on stdin and stdout until the client says exit (or closes stdin). Anything
     printed by accident goes to stderr, never into the protocol stream. Exit 0 after
-    shutdown and exit, as the protocol asks; 1 otherwise."""
+    shutdown and exit, as the protocol asks; 1 otherwise. `real` is the arithmetic the
+    partitions are proven in, unless the client's initializationOptions say otherwise."""
+    server.real = real
     out = sys.stdout.buffer
     sys.stdout = sys.stderr
     from ..parser import lark_parser

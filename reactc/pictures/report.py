@@ -159,7 +159,7 @@ def run_in_sim(fe: FrontEnd, scenario: str | None, sets: list[str], where: Path,
     from ..build import cached_binary
     from ..cnames import prefix_of
 
-    binary, _ = cached_binary(fe, prefix_of(fe.model.spec.name))
+    binary, _ = cached_binary(fe, prefix_of(fe.model.spec.name), fe.model.real)
     trace, report = where / "trace.csv", where / "report.json"
     cmd = [str(binary), "--backend", "sim", "--trace", str(trace), "--report", str(report)]
     if scenario is not None:

@@ -49,14 +49,15 @@ class Options:
     batch_size: int = 250
     backend: str = "sim"          # the world: sim, or mujoco with --model
     model: str | None = None      # the mujoco backend's MJCF model
+    real: str = "double"          # the controllers' real type (--real float), proven in its arithmetic
 
 
-def _front_ends(paths: list[str]):
+def _front_ends(paths: list[str], real: str = "double"):
     from ..driver import front_end
 
     fes = []
     for path in paths:
-        fe = front_end(path)
+        fe = front_end(path, real)
         fe.report()
         fes.append(fe)
     return fes
@@ -137,7 +138,7 @@ def _signature(o: Options, plan: Plan, texts: list[str], scenario_text: str | No
     return {"reactc": __version__, "specs": o.specs, "spec_texts": texts, "scenario": o.scenario,
             "scenario_text": scenario_text, "sets": o.sets, "vary": o.vary, "jitter": o.jitter,
             "sample": o.sample, "runs": o.runs, "seed": o.seed, "batch_size": batch,
-            "backend": o.backend, "model": o.model, "model_text": model_text}
+            "backend": o.backend, "model": o.model, "model_text": model_text, "real": o.real}
 
 
 def _jobs(plan: Plan, n_specs: int, batch_size: int) -> list[tuple[Job, list[tuple[int, int, dict]]]]:
@@ -266,7 +267,7 @@ def run(o: Options) -> int:
         raise UsageError("--model is the mujoco backend's MJCF model; it needs --backend mujoco")
     if o.backend == "mujoco" and o.model is None:
         raise UsageError("--backend mujoco needs --model F.xml, the MJCF model of the world")
-    fes = _front_ends(o.specs)
+    fes = _front_ends(o.specs, o.real)
     if any(fe.model is None for fe in fes):
         return EXIT_SPEC
     labels = _labels(o.specs)
@@ -284,10 +285,10 @@ def run(o: Options) -> int:
             raise UsageError(f"cannot read {o.model}: {e.strerror or e}") from None
     builds = []
     for fe, path in zip(fes, o.specs):
-        binary, built = cached_binary(fe, prefix_of(fe.model.spec.name))
+        binary, built = cached_binary(fe, prefix_of(fe.model.spec.name), o.real)
         if built:
             print(f"reactc: compiled {path} and built {binary}", file=sys.stderr)
-        builds.append(SpecBuild(path, fe.source.text, binary))
+        builds.append(SpecBuild(path, fe.source.text, binary, o.real))
     keys = collect_keys(fes[0], builds[0].binary, o.scenario, o.sets, o.backend, o.model)
     world = "the sim" if o.backend == "sim" else f"the {o.backend} backend with {o.model}"
     plan = make_plan(keys, o.vary, o.jitter, o.sample, o.runs, o.seed, world)

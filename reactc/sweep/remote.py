@@ -15,14 +15,14 @@ _built: dict[str, Path] = {}
 _lock = threading.Lock()
 
 
-def _binary(name: str, text: str) -> Path:
+def _binary(name: str, text: str, real: str = "double") -> Path:
     """The spec's binary on this worker: the spec text is written under the cache (by its
     hash, so every batch of it shares one build), then built as `reactc run` would."""
     from ..build import cache_root, cached_binary
     from ..cnames import prefix_of
     from ..driver import UsageError, front_end
 
-    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    digest = hashlib.sha256((real + "\n" + text).encode()).hexdigest()[:16]
     with _lock:
         if digest in _built:
             return _built[digest]
@@ -33,20 +33,20 @@ def _binary(name: str, text: str) -> Path:
             tmp = path.with_suffix(".tmp")
             tmp.write_text(text)
             tmp.replace(path)
-        fe = front_end(str(path))
+        fe = front_end(str(path), real)
         if fe.model is None:
             raise UsageError(f"{name} has errors on the worker (another reactc version?)")
-        binary, _ = cached_binary(fe, prefix_of(fe.model.spec.name))
+        binary, _ = cached_binary(fe, prefix_of(fe.model.spec.name), real)
         _built[digest] = binary
         return binary
 
 
 def run_batch(spec_name: str, spec_text: str, scenario: tuple[str, str] | None, sets: list[str],
               batch: str, n_rows: int, what: str, backend: str = "sim",
-              model: tuple[str, str] | None = None) -> str:
+              model: tuple[str, str] | None = None, real: str = "double") -> str:
     from .runner import batch_command, check_results
 
-    binary = _binary(spec_name, spec_text)
+    binary = _binary(spec_name, spec_text, real)
     with tempfile.TemporaryDirectory(prefix="reactc-sweep-") as tmp:
         scenario_path = None
         if scenario is not None:

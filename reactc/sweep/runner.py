@@ -33,6 +33,7 @@ class SpecBuild:
     path: str
     text: str
     binary: Path
+    real: str = "double"  # the C's real type it was built with (--real float)
 
 
 class BatchFailed(UsageError):
@@ -141,7 +142,7 @@ class DaskPool:
         spec = self.specs[job.spec]
         return self.client.submit(self.run_batch, os.path.basename(spec.path), spec.text, self.scenario,
                                   self.sets, job.batch, job.n_rows, f"{spec.path}, batch {job.index + 1}",
-                                  self.backend, self.model, pure=False)
+                                  self.backend, self.model, spec.real, pure=False)
 
     @staticmethod
     def wait_any(futures: list) -> set:

@@ -59,7 +59,7 @@ def test_a_compiler_bug_is_reported_without_a_traceback(monkeypatch, capsys) -> 
     """An internal failure says it is a bug in reactc, in a paragraph, not a traceback."""
     from reactc import cli
 
-    def broken(path: str):
+    def broken(*_args):
         raise AssertionError("lowering lost a reaction")
 
     monkeypatch.setattr(cli, "front_end", broken)
