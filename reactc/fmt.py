@@ -267,7 +267,8 @@ class _Printer:
             if own:
                 self._comment_lines(own, start.comment_indent, start.box, start.kind)
             blank_ok = _BLANKS[start.kind][2 if own else 3]
-            self.cur = _Line(start.indent, key=start.key, blank=blank_ok and tok.line - self.last >= 2)
+            first = inline[0].line if inline else tok.line  # where the new line's text starts
+            self.cur = _Line(start.indent, key=start.key, blank=blank_ok and first - self.last >= 2)
         line = self.cur
         fresh = not line.parts
         if inline:  # spaced as if they followed the token before them, as they will once formatted

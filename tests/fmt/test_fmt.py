@@ -257,6 +257,13 @@ def test_block_comments_of_several_lines_are_kept_as_written() -> None:
         """)
 
 
+def test_two_block_comments_on_one_line_when_one_spans_lines() -> None:
+    """The second comment starts on the line where the first one ends: no blank line
+    appears between them when the output is formatted again (it did, once)."""
+    out = fmt("controller c\nperiod 1 ms\n/*\n*//*\n*/effector e\n")
+    assert out == "controller c\nperiod 1 ms\n/*\n*/\n/*\n*/ effector e\n"
+
+
 def test_strings_with_comment_marks_are_strings() -> None:
     assert fmt("""\
         controller t
@@ -459,7 +466,7 @@ def test_a_syntax_error_raises_the_parsers_diagnostic() -> None:
 ROOT = Path(__file__).resolve().parent.parent.parent
 SEEDS = [ROOT / "examples" / "distance" / "distance.react"] + \
     [ROOT / "tests" / "golden" / case / "spec.react" for case in ("halts", "steps_param", "mixed_chain")]
-INLINE = [" ", "\t", " /* c */ ", "/*x*/", "/* two\n   lines */"]
+INLINE = [" ", "\t", " /* c */ ", "/*x*/", "/* two\n   lines */", "/* a\n*//* b\n*/"]
 AT_LINE_END = ["  // added", "\n// own line\n", "\n\n\n", " /* c */"]
 OPEN_END = ["\n", "\n/* c */ ", "\n// own line\n", "  // added\n"]  # where a line end goes on
 
