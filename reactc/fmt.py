@@ -126,6 +126,10 @@ def _attach(code: list[Token], comments: list[_Comment]) -> _Attached:
 
 @dataclass
 class _Line:
+    """One output line. Its parts change only through add, insert, pop and replace, which
+    keep its width and its line breaks counted: the printer asks for them at every token,
+    and summing the parts each time made a long line quadratic."""
+
     indent: int
     # (kind, text, where): kind is code, comment or pad; where, a comment's offset in the source
     parts: list[tuple[str, str, int]] = field(default_factory=list)
@@ -135,12 +139,36 @@ class _Line:
     box: int | None = None  # the block a comment-only line is in
     only_comment: bool = False
     comment_col: int | None = None
+    chars: int = 0  # of the parts
+    breaks: int = 0  # line ends inside the parts (a block comment's)
+
+    def _count(self, text: str, sign: int) -> None:
+        self.chars += sign * len(text)
+        self.breaks += sign * text.count("\n")
+
+    def add(self, kind: str, text: str, where: int = -1) -> None:
+        self.parts.append((kind, text, where))
+        self._count(text, 1)
+
+    def insert(self, k: int, kind: str, text: str, where: int = -1) -> None:
+        self.parts.insert(k, (kind, text, where))
+        self._count(text, 1)
+
+    def pop(self) -> tuple[str, str, int]:
+        part = self.parts.pop()
+        self._count(part[1], -1)
+        return part
+
+    def replace(self, k: int, kind: str, text: str, where: int = -1) -> None:
+        self._count(self.parts[k][1], -1)
+        self.parts[k] = (kind, text, where)
+        self._count(text, 1)
 
     def width(self) -> int:
-        return self.indent + sum(len(t) for _, t, _ in self.parts)
+        return self.indent + self.chars
 
     def multiline(self) -> bool:
-        return any("\n" in t for _, t, _ in self.parts)
+        return self.breaks > 0
 
     def render(self) -> str:
         head = " " * self.indent + "".join(t for _, t, _ in self.parts)
@@ -205,7 +233,7 @@ class _Printer:
             return
         trailing = []
         while self.cur.parts and self.cur.parts[-1][0] == "comment":
-            trailing.insert(0, self.cur.parts.pop()[1].strip())
+            trailing.insert(0, self.cur.pop()[1].strip())
         if self.cur.comment is not None:
             trailing.append(self.cur.comment)
         self.cur.comment = " ".join(trailing) if trailing else None
@@ -251,7 +279,7 @@ class _Printer:
         k = len(parts)
         while k > 0 and parts[k - 1][0] == "comment" and parts[k - 1][2] > sep.start_pos:
             k -= 1
-        parts.insert(k, ("code", ";", -1))
+        self.cur.insert(k, "code", ";")
         self.glue = False
 
     def token(self, tok: Token, space: bool, glue_after: bool = False, arrow: int | None = None) -> None:
@@ -272,7 +300,7 @@ class _Printer:
         line = self.cur
         fresh = not line.parts
         if inline:  # spaced as if they followed the token before them, as they will once formatted
-            line.parts.append(("code", ("" if fresh or self.glue else " ") + " ".join(c.text for c in inline), -1))
+            line.add("code", ("" if fresh or self.glue else " ") + " ".join(c.text for c in inline))
             self.glue = False
         if not line.parts:
             spacing = ""
@@ -284,12 +312,12 @@ class _Printer:
             spacing = " " if space and not self.glue else ""
         self.pad_to = None
         if arrow is not None and line.parts and not line.multiline():
-            line.parts.append(("pad", str(arrow), -1))
+            line.add("pad", str(arrow))
             spacing = ""
         root = self.roots[-1] if self.roots else None
         if root is not None and root.col is None:
             root.col = line.width() + len(spacing)
-        line.parts.append(("code", spacing + str(tok), -1))
+        line.add("code", spacing + str(tok))
         if root is not None:
             if tok.type == "LPAR":
                 root.parens.append(line.width())
@@ -301,7 +329,7 @@ class _Printer:
             if c.is_line:
                 line.comment = c.text
             else:
-                line.parts.append(("comment", ("" if self.glue else " ") + c.text, c.start))
+                line.add("comment", ("" if self.glue else " ") + c.text, c.start)
                 self.glue = False
             self.last = c.end_line
 
@@ -328,7 +356,7 @@ def _align_arrows(lines: list[_Line]) -> None:
         w = line.indent
         for k, (kind, text, _) in enumerate(line.parts):
             if kind == "pad":
-                line.parts[k] = ("code", " " * (col[text] - w), -1)
+                line.replace(k, "code", " " * (col[text] - w))
                 text = line.parts[k][1]
             w += len(text)
 
@@ -448,6 +476,7 @@ class _Walker:
             items = [t for t in inner if isinstance(t, Token) and t.type == "NAME"]
         else:
             items = [t for t in inner if isinstance(t, Tree)]
+        after = {id(t): inner[k + 1] for k, t in enumerate(inner[:-1])}  # by identity: a Token == its text
         self.tok(open_, rule)
         if not items and not self._has_comments(open_, close):
             self.tok(close, rule, space=False)
@@ -475,9 +504,9 @@ class _Walker:
             self.p.begin(_Start(self.indent, self.key, self.indent, box, "item" if k else "first"))
             if isinstance(item, Token):  # a component name, and the ',' after it
                 self.tok(item, rule)
-                nxt = inner.index(item) + 1
-                if nxt < len(inner) and isinstance(inner[nxt], Token) and inner[nxt].type == "COMMA":
-                    self.tok(inner[nxt], rule)
+                nxt = after.get(id(item))
+                if isinstance(nxt, Token) and nxt.type == "COMMA":
+                    self.tok(nxt, rule)
             else:
                 self.node(item)
         self.indent, self.key, self.partition = outer, owner, saved_partition

@@ -493,3 +493,15 @@ def test_formatting_is_idempotent_whatever_the_spacing_and_comments(seed: Path, 
     assert format_source(out) == out
     assert [c for c in re.findall(r"//[^\n]*|/\*.*?\*/", out, re.S)] == \
         [c.rstrip() for c in re.findall(r"//[^\n]*|/\*.*?\*/", text, re.S)]
+
+
+# ---- long lines ---------------------------------------------------------------------------
+
+def test_a_long_line_of_statements_stays_one_line() -> None:
+    """A one-line block of many statements comes out as one line, normalised (the time this
+    takes is bench/fmt_scale.py's to measure: linear in the line's length)."""
+    n = 2000
+    messy = HEAD + "effector e\ntask t { main reaction m { step {" + ";".join(f"e+={i}" for i in range(n)) + "} } }\n"
+    out = fmt(messy)
+    assert out == HEAD + "effector e\ntask t { main reaction m { step { " + \
+        "; ".join(f"e += {i}" for i in range(n)) + " } } }\n"
