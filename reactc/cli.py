@@ -110,11 +110,13 @@ def cmd_fmt(args: argparse.Namespace) -> int:
     --check rewrites nothing and prints the diff. Exit 1 when a spec has syntax errors (it
     is left as it was) or, with --check, when one is not formatted."""
     from .diagnostics import DiagnosticError, render_all
-    from .files import write_whole
+    from .files import STDIO, rewritable, rewrite
     from .fmt import format_source
 
     status = EXIT_OK
     for path in args.specs:
+        if not args.check and path != STDIO:
+            rewritable(path)  # before it is read: a FIFO or a device is refused, not drained
         source, bad = _fmt_input(path)
         try:
             if bad is not None:
@@ -131,8 +133,7 @@ def cmd_fmt(args: argparse.Namespace) -> int:
         elif path == "-":
             sys.stdout.write(text)
         elif text != source.text:  # a formatted file is not touched
-            target = os.path.realpath(path)  # through a symlink, not over it
-            write_whole(target, text, mode=os.stat(target).st_mode & 0o7777)
+            rewrite(path, source.text, text)
     return status
 
 
@@ -297,7 +298,7 @@ def _parse_sets(pairs: list[str] | None) -> dict[str, float | str]:
 
 def cmd_interp(args: argparse.Namespace) -> int:
     from . import interp
-    from .emit import write_atomically
+    from .files import write_whole
     from .lower import lower
 
     fe = _checked(args.spec, args.real)
@@ -314,10 +315,7 @@ def cmd_interp(args: argparse.Namespace) -> int:
     except OSError as e:
         raise UsageError(f"cannot read {args.input}: {e.strerror or e}") from None
     if out is not None:  # like the binary: the trace appears whole, or not at all
-        try:
-            write_atomically({Path(args.trace).name: out.getvalue()}, Path(args.trace).parent)
-        except OSError as e:
-            raise UsageError(f"cannot write {args.trace}: {e}") from None
+        write_whole(args.trace, out.getvalue())
     print(outcome_line(ended))  # as `reactc run` says it
     if args.trace:
         print(f"trace: {args.trace}")
@@ -585,6 +583,15 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .files import quiet_stdio
+
+    with quiet_stdio():  # a closed pipe (`reactc check ... | head`) ends no command early
+        return _dispatch(argv)
+
+
+def _dispatch(argv: list[str] | None) -> int:
+    from .files import StdioError
+
     parser = _parser()
     try:
         args = parser.parse_args(argv)
@@ -594,15 +601,17 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return EXIT_USAGE
     try:
-        return args.func(args)
+        code = args.func(args)
+        sys.stdout.flush()
+        return code
+    except StdioError as e:  # not a closed pipe: a full disk, an I/O error
+        print(f"reactc: error: {e.strerror}", file=sys.stderr)
+        return EXIT_USAGE
     except UsageError as e:
         print(f"reactc: error: {e}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         return 130
-    except BrokenPipeError:  # stdout closed early (`reactc ... | head`): stop quietly
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return EXIT_USAGE
     except Exception as e:  # noqa: BLE001 - a compiler bug: say so, in one paragraph
         if os.environ.get("REACTC_TRACEBACK"):
             raise

@@ -100,3 +100,89 @@ def test_fmt_usage_errors_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert cli.main(["fmt"]) == 2
     assert cli.main(["fmt", str(tmp_path / "missing.react")]) == 2
     assert "cannot read" in capsys.readouterr().err
+
+
+def test_fmt_keeps_a_hard_link(tmp_path: Path) -> None:
+    """A file with another hard link is written in place: both names see the new text, and
+    they are still one file (a rename would have split them)."""
+    one, two = tmp_path / "one.react", tmp_path / "two.react"
+    one.write_text(UGLY)
+    os.link(one, two)
+    os.chmod(one, 0o640)
+    assert cli.main(["fmt", str(one)]) == 0
+    assert one.read_text() == NICE and two.read_text() == NICE
+    assert one.stat().st_ino == two.stat().st_ino and one.stat().st_nlink == 2
+    assert one.stat().st_mode & 0o777 == 0o640
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["one.react", "two.react"]  # the backup is gone
+
+
+def test_fmt_puts_a_hard_linked_file_back_when_its_write_fails(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                               capsys: pytest.CaptureFixture[str]) -> None:
+    import errno
+
+    from reactc import files
+
+    one, two = tmp_path / "one.react", tmp_path / "two.react"
+    one.write_text(UGLY)
+    os.link(one, two)
+    real = files._write_all
+
+    def full(fd: int, data: bytes) -> None:
+        if data == NICE.encode():  # the new text: the disk fills half way
+            real(fd, data[:5])
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        real(fd, data)
+
+    monkeypatch.setattr(files, "_write_all", full)
+    assert cli.main(["fmt", str(one)]) == 2
+    assert capsys.readouterr().err == f"reactc: error: cannot write {one}: No space left on device; it is left as it was\n"
+    assert two.read_text() == UGLY
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["one.react", "two.react"]
+
+
+@pytest.mark.parametrize("kind", ["fifo", "device"])
+def test_fmt_refuses_a_fifo_or_a_device_without_reading_it(kind: str, tmp_path: Path,
+                                                           capsys: pytest.CaptureFixture[str]) -> None:
+    if kind == "fifo":
+        path = tmp_path / "pipe.react"
+        os.mkfifo(path)  # nobody writes to it: a read would wait for ever
+        what = "a FIFO (named pipe)"
+    else:
+        path, what = Path("/dev/null"), "a character device"
+    assert cli.main(["fmt", str(path)]) == 2
+    assert capsys.readouterr().err == (f"reactc: error: {path} is {what}, not a file that can be rewritten in "
+                                       f"place; `reactc fmt - < {path}` writes the formatted text to stdout\n")
+
+
+def test_fmt_syncs_the_new_text_before_the_rename(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    spec = tmp_path / "s.react"
+    spec.write_text(UGLY)
+    said: list[str] = []
+    real_fsync, real_replace = os.fsync, os.replace
+
+    def fsync(fd: int) -> None:
+        said.append("fsync " + ("file" if os.path.isfile(f"/proc/self/fd/{fd}") else "dir"))
+        real_fsync(fd)
+
+    def replace(a, b) -> None:
+        said.append("rename")
+        real_replace(a, b)
+
+    monkeypatch.setattr(os, "fsync", fsync)
+    monkeypatch.setattr(os, "replace", replace)
+    assert cli.main(["fmt", str(spec)]) == 0
+    assert said == ["fsync file", "rename", "fsync dir"]
+    assert spec.read_text() == NICE
+
+
+def test_fmt_to_a_full_disk_is_an_error_not_a_bug(tmp_path: Path) -> None:
+    """`reactc fmt - > /dev/full`: exit 2 with the OS's words, no internal error."""
+    import subprocess
+
+    if not os.path.exists("/dev/full"):
+        pytest.skip("this system has no /dev/full")
+    with open("/dev/full", "wb") as full:
+        done = subprocess.run([sys.executable, "-m", "reactc", "fmt", "-"], input=UGLY.encode(), stdout=full,
+                              stderr=subprocess.PIPE)
+    assert done.returncode == 2
+    assert done.stderr.decode() == "reactc: error: cannot write to stdout: No space left on device\n"
