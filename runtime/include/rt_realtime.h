@@ -14,8 +14,18 @@ extern "C" {
  * (the max is kept exactly), so the loop never allocates and any run length fits. */
 #define RT_RT_HIST_US 20000
 
+/* The clock a run keeps: the time now and a sleep until an absolute time, both in ns of
+ * one monotonic clock. rt_realtime_setup puts CLOCK_MONOTONIC here; a test may put its own
+ * (simulated time) after setup, so that the accounting below is tested exactly. */
+typedef struct rt_clock {
+    long long (*now_ns)(void *ctx);
+    int (*sleep_until_ns)(void *ctx, long long t_ns); /* 0, or an errno value */
+    void *ctx;
+} rt_clock_t;
+
 /* The state of one real-time run; zero it, then rt_realtime_setup. */
 typedef struct rt_realtime {
+    rt_clock_t clock;
     long long period_ns;
     long long start_ns;    /* CLOCK_MONOTONIC time of deadline 0 */
     long long deadline;    /* index of the deadline the next period waits for */

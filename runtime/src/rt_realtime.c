@@ -19,11 +19,31 @@
 
 #define NS_PER_S 1000000000LL
 
-static long long now_ns(void)
+static long long monotonic_now(void *ctx)
 {
     struct timespec ts;
+    (void)ctx;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (long long)ts.tv_sec * NS_PER_S + ts.tv_nsec;
+}
+
+static int monotonic_sleep_until(void *ctx, long long t_ns)
+{
+    struct timespec ts;
+    int rc;
+    (void)ctx;
+    ts.tv_sec = (time_t)(t_ns / NS_PER_S);
+    ts.tv_nsec = (long)(t_ns % NS_PER_S);
+    /* A signal (SIGTERM, SIGINT) cuts the sleep short; the deadline is absolute, so sleeping
+     * again loses nothing, and the loop sees the signal once the period has run. */
+    while ((rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL)) == EINTR)
+        ;
+    return rc;
+}
+
+static long long now_ns(const rt_realtime_t *rt)
+{
+    return rt->clock.now_ns(rt->clock.ctx);
 }
 
 static int set_priority(long priority, char *err, size_t errlen)
@@ -71,6 +91,8 @@ int rt_realtime_setup(rt_realtime_t *rt, double period, long priority, long cpu,
                       size_t errlen)
 {
     memset(rt, 0, sizeof *rt);
+    rt->clock.now_ns = monotonic_now;
+    rt->clock.sleep_until_ns = monotonic_sleep_until;
     rt->period_ns = (long long)(period * 1e9 + 0.5);
     if (rt->period_ns <= 0) {
         snprintf(err, errlen, "--realtime: the period %g s is under a nanosecond", period);
@@ -92,24 +114,18 @@ int rt_realtime_setup(rt_realtime_t *rt, double period, long priority, long cpu,
 int rt_realtime_wait(rt_realtime_t *rt, char *err, size_t errlen)
 {
     long long due, late;
-    struct timespec ts;
     int rc;
     if (rt->deadline < 0) {
-        rt->start_ns = now_ns();
+        rt->start_ns = now_ns(rt);
         rt->deadline = 0;
     }
     due = rt->start_ns + rt->deadline * rt->period_ns;
-    ts.tv_sec = (time_t)(due / NS_PER_S);
-    ts.tv_nsec = (long)(due % NS_PER_S);
-    /* A signal (SIGTERM, SIGINT) cuts the sleep short; the deadline is absolute, so sleeping
-     * again loses nothing, and the loop sees the signal once the period has run. */
-    while ((rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL)) == EINTR)
-        ;
+    rc = rt->clock.sleep_until_ns(rt->clock.ctx, due);
     if (rc != 0) {
         snprintf(err, errlen, "--realtime: clock_nanosleep: %s", strerror(rc));
         return -1;
     }
-    late = now_ns() - due;
+    late = now_ns(rt) - due;
     if (late < 0)
         late = 0;
     if (late > rt->max_late_ns)
@@ -121,7 +137,7 @@ int rt_realtime_wait(rt_realtime_t *rt, char *err, size_t errlen)
 
 int rt_realtime_end_period(rt_realtime_t *rt)
 {
-    long long now = now_ns(), next;
+    long long now = now_ns(rt), next;
     rt->deadline++;
     if (now <= rt->start_ns + rt->deadline * rt->period_ns)
         return 0;

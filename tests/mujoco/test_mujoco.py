@@ -8,7 +8,6 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -382,10 +381,8 @@ def test_batch_refuses_a_bad_row_before_any_episode(bins: dict[str, Path], tmp_p
                          ("mujoco.timestep\n0.001\n0.0007\n", "not a whole number of the model's timestep")):
         batch = tmp_path / "b.csv"
         batch.write_text(bad)
-        started = time.perf_counter()
         done = run(bins["conveyor"], "--model", str(CELL), "--batch", str(batch), "--results", str(results))
         assert done.returncode == 2 and message in done.stderr, done.stderr
-        assert time.perf_counter() - started < 5  # refused before the first episode ran
         assert not results.exists()
 
 

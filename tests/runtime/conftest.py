@@ -28,6 +28,12 @@ def build_echo(root: Path, lib_dir: Path, out: Path, extra: list[str] = (),
 
 
 @pytest.fixture(scope="session")
+def strict_c() -> list[str]:
+    """The flags every C file of these tests compiles under."""
+    return list(STRICT_C)
+
+
+@pytest.fixture(scope="session")
 def echo_builder():
     """build_echo itself, for tests that link against another runtime build."""
     return build_echo

@@ -32,41 +32,72 @@ def run(binary: Path, *args: str, prefix: tuple[str, ...] = ()) -> subprocess.Co
                           timeout=30)
 
 
-def test_replay_keeps_wall_time_and_reports_jitter(echo_fast: Path, tmp_path: Path) -> None:
-    n = 1000  # 2 s of simulated time
+@pytest.fixture(scope="module")
+def realtime_clock(repo_root: Path, runtime_build: Path, strict_c: list[str],
+                   tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """tests/runtime/c/realtime_clock.c: the runtime's real-time loop on a simulated clock."""
+    out = tmp_path_factory.mktemp("realtime_clock") / "realtime_clock"
+    done = subprocess.run(["cc", *strict_c, f"-I{repo_root / 'runtime' / 'include'}",
+                           str(Path(__file__).parent / "c" / "realtime_clock.c"), f"-L{runtime_build}",
+                           "-lreactc_rt", "-lm",
+                           "-o", str(out)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+@pytest.mark.parametrize("script, figures", [
+    # periods, period, work, slow work every 10th, lateness 50 us every 4th else 10 us
+    ((100, 2000, 300, 5000, 10, 50, 4, 10), (100, 10, 20, 10, 50, 50, 239010)),
+    # no slow period: no overrun, every deadline kept, the run ends in the 100th period
+    ((100, 2000, 300, 300, 10, 50, 4, 10), (100, 0, 0, 10, 50, 50, 198310)),
+    # work that ends exactly on the next deadline is on time; 1 ns more would be late
+    ((10, 2000, 1990, 1990, 1, 10, 1, 10), (10, 0, 0, 10, 10, 10, 20000)),
+    # every period 2.5 periods long: each one overruns and drops two deadlines
+    ((20, 2000, 5000, 5000, 1, 0, 1, 0), (20, 20, 40, 0, 0, 0, 119000)),
+    # lateness past the histogram (20 ms) still gives the exact maximum
+    ((5, 2000, 0, 0, 1, 30000, 5, 0), (5, 1, 15, 0, 0, 30000, 38000)),
+])
+def test_overruns_dropped_deadlines_and_lateness_on_a_simulated_clock(realtime_clock: Path, script: tuple,
+                                                                      figures: tuple) -> None:
+    """The accounting, exactly: what a period's work and a late wake-up do to the overruns,
+    the dropped deadlines (no catch-up) and the lateness figures, on a clock the test keeps."""
+    done = subprocess.run([str(realtime_clock), *map(str, script)], capture_output=True, text=True, timeout=30)
+    assert done.returncode == 0, done.stderr
+    periods, overruns, skipped, median, p99, maximum, end = done.stdout.split()
+    assert (int(periods), int(overruns), int(skipped), float(median), float(p99), float(maximum), int(end)) == figures
+
+
+def test_a_replay_reports_its_realtime_figures(echo_fast: Path, tmp_path: Path) -> None:
+    """A real run on the machine's clock: the figures are there and consistent. How large
+    they are depends on the machine's load; bench/realtime_jitter.py measures them."""
+    n = 200
     src = tmp_path / "in.csv"
     src.write_text("t,SPD,CMD\n" + "".join(f"{k * PERIOD!r},0.5,0\n" for k in range(n)))
     report = tmp_path / "report.json"
-    began = time.monotonic()
-    done = run(echo_fast, "--input", str(src), "--set", f"limit={n}", "--realtime",
-               "--report", str(report))
-    wall = time.monotonic() - began
+    done = run(echo_fast, "--input", str(src), "--set", f"limit={n}", "--realtime", "--report", str(report))
     assert done.returncode == 0, done.stderr
-    # Deadline k is start + k * period: the last period starts at 1.998 s. Each overrun
-    # (a loaded machine) drops deadlines, so the upper bound is generous.
-    assert 1.99 <= wall < 4.0, wall
     got = json.loads(report.read_text())
     assert got["outcome"] == "halted_ok" and got["cycles"] == n
     rt = got["realtime"]
     assert rt["period_us"] == 2000 and rt["periods"] == n
     jitter = rt["jitter_us"]
     assert 0 <= jitter["median"] <= jitter["p99"] <= jitter["max"]
-    assert jitter["median"] < 1000, jitter  # half a period; typically tens of us
-    assert isinstance(rt["overruns"], int) and 0 <= rt["overruns"] < n // 10
+    assert isinstance(rt["overruns"], int) and 0 <= rt["overruns"] <= n
     assert rt["skipped_deadlines"] >= rt["overruns"]
     assert rt["max_overruns"] is None
     assert "echo: realtime: wake-up lateness median" in done.stderr
-    print(f"jitter over {n} periods of 2 ms: {jitter}, overruns {rt['overruns']}")
 
 
 def test_without_realtime_the_replay_runs_flat_out(echo_fast: Path, tmp_path: Path) -> None:
+    """100,000 periods of 2 ms: paced, they would take 200 s, past the timeout."""
+    n = 100_000
     src = tmp_path / "in.csv"
-    src.write_text("t,SPD,CMD\n" + "".join(f"{k * PERIOD!r},0.5,0\n" for k in range(1000)))
+    src.write_text("t,SPD,CMD\n" + "".join(f"{k * PERIOD!r},0.5,0\n" for k in range(n)))
     report = tmp_path / "report.json"
-    began = time.monotonic()
-    done = run(echo_fast, "--input", str(src), "--set", "limit=1000", "--report", str(report))
+    done = subprocess.run([str(echo_fast), "--input", str(src), "--set", f"limit={n}", "--report", str(report)],
+                          capture_output=True, text=True, timeout=100)
     assert done.returncode == 0, done.stderr
-    assert time.monotonic() - began < 1.5
+    assert json.loads(report.read_text())["cycles"] == n
     assert "realtime" not in json.loads(report.read_text())
     assert "realtime" not in done.stderr
 
@@ -76,18 +107,18 @@ SLOW = ("--backend", "clock", "--set", "n=100", "--set", "limit=1000", "--set", 
 
 
 def test_a_slow_read_is_counted_as_an_overrun_and_skips_ahead(echo_fast: Path) -> None:
+    """Bounds that hold however loaded the machine is (the exact accounting is the simulated
+    clock's test above): every 10th read sleeps 5 ms, 2.5 periods, so at least those 10
+    periods overrun, and the deadlines are absolute, so the run cannot end before the 100th."""
     began = time.monotonic()
     done = run(echo_fast, *SLOW, "--realtime")
     wall = time.monotonic() - began
     assert done.returncode == 4, done.stderr  # the clock ran out after n periods
-    # Every 10th read sleeps 5 ms, 2.5 periods: that period passes its next deadline, and
-    # two deadlines are dropped rather than caught up.
     line = done.stderr.splitlines()[-1]
     assert line.startswith("echo: realtime: wake-up lateness median"), line
     overruns = int(line.split("; ")[1].split(" ")[0])
-    assert 10 <= overruns <= 30, line
-    # 100 periods plus about 2 dropped deadlines each overrun: ~0.24 s, not 0.2 s + a burst.
-    assert 0.2 <= wall < 2.0, wall
+    assert 10 <= overruns <= 100, line
+    assert wall >= 0.198, wall  # deadline 99 is 99 periods after the first
 
 
 def test_max_overruns_halts_with_exit_6(echo_fast: Path, tmp_path: Path) -> None:
@@ -170,3 +201,15 @@ def test_help_lists_the_flags_and_exit_6(echo_fast: Path) -> None:
     for flag in ("--realtime", "--priority N", "--cpu K", "--max-overruns N"):
         assert flag in done.stdout
     assert "6 too many" in done.stdout
+
+
+def test_the_jitter_bench_still_runs(repo_root: Path) -> None:
+    """bench/realtime_jitter.py --quick: it builds, runs and prints its table (the figures it
+    prints are the machine's, and not checked)."""
+    done = subprocess.run([sys.executable, str(repo_root / "bench" / "realtime_jitter.py"), "--quick"],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert lines[0] == "--realtime, 50 periods of 2 ms, 1 run"
+    assert lines[1].split() == ["run", "median", "us", "p99", "us", "max", "us", "overruns", "dropped"]
+    assert lines[2].split()[0] == "1" and lines[3].split()[0] == "med"
