@@ -72,6 +72,63 @@ class IfExpr(Expr):
     other: Expr
 
 
+# ---- requirements: formulas of signal temporal logic ----------------------------------
+# A formula is parsed with the expression grammar, widened by the temporal operators; the
+# requirements check (checks/requirements.py) reads the tree as a formula over atoms.
+
+
+@dataclass(frozen=True, eq=False)
+class Bound(Node):
+    """One end of an interval: `value unit` (`2 s`, `10 periods`), a bare `value` (only 0
+    means anything without a unit), or inf (value None)."""
+
+    value: Expr | None
+    unit: "Ident | None" = None
+
+
+@dataclass(frozen=True, eq=False)
+class Interval(Node):
+    """`[lo, hi]`, or `[lo, inf)` (closed False)."""
+
+    lo: Bound
+    hi: Bound
+    closed: bool
+
+
+@dataclass(frozen=True, eq=False)
+class Temporal(Expr):
+    """`once`, `historically`, `always` or `eventually`, over an interval or unbounded."""
+
+    op: str
+    interval: Interval | None
+    operand: Expr
+
+
+@dataclass(frozen=True, eq=False)
+class Since(Expr):
+    """`left since[a, b] right`: right held at some period in the window, and left at every
+    period after it up to now."""
+
+    left: Expr
+    right: Expr
+    interval: Interval | None
+
+
+@dataclass(frozen=True, eq=False)
+class Prev(Expr):
+    """`prev x`: where a formula stands, the formula at the period before; inside an
+    expression, the expression's value at the period before."""
+
+    operand: Expr
+
+
+@dataclass(frozen=True, eq=False)
+class StateWord(Expr):
+    """`task`, `subspace` or `reaction` in a formula, compared with a name: `task == grasp`."""
+
+    word: str
+
+
 # ---- declarations ------------------------------------------------------------
 
 
@@ -219,12 +276,27 @@ class Reaction(Node):
 
 
 @dataclass(frozen=True, eq=False)
+class Require(Node):
+    """`require NAME: FORMULA [else halt error "TEXT" | else REACTION]`."""
+
+    ident: Ident
+    formula: Expr
+    halt: Halt | None = None  # else halt error
+    reaction: Ident | None = None  # else REACTION
+
+    @property
+    def name(self) -> str:
+        return self.ident.name
+
+
+@dataclass(frozen=True, eq=False)
 class Task(Node):
     ident: Ident
     until: Expr | None
     partitions: tuple[Partition, ...]
     reactions: tuple[Reaction, ...]
     then: Then | None
+    requirements: tuple[Require, ...] = ()  # apply while the task is current
 
     @property
     def name(self) -> str:
@@ -258,6 +330,7 @@ class Spec(Node):
     handlers: tuple[On, ...]
     tasks: tuple[Task, ...]
     decls: tuple[Node, ...] = field(default=())  # every declaration, in source order
+    requirements: tuple[Require, ...] = ()  # the top-level ones; a task holds its own
 
     @property
     def name(self) -> str:

@@ -393,6 +393,10 @@ def lower(model: Model, source_path: str | Path, source_text: str, line_directiv
     the C type of the language's real: double, or float (--real float, docs/embedded.md);
     by default the arithmetic the model's partitions were proven in."""
     real = real or model.real
+    if model.requirements:
+        from .driver import UsageError  # the monitors are not compiled yet: say so, once
+        raise UsageError(f"{source_path}: this reactc checks requirements but does not compile them yet "
+                         "(the monitors come next); remove the 'require' lines to compile")
     lw = _Lowerer(model, str(source_path), source_text, line_directives, real)
     lw.declarations()
     lw.tasks()

@@ -16,16 +16,85 @@ from .resources import grammar_path
 from .source import Source, Span
 
 # Tokens after which a newline may end a statement; after any other, it continues the line.
-_ENDS = {"NAME", "NUMBER", "STRING", "RPAR", "RBRACE", "RSQB", "TRUE", "FALSE", "CONTINUE"}
+_ENDS = {"NAME", "NUMBER", "STRING", "RPAR", "RBRACE", "RSQB", "TRUE", "FALSE", "CONTINUE", "STATE", "INF"}
 # Tokens that, starting a line, continue the previous one.
 _CONTINUES = {"RBRACE", "LBRACE", "AND", "OR", "THEN", "ELSE", "PLUS", "MINUS", "STAR",
               "SLASH", "PERCENT", "CMP", "DOT", "_DOTDOT", "_ARROW"}
 _OPEN = {"LPAR", "LSQB"}
 _CLOSE = {"RPAR", "RSQB"}
 
+# Inside a requirement's formula (from the ':' after `require NAME` to the end of the
+# statement, or its `else`), these words and '->' are the formula's own terminals
+# (grammar/react.lark); everywhere else they are what they always were.
+FORMULA_WORDS = {"once": "TEMPORAL", "historically": "TEMPORAL", "always": "TEMPORAL",
+                 "eventually": "TEMPORAL", "since": "SINCE", "prev": "PREV", "subspace": "STATE"}
+_FORMULA_TOKENS = {"_ARROW": "IMPLIES", "TASK": "STATE", "REACTION": "STATE"}
+FORMULA_TERMINALS = frozenset({"TEMPORAL", "SINCE", "PREV", "STATE", "INF", "IMPLIES"})
+
+
+class _Formula:
+    """Where the post-lexer is in a requirement: waiting for its ':' (after `require` and
+    its name), or inside its formula, with the `if`s that still want their `else`."""
+
+    def __init__(self) -> None:
+        self.state = "off"  # off | name | colon | formula
+        self.ifs = 0
+        self.intervals: list[int] = []  # depths at which an interval's '[' was opened
+        self.prev: Token | None = None
+
+    def see(self, tok: Token, depth: int) -> Token:
+        """tok as the formula's terminal, if it is one; moves the state on."""
+        if self.state == "off":
+            if tok.type == "REQUIRE":
+                self.state = "name"
+            return tok
+        if self.state == "name":
+            self.state = "colon" if tok.type == "NAME" else "off"
+            return tok
+        if self.state == "colon":
+            self.state = "formula" if tok.type == "COLON" else "off"
+            self.ifs, self.intervals, self.prev = 0, [], None
+            return tok
+        out = tok
+        if tok.type == "IF":
+            self.ifs += 1
+        elif tok.type == "ELSE":
+            if self.ifs == 0 and depth == 0:
+                self.state = "off"
+                return tok
+            self.ifs = max(self.ifs - 1, 0)
+        elif tok.type == "RBRACE" and depth == 0:
+            self.state = "off"
+            return tok
+        elif tok.type == "NAME" and str(tok) in FORMULA_WORDS:
+            out = Token.new_borrow_pos(FORMULA_WORDS[str(tok)], str(tok), tok)
+        elif tok.type == "NAME" and str(tok) == "inf" and self.intervals and self.intervals[-1] == depth \
+                and self.prev is not None and self.prev.type == "COMMA":
+            out = Token.new_borrow_pos("INF", "inf", tok)
+        elif tok.type in _FORMULA_TOKENS:
+            out = Token.new_borrow_pos(_FORMULA_TOKENS[tok.type], str(tok), tok)
+        elif tok.type == "FAULT":  # `subspace == fault`: the fault classification, by name
+            out = Token.new_borrow_pos("NAME", str(tok), tok)
+        if tok.type == "LSQB" and self.prev is not None and self.prev.type in ("TEMPORAL", "SINCE"):
+            self.intervals.append(depth + 1)
+        elif tok.type in _CLOSE and self.intervals and self.intervals[-1] == depth:
+            self.intervals.pop()
+        self.prev = out
+        return out
+
+    def ends_at_separator(self, depth: int) -> None:
+        """A statement ends here: so does a formula that was open."""
+        if depth == 0:
+            self.state = "off"
+
+    def continues(self, tok: Token) -> bool:
+        """A formula may go on on the next line with a binary word of its own."""
+        return self.state == "formula" and tok.type == "NAME" and str(tok) == "since"
+
 
 class _Separators:
-    """Post-lexer: one _SEP between statements, none where a line obviously goes on."""
+    """Post-lexer: one _SEP between statements, none where a line obviously goes on; inside
+    a requirement's formula, its words as the formula's terminals."""
 
     always_accept = ()
 
@@ -33,6 +102,7 @@ class _Separators:
         prev: Token | None = None
         pending: Token | None = None
         depth = 0
+        formula = _Formula()
         for tok in stream:
             if tok.type == "_SEP":
                 if depth == 0 and prev is not None and prev.type in _ENDS and pending is None:
@@ -41,9 +111,14 @@ class _Separators:
                     pending = tok  # an explicit ';' is kept where it is; the parser judges it
                 continue
             if pending is not None:
-                if tok.type not in _CONTINUES:
+                if tok.type not in _CONTINUES and not formula.continues(tok):
+                    formula.ends_at_separator(depth)
                     yield pending
                 pending = None
+            if tok.type in _CLOSE and depth > 0:
+                tok = formula.see(tok, depth - 1)
+            else:
+                tok = formula.see(tok, depth)
             if tok.type in _OPEN:
                 depth += 1
             elif tok.type in _CLOSE and depth > 0:
@@ -179,6 +254,46 @@ class _ToAst(Transformer):
     def if_expr(self, meta, c):
         return A.IfExpr(_meta_span(meta), c[0], c[1], c[2])
 
+    # --- formulas (requirements)
+    def implies_op(self, meta, c):
+        return A.Binary(_meta_span(meta), "->", c[0], c[2])
+
+    def since_op(self, meta, c):
+        return A.Since(_meta_span(meta), c[0], c[3], c[2])
+
+    def temporal_op(self, meta, c):
+        return A.Temporal(_meta_span(meta), str(c[0]), c[1], c[2])
+
+    def prev_op(self, meta, c):
+        return A.Prev(_meta_span(meta), c[1])
+
+    def state_word(self, meta, c):
+        return A.StateWord(_tok_span(c[0]), str(c[0]))
+
+    def bound(self, meta, c):
+        return A.Bound(_meta_span(meta), c[0], _ident(c[1]) if c[1] is not None else None)
+
+    def bound_inf(self, meta, c):
+        return A.Bound(_meta_span(meta), None)
+
+    def closed_end(self, meta, c):
+        return True
+
+    def open_end(self, meta, c):
+        return False
+
+    def interval(self, meta, c):
+        return A.Interval(_meta_span(meta), c[0], c[1], c[2])
+
+    def else_reaction(self, meta, c):
+        return _ident(c[0])
+
+    def require(self, meta, c):
+        other = c[2]
+        halt = other if isinstance(other, A.Halt) else None
+        reaction = other if isinstance(other, A.Ident) else None
+        return A.Require(_meta_span(meta), _ident(c[0]), c[1], halt, reaction)
+
     # --- declarations
     def header(self, meta, c):
         return _ident(c[0])
@@ -294,20 +409,22 @@ class _ToAst(Transformer):
         body = [i for i in c[2:-1] if i is not None]
         parts = tuple(i for i in body if isinstance(i, A.Partition))
         reactions = tuple(i for i in body if isinstance(i, A.Reaction))
-        return A.Task(_meta_span(meta), _ident(c[0]), c[1], parts, reactions, c[-1])
+        requirements = tuple(i for i in body if isinstance(i, A.Require))
+        return A.Task(_meta_span(meta), _ident(c[0]), c[1], parts, reactions, c[-1], requirements)
 
     def start(self, meta, c):
         decls = tuple(d for d in c[1:] if d is not None)
         by = lambda cls: tuple(d for d in decls if isinstance(d, cls))  # noqa: E731
         return A.Spec(_meta_span(meta), c[0], by(A.Period), by(A.Const), by(A.Param),
                       by(A.Effector), by(A.Receptor), by(A.Memory), by(A.Virtual),
-                      by(A.On), by(A.Task), decls)
+                      by(A.On), by(A.Task), decls, by(A.Require))
 
 
 # Deeper expressions are refused with a located error: later passes recurse once per level.
 MAX_EXPR_DEPTH = 100
 _EXPR_RULES = {"add", "sub", "mul", "div", "mod", "neg", "not_op", "and_op", "or_op",
-               "compare", "if_expr", "call", "field"}
+               "compare", "if_expr", "call", "field", "implies_op", "since_op", "temporal_op",
+               "prev_op"}
 
 
 def _too_deep(tree: lark.Tree) -> lark.Tree | None:

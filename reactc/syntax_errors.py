@@ -17,7 +17,8 @@ from .diagnostics import Diagnostics, Note
 from .source import Span
 
 MAX_SYNTAX_ERRORS = 20
-_TOP_LEVEL = {"period", "const", "param", "effector", "receptor", "memory", "virtual", "on", "task"}
+_TOP_LEVEL = {"period", "const", "param", "effector", "receptor", "memory", "virtual", "on", "task",
+              "require"}
 
 
 def _lark() -> lark.Lark:
@@ -56,7 +57,16 @@ def _found(tok: Token) -> str:
     return f"'{text[:20]}'"
 
 
+# Terminals only a requirement's formula has (the post-lexer makes them there): outside one
+# they cannot come, so a list of what was expected leaves them out, unless nothing else fits.
+_FORMULA_ONLY = {"TEMPORAL", "SINCE", "PREV", "STATE", "INF", "IMPLIES"}
+_WORDS.update({"TEMPORAL": "a temporal operator", "SINCE": "'since'", "PREV": "'prev'",
+               "STATE": "task, subspace or reaction", "INF": "'inf'", "IMPLIES": "'->'"})
+
+
 def _expected_list(expected: set[str]) -> str:
+    if not expected <= _FORMULA_ONLY:
+        expected = expected - _FORMULA_ONLY
     words = sorted({_describe(t) for t in expected if not t.startswith("__IGNORE")})
     if len(words) > 8:  # mostly operators; say first that the statement could end here
         ends = [w for w in ("end of statement", "end of file") if w in words]
@@ -72,7 +82,7 @@ def _expected_list(expected: set[str]) -> str:
 # Words that start something a block cannot hold where the parser met them: met while a
 # '{' is open, they mean that brace was not closed.
 _OPENS_ELSEWHERE = {"main", "reaction", "task", "partition", "const", "param", "effector", "receptor",
-                    "memory", "virtual", "on", "period"}
+                    "memory", "virtual", "on", "period", "require"}
 
 
 def _open_braces(text: str, end: int) -> list[int]:

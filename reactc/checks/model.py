@@ -79,6 +79,7 @@ class Model:
     virtual_order: list[A.Virtual] = field(default_factory=list)  # dependency order
     period_seconds: float = 0.0
     classifications: dict[str, Classification] = field(default_factory=dict)  # by task name
+    requirements: list = field(default_factory=list)  # checks.requirements.Requirement, in source order
 
     def task(self, name: str) -> A.Task | None:
         return next((t for t in self.spec.tasks if t.name == name), None)

@@ -31,10 +31,16 @@ CONTEXTS: dict[str, tuple[set[str], str]] = {
                   "a partition predicate may name only receptors, virtuals, consts and params "
                   "(to classify on anything else, declare a virtual for it)"),
     "step": ({"const", "param", "receptor", "memory", "effector", "virtual", "time", "local"}, ""),
+    # a requirement's atoms (checks/requirements.py); "world" where a run gives it
+    "require": ({"const", "param", "receptor", "memory", "effector", "virtual", "time"}, ""),
+    "require_world": ({"const", "param", "receptor", "memory", "effector", "virtual", "time", "world"}, ""),
+    "bound": ({"const"}, "a bound of a requirement's interval is fixed at compile time"),
 }
 
+WORLD = "world"  # `world.SIGNAL`: a signal of the world the controller runs in
 
-def _suggest(name: str, candidates: Iterable[str]) -> tuple[Note, ...]:
+
+def suggest(name: str, candidates: Iterable[str]) -> tuple[Note, ...]:
     close = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.75)
     return (Note(f"did you mean '{close[0]}'?"),) if close else ()
 
@@ -130,7 +136,7 @@ def check_use(model: Model, e: A.Expr, context: str, diags: Diagnostics,
         if isinstance(x, A.Call):
             if x.func not in BUILTIN_FUNCS:
                 what = "not a function" if (x.func in model.symbols or x.func in local) else "unknown function"
-                diags.error(x.span, f"'{x.func}' is {what}", *_suggest(x.func, BUILTIN_FUNCS))
+                diags.error(x.span, f"'{x.func}' is {what}", *suggest(x.func, BUILTIN_FUNCS))
             elif x.func in ("rise", "fall") and "time" not in allowed and context != "predicate":
                 diags.error(x.span, f"'{x.func}' depends on the run; {why}")
             continue
@@ -157,7 +163,7 @@ def _check_name(model: Model, x: A.Name, allowed: set[str], why: str,
             diags.error(x.span, f"'{x.name}' is a task, not a value")
         else:
             names = list(model.symbols) + list(local) + list(BUILTIN_VALUES)
-            diags.error(x.span, f"undefined name '{x.name}'", *_suggest(x.name, names))
+            diags.error(x.span, f"undefined name '{x.name}'", *suggest(x.name, names))
         return
     if sym.kind == "effector" and sym.decl.components:  # type: ignore[attr-defined]
         comps = ", ".join(f"{x.name}.{c.name}" for c in sym.decl.components)  # type: ignore[attr-defined]
@@ -170,8 +176,14 @@ def _check_name(model: Model, x: A.Name, allowed: set[str], why: str,
 
 def _check_field(model: Model, x: A.Field, allowed: set[str], why: str, diags: Diagnostics) -> None:
     sym = model.symbols.get(x.base)
+    if sym is None and x.base == WORLD:
+        if "world" not in allowed:
+            diags.error(x.span, f"'{WORLD}.{x.component}' is a signal of the world a run happens in: "
+                        "name it only in a requirement given to a run (reactc run --require, "
+                        "a scenario's [require] table), not in a spec")
+        return
     if sym is None:
-        diags.error(x.span, f"undefined name '{x.base}'", *_suggest(x.base, model.symbols))
+        diags.error(x.span, f"undefined name '{x.base}'", *suggest(x.base, model.symbols))
         return
     if sym.kind != "effector" or not sym.decl.components:  # type: ignore[attr-defined]
         diags.error(x.span, f"'{x.base}' has no components; '.{x.component}' names nothing")
@@ -179,7 +191,7 @@ def _check_field(model: Model, x: A.Field, allowed: set[str], why: str, diags: D
     comps = [c.name for c in sym.decl.components]  # type: ignore[attr-defined]
     if x.component not in comps:
         diags.error(x.span, f"effector '{x.base}' has no component '{x.component}' "
-                    f"(its components: {' '.join(comps)})", *_suggest(x.component, comps))
+                    f"(its components: {' '.join(comps)})", *suggest(x.component, comps))
         return
     if "effector" not in allowed:
         diags.error(x.span, f"the effector '{x.base}' cannot be used here; {why}")
@@ -190,7 +202,7 @@ def check_target(model: Model, st: A.Assign, diags: Diagnostics, memory_only: bo
     name = st.target.name
     sym = model.symbols.get(name)
     if sym is None:
-        diags.error(st.target.span, f"undefined name '{name}'", *_suggest(name, model.symbols))
+        diags.error(st.target.span, f"undefined name '{name}'", *suggest(name, model.symbols))
         return
     if sym.kind in ("receptor", "virtual"):
         what = "a real sensor's reading" if sym.kind == "receptor" else "computed from the readings"
@@ -214,7 +226,7 @@ def check_target(model: Model, st: A.Assign, diags: Diagnostics, memory_only: bo
         diags.error(st.component.span, f"'{name}' has no components")
     elif st.component is not None and st.component.name not in comps:
         diags.error(st.component.span, f"effector '{name}' has no component '{st.component.name}' "
-                    f"(its components: {' '.join(comps)})", *_suggest(st.component.name, comps))
+                    f"(its components: {' '.join(comps)})", *suggest(st.component.name, comps))
 
 
 def _check_body(model: Model, body: tuple[A.Assign, ...], context: str, diags: Diagnostics,

@@ -1,5 +1,6 @@
 """Reactions and tasks: one main per task, corrective reactions finite and named by
-subspaces, `then` targets that exist, unbounded main reactions only under `until`."""
+subspaces (or by a requirement's else), `then` targets that exist, unbounded main
+reactions only under `until`."""
 
 from __future__ import annotations
 
@@ -74,12 +75,14 @@ def _check_task(model: Model, task: A.Task, diags: Diagnostics) -> None:
             elif r.is_main:
                 diags.error(tgt.span, f"a subspace names the main reaction '{r.name}'; "
                             "the main reaction runs in the neutral subspace ('-> continue')")
+    # a requirement's `else REACTION` triggers it too (checks/requirements.py checks the name)
+    by_requirement = {q.reaction.name for q in task.requirements if q.reaction is not None}
     for r in task.reactions:
-        if not r.is_main and r.name not in named:
+        if not r.is_main and r.name not in named | by_requirement:
             diags.warning(r.ident.span, f"reaction '{r.name}' is never triggered: no subspace names it")
     if task.partition is None:
         for r in task.reactions:
-            if not r.is_main:
+            if not r.is_main and r.name not in by_requirement:
                 diags.error(r.ident.span, f"task '{task.name}' has no partition to trigger "
                             f"reaction '{r.name}'")
     for part in task.partitions[:1]:

@@ -123,6 +123,8 @@ class _Typer:
             return sym.ty
         if isinstance(e, A.Field):
             return REAL
+        if isinstance(e, A.Prev):  # a requirement's `prev x`: x's value a period before
+            return self.type_of(e.operand, local)
         if isinstance(e, A.Unary):
             t = self.type_of(e.operand, local)
             if t is None:
@@ -237,6 +239,14 @@ class _Typer:
         t = self.type_of(e)
         if t is not None and t.kind != "bool":
             self.d.error(e.span, f"{what} must be bool, not {t.kind}")
+
+
+def type_expressions(model: Model, diags: Diagnostics, exprs) -> None:
+    """Type expressions that stand outside the spec's declarations (a requirement's atoms),
+    each entered in model.types as the spec's own are."""
+    t = _Typer(model, diags)
+    for e in exprs:
+        t.type_of(e)
 
 
 def _virtual_order(model: Model, diags: Diagnostics) -> list[A.Virtual]:

@@ -17,6 +17,10 @@ def children(e: A.Expr) -> tuple[A.Expr, ...]:
         return (e.left, e.right)
     if isinstance(e, A.IfExpr):
         return (e.cond, e.then, e.other)
+    if isinstance(e, (A.Prev, A.Temporal)):  # a requirement's formula
+        return (e.operand,)
+    if isinstance(e, A.Since):
+        return (e.left, e.right)
     return ()
 
 
