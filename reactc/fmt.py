@@ -37,7 +37,10 @@ COMMENT_GAP = 2  # spaces before a trailing comment, at least
 # The grammar's expression rules (and their aliases): the nodes inside which an author's
 # line break is kept.
 _EXPR = frozenset({"add", "sub", "mul", "div", "mod", "neg", "not_op", "and_op", "or_op", "compare",
-                   "if_expr", "call", "field", "number", "true", "false", "name", "atom"})
+                   "if_expr", "call", "field", "number", "true", "false", "name", "atom",
+                   # a requirement's formula
+                   "implies_op", "since_op", "temporal_op", "prev_op", "state_word", "interval",
+                   "bound", "bound_inf", "closed_end", "open_end"})
 # Rules that hold a braced list of items.
 _CONTAINERS = frozenset({"task", "reaction", "partition", "block", "components"})
 _NO_SPACE_BEFORE = frozenset({"RPAR", "RSQB", "COMMA", "DOT"})
@@ -418,7 +421,8 @@ class _Walker:
 
     def tok(self, t: Token, rule: str, space: bool = True, arrow: int | None = None) -> None:
         space = space and not (t.type in _NO_SPACE_BEFORE or (t.type == "LPAR" and rule == "call")
-                               or (t.type == "COLON" and rule in ("subspace", "otherwise")))
+                               or (t.type == "COLON" and rule in ("subspace", "otherwise", "require"))
+                               or (t.type == "LSQB" and rule == "interval"))
         glue = t.type in _GLUE_AFTER or (rule == "neg" and t.type == "MINUS")
         self.p.token(t, space, glue, arrow)
 

@@ -403,13 +403,32 @@ def language_words() -> dict[str, frozenset[str]]:
 
     from reactc.checks.model import BUILTIN_FUNCS, BUILTIN_VALUES, TYPE_NAMES
     from reactc.checks.types import UNITS
-    from reactc.parser import HALT_KINDS
+    from reactc.parser import FORMULA_WORDS, HALT_KINDS
 
     keywords = frozenset(t.pattern.value for t in lark_lexer().terminals
                          if isinstance(t.pattern, PatternStr) and _WORD.match(t.pattern.value))
     return {"keyword": keywords, "function": frozenset(BUILTIN_FUNCS),
             "value": frozenset(BUILTIN_VALUES), "type": frozenset(TYPE_NAMES),
-            "unit": frozenset(UNITS), "halt": frozenset(HALT_KINDS)}
+            "unit": frozenset(UNITS), "halt": frozenset(HALT_KINDS),
+            # the formula's words ('subspace' apart: a keyword before == or != alone)
+            "formula": frozenset(FORMULA_WORDS) - {"subspace"} | {"inf"}}
+
+
+def formula_positions(text: str) -> frozenset[int]:
+    """Where a requirement's formula has a word of its own (once, since, inf, ...): the
+    offsets of the names that reactc's post-lexer makes formula terminals, as it parses."""
+    import lark
+
+    from reactc.parser import FORMULA_TERMINALS, lark_parser
+
+    found = set()
+    try:
+        for tok in lark_parser().lex(text):
+            if tok.type in FORMULA_TERMINALS and tok.type != "IMPLIES" and tok.value not in ("task", "reaction"):
+                found.add(tok.start_pos)
+    except lark.exceptions.LarkError:  # a character it refuses: what came before counts
+        pass
+    return frozenset(found)
 
 
 @cache
@@ -442,7 +461,7 @@ def keywordish(scopes: tuple[str, ...]) -> bool:
 # What a name may be given, and which role in the text justifies it.
 _NAME_SCOPES = {"entity.name": "declared", "support.type": "type", "keyword.other.unit": "unit",
                 "support.function": "function", "variable.language": "value",
-                "constant.language.halt": "halt"}
+                "constant.language.halt": "halt", "keyword.operator.temporal": "formula"}
 # The scope each terminal of the lexer must have (keywords and names are handled apart).
 TERMINAL_SCOPE = {
     "COMMENT": "comment.line", "BLOCK_COMMENT": "comment.block", "STRING": "string.quoted.double",
@@ -552,7 +571,7 @@ def _blank_between(text: str, a, b) -> bool:
 
 
 _DECLARING = {"CONTROLLER", "CONST", "PARAM", "EFFECTOR", "RECEPTOR", "MEMORY", "VIRTUAL", "TASK",
-              "REACTION", "_AS"}
+              "REACTION", "_AS", "REQUIRE"}
 _TYPED = {"PARAM", "RECEPTOR", "MEMORY", "VIRTUAL"}
 _COMMENTS_AND_OPEN = ("COMMENT", "BLOCK_COMMENT", "_OPEN_COMMENT")
 
@@ -584,6 +603,10 @@ def roles(text: str, tokens) -> dict[int, set[str]]:
                     and tokens[i + 2].type == "COLON" and tokens[i + 3].type == "NAME"
                     and str(tokens[i + 3]) in words["type"]):
                 roles[i + 3].add("type")
+
+    for i in (i for i, t in enumerate(tokens) if t.type == "NAME"):
+        if tokens[i].start_pos in formula_positions(text):
+            roles[i].add("formula")
 
     in_partition = False
     for k, i in enumerate(sig):
@@ -751,7 +774,9 @@ def word_classes(grammar: TextMateGrammar) -> dict[str, frozenset[str]]:
     candidates = set()
     for src in sources:
         candidates.update(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", re.sub(r"\\.", " ", src)))
-    places = {"keyword": ("{}", keywordish), "function": ("{}", lambda sc: has(sc, "support.function")),
+    places = {"keyword": ("{}", lambda sc: keywordish(sc) and not has(sc, "keyword.operator.temporal")),
+              "formula": ("{}", lambda sc: has(sc, "keyword.operator.temporal")),
+              "function": ("{}", lambda sc: has(sc, "support.function")),
               "value": ("{}", lambda sc: has(sc, "variable.language")),
               "type": ("receptor x : {}", lambda sc: has(sc, "support.type")),
               "unit": ("period 2 {}", lambda sc: has(sc, "keyword.other.unit")),

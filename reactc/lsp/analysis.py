@@ -17,7 +17,7 @@ from ..checks.model import BUILTIN_FUNCS, BUILTIN_VALUES, Model
 from ..checks.walk import subexprs
 from ..checks.witness import number
 from ..diagnostics import Diagnostic, Diagnostics
-from ..parser import parse_with_rest
+from ..parser import FORMULA_WORDS, parse_with_rest
 from ..source import MAX_BYTES, NO_SPAN, Source, Span
 
 _KIND_OF = {A.Const: "const", A.Param: "param", A.Effector: "effector", A.Receptor: "receptor",
@@ -163,6 +163,11 @@ class _Indexer:
                         self.declare("subspace", rule.ident, rule, t.name)
             for r in t.reactions:
                 self.declare("reaction", r.ident, r, t.name, self.reactions, (t.name, r.name))
+        for q in spec.requirements:
+            self.declare("requirement", q.ident, q)
+        for t in spec.tasks:
+            for q in t.requirements:
+                self.declare("requirement", q.ident, q, t.name)
         self.uses(spec)
 
     def uses(self, spec: A.Spec) -> None:
@@ -200,6 +205,38 @@ class _Indexer:
                     self.body(item.body, local)
                 self.then(r.then)
             self.then(t.then)
+        for q in spec.requirements:
+            self.requirement(q, None)
+        for t in spec.tasks:
+            for q in t.requirements:
+                self.requirement(q, t.name)
+
+    def requirement(self, q: A.Require, task: str | None) -> None:
+        """The names a requirement reads; `task == T`, `reaction == R` and `subspace == S`
+        name a task, a reaction (of any task) and a subspace; its else names a reaction."""
+        self.expr(q.formula)
+        for x in subexprs(q.formula):
+            if isinstance(x, (A.Temporal, A.Since)) and x.interval is not None:
+                for b in (x.interval.lo, x.interval.hi):
+                    if b.value is not None:
+                        self.expr(b.value)
+            if isinstance(x, A.Binary) and isinstance(x.left, A.StateWord) and isinstance(x.right, A.Name):
+                self.state_use(x.left.word, x.right)
+            elif isinstance(x, A.Binary) and isinstance(x.right, A.StateWord) and isinstance(x.left, A.Name):
+                self.state_use(x.right.word, x.left)
+        if q.reaction is not None and task is not None:
+            self.use(q.reaction.span, q.reaction.name, self.reactions.get((task, q.reaction.name)))
+
+    def state_use(self, word: str, name: A.Name) -> None:
+        if word == "task":
+            found = self.tasks.get(name.name)
+        elif word == "reaction":
+            found = next((e for (_, r), e in self.reactions.items() if r == name.name), None)
+        else:
+            found = next((e for e in self.entities if e.kind == "subspace" and e.name == name.name), None)
+        # the name was recorded as a use of a value by expr(); this occurrence says what it is
+        self.occurrences = [o for o in self.occurrences if o.span != name.span]
+        self.use(name.span, name.name, found)
 
     def then(self, then: A.Then | None) -> None:
         if then is not None and then.task is not None:
@@ -330,6 +367,15 @@ def describe(an: Analysis, e: Entity) -> str:
                                                   for r in n.reactions))
         if (t := _then(an, n.then)) is not None:
             facts.append(t)
+    elif isinstance(n, A.Require):
+        facts.append(f"formula: `{' '.join(an.text_of(n.formula.span).split())}`")
+        facts.append(f"applies while task `{e.owner}` is current" if e.owner else "applies in every period")
+        if n.halt is not None:
+            facts.append(f"when violated: `{an.text_of(n.halt.span)}`")
+        elif n.reaction is not None:
+            facts.append(f"when violated: reaction `{n.reaction.name}` starts in the next period")
+        else:
+            facts.append("when violated: recorded (report, trace column `rob." + e.name + "`)")
     elif isinstance(n, A.StepItem):
         count = " ".join(an.text_of(n.count.span).split()) if n.count is not None else "?"
         facts.append(f"numbers the steps of `steps {count} as {e.name}` in reaction `{e.owner}`: 1 to {count}")
@@ -363,9 +409,9 @@ def keywords() -> tuple[str, ...]:
 
     from ..parser import lark_parser
 
-    return tuple(sorted({t.pattern.value for t in lark_parser().terminals
-                         if isinstance(t.pattern, lark.lexer.PatternStr)
-                         and re.fullmatch(r"[A-Za-z_]\w*", t.pattern.value)}))
+    words = {t.pattern.value for t in lark_parser().terminals
+             if isinstance(t.pattern, lark.lexer.PatternStr) and re.fullmatch(r"[A-Za-z_]\w*", t.pattern.value)}
+    return tuple(sorted(words | set(FORMULA_WORDS) | {"inf"}))  # and the words of a formula
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,7 @@ SYNTAX = VIM / "syntax" / "react.vim"
 KEYWORD_GROUPS = {"reactDeclaration", "reactModifier", "reactConditional", "reactControl",
                   "reactKeyword", "reactLogical", "reactBoolean"}
 CLASS_GROUP = {"function": "reactBuiltin", "value": "reactBuiltinVar", "type": "reactType",
-               "halt": "reactHaltKind"}
+               "halt": "reactHaltKind", "formula": "reactTemporal"}
 _OPTIONS = {"contained", "transparent", "skipwhite", "skipnl", "skipempty", "fold", "display",
             "extend", "conceal", "concealends", "oneline", "keepend", "excludenl"}
 
@@ -57,13 +57,15 @@ def words_in_place() -> str:
     lines += [f"then halt {h}" for h in sorted(words["halt"])]
     lines += [f"virtual v = {f}(x) + a.{f}" for f in sorted(words["function"])]
     lines += [f"virtual v = {v} + robot.{v}" for v in sorted(words["value"])]
+    lines += ["require r1: once[0 s, inf) x > 0 since historically y", "require r2: prev always eventually x",
+              "require r3: subspace == A"]
     return "\n".join(lines) + "\n"
 
 
 _OPERATORS = {"CMP", "ASSIGN", "PLUS", "MINUS", "STAR", "SLASH", "PERCENT", "_ARROW", "_DOTDOT"}
 _ROLE_GROUPS = {"declared": {"reactDeclName", "reactSubspace"}, "type": {"reactType"},
                 "unit": {"reactUnit"}, "function": {"reactBuiltin"}, "value": {"reactBuiltinVar"},
-                "halt": {"reactHaltKind"}}
+                "halt": {"reactHaltKind"}, "formula": {"reactTemporal"}}
 
 
 def expectations(text: str):

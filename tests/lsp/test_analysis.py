@@ -11,7 +11,7 @@ import pytest
 
 from reactc.driver import front_end
 from reactc.lsp.analysis import analyse, completions, definition, hover, keywords
-from reactc.parser import lark_parser
+from reactc.parser import FORMULA_WORDS, lark_parser
 
 from lsp_texts import KINDS, at
 
@@ -174,11 +174,12 @@ def test_hover_with_errors_still_knows_declared_types() -> None:
 
 def test_keywords_are_the_grammars_words() -> None:
     """Every quoted word of grammar/react.lark is offered, and each is a keyword to the
-    lexer (not a NAME)."""
+    lexer (not a NAME); so are the words of a requirement's formula, which the post-lexer
+    makes keywords there only."""
     grammar = (ROOT / "grammar/react.lark").read_text()
     quoted = set(re.findall(r'"([A-Za-z_]+)"', grammar))
-    assert quoted == set(keywords())
-    for k in keywords():
+    assert quoted | set(FORMULA_WORDS) | {"inf"} == set(keywords())
+    for k in quoted:
         (tok,) = [t for t in lark_parser().lex(k) if t.type != "_SEP"]
         assert tok.type != "NAME", k
     assert "ok" not in keywords()  # `halt ok`: a name the parser reads, not a keyword

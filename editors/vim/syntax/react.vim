@@ -21,7 +21,7 @@ syn match reactOperator "->\|\.\.\|[-+]=\|[-+*/%]\|[=!<>]=\|[<>=]"
 
 " Declarations: the word, then the name it declares, then ': type' where one may follow.
 syn keyword reactDeclaration controller const param effector receptor memory virtual task reaction
-      \ nextgroup=reactDeclName skipwhite
+      \ require nextgroup=reactDeclName skipwhite
 syn keyword reactDeclaration period on partition
 syn keyword reactModifier main atomic
 syn keyword reactConditional if then else
@@ -33,6 +33,11 @@ syn keyword reactLogical and or not
 syn keyword reactBoolean true false
 syn keyword reactBuiltin abs atan2 bits ceil clamp cos fall floor max min rise sin sqrt tan
 syn keyword reactBuiltinVar dt time
+" A requirement's formula words: keywords inside a formula only, to the language; here they
+" are highlighted everywhere, 'subspace' before == or != (they differ only where a spec names
+" something so).
+syn keyword reactTemporal once historically always eventually since prev inf
+syn match reactTemporal "\<subspace\>\ze\s*[=!]="
 
 syn match reactDeclName "\h\w*" contained nextgroup=reactTypeColon skipwhite
 syn match reactTypeColon ":" contained nextgroup=reactType skipwhite
@@ -70,6 +75,7 @@ hi def link reactLogical      Operator
 hi def link reactBoolean      Boolean
 hi def link reactBuiltin      Function
 hi def link reactBuiltinVar   Special
+hi def link reactTemporal     Operator
 hi def link reactDeclName     Identifier
 hi def link reactType         Type
 hi def link reactHaltKind     Constant
