@@ -30,6 +30,9 @@ def strict() -> list[str]:
 SIZE_FLAGS = ["-Os", "-ffunction-sections", "-fdata-sections", "-fstack-usage",
               "-fcallgraph-info=su"]
 HARNESS = ["startup.c", "semihost.c", "syscalls.c", "harness.c"]
+# The runtime's platform-free core that the harness is a platform of (runtime/src): the
+# number format, the buffered writer and line reader, the trace writer and the trace reader.
+RUNTIME_CORE = ["rt_value.c", "rt_io.c", "rt_trace_write.c", "rt_trace_read.c"]
 # QEMU's -icount shift: each instruction takes 2^shift ns of virtual time, so that the
 # SysTick (25 MHz on the MPS2 boards) advances 25.6 ticks per instruction: every step is
 # counted to the instruction (the harness calibrates the ratio on a loop of known length).
@@ -140,7 +143,7 @@ def link_image(t: Target, elf: Path, sources: list[Path], includes: list[Path]) 
     <name>.c and its <name>_embedded.c, or another controller bound to hx.h)."""
     hx = runtime_dir() / "embedded"
     rt = runtime_dir()
-    srcs = [str(hx / s) for s in HARNESS] + [str(rt / "src" / "rt_value.c")] + [str(s) for s in sources]
+    srcs = [str(hx / s) for s in HARNESS] + [str(rt / "src" / f) for f in RUNTIME_CORE] + [str(s) for s in sources]
     _run([t.cc, *t.flags, *strict(), "-Os", "-ffunction-sections", "-fdata-sections", f"-I{hx}",
           f"-I{rt / 'include'}", *(f"-I{i}" for i in includes),
           *t.hx_limits, "--specs=nano.specs", "-nostartfiles", "-T", str(hx / t.ld), "-Wl,--gc-sections",

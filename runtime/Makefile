@@ -20,6 +20,10 @@ BUILD ?= build
 SANFLAGS :=
 endif
 
+# Absolute, so that the dependency files name their objects the same however BUILD was given
+# (relative, absolute): otherwise a header change would not rebuild what includes it.
+override BUILD := $(abspath $(BUILD))
+
 CC ?= cc
 CXX ?= g++
 AR ?= ar
@@ -92,15 +96,18 @@ $(BUILD)/libreactc_mujoco.a: $(MUJOCO_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
 
-$(BUILD)/mujoco/%.o: $(HERE)/mujoco/%.cpp
+# Every object depends on the flags too: a changed Makefile or strict.mk rebuilds them all.
+FLAGS_FILES := $(HERE)/Makefile $(HERE)/strict.mk
+
+$(BUILD)/mujoco/%.o: $(HERE)/mujoco/%.cpp $(FLAGS_FILES)
 	@mkdir -p $(@D)
 	$(CXX) $(CXXFLAGS_MUJOCO) $(DEPFLAGS) -c $< -o $@
 
-$(BUILD)/%.o: $(HERE)/%.c
+$(BUILD)/%.o: $(HERE)/%.c $(FLAGS_FILES)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_RT) $(DEPFLAGS) -c $< -o $@
 
-$(BUILD)/%.o: $(HERE)/%.cpp
+$(BUILD)/%.o: $(HERE)/%.cpp $(FLAGS_FILES)
 	@mkdir -p $(@D)
 	$(CXX) $(CXXFLAGS_SIM) $(DEPFLAGS) -c $< -o $@
 

@@ -1,6 +1,7 @@
 /* harness.c - replay a trace CSV through a controller's step on a bare-metal Cortex-M and
- * write the trace back, in the format of the host binary's --trace (runtime/src/rt_trace.c),
- * reading the input as runtime/replay/replay.c does (docs/replay-input.md). The command line
+ * write the trace back: a platform of the runtime, whose trace reader (rt_trace_read.c) and
+ * trace writer (rt_trace_write.c) it runs over semihosting files, as the host's replay
+ * backend and --trace run them over stdio (docs/replay-input.md). The command line
  * (semihosting) is: hx in=IN.csv [trace=OUT.csv] [steps=STEPS.txt] [init.NAME=VALUE]...
  * [set.PARAM=VALUE]...
  *
@@ -8,6 +9,9 @@
  * with -icount, ticks are a fixed multiple of instructions; the calibration line measures it:
  * "# empty E loop N L" is an empty measurement (E ticks) and a loop of N instructions (L). */
 #include "hx.h"
+#include "rt_io.h"
+#include "rt_trace.h"
+#include "rt_trace_read.h"
 #include "rt_value.h"
 #include "semihost.h"
 
@@ -34,7 +38,6 @@
 #ifndef HX_IO_BUF
 #define HX_IO_BUF 4096 /* bytes buffered per semihosting read or write */
 #endif
-#define HX_TEXT RT_VALUE_TEXT_MAX
 
 /* ---- the step counter: SysTick, counting down at the core clock, 24 bits ------------- */
 
@@ -59,50 +62,47 @@ static uint32_t ticks_between(uint32_t start, uint32_t end)
     return (start - end) & 0xFFFFFFu; /* it counts down, and wraps every 2^24 ticks */
 }
 
-/* ---- buffered output to a host file ------------------------------------------------- */
+/* ---- the platform: semihosting files ------------------------------------------------ */
 
-typedef struct out {
-    int handle;
-    size_t n;
-    int failed;
-    char buf[HX_IO_BUF];
-} out_t;
-
-static void out_flush(out_t *o)
+/* A host file through semihosting, as the runtime's writer and line reader take them; a
+ * handle < 0 is no file: what is written to it goes nowhere. */
+static int sh_sink(void *ctx, const char *data, size_t n)
 {
-    if (o->handle >= 0 && o->n > 0 && sh_write(o->handle, o->buf, o->n) != 0)
-        o->failed = 1;
-    o->n = 0;
+    int handle = *(const int *)ctx;
+    return handle < 0 ? 0 : sh_write(handle, data, n);
 }
 
-static void out_put(out_t *o, const char *s)
+static long sh_source(void *ctx, char *buf, size_t n)
 {
-    size_t len = strlen(s);
-    if (o->handle < 0)
-        return;
-    if (o->n + len > sizeof o->buf)
-        out_flush(o);
-    if (len > sizeof o->buf) {
-        if (sh_write(o->handle, s, len) != 0)
-            o->failed = 1;
-        return;
+    return sh_read(*(const int *)ctx, buf, n);
+}
+
+static void say(const char *prefix, const char *text)
+{
+    int h = sh_open(":tt", 8); /* stderr */
+    if (h >= 0) {
+        sh_write(h, prefix, strlen(prefix));
+        sh_write(h, text, strlen(text));
+        sh_write(h, "\n", 1);
     }
-    memcpy(o->buf + o->n, s, len);
-    o->n += len;
 }
 
-static out_t trace_out, steps_out;
+static void say_warning(void *ctx, const char *text)
+{
+    (void)ctx;
+    say("", text);
+}
 
 static void say_error(const char *fmt, const char *a, const char *b)
 {
     char text[512];
-    int h = sh_open(":tt", 8); /* stderr */
-    int n = snprintf(text, sizeof text, "hx: error: ");
-    snprintf(text + n, sizeof text - (size_t)n, fmt, a, b);
-    strncat(text, "\n", sizeof text - strlen(text) - 1);
-    if (h >= 0)
-        sh_write(h, text, strlen(text));
+    snprintf(text, sizeof text, fmt, a, b);
+    say("hx: error: ", text);
 }
+
+static int trace_handle = -1, steps_handle = -1, input_handle = -1;
+static char trace_buf[HX_IO_BUF], steps_buf[HX_IO_BUF];
+static rt_out_t trace_out, steps_out;
 
 /* How the run ended, on stderr, in the host runtime's words (rt_main.c's summarize). */
 static void say_end(const hx_controller *c, int code, long periods, const double *inputs)
@@ -135,140 +135,15 @@ static void say_end(const hx_controller *c, int code, long periods, const double
     sh_write(h, text, strlen(text));
 }
 
-/* ---- the trace's number format: the host runtime's own (rt_value.c, linked in) ------- */
+/* ---- the replay input: the runtime's trace reader (rt_trace_read.c) -------------------- */
 
-static void format_value(char *buf, int kind, double v)
-{
-    rt_value_format(buf, (rt_kind_t)kind, v);
-}
-
-static void put_value(out_t *o, int kind, double v)
-{
-    char text[HX_TEXT + 1];
-    text[0] = ',';
-    format_value(text + 1, kind, v);
-    out_put(o, text);
-}
-
-static void put_field(out_t *o, const char *s)
-{
-    out_put(o, ",");
-    out_put(o, s != NULL ? s : "");
-}
-
-static void write_header(out_t *o, const hx_controller *c)
-{
-    size_t i;
-    out_put(o, RT_TRACE_FIXED_COLUMNS);
-    for (i = 0; i < c->n_receptors; i++)
-        put_field(o, c->receptor_channels[i]);
-    for (i = 0; i < c->n_virtuals; i++)
-        put_field(o, c->virtual_names[i]);
-    for (i = 0; i < c->n_outputs; i++)
-        put_field(o, c->output_names[i]);
-    out_put(o, "\n");
-}
-
-static void write_row(out_t *o, const hx_controller *c, double t, const hx_step_info *info,
-                      const double *in, const double *virt, const double *outs)
-{
-    char text[HX_TEXT + 8];
-    size_t i;
-    format_value(text, RT_REAL, t);
-    out_put(o, text);
-    put_field(o, info->task);
-    put_field(o, info->subspace);
-    put_field(o, info->reaction);
-    snprintf(text, sizeof text, ",%ld", info->step);
-    out_put(o, text);
-    for (i = 0; i < c->n_receptors; i++)
-        put_value(o, RT_REAL, in[i]);
-    for (i = 0; i < c->n_virtuals; i++)
-        put_value(o, c->virtual_kinds[i], virt[i]);
-    for (i = 0; i < c->n_outputs; i++)
-        put_value(o, RT_REAL, outs[i]);
-    out_put(o, "\n");
-}
-
-/* ---- the replay input (replay.c) ---------------------------------------------------- */
-
-typedef struct in {
-    int handle;
-    size_t pos, len;
-    int eof;
-    long line_no;
-    long blank_line;
-    char buf[HX_IO_BUF];
-    char line[HX_LINE_MAX + 2];
-} in_t;
-
-static in_t input;
+static char input_buf[HX_IO_BUF];
+static char input_line[HX_LINE_MAX + 2];
 static char header[HX_LINE_MAX + 1];
 static char *names[HX_MAX_COLUMNS];
 static char *fields[HX_MAX_COLUMNS];
-
-static int next_byte(in_t *r)
-{
-    if (r->pos == r->len) {
-        long n = r->eof ? 0 : sh_read(r->handle, r->buf, sizeof r->buf);
-        if (n <= 0) {
-            r->eof = 1;
-            return -1;
-        }
-        r->pos = 0;
-        r->len = (size_t)n;
-    }
-    return (unsigned char)r->buf[r->pos++];
-}
-
-/* 1 a line, 0 the end, -1 an error (said). */
-static int next_line(in_t *r, const char *path)
-{
-    size_t len = 0;
-    int c;
-    char where[32];
-    r->line_no++;
-    snprintf(where, sizeof where, "%ld", r->line_no);
-    while ((c = next_byte(r)) >= 0 && c != '\n') {
-        if (len == HX_LINE_MAX + 1) {
-            say_error("%s:%s: line longer than 65536 bytes", path, where);
-            return -1;
-        }
-        if (c == 0) {
-            say_error("%s:%s: NUL byte in the line", path, where);
-            return -1;
-        }
-        r->line[len++] = (char)c;
-    }
-    if (c < 0 && len == 0) {
-        r->line_no--;
-        return 0;
-    }
-    if (c == '\n' && len > 0 && r->line[len - 1] == '\r')
-        len--;
-    if (len > HX_LINE_MAX) {
-        say_error("%s:%s: line longer than 65536 bytes", path, where);
-        return -1;
-    }
-    r->line[len] = '\0';
-    return 1;
-}
-
-static size_t split(char *line, char **out, size_t max)
-{
-    size_t n = 0;
-    char *p = line;
-    for (;;) {
-        char *comma = strchr(p, ',');
-        if (n < max)
-            out[n] = p;
-        n++;
-        if (comma == NULL)
-            return n;
-        *comma = '\0';
-        p = comma + 1;
-    }
-}
+static rt_trace_in_t input;
+static char err[512];
 
 /* ---- the command line ---------------------------------------------------------------- */
 
@@ -311,7 +186,7 @@ static void calibrate(void)
     d = counter_read();
     snprintf(text, sizeof text, "# empty %lu loop 2002 %lu\n", (unsigned long)ticks_between(a, b),
              (unsigned long)ticks_between(c, d));
-    out_put(&steps_out, text);
+    rt_out_puts(&steps_out, text);
 }
 
 int hx_main(const hx_controller *c)
@@ -320,11 +195,12 @@ int hx_main(const hx_controller *c)
     static size_t column_of[HX_MAX_SLOTS];
     static init_t inits[HX_MAX_INIT];
     const char *in_path = NULL, *trace_path = NULL, *steps_path = NULL;
-    size_t n_init = 0, n_columns, i, k;
+    size_t n_init = 0, i, k;
     char *tok, *rest;
     long cycle;
     int status = HX_RUNNING, rc, code;
-    char where[32];
+    rt_lines_t lines;
+    rt_trace_layout_t layout;
 
     if (c->n_receptors > HX_MAX_SLOTS || c->n_outputs > HX_MAX_SLOTS || c->n_virtuals > HX_MAX_SLOTS) {
         say_error("%s%s: too many channels for this harness", "", "");
@@ -363,38 +239,30 @@ int hx_main(const hx_controller *c)
         say_error("replay needs in=F, a trace CSV to read receptors from%s%s", "", "");
         return RT_EXIT_USAGE;
     }
-    input.handle = sh_open(in_path, SH_MODE_READ);
-    if (input.handle < 0) {
+    input_handle = sh_open(in_path, SH_MODE_READ);
+    if (input_handle < 0) {
         say_error("cannot read '%s'%s", in_path, "");
         return RT_EXIT_USAGE;
     }
-    rc = next_line(&input, in_path);
-    if (rc < 0)
-        return RT_EXIT_USAGE;
-    if (rc == 0 || input.line[0] == '\0') {
-        say_error("%s:1: no header line; expected a trace CSV%s", in_path, "");
-        return RT_EXIT_USAGE;
-    }
-    strcpy(header, input.line);
-    n_columns = split(header, names, HX_MAX_COLUMNS);
-    if (n_columns > HX_MAX_COLUMNS) {
-        say_error("%s:1: more than 512 columns%s", in_path, "");
+    rt_lines_init(&lines, sh_source, &input_handle, input_buf, sizeof input_buf, input_line, HX_LINE_MAX);
+    rt_trace_in_init(&input, &lines, in_path, c->period, header, say_warning, NULL);
+    if (rt_trace_in_read_header(&input, err, sizeof err) < 0) {
+        say_error("%s%s", err, "");
         return RT_EXIT_USAGE;
     }
-    for (k = 0; k < n_columns && strcmp(names[k], "t") != 0; k++) {
+    if (input.n_columns > HX_MAX_COLUMNS) {
+        say_error("%s:1: more columns than this harness takes (HX_MAX_COLUMNS)%s", in_path, "");
+        return RT_EXIT_USAGE;
     }
-    if (k == n_columns) {
-        say_error("%s:1: the header has no 't' column; expected a trace CSV%s", in_path, "");
+    if (rt_trace_in_split_header(&input, names, fields, err, sizeof err) < 0) {
+        say_error("%s%s", err, "");
         return RT_EXIT_USAGE;
     }
     for (i = 0; i < c->n_receptors; i++) {
-        for (k = 0; k < n_columns && strcmp(names[k], c->receptor_channels[i]) != 0; k++) {
-        }
-        if (k == n_columns) {
-            say_error("replay input %s has no column '%s'", in_path, c->receptor_channels[i]);
+        if (!rt_trace_in_column(&input, c->receptor_channels[i], &column_of[i], err, sizeof err)) {
+            say_error("%s%s", err, "");
             return RT_EXIT_USAGE;
         }
-        column_of[i] = k;
     }
     for (i = 0; i < c->n_outputs; i++)
         outputs[i] = 0.0;
@@ -410,13 +278,23 @@ int hx_main(const hx_controller *c)
         }
         outputs[i] = inits[k].value;
     }
-    trace_out.handle = trace_path != NULL ? sh_open(trace_path, SH_MODE_WRITE) : -1;
-    steps_out.handle = steps_path != NULL ? sh_open(steps_path, SH_MODE_WRITE) : -1;
-    if ((trace_path != NULL && trace_out.handle < 0) || (steps_path != NULL && steps_out.handle < 0)) {
-        say_error("cannot write '%s'%s", trace_path != NULL && trace_out.handle < 0 ? trace_path : steps_path, "");
+    trace_handle = trace_path != NULL ? sh_open(trace_path, SH_MODE_WRITE) : -1;
+    steps_handle = steps_path != NULL ? sh_open(steps_path, SH_MODE_WRITE) : -1;
+    if ((trace_path != NULL && trace_handle < 0) || (steps_path != NULL && steps_handle < 0)) {
+        say_error("cannot write '%s'%s", trace_path != NULL && trace_handle < 0 ? trace_path : steps_path, "");
         return RT_EXIT_USAGE;
     }
-    write_header(&trace_out, c);
+    rt_out_init(&trace_out, trace_buf, sizeof trace_buf, sh_sink, &trace_handle);
+    rt_out_init(&steps_out, steps_buf, sizeof steps_buf, sh_sink, &steps_handle);
+    layout.n_receptors = c->n_receptors;
+    layout.receptors = c->receptor_channels;
+    layout.n_virtuals = c->n_virtuals;
+    layout.virtuals = c->virtual_names;
+    layout.virtual_kinds = c->virtual_kinds;
+    layout.n_outputs = c->n_outputs;
+    layout.outputs = c->output_names;
+    if (trace_handle >= 0)
+        rt_trace_put_header(&trace_out, &layout);
     counter_start();
     calibrate();
     c->reset(c->state, outputs);
@@ -429,62 +307,48 @@ int hx_main(const hx_controller *c)
 
     code = RT_EXIT_END;
     for (cycle = 0;; cycle++) {
-        hx_step_info info;
+        hx_step_info hx;
+        rt_step_info_t info;
         uint32_t t0, t1;
         char text[24];
-        for (;;) { /* the next non-blank line; blank ones only at the end */
-            rc = next_line(&input, in_path);
-            if (rc <= 0 || input.line[0] != '\0')
-                break;
-            if (input.blank_line == 0)
-                input.blank_line = input.line_no;
-        }
-        if (rc < 0)
-            return RT_EXIT_USAGE;
-        if (rc == 0)
+        double t = (double)cycle * c->period;
+        rc = rt_trace_in_row(&input, cycle, t, err, sizeof err);
+        for (i = 0; i < c->n_receptors && rc == RT_OK; i++)
+            rc = rt_trace_in_number(&input, column_of[i], &inputs[i], err, sizeof err);
+        if (rc == RT_END)
             break;
-        if (input.blank_line != 0) {
-            snprintf(where, sizeof where, "%ld", input.blank_line);
-            say_error("%s:%s: blank line inside the trace", in_path, where);
+        if (rc < 0) {
+            say_error("%s%s", err, "");
             return RT_EXIT_USAGE;
-        }
-        snprintf(where, sizeof where, "%ld", input.line_no);
-        if (split(input.line, fields, HX_MAX_COLUMNS) != n_columns) {
-            say_error("%s:%s: row has the wrong number of fields", in_path, where);
-            return RT_EXIT_USAGE;
-        }
-        for (i = 0; i < c->n_receptors; i++) {
-            const char *text_in = fields[column_of[i]];
-            if (!rt_value_is_number(text_in)) {
-                say_error("%s:%s: a receptor field is not a number", in_path, where);
-                return RT_EXIT_USAGE;
-            }
-            inputs[i] = strtod(text_in, NULL);
         }
         t0 = counter_read();
         status = c->step(c->state, inputs, outputs, virtuals);
         t1 = counter_read();
-        c->info(c->state, &info);
+        c->info(c->state, &hx);
+        info.task = hx.task;
+        info.subspace = hx.subspace;
+        info.reaction = hx.reaction;
+        info.step = hx.step;
+        info.message = NULL;
         snprintf(text, sizeof text, "%lu\n", (unsigned long)ticks_between(t0, t1));
-        out_put(&steps_out, text);
-        write_row(&trace_out, c, (double)cycle * c->period, &info, inputs, virtuals, outputs);
+        rt_out_puts(&steps_out, text);
+        if (trace_handle >= 0)
+            rt_trace_put_row(&trace_out, &layout, t, &info, inputs, virtuals, outputs);
         if (status != HX_RUNNING) {
             code = status == HX_HALT_OK ? RT_EXIT_HALT_OK : status == HX_HALT_ERROR ? RT_EXIT_HALT_ERROR : RT_EXIT_FAULT;
             cycle++; /* this period ran */
             break;
         }
     }
-    out_flush(&trace_out);
-    out_flush(&steps_out);
-    if (trace_out.failed || steps_out.failed) {
+    if (rt_out_flush(&trace_out) < 0 || rt_out_flush(&steps_out) < 0) {
         say_error("writing the trace failed%s%s", "", "");
         return RT_EXIT_USAGE;
     }
-    if (trace_out.handle >= 0)
-        sh_close(trace_out.handle);
-    if (steps_out.handle >= 0)
-        sh_close(steps_out.handle);
-    sh_close(input.handle);
+    if (trace_handle >= 0)
+        sh_close(trace_handle);
+    if (steps_handle >= 0)
+        sh_close(steps_handle);
+    sh_close(input_handle);
     say_end(c, code, cycle, inputs);
     return code;
 }

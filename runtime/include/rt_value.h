@@ -14,6 +14,10 @@ extern "C" {
 /* Write v as the trace does: "%.17g", with NaN as "nan" and infinities as "inf"/"-inf". */
 void rt_value_format_real(char buf[RT_VALUE_TEXT_MAX], double v);
 
+/* Write v as the shortest of "%.15g" and "%.17g" that reads back as v (nan, inf, -inf as the
+ * trace writes them): the number a message or a report shows. */
+void rt_value_format_short(char buf[RT_VALUE_TEXT_MAX], double v);
+
 /* Write v by kind: bool 0/1, int as a decimal integer (truncated), real as above. */
 void rt_value_format(char buf[RT_VALUE_TEXT_MAX], rt_kind_t kind, double v);
 

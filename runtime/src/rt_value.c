@@ -27,6 +27,15 @@ void rt_value_format_real(char buf[RT_VALUE_TEXT_MAX], double v)
         snprintf(buf, RT_VALUE_TEXT_MAX, "%.17g", v);
 }
 
+void rt_value_format_short(char buf[RT_VALUE_TEXT_MAX], double v)
+{
+    if (format_special(buf, v))
+        return;
+    snprintf(buf, RT_VALUE_TEXT_MAX, "%.15g", v);
+    if (strtod(buf, NULL) != v)
+        snprintf(buf, RT_VALUE_TEXT_MAX, "%.17g", v);
+}
+
 /* "%.0f" of an already truncated value is exact at any magnitude, like Python's str(int(v));
  * adding 0.0 turns -0.0 into 0 so that no "-0" appears. */
 static void format_int(char buf[RT_VALUE_TEXT_MAX], double v)

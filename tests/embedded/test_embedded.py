@@ -178,10 +178,13 @@ ON_M0 = ["effector_nan", "int_overflow_add", "int_div_zero", "edges", "correctiv
 @pytest.mark.parametrize("case_name, tname, real", [(c, "cortex-m4", "double") for c in SEMANTICS]
                          + [(c, "cortex-m0", "double") for c in ON_M0]
                          + [(c, "cortex-m4", "float") for c in SEMANTICS])
-def test_semantics_case_on_qemu(case_name: str, tname: str, real: str, tmp_path: Path) -> None:
+def test_semantics_case_on_qemu(case_name: str, tname: str, real: str, tmp_path: Path,
+                                capsys: pytest.CaptureFixture[str]) -> None:
     """A case of the semantics suite, replayed on the target, traces as the reference
     interpreter does (which the host binary matches byte for byte, test_semantics.py);
-    with --real float, as the interpreter does in singles (the M4's FPU computes them)."""
+    with --real float, as the interpreter does in singles (the M4's FPU computes them).
+    The input's t is the row's index, not its period's time: the target warns of it as the
+    host reads it (the runtime's one trace reader), in the interpreter's words."""
     _skip_without_qemu()
     sys.path.insert(0, str(ROOT / "tests" / "semantics"))
     from test_semantics import parse_case
@@ -196,7 +199,9 @@ def test_semantics_case_on_qemu(case_name: str, tname: str, real: str, tmp_path:
     assert fe.model is not None
     params = {k: float({"true": 1, "false": 0}.get(v, v)) for k, _, v in (s.partition("=") for s in case.sets)}
     out, said = io.StringIO(), io.StringIO()
+    capsys.readouterr()
     code = interp.run(lower(fe.model, str(spec), fe.source.text, real=real), inp, out, params, summary=said)
+    warned = capsys.readouterr().err.replace(str(inp), "in.csv")  # run_qemu reads its copy, in.csv
     assert code == case.exit or real == "float"
     elf = embedded.build_target(fe, tmp_path / "c", tname, real=real)["elf"]
     trace = tmp_path / "target.csv"
@@ -204,7 +209,7 @@ def test_semantics_case_on_qemu(case_name: str, tname: str, real: str, tmp_path:
     assert run.code == code, run.stderr
     assert trace.read_text() == out.getvalue()
     # how it ended, in the host binary's words: the halt error's message, the fault's cause
-    assert run.stderr == said.getvalue()
+    assert run.stderr == warned + said.getvalue()
 
 
 @needs_arm
