@@ -148,6 +148,8 @@ const Alias kAliases[] = {
      "dropout.G1 and dropout.G2"},
     {"gripper.sensor_noise", Target::Channel, &Scenario::flip, {"G3", "G4"}, true, 0, 1, "1/period",
      "flip.G3 and flip.G4"},
+    {"gripper.sensor_dropout", Target::Channel, &Scenario::dropout, {"G3", "G4"}, true, 0, 1, "1/period",
+     "dropout.G3 and dropout.G4"},
     {"gripper.distance_noise", Target::Channel, &Scenario::noise, {"D3", "D4"}, true, 0, kInf, "m",
      "noise.D3 and noise.D4"},
     {"gripper.distance_dropout", Target::Channel, &Scenario::dropout, {"D3", "D4"}, true, 0, 1, "1/period",

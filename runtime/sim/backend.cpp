@@ -269,7 +269,8 @@ void read_distances(SimBackend& b, double* out)
     }
 }
 
-// Noise in a fixed order (G1 dropout, G1 flip, G2 ..., G3 flip, G4 flip): a seed fixes it.
+// Noise in a fixed order (G1 dropout, G1 flip, G2 ..., G3 dropout, G3 flip, G4 ...): a seed
+// fixes it. A probability of 0 draws nothing, so a key left at 0 leaves the others' draws.
 int sim_read(void* impl, long cycle, double, double* inputs, char*, std::size_t)
 {
     SimBackend* b = backend(impl);
@@ -284,9 +285,12 @@ int sim_read(void* impl, long cycle, double, double* inputs, char*, std::size_t)
         if (b->rng.chance(s.beam_noise))
             reading[i] = !reading[i];
     }
-    for (int i = kG3; i <= kG4; i++)
+    for (int i = kG3; i <= kG4; i++) {
+        if (reading[i] && b->rng.chance(s.sensor_dropout))
+            reading[i] = false;
         if (b->rng.chance(s.sensor_noise))
             reading[i] = !reading[i];
+    }
     double distance[2] = {0.0, 0.0};
     if (b->distances_bound)
         read_distances(*b, distance);

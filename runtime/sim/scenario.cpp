@@ -123,6 +123,9 @@ std::vector<ParamSpec> build_table()
                        &Scenario::sensor_range));
     t.push_back(global("gripper.sensor_noise", K::Real, 0, 0, 1, "1/period",
                        "probability that a G3/G4 reading flips", &Scenario::sensor_noise));
+    t.push_back(global("gripper.sensor_dropout", K::Real, 0, 0, 1, "1/period",
+                       "probability that a G3/G4 reading that sees the cylinder reads false",
+                       &Scenario::sensor_dropout));
     t.push_back(global("gripper.distance_range", K::Real, 0.03, 0, kInf, "m",
                        "D3/D4 read the distance along the line of sight, saturated at this",
                        &Scenario::distance_range));

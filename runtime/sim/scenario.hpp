@@ -28,6 +28,7 @@ struct Scenario {
     CylinderSpec cylinders[kMaxCylinders];
     double stream_count, stream_spacing, stream_jitter;  // a stream of cylinder.* copies
     double gripper_init, max_opening, finger_length, sensor_range, sensor_noise;
+    double sensor_dropout;  // G3/G4: a reading that sees the cylinder reads false
     double distance_range, distance_noise, distance_dropout;  // D3/D4
     double grasp_tolerance, grasp_lift;
     double place_x, place_y, place_z, place_tolerance, place_tilt;

@@ -138,3 +138,35 @@ def test_distance_channel_must_be_real(sim_probe: Path, tmp_path: Path) -> None:
     probe = run_probe(sim_probe, tmp_path, "", extra=("--receptors", "G1,D5"))
     assert probe.code == 2
     assert "no receptor channel 'D5' (available: G1 G2 G3 G4 D3 D4)" in probe.stderr
+
+
+def test_sensor_dropout_loses_only_sightings(sim_probe: Path, tmp_path: Path) -> None:
+    """gripper.sensor_dropout: a G3/G4 reading that sees the cylinder reads false with that
+    probability (before the flips); one that sees nothing is never changed by it."""
+    # front tip at 0.418, 18 mm off the center, 3 mm before the circle: G4 (5 mm of sight)
+    # reads true, G3 false
+    y = CY - math.sqrt(R * R - 0.018 ** 2) - 0.003
+    (g3, g4, _, _), = read(sim_probe, tmp_path, 0.393, y)
+    assert (g3, g4) == (0, 1)
+    rows = read(sim_probe, tmp_path, 0.393, y, "gripper.sensor_dropout=0.5", periods=2000)
+    lost = sum(1 for r in rows if r[1] == 0)
+    assert {r[0] for r in rows} == {0}  # G3 saw nothing: never made true
+    assert 850 < lost < 1150
+    rows = read(sim_probe, tmp_path, 0.393, y, "gripper.sensor_dropout=1", periods=50)
+    assert {(r[0], r[1]) for r in rows} == {(0, 0)}
+
+
+def test_sensor_dropout_at_zero_draws_nothing(sim_probe: Path, tmp_path: Path) -> None:
+    """A sensor_dropout of 0 leaves every other reading's draws as they were: the same seed
+    gives the same noisy G1..G4 with the key unset and set to 0."""
+    noise = ("barrier.noise=0.05", "barrier.dropout=0.05", "gripper.sensor_noise=0.2")
+    script = "3000 0.0001 0.393 0.04 0.03 0 0 0 0.05\n"
+    pose = ("robot.init.x=0.393", "robot.init.y=0.04", "robot.init.z=0.03", "cylinder.x0=0.3")
+    plain = run_probe(sim_probe, tmp_path, script, *pose, *noise, extra=("--receptors", "G1,G2,G3,G4"))
+    zero = run_probe(sim_probe, tmp_path, script, *pose, *noise, "gripper.sensor_dropout=0",
+                     extra=("--receptors", "G1,G2,G3,G4"))
+    assert plain.code == zero.code == 0, plain.stderr + zero.stderr
+    assert plain.readings == zero.readings
+    some = run_probe(sim_probe, tmp_path, script, *pose, *noise, "gripper.sensor_dropout=0.3",
+                     extra=("--receptors", "G1,G2,G3,G4"))
+    assert some.readings != plain.readings
