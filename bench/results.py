@@ -64,11 +64,12 @@ PERIODS_MS = ["0.5", "0.75", "1", "2", "5", "10", "20", "50", "100", "200"]
 PERIOD_VARY = ["--vary", "calib.dx=-0.02:0.02:5"]
 
 
-def sweep(specs: list[Path], args: list[str], out: Path, runs: int, plot: bool = True) -> dict:
+def sweep(specs: list[Path], args: list[str], out: Path, runs: int, plot: bool = True,
+          scenario: Path = NOMINAL, jobs: int = 2) -> dict:
     if out.exists():
         shutil.rmtree(out)
-    cmd = [*REACTC, "sweep", *map(str, specs), "--scenario", str(NOMINAL), *args, *JITTER,
-           "--runs", str(runs), "--seed", str(SEED), "--jobs", "2", "-o", str(out)]
+    cmd = [*REACTC, "sweep", *map(str, specs), "--scenario", str(scenario), *args, *JITTER,
+           "--runs", str(runs), "--seed", str(SEED), "--jobs", str(jobs), "-o", str(out)]
     if not plot:
         cmd.append("--no-plot")
     print("$ reactc " + " ".join(str(Path(c).relative_to(ROOT)) if str(c).startswith(str(ROOT)) else c
