@@ -22,36 +22,19 @@ from dataclasses import dataclass, field
 from functools import cache
 from itertools import count
 
-import lark
 from lark import Token, Tree
 
 from .diagnostics import DiagnosticError, Diagnostics
-from .parser import _cached_lark, _Separators, parse
-from .resources import grammar_path
+from .grammar import braced_rules, expression_rules, lark_parser_all_tokens
+from .parser import parse
 from .source import Source
 
 INDENT = 2  # spaces per level of braces
 CONTINUATION = 4  # extra indent of a broken line outside any expression
 COMMENT_GAP = 2  # spaces before a trailing comment, at least
 
-# The grammar's expression rules (and their aliases): the nodes inside which an author's
-# line break is kept.
-_EXPR = frozenset({"add", "sub", "mul", "div", "mod", "neg", "not_op", "and_op", "or_op", "compare",
-                   "if_expr", "call", "field", "number", "true", "false", "name", "atom",
-                   # a requirement's formula
-                   "implies_op", "since_op", "temporal_op", "prev_op", "state_word", "interval",
-                   "bound", "bound_inf", "closed_end", "open_end"})
-# Rules that hold a braced list of items.
-_CONTAINERS = frozenset({"task", "reaction", "partition", "block", "components"})
 _NO_SPACE_BEFORE = frozenset({"RPAR", "RSQB", "COMMA", "DOT"})
 _GLUE_AFTER = frozenset({"LPAR", "LSQB", "DOT"})
-
-
-@cache
-def _lark_all_tokens() -> lark.Lark:
-    """The grammar's parser, keeping in the tree every token it would filter out."""
-    return _cached_lark(grammar_path().read_text(), parser="lalr", lexer="basic", propagate_positions=True,
-                        postlex=_Separators(), maybe_placeholders=True, keep_all_tokens=True)
 
 
 @dataclass(frozen=True)
@@ -66,7 +49,7 @@ class _Comment:
 @cache
 def _comment_pattern() -> re.Pattern[str]:
     """The grammar's two comment terminals, as one regex."""
-    term = {t.name: t.pattern.to_regexp() for t in _lark_all_tokens().terminals}
+    term = {t.name: t.pattern.to_regexp() for t in lark_parser_all_tokens().terminals}
     return re.compile(f"(?P<line>{term['COMMENT']})|{term['BLOCK_COMMENT']}")
 
 
@@ -434,7 +417,7 @@ class _Walker:
         while i < len(kids):
             c = kids[i]
             if isinstance(c, Token):
-                if c.type == "LBRACE" and rule in _CONTAINERS:
+                if c.type == "LBRACE" and rule in braced_rules():  # a rule that holds a braced list of items
                     j = next(k for k in range(i + 1, len(kids)) if isinstance(kids[k], Token)
                              and kids[k].type == "RBRACE")
                     self.container(rule, c, kids[i + 1:j], kids[j])
@@ -450,7 +433,7 @@ class _Walker:
                     if c.type == "COLON" and rule in ("subspace", "otherwise") and self.partition is not None:
                         self.p.pad_to = self.partition.pred_col
                         first_line = self.p.cur
-            elif c.data in _EXPR:
+            elif c.data in expression_rules():  # inside it, an author's line break is kept
                 self.root(c)
             else:
                 self.node(c)
@@ -543,7 +526,7 @@ class _Parsed:
 
 
 def _read(text: str) -> _Parsed:
-    tree = _lark_all_tokens().parse(text)
+    tree = lark_parser_all_tokens().parse(text)
     code = _tokens(tree)
     return _Parsed(tree, code, _comments(text, code))
 

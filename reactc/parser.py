@@ -1,10 +1,7 @@
-"""Parse spec text into the AST: Lark LALR over grammar/react.lark, a post-lexer for
-statement ends, and a transformer from Lark's tree to the dataclasses of ast.py."""
+"""Parse spec text into the AST: the grammar's Lark LALR parser (grammar.py) and a
+transformer from Lark's tree to the dataclasses of ast.py."""
 
 from __future__ import annotations
-
-from functools import cache
-from typing import Iterator
 
 import lark
 from lark import Token, Transformer, v_args
@@ -12,150 +9,8 @@ from lark import Token, Transformer, v_args
 from . import ast as A
 from . import syntax_errors
 from .diagnostics import Diagnostics
-from .resources import grammar_path
+from .grammar import expression_rules, lark_parser
 from .source import Source, Span
-
-# Tokens after which a newline may end a statement; after any other, it continues the line.
-_ENDS = {"NAME", "NUMBER", "STRING", "RPAR", "RBRACE", "RSQB", "TRUE", "FALSE", "CONTINUE", "STATE", "INF"}
-# Tokens that, starting a line, continue the previous one.
-_CONTINUES = {"RBRACE", "LBRACE", "AND", "OR", "THEN", "ELSE", "PLUS", "MINUS", "STAR",
-              "SLASH", "PERCENT", "CMP", "DOT", "_DOTDOT", "_ARROW"}
-_OPEN = {"LPAR", "LSQB"}
-_CLOSE = {"RPAR", "RSQB"}
-
-# Inside a requirement's formula (from the ':' after `require NAME` to the end of the
-# statement, or its `else`), these words and '->' are the formula's own terminals
-# (grammar/react.lark); everywhere else they are what they always were.
-FORMULA_WORDS = {"once": "TEMPORAL", "historically": "TEMPORAL", "always": "TEMPORAL",
-                 "eventually": "TEMPORAL", "since": "SINCE", "prev": "PREV", "subspace": "STATE"}
-_FORMULA_TOKENS = {"_ARROW": "IMPLIES", "TASK": "STATE", "REACTION": "STATE"}
-FORMULA_TERMINALS = frozenset({"TEMPORAL", "SINCE", "PREV", "STATE", "INF", "IMPLIES"})
-
-
-class _Formula:
-    """Where the post-lexer is in a requirement: waiting for its ':' (after `require` and
-    its name), or inside its formula, with the `if`s that still want their `else`."""
-
-    def __init__(self) -> None:
-        self.state = "off"  # off | name | colon | formula
-        self.ifs = 0
-        self.intervals: list[int] = []  # depths at which an interval's '[' was opened
-        self.prev: Token | None = None
-
-    def see(self, tok: Token, depth: int) -> Token:
-        """tok as the formula's terminal, if it is one; moves the state on."""
-        if self.state == "off":
-            if tok.type == "REQUIRE":
-                self.state = "name"
-            return tok
-        if self.state == "name":
-            self.state = "colon" if tok.type == "NAME" else "off"
-            return tok
-        if self.state == "colon":
-            self.state = "formula" if tok.type == "COLON" else "off"
-            self.ifs, self.intervals, self.prev = 0, [], None
-            return tok
-        out = tok
-        if tok.type == "IF":
-            self.ifs += 1
-        elif tok.type == "ELSE":
-            if self.ifs == 0 and depth == 0:
-                self.state = "off"
-                return tok
-            self.ifs = max(self.ifs - 1, 0)
-        elif tok.type == "RBRACE" and depth == 0:
-            self.state = "off"
-            return tok
-        elif tok.type == "NAME" and str(tok) in FORMULA_WORDS:
-            out = Token.new_borrow_pos(FORMULA_WORDS[str(tok)], str(tok), tok)
-        elif tok.type == "NAME" and str(tok) == "inf" and self.intervals and self.intervals[-1] == depth \
-                and self.prev is not None and self.prev.type == "COMMA":
-            out = Token.new_borrow_pos("INF", "inf", tok)
-        elif tok.type in _FORMULA_TOKENS:
-            out = Token.new_borrow_pos(_FORMULA_TOKENS[tok.type], str(tok), tok)
-        elif tok.type == "FAULT":  # `subspace == fault`: the fault classification, by name
-            out = Token.new_borrow_pos("NAME", str(tok), tok)
-        if tok.type == "LSQB" and self.prev is not None and self.prev.type in ("TEMPORAL", "SINCE"):
-            self.intervals.append(depth + 1)
-        elif tok.type in _CLOSE and self.intervals and self.intervals[-1] == depth:
-            self.intervals.pop()
-        self.prev = out
-        return out
-
-    def ends_at_separator(self, depth: int) -> None:
-        """A statement ends here: so does a formula that was open."""
-        if depth == 0:
-            self.state = "off"
-
-    def continues(self, tok: Token) -> bool:
-        """A formula may go on on the next line with a binary word of its own."""
-        return self.state == "formula" and tok.type == "NAME" and str(tok) == "since"
-
-
-class _Separators:
-    """Post-lexer: one _SEP between statements, none where a line obviously goes on; inside
-    a requirement's formula, its words as the formula's terminals."""
-
-    always_accept = ()
-
-    def process(self, stream: Iterator[Token]) -> Iterator[Token]:
-        prev: Token | None = None
-        pending: Token | None = None
-        depth = 0
-        formula = _Formula()
-        for tok in stream:
-            if tok.type == "_SEP":
-                if depth == 0 and prev is not None and prev.type in _ENDS and pending is None:
-                    pending = tok
-                elif tok.value == ";" and depth == 0 and pending is None and prev is not None:
-                    pending = tok  # an explicit ';' is kept where it is; the parser judges it
-                continue
-            if pending is not None:
-                if tok.type not in _CONTINUES and not formula.continues(tok):
-                    formula.ends_at_separator(depth)
-                    yield pending
-                pending = None
-            if tok.type in _CLOSE and depth > 0:
-                tok = formula.see(tok, depth - 1)
-            else:
-                tok = formula.see(tok, depth)
-            if tok.type in _OPEN:
-                depth += 1
-            elif tok.type in _CLOSE and depth > 0:
-                depth -= 1
-            yield tok
-            prev = tok
-
-
-def _cached_lark(grammar: str, **options) -> lark.Lark:
-    """Lark with its analysed grammar kept between runs in the reactc cache, which saves
-    rebuilding the LALR tables (a third of a second) in every process. The file is named by
-    the grammar's and Lark's versions, so Lark never rewrites one in place, and it is
-    written under a private name first, then renamed: parallel runs see it whole or not."""
-    import hashlib
-    import os
-
-    from .resources import cache_root
-
-    digest = hashlib.sha256(f"{lark.__version__}\0{sorted(options)}\0{grammar}".encode()).hexdigest()[:16]
-    final = cache_root() / f"grammar-{digest}.lark-cache"
-    if final.is_file():
-        return lark.Lark(grammar, cache=str(final), **options)
-    try:
-        final.parent.mkdir(parents=True, exist_ok=True)
-        private = final.with_name(f".{final.name}.{os.getpid()}")
-        parser = lark.Lark(grammar, cache=str(private), **options)
-        os.replace(private, final)
-        return parser
-    except OSError:  # no writable cache: build the tables every time
-        return lark.Lark(grammar, **options)
-
-
-@cache
-def lark_parser() -> lark.Lark:
-    return _cached_lark(grammar_path().read_text(), parser="lalr", lexer="basic",
-                        propagate_positions=True, postlex=_Separators(), maybe_placeholders=True)
-
 
 def _tok_span(t: Token) -> Span:
     return Span(t.line, t.column, t.end_line, t.end_column)
@@ -422,9 +277,6 @@ class _ToAst(Transformer):
 
 # Deeper expressions are refused with a located error: later passes recurse once per level.
 MAX_EXPR_DEPTH = 100
-_EXPR_RULES = {"add", "sub", "mul", "div", "mod", "neg", "not_op", "and_op", "or_op",
-               "compare", "if_expr", "call", "field", "implies_op", "since_op", "temporal_op",
-               "prev_op"}
 
 
 def _too_deep(tree: lark.Tree) -> lark.Tree | None:
@@ -440,16 +292,15 @@ def _too_deep(tree: lark.Tree) -> lark.Tree | None:
             stack.append((node, True))
             stack.extend((c, False) for c in kids)
     found: list[lark.Tree] = []
+    expressions = expression_rules()
     todo = [tree]
     while todo:
         node = todo.pop()
-        if node.data in _EXPR_RULES and depth[id(node)] > MAX_EXPR_DEPTH:
+        if node.data in expressions and depth[id(node)] > MAX_EXPR_DEPTH:
             found.append(node)
             continue
         todo.extend(c for c in node.children if isinstance(c, lark.Tree))
     return min(found, key=lambda t: (t.meta.line, t.meta.column), default=None)
-
-
 
 
 def parse_once(text: str, diags: Diagnostics) -> A.Spec | None:

@@ -14,17 +14,10 @@ from lark import Token
 
 from . import ast as A
 from .diagnostics import Diagnostics, Note
+from .grammar import declaration_keywords, lark_parser
 from .source import Span
 
 MAX_SYNTAX_ERRORS = 20
-_TOP_LEVEL = {"period", "const", "param", "effector", "receptor", "memory", "virtual", "on", "task",
-              "require"}
-
-
-def _lark() -> lark.Lark:
-    from .parser import lark_parser  # the parser calls this module: import it when needed
-
-    return lark_parser()
 
 
 def _tok_span(t: Token) -> Span:
@@ -42,7 +35,7 @@ _WORDS = {"NAME": "a name", "NUMBER": "a number", "STRING": "a string", "_SEP": 
 def _describe(term: str) -> str:
     if term in _WORDS:
         return _WORDS[term]
-    for t in _lark().terminals:
+    for t in lark_parser().terminals:
         if t.name == term and isinstance(t.pattern, lark.lexer.PatternStr):
             return f"'{t.pattern.value}'"
     return term.lower()
@@ -184,7 +177,7 @@ def _scanner() -> re.Pattern[str]:
     """One regex over the grammar's own terminals that matter for finding declarations:
     comments and strings (skipped whole), names, brackets, line ends. A character no
     terminal takes is stepped over, so a file with a lexical error is scanned too."""
-    term = {t.name: t.pattern.to_regexp() for t in _lark().terminals}
+    term = {t.name: t.pattern.to_regexp() for t in lark_parser().terminals}
     parts = [f"(?P<comment>{term['BLOCK_COMMENT']}|{term['COMMENT']})", term["STRING"], f"(?P<name>{term['NAME']})",
              r"(?P<bracket>[{}()])", r"(?P<eol>\n)"]
     return re.compile("|".join(f"(?:{p})" for p in parts))
@@ -199,7 +192,7 @@ def declaration_starts(text: str) -> list[int]:
         if kind == "eol":
             line, first_on_line = line + 1, True
             continue
-        if kind == "name" and first_on_line and depth == 0 and m.group() in _TOP_LEVEL:
+        if kind == "name" and first_on_line and depth == 0 and m.group() in declaration_keywords():
             starts.append(line)
         elif kind == "bracket":
             depth += 1 if m.group() in "{(" else -1 if depth > 0 else 0

@@ -403,7 +403,8 @@ def language_words() -> dict[str, frozenset[str]]:
 
     from reactc.checks.model import BUILTIN_FUNCS, BUILTIN_VALUES, TYPE_NAMES
     from reactc.checks.types import UNITS
-    from reactc.parser import FORMULA_WORDS, HALT_KINDS
+    from reactc.grammar import FORMULA_WORDS
+    from reactc.parser import HALT_KINDS
 
     keywords = frozenset(t.pattern.value for t in lark_lexer().terminals
                          if isinstance(t.pattern, PatternStr) and _WORD.match(t.pattern.value))
@@ -419,7 +420,7 @@ def formula_positions(text: str) -> frozenset[int]:
     offsets of the names that reactc's post-lexer makes formula terminals, as it parses."""
     import lark
 
-    from reactc.parser import FORMULA_TERMINALS, lark_parser
+    from reactc.grammar import FORMULA_TERMINALS, lark_parser
 
     found = set()
     try:

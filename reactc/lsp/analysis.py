@@ -11,13 +11,16 @@ from dataclasses import dataclass, field
 from functools import cache
 from typing import Iterable
 
+import lark
+
 from .. import ast as A
 from ..checks import run_passes
 from ..checks.model import BUILTIN_FUNCS, BUILTIN_VALUES, Model
 from ..checks.walk import subexprs
 from ..checks.witness import number
 from ..diagnostics import Diagnostic, Diagnostics
-from ..parser import FORMULA_WORDS, parse_with_rest
+from ..grammar import FORMULA_WORDS, lark_parser
+from ..parser import parse_with_rest
 from ..source import MAX_BYTES, NO_SPAN, Source, Span
 
 _KIND_OF = {A.Const: "const", A.Param: "param", A.Effector: "effector", A.Receptor: "receptor",
@@ -405,10 +408,6 @@ def definition(an: Analysis, line: int, col: int) -> Span | None:
 def keywords() -> tuple[str, ...]:
     """The grammar's keywords: its literal terminals that are words (from the Lark grammar
     itself, so that a new keyword is offered without a change here)."""
-    import lark
-
-    from ..parser import lark_parser
-
     words = {t.pattern.value for t in lark_parser().terminals
              if isinstance(t.pattern, lark.lexer.PatternStr) and re.fullmatch(r"[A-Za-z_]\w*", t.pattern.value)}
     return tuple(sorted(words | set(FORMULA_WORDS) | {"inf"}))  # and the words of a formula

@@ -36,7 +36,7 @@ from hypothesis import strategies as st
 
 from reactc.driver import front_end
 from reactc.diagnostics import Diagnostics, render_all
-from reactc.parser import lark_parser
+from reactc.grammar import lark_parser
 from reactc.source import Source
 
 ROOT = Path(__file__).resolve().parents[2]

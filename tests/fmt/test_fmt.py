@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from reactc.diagnostics import DiagnosticError
 from reactc.fmt import format_source
-from reactc.parser import _ENDS, lark_parser
+from reactc.grammar import STATEMENT_ENDS, lark_parser
 
 HEAD = "controller t\nperiod 2 ms\n"
 
@@ -482,7 +482,7 @@ def test_formatting_is_idempotent_whatever_the_spacing_and_comments(seed: Path, 
     tokens = [t for t in lark_parser().lex(text) if t.type != "_SEP"]
     spots = [[t.end_pos for t in tokens],
              [t.end_pos for t in tokens if text[t.end_pos:].lstrip(" \t").startswith("\n")],
-             [t.end_pos for t in tokens if t.type not in _ENDS]]
+             [t.end_pos for t in tokens if t.type not in STATEMENT_ENDS]]
     inserts = []
     for where, kind, which in edits:
         texts = (INLINE, AT_LINE_END, OPEN_END)[kind]

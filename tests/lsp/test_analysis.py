@@ -11,7 +11,7 @@ import pytest
 
 from reactc.driver import front_end
 from reactc.lsp.analysis import analyse, completions, definition, hover, keywords
-from reactc.parser import FORMULA_WORDS, lark_parser
+from reactc.grammar import FORMULA_WORDS, lark_parser
 
 from lsp_texts import KINDS, at
 
