@@ -25,8 +25,8 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 from compile_scale import spec as scale_spec  # noqa: E402
 
-from reactc import embedded  # noqa: E402
-from reactc.build import cached_binary, compile_to  # noqa: E402
+from reactc import embedded, targets  # noqa: E402
+from reactc.compilation import Compilation, Options  # noqa: E402
 from reactc.cnames import prefix_of  # noqa: E402
 from reactc.driver import front_end  # noqa: E402
 
@@ -38,7 +38,7 @@ TARGETS = ["host", "cortex-m4", "cortex-m0"]
 def conveyor_input(work: Path) -> tuple[Path, list[str]]:
     """The sim's nominal run, recorded on the host: the replay input and its starting pose."""
     fe = front_end(str(CONVEYOR))
-    binary, _ = cached_binary(fe, "conveyor_grasp")
+    binary, _ = Compilation(fe).binary
     trace, report = work / "conveyor.csv", work / "conveyor.json"
     subprocess.run([str(binary), "--backend", "sim", "--scenario",
                     str(ROOT / "examples" / "conveyor" / "scenarios" / "nominal.toml"),
@@ -80,22 +80,22 @@ def main() -> None:
             assert fe.model is not None, label
             name = prefix_of(fe.model.spec.name)
             for tname in TARGETS:
-                t = embedded.target(tname)
+                t = targets.target(tname)
                 d = work / f"{label}-{tname}"
-                compile_to(fe, d, False, real=real)
+                Compilation(fe, Options(real, False)).write(d)
                 s = embedded.measure(t, d, name)
                 row = dict(spec=label, target=tname, text=s.text, step_text=s.step_text, api_text=s.api_text,
                            rodata=s.rodata, state=s.state, stack=s.stack, linked_text=s.linked_text, max=None,
                            at=None, median=None)
                 if qemu and t.machine:
-                    elf = embedded.build_target(fe, d / "image", tname, False, real)["elf"]
+                    elf = Compilation(fe, Options(real, False, target=tname)).build_target(d / "image")["elf"]
                     inp, sets = inputs[label]
                     run = embedded.run_qemu(t, elf, inp, None, sets)
                     row["max"], row["at"] = run.worst
                     row["median"] = run.median
                 rows.append(row)
         for tname in TARGETS:
-            t = embedded.target(tname)
+            t = targets.target(tname)
             d = work / f"handwritten-{tname}"
             d.mkdir()
             s = embedded.measure(t, d, "conveyor", c_file=HANDWRITTEN, step="conveyor_step",

@@ -36,14 +36,13 @@ NOMINAL = CONVEYOR / "scenarios" / "nominal.toml"
 
 
 def binary(spec: Path) -> Path:
-    from reactc.build import cached_binary
-    from reactc.cnames import prefix_of
+    from reactc.compilation import Compilation
     from reactc.driver import front_end
 
     fe = front_end(str(spec))
     if fe.model is None:
         sys.exit(f"{spec} has errors")
-    return cached_binary(fe, prefix_of(fe.model.spec.name))[0]
+    return Compilation(fe).binary[0]
 
 
 def timed(cmd: list[str], episodes: int) -> tuple[float, int]:

@@ -38,11 +38,11 @@ REACTC = [sys.executable, "-m", "reactc"]
 
 def binary() -> Path:
     sys.path.insert(0, str(ROOT))
-    from reactc.build import cached_binary
+    from reactc.compilation import Compilation
     from reactc.driver import front_end
 
     fe = front_end(str(SPEC))
-    return cached_binary(fe, "conveyor_grasp")[0]
+    return Compilation(fe).binary[0]
 
 
 def timed(cmd: list[str], **kw) -> tuple[float, subprocess.CompletedProcess]:

@@ -1,5 +1,5 @@
-"""From a checked spec to files and a binary: compile into a directory (atomically),
-make it (the runtime first, under a lock), and the build cache that `reactc run` uses,
+"""From a controller's files to its binary: make it (the runtime first, under a lock), and
+the build cache that `reactc run` uses, keyed on everything that goes into a binary and
 safe when several runs of the same spec start at once."""
 
 from __future__ import annotations
@@ -13,12 +13,10 @@ import subprocess
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator
+from typing import Callable, Iterator, Sequence
 
 from . import __version__
-from .driver import FrontEnd, UsageError
-from .emit import vendor_trees, render, write_atomically
-from .lower import lower
+from .driver import UsageError
 from .resources import cache_root, eigen_include, grammar_path, mujoco_paths, runtime_dir, templates_dir
 
 
@@ -42,28 +40,6 @@ def locked(path: Path) -> Iterator[None]:
             fcntl.flock(f, fcntl.LOCK_UN)
 
 
-def render_files(fe: FrontEnd, line_directives: bool = True, standalone: bool = False,
-                 real: str = "double") -> dict[str, str]:
-    """The controller's files as text, from a checked front end; `real` is the C type of
-    the language's real (double, or float: --real float)."""
-    assert fe.model is not None, "render_files needs a spec without errors"
-    try:
-        return render(lower(fe.model, fe.path, fe.source.text, line_directives, real), str(runtime_build_dir()),
-                      standalone)
-    except ValueError as e:  # a path that cannot be written into a Makefile
-        raise UsageError(str(e)) from None
-
-
-def compile_to(fe: FrontEnd, out_dir: Path, line_directives: bool = True, standalone: bool = False,
-               real: str = "double") -> None:
-    """Write the controller's files into out_dir; standalone: with a copy of the runtime."""
-    try:
-        write_atomically(render_files(fe, line_directives, standalone, real), out_dir,
-                         vendor_trees() if standalone else None)
-    except OSError as e:
-        raise UsageError(str(e)) from None
-
-
 def make(out_dir: Path, name: str, make_args: tuple[str, ...] = ()) -> Path:
     """Build a compiled controller's binary: the runtime first, then the generated C. A
     failure in the first is the environment's; in the second, a bug of reactc's."""
@@ -79,9 +55,12 @@ def make(out_dir: Path, name: str, make_args: tuple[str, ...] = ()) -> Path:
     return out_dir / name
 
 
-def _cache_key(fe: FrontEnd, real: str = "double") -> str:
+def cache_key(path: str, text: str, options: Sequence[str] = ()) -> str:
+    """The build cache's name for the binary of the spec at path with this text, compiled
+    with these options (`name=value` words, none for the defaults): it changes with
+    anything that goes into the binary, reactc's own code and the runtime included."""
     h = hashlib.sha256()
-    parts = [__version__, os.path.abspath(fe.path), fe.source.text] + ([] if real == "double" else [f"real={real}"])
+    parts = [__version__, os.path.abspath(path), text, *options]
     for part in parts:
         h.update(part.encode("utf-8", errors="surrogatepass"))
         h.update(b"\0")
@@ -125,13 +104,13 @@ def _runtime_digest() -> str:
     return h.hexdigest()
 
 
-def cached_binary(fe: FrontEnd, name: str, real: str = "double") -> tuple[Path, bool]:
-    """The spec's binary from the build cache, built there first if it is not: (path,
-    whether it was built now). A warm cache is only read. A cold one is built in a private
-    directory and renamed into place whole, under a lock, so parallel runs never see a
-    half-built binary nor rebuild one that another has just finished."""
+def cached_build(key: str, name: str, build_into: Callable[[Path], Path]) -> tuple[Path, bool]:
+    """The binary `name` of the cache entry `key`, built there first by build_into(dir) if it
+    is not: (path, whether it was built now). A warm cache is only read. A cold one is built
+    in a private directory and renamed into place whole, under a lock, so parallel runs
+    never see a half-built binary nor rebuild one that another has just finished."""
     root = cache_root() / "build"
-    final = root / _cache_key(fe, real)
+    final = root / key
     if (final / name).is_file():
         return final / name, False
     with locked(root / f"{final.name}.lock"):
@@ -139,21 +118,10 @@ def cached_binary(fe: FrontEnd, name: str, real: str = "double") -> tuple[Path, 
             return final / name, False
         stage = Path(tempfile.mkdtemp(prefix=f".{final.name}.", dir=root))
         try:
-            compile_to(fe, stage, real=real)
-            make(stage, name)
+            build_into(stage)
             if final.exists():  # left by a build that died before this lock existed
                 shutil.rmtree(final)
             os.replace(stage, final)
         finally:
             shutil.rmtree(stage, ignore_errors=True)
     return final / name, True
-
-
-def compile_file(path: str, out_dir: Path, line_directives: bool = True) -> FrontEnd:
-    """Check the spec at path and, when it has no errors, compile it into out_dir."""
-    from .driver import front_end
-
-    fe = front_end(path)
-    if fe.model is not None:
-        compile_to(fe, out_dir, line_directives)
-    return fe

@@ -1,5 +1,6 @@
-"""The front end run once per command, and what every command shares: usage errors,
-exit codes, and how diagnostics reach the terminal."""
+"""The front end (read, parse, check) run once per spec, and what every command shares:
+usage errors, exit codes, and how diagnostics reach the terminal. What comes after the
+front end is compilation.py's Compilation."""
 
 from __future__ import annotations
 
@@ -41,6 +42,13 @@ def read_source(path: str) -> Source:
         raise UsageError(f"cannot read {e}; is it a .react spec?") from None
     except OSError as e:
         raise UsageError(f"cannot read {path}: {e.strerror or e}") from None
+
+
+def checked(path: str, real: str = "double") -> FrontEnd:
+    """The front end of one spec (proven in `real`), its diagnostics printed to stderr."""
+    fe = front_end(path, real)
+    fe.report()
+    return fe
 
 
 def front_end(path: str, real: str = "double") -> FrontEnd:

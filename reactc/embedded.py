@@ -13,12 +13,10 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .driver import FrontEnd, UsageError
-from .emit import _env, output_columns, write_atomically
-from .facts import KIND_C, RAN, strict_cflags
-from .cnames import c_string, prefix_of
-from .lower import lower
+from .driver import UsageError
+from .facts import RAN, strict_cflags
 from .resources import runtime_dir
+from .targets import Target
 
 
 def strict() -> list[str]:
@@ -39,39 +37,6 @@ RUNTIME_CORE = ["rt_value.c", "rt_io.c", "rt_trace_write.c", "rt_trace_read.c"]
 ICOUNT_SHIFT = 10
 
 
-@dataclass(frozen=True)
-class Target:
-    name: str
-    cc: str
-    flags: tuple[str, ...]
-    machine: str | None = None  # the QEMU board that runs it, if any
-    prefix: str = ""  # of the binutils (nm, size, objdump)
-    ld: str = "mps2.ld"  # the harness's linker script, in runtime/embedded
-    hx_limits: tuple[str, ...] = ()  # the harness's buffer sizes, for a board with little RAM
-
-
-TARGETS = {
-    "host": Target("host", "cc", ()),
-    "cortex-m4": Target("cortex-m4", "arm-none-eabi-gcc",
-                        ("-mthumb", "-mcpu=cortex-m4", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard"),
-                        "mps2-an386", "arm-none-eabi-"),
-    "cortex-m3": Target("cortex-m3", "arm-none-eabi-gcc", ("-mthumb", "-mcpu=cortex-m3", "-mfloat-abi=soft"),
-                        "mps2-an385", "arm-none-eabi-"),
-    # The micro:bit: 16 KB of RAM, so input lines up to 2 KB and at most 64 columns.
-    "cortex-m0": Target("cortex-m0", "arm-none-eabi-gcc", ("-mthumb", "-mcpu=cortex-m0", "-mfloat-abi=soft"),
-                        "microbit", "arm-none-eabi-", "microbit.ld",
-                        ("-DHX_LINE_MAX=2048", "-DHX_MAX_COLUMNS=64", "-DHX_MAX_SLOTS=32", "-DHX_MAX_INIT=16",
-                         "-DHX_IO_BUF=256")),
-}
-
-
-def target(name: str) -> Target:
-    try:
-        return TARGETS[name]
-    except KeyError:
-        raise UsageError(f"unknown target '{name}' (known: {', '.join(TARGETS)})") from None
-
-
 def missing_tools(t: Target, run: bool = False) -> list[str]:
     tools = [t.cc] + ([f"{t.prefix}nm", f"{t.prefix}size"] if t.prefix else ["nm", "size"])
     if run and t.machine:
@@ -79,22 +44,12 @@ def missing_tools(t: Target, run: bool = False) -> list[str]:
     return [x for x in tools if shutil.which(x) is None]
 
 
-def _need(t: Target, run: bool = False) -> None:
+def need_tools(t: Target, run: bool = False) -> None:
+    """UsageError naming the tools the target needs that are not installed."""
     missing = missing_tools(t, run)
     if missing:
         raise UsageError(f"target {t.name} needs {', '.join(missing)} (on Debian: apt-get install "
                          "gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm)")
-
-
-def embedded_glue(fe: FrontEnd, real: str = "double") -> tuple[str, str]:
-    """The harness binding of a checked spec: (file name, text)."""
-    assert fe.model is not None
-    c = lower(fe.model, fe.path, fe.source.text, False, real)
-    outs = output_columns(c)
-    text = _env().get_template("embedded.c").render(
-        file=f"{c.prefix}_embedded.c", c=c, outputs=outs, kinds=KIND_C,
-        output_names=[c_string(col.name) for col in outs])
-    return f"{c.prefix}_embedded.c", text
 
 
 def _run(cmd: list[str], what: str, cwd: Path | None = None) -> str:
@@ -112,22 +67,10 @@ def compile_object(t: Target, c_file: Path, out_dir: Path, extra: tuple[str, ...
     return obj
 
 
-def build_target(fe: FrontEnd, out_dir: Path, tname: str, line_directives: bool = True,
-                 real: str = "double") -> dict[str, Path]:
-    """Compile the spec into out_dir and cross-compile its step for target tname: the object
-    <name>.o (strict, -Os) and, for a target QEMU runs, the harness image <name>.elf."""
-    from .build import render_files
-
-    t = target(tname)
-    _need(t)
-    files = render_files(fe, line_directives, real=real)
-    glue, text = embedded_glue(fe, real)
-    files[glue] = text
-    try:
-        write_atomically(files, out_dir)
-    except OSError as e:
-        raise UsageError(str(e)) from None
-    name = prefix_of(fe.model.spec.name)
+def build_target(t: Target, out_dir: Path, name: str) -> dict[str, Path]:
+    """Cross-compile the step of the controller compiled in out_dir (its <name>.c and
+    <name>_embedded.c) for target t: the object <name>.o (strict, -Os) and, for a target QEMU
+    runs, the harness image <name>.elf."""
     out = {"object": compile_object(t, out_dir / f"{name}.c", out_dir)}
     if t.machine is not None:
         out["elf"] = link_harness(t, out_dir, name)
@@ -263,7 +206,7 @@ def measure(t: Target, d: Path, name: str, c_file: Path | None = None, step: str
     """Sizes of the controller compiled in d (or of another C file, c_file, such as the
     handwritten baseline: then `step` names its step function and `api` its reset,
     set_param and step)."""
-    _need(t)
+    need_tools(t)
     s = Sizes(t.name)
     src = c_file or d / f"{name}.c"
     obj = compile_object(t, src, d, (f"-I{runtime_dir() / 'include'}",) if c_file else ())
@@ -303,15 +246,6 @@ def measure(t: Target, d: Path, name: str, c_file: Path | None = None, step: str
             s.linked_text = secs.get(".text", 0)
             s.linked_rodata = sum(v for k, v in secs.items() if k.startswith(".rodata"))
     return s
-
-
-def size_spec(fe: FrontEnd, tname: str, work: Path, real: str = "double") -> Sizes:
-    from .build import compile_to
-
-    t = target(tname)
-    _need(t)
-    compile_to(fe, work, False, real=real)
-    return measure(t, work, prefix_of(fe.model.spec.name))
 
 
 def size_table(s: Sizes) -> str:
@@ -354,6 +288,18 @@ class Run:
         return statistics.median(self.instructions)
 
 
+def target_sets(sets: list[str] | tuple[str, ...]) -> list[str]:
+    """--set flags as the harness takes them: init.EFFECTOR=V as is, a param as set.NAME=V."""
+    out = []
+    for kv in sets:
+        name, sep, value = kv.partition("=")
+        if not sep or not name:
+            raise UsageError(f"--set {kv}: expected NAME=VALUE")
+        value = {"true": "1", "false": "0"}.get(value, value)
+        out.append(f"{name}={value}" if name.startswith("init.") else f"set.{name}={value}")
+    return out
+
+
 def _qemu_arg(text: str) -> str:
     return text.replace(",", ",,")
 
@@ -362,7 +308,7 @@ def run_qemu(t: Target, elf: Path, input_csv: Path, trace: Path | None, inits: l
              timeout: float = 600) -> Run:
     """Replay input_csv through the harness image on QEMU; the trace to `trace` (written
     whole, or not at all), and the instructions of every step."""
-    _need(t, run=True)
+    need_tools(t, run=True)
     if t.machine is None:
         raise UsageError(f"no QEMU board is set up for {t.name}; run cortex-m4, cortex-m3 or cortex-m0")
     with tempfile.TemporaryDirectory(prefix="reactc-qemu-") as tmp:

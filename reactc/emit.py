@@ -13,7 +13,7 @@ import jinja2
 
 from . import ir
 from .facts import INT_VALUE_MAX_C, KIND_C
-from .cnames import make_value
+from .cnames import c_string, make_value
 from .resources import eigen_include, mujoco_paths, runtime_dir, templates_dir
 
 
@@ -71,6 +71,16 @@ def render(c: ir.Controller, runtime_build: str | None = None, standalone: bool 
         text = env.get_template(template).render(file=name, **ctx)
         files[name] = _restore_lines(text, name) if c.line_directives else text
     return files
+
+
+def render_embedded(c: ir.Controller) -> tuple[str, str]:
+    """The binding of the controller to the bare-metal harness (runtime/embedded/hx.h), which
+    `reactc build --target` writes beside the controller's files: (file name, text)."""
+    name = f"{c.prefix}_embedded.c"
+    outs = output_columns(c)
+    text = _env().get_template("embedded.c").render(file=name, c=c, outputs=outs, kinds=KIND_C,
+                                                    output_names=[c_string(col.name) for col in outs])
+    return name, text
 
 
 # What a standalone build directory carries of the runtime: its sources (not its builds)

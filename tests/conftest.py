@@ -142,8 +142,7 @@ def example_binary(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory
     run it; a test of `reactc build` itself, or one that makes in the directory, builds its
     own. Not reactc's build cache: a session's binaries are made fresh from this checkout,
     whatever a cache outside the test session holds."""
-    from reactc.build import compile_to, make
-    from reactc.cnames import prefix_of
+    from reactc.compilation import Compilation
     from reactc.diagnostics import render_all
     from reactc.driver import front_end
 
@@ -154,8 +153,7 @@ def example_binary(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory
             fe = front_end(str(spec))
             assert fe.model is not None, render_all(fe.source, fe.diags)
             out = tmp_path_factory.mktemp(spec.stem)
-            compile_to(fe, out)
-            built[spec] = make(out, prefix_of(fe.model.spec.name))
+            built[spec] = Compilation(fe).build(out)
         return built[spec]
 
     return get

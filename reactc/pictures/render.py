@@ -11,6 +11,8 @@ from ..diagnostics import Diagnostics
 from ..driver import FrontEnd, UsageError
 from ..files import write_whole
 from ..parser import parse
+from .graph import task_graph
+from .maps import draw_partition, drawable_model
 
 FORMATS = (".dot", ".svg", ".png")
 
@@ -28,8 +30,6 @@ def render_dot(dot: str, fmt: str) -> bytes:
 
 def graph_files(fe: FrontEnd, out: Path, maps: bool = True) -> tuple[list[Path], list[str]]:
     """Write the graph and the maps; the paths written, and notes for stderr."""
-    from .graph import task_graph
-
     suffix = out.suffix.lower()
     if suffix not in FORMATS:
         raise UsageError(f"-o {out}: the file name must end in .dot, .svg or .png")
@@ -41,8 +41,6 @@ def graph_files(fe: FrontEnd, out: Path, maps: bool = True) -> tuple[list[Path],
     written, notes = [], []
     drawings = []
     if maps:
-        from .maps import draw_partition, drawable_model
-
         model = fe.model if fe.model is not None else drawable_model(spec)
         if model is None:
             notes.append(f"{fe.path}: the partitions are not drawn until the errors above are fixed")

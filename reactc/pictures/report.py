@@ -16,9 +16,17 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .. import __version__
-from ..driver import FrontEnd
+from .. import __version__, plot
+from ..compilation import Compilation
+from ..diagnostics import Diagnostics, render_all
+from ..driver import FrontEnd, UsageError
 from ..facts import EXIT
+from ..files import write_whole
+from ..parser import parse
+from ..run import Invocation, outcome_line
+from .graph import task_graph
+from .maps import draw_partition, drawable_model
+from .render import render_dot
 
 CSP = "default-src 'none'; img-src data:; style-src 'unsafe-inline'"
 
@@ -79,8 +87,6 @@ def source_listing(fe: FrontEnd) -> str:
 
 
 def diagnostics_text(fe: FrontEnd) -> str:
-    from ..diagnostics import render_all
-
     return render_all(fe.source, fe.diags) if fe.diags.items else ""
 
 
@@ -109,12 +115,6 @@ def figure_png(fig, alt: str) -> str:
 
 def spec_sections(page: Page, fe: FrontEnd) -> None:
     """The spec, its check result, the graph and the partition maps."""
-    from ..diagnostics import Diagnostics
-    from ..parser import parse
-    from .graph import task_graph
-    from .maps import draw_partition, drawable_model
-    from .render import render_dot
-
     diags = diagnostics_text(fe)
     if fe.model is not None:
         n = len(fe.model.spec.tasks)
@@ -156,29 +156,18 @@ class RunFiles:
 
 
 def run_in_sim(fe: FrontEnd, scenario: str | None, sets: list[str], where: Path, world: bool) -> RunFiles:
-    from ..build import cached_binary
-    from ..cnames import prefix_of
-
-    binary, _ = cached_binary(fe, prefix_of(fe.model.spec.name), fe.model.real)
+    binary, _ = Compilation(fe).binary
     trace, report = where / "trace.csv", where / "report.json"
-    cmd = [str(binary), "--backend", "sim", "--trace", str(trace), "--report", str(report)]
-    if scenario is not None:
-        cmd += ["--scenario", scenario]
-    for kv in sets:
-        cmd += ["--set", kv]
     world_path = where / "world.csv" if world else None
-    if world_path is not None:
-        cmd += ["--set", f"sim.world_trace={world_path}"]
-    done = subprocess.run(cmd, capture_output=True, text=True)
+    inv = Invocation(scenario=scenario, trace=str(trace), report=str(report),
+                     world=str(world_path) if world_path is not None else None, sets=tuple(sets))
+    done = subprocess.run(inv.argv(binary), capture_output=True, text=True)
     return RunFiles(trace, report, world_path, done.returncode, done.stderr)
 
 
 def run_sections(page: Page, fe: FrontEnd, scenario: str | None, sets: list[str]) -> int:
     """Run the spec in the sim and add the outcome, the trace plot and the world picture;
     the binary's exit code."""
-    from ..cli import outcome_line
-    from ..driver import UsageError
-
     with tempfile.TemporaryDirectory(prefix="reactc-report-") as tmp:
         files = run_in_sim(fe, scenario, sets, Path(tmp), world=True)
         if files.code == EXIT["USAGE"] or not files.report.exists():
@@ -217,8 +206,6 @@ def _last_task_window(trace: Path) -> str | None:
 
 def _plots(fe: FrontEnd, files: RunFiles) -> list[str]:
     """The whole run against time, then its last task up close with the world's truth."""
-    from .. import plot
-
     world = str(files.world) if files.world is not None and files.world.exists() else None
     out = []
     fig = plot.figure(str(files.trace), report=str(files.report), world=world, spec=fe.path)
@@ -235,8 +222,6 @@ def _plots(fe: FrontEnd, files: RunFiles) -> list[str]:
 def write_report(fe: FrontEnd, out: Path, scenario: str | None, sets: list[str]) -> int:
     """Write the page; the exit code (1 for a spec with errors, else the run's exit code
     folded to 0: the page says how the run ended)."""
-    from ..files import write_whole
-
     page = Page(f"reactc report: {fe.model.spec.name if fe.model is not None else fe.path}")
     spec_sections(page, fe)
     code = 1

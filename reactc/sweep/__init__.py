@@ -11,6 +11,7 @@ import csv
 import io
 import json
 import math
+import shlex
 import shutil
 import signal
 import subprocess
@@ -20,9 +21,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .. import __version__
+from ..compilation import Compilation, Options as CompileOptions
 from ..driver import EXIT_OK, EXIT_SPEC, UsageError
+from ..emit import write_atomically
 from ..facts import EXIT, RESULT_COLUMNS
+from ..files import write_whole
+from ..run import Invocation
 from .plan import SEED_KEY, Key, Plan, episode_values, make_plan
+from .plot import sweep_png
 from .runner import DaskPool, Job, LocalPool, SpecBuild, run_jobs
 from .stats import summarize_point
 
@@ -52,17 +58,6 @@ class Options:
     real: str = "double"          # the controllers' real type (--real float), proven in its arithmetic
 
 
-def _front_ends(paths: list[str], real: str = "double"):
-    from ..driver import front_end
-
-    fes = []
-    for path in paths:
-        fe = front_end(path, real)
-        fe.report()
-        fes.append(fe)
-    return fes
-
-
 def _labels(paths: list[str]) -> list[str]:
     """The spec column of episodes.csv: the file's stem, or its path where stems repeat."""
     stems = [Path(p).stem for p in paths]
@@ -88,21 +83,12 @@ def _number(v: object) -> float:
     return float(v)
 
 
-def collect_keys(fe, binary: Path, scenario: str | None, sets: list[str], backend: str = "sim",
-                 model: str | None = None) -> dict[str, Key]:
+def collect_keys(comp: Compilation, inv: Invocation) -> dict[str, Key]:
     """Every name a sweep may move: the spec's params (kind, declared range) and the world's
     scenario keys (kind, range), each with the value the scenario and --set give it, as the
-    binary's --settings lists them for the backend (and the mujoco backend's model)."""
-    from ..lower import lower
-
-    cmd = [str(binary), "--backend", backend]
-    if model is not None:
-        cmd += ["--model", model]
-    if scenario is not None:
-        cmd += ["--scenario", scenario]
-    for kv in sets:
-        cmd += ["--set", kv]
-    listed = _binary_json([*cmd, "--settings"], "the scenario or a --set value is refused")
+    binary's --settings lists them for inv's backend (and the mujoco backend's model)."""
+    binary, _ = comp.binary
+    listed = _binary_json(inv.argv(binary, "--settings"), "the scenario or a --set value is refused")
     keys: dict[str, Key] = {}
     for s in listed["settings"]:
         if s["kind"] == "string":
@@ -112,7 +98,7 @@ def collect_keys(fe, binary: Path, scenario: str | None, sets: list[str], backen
         base = 1.0 if value is True else 0.0 if value is False else _number(value)
         keys[s["key"]] = Key(s["key"], s["kind"], base, _number(s["min"]), _number(s["max"]))
     values = {p["key"]: _number(p["value"]) for p in listed["params"]}
-    for p in lower(fe.model, fe.path, fe.source.text).params:
+    for p in comp.ir.params:
         low = p.lo_value if p.lo_value is not None else -math.inf
         high = p.hi_value if p.hi_value is not None else math.inf
         if p.ty == "bool":
@@ -121,13 +107,13 @@ def collect_keys(fe, binary: Path, scenario: str | None, sets: list[str], backen
     return keys
 
 
-def _check_params_everywhere(plan: Plan, fes, paths: list[str]) -> None:
+def _check_params_everywhere(plan: Plan, comps: list[Compilation], paths: list[str]) -> None:
     """A param the sweep moves must be a param of every spec, or the worlds would differ."""
     for name in plan.columns:
         if not plan.keys[name].is_param:
             continue
-        for fe, path in zip(fes[1:], paths[1:]):
-            if name not in {p.ident.name for p in fe.model.spec.params}:
+        for comp, path in zip(comps[1:], paths[1:]):
+            if name not in {p.name for p in comp.ir.params}:
                 raise UsageError(f"{name} is a param of {paths[0]} but not of {path}: every spec of a "
                                  "sweep must take the keys it varies")
 
@@ -156,12 +142,6 @@ def _parse_results(text: str) -> list[dict[str, str]]:
     return list(csv.DictReader(io.StringIO(text)))
 
 
-def _write_text_atomically(path: Path, text: str) -> None:
-    from ..files import write_whole
-
-    write_whole(path, text)
-
-
 def _prepare_work(o: Options, out: Path, signature: dict) -> Path:
     work = out / WORK
     plan_file = work / "plan.json"
@@ -181,7 +161,7 @@ def _prepare_work(o: Options, out: Path, signature: dict) -> Path:
     if o.resume:
         raise UsageError(f"--resume: {out} holds no unfinished sweep")
     (work / "done").mkdir(parents=True)
-    _write_text_atomically(plan_file, json.dumps(signature, indent=1) + "\n")
+    write_whole(plan_file, json.dumps(signature, indent=1) + "\n")
     return work
 
 
@@ -237,8 +217,6 @@ def _progress(total: int, initial: int):
 
 
 def _resume_command() -> str:
-    import shlex
-
     argv = [a for a in sys.argv[1:] if a != "--resume"]
     return "reactc " + " ".join(shlex.quote(a) for a in argv) + " --resume"
 
@@ -254,21 +232,16 @@ def _table(summary: dict, columns: list[str]) -> str:
 
 
 def run(o: Options) -> int:
-    from ..build import cached_binary
-    from ..cnames import prefix_of
-
     if o.jobs < 1:
         raise UsageError(f"--jobs {o.jobs}: must be at least 1")
     if o.batch_size < 1:
         raise UsageError(f"--batch-size {o.batch_size}: must be at least 1")
     if o.backend not in ("sim", "mujoco"):
         raise UsageError(f"--backend {o.backend}: a sweep runs the sim or mujoco backend")
-    if o.model is not None and o.backend != "mujoco":
-        raise UsageError("--model is the mujoco backend's MJCF model; it needs --backend mujoco")
-    if o.backend == "mujoco" and o.model is None:
-        raise UsageError("--backend mujoco needs --model F.xml, the MJCF model of the world")
-    fes = _front_ends(o.specs, o.real)
-    if any(fe.model is None for fe in fes):
+    world_of = Invocation(backend=o.backend, model=o.model, scenario=o.scenario, sets=tuple(o.sets))
+    world_of.check_model()
+    comps = [Compilation.of(path, CompileOptions(real=o.real)) for path in o.specs]
+    if not all(comp.ok for comp in comps):
         return EXIT_SPEC
     labels = _labels(o.specs)
     scenario_text = None
@@ -284,15 +257,15 @@ def run(o: Options) -> int:
         except OSError as e:
             raise UsageError(f"cannot read {o.model}: {e.strerror or e}") from None
     builds = []
-    for fe, path in zip(fes, o.specs):
-        binary, built = cached_binary(fe, prefix_of(fe.model.spec.name), o.real)
+    for comp, path in zip(comps, o.specs):
+        binary, built = comp.binary
         if built:
             print(f"reactc: compiled {path} and built {binary}", file=sys.stderr)
-        builds.append(SpecBuild(path, fe.source.text, binary, o.real))
-    keys = collect_keys(fes[0], builds[0].binary, o.scenario, o.sets, o.backend, o.model)
+        builds.append(SpecBuild(path, comp.front.source.text, binary, o.real))
+    keys = collect_keys(comps[0], world_of)
     world = "the sim" if o.backend == "sim" else f"the {o.backend} backend with {o.model}"
     plan = make_plan(keys, o.vary, o.jitter, o.sample, o.runs, o.seed, world)
-    _check_params_everywhere(plan, fes, o.specs)
+    _check_params_everywhere(plan, comps, o.specs)
 
     out = Path(o.output)
     signature = _signature(o, plan, [b.text for b in builds], scenario_text, o.batch_size, model_text)
@@ -311,13 +284,12 @@ def run(o: Options) -> int:
     initial = sum(len(rows) for rows in results.values())
     todo = [job for job, _ in jobs if (job.spec, job.index) not in results]
 
-    pool = DaskPool(builds, o.scenario, o.sets, o.scheduler, o.backend, o.model) if o.scheduler else \
-        LocalPool(builds, o.scenario, o.sets, o.jobs, o.backend, o.model)
+    pool = DaskPool(builds, world_of, o.scheduler) if o.scheduler else LocalPool(builds, world_of, o.jobs)
     bar = _progress(total, initial)
     started = time.perf_counter()
 
     def done(job: Job, text: str) -> None:
-        _write_text_atomically(work / "done" / f"s{job.spec}-b{job.index}.csv", text)
+        write_whole(work / "done" / f"s{job.spec}-b{job.index}.csv", text)
         results[(job.spec, job.index)] = _parse_results(text)
         if bar is not None:
             bar.update(job.n_rows)
@@ -349,18 +321,12 @@ def run(o: Options) -> int:
     text, per_point = _episodes_csv(plan, labels, results, jobs)
     summary = _summary(o, plan, labels, per_point, elapsed)
     files = {"episodes.csv": text, "summary.json": json.dumps(summary, indent=1) + "\n"}
-    from ..emit import write_atomically
-
     png = None
     if o.plot:
-        from .plot import sweep_png
-
         png = sweep_png(summary, plan)
     try:
         write_atomically(files, out)
         if png is not None:
-            from ..files import write_whole
-
             write_whole(out / "sweep.png", png)
     except OSError as e:
         raise UsageError(f"cannot write {out}: {e}") from None

@@ -11,6 +11,11 @@ import tempfile
 import threading
 from pathlib import Path
 
+from ..compilation import Compilation, Options
+from ..driver import UsageError
+from ..resources import cache_root
+from ..run import BATCH_FLAGS, Invocation, batch_results
+
 _built: dict[str, Path] = {}
 _lock = threading.Lock()
 
@@ -18,10 +23,6 @@ _lock = threading.Lock()
 def _binary(name: str, text: str, real: str = "double") -> Path:
     """The spec's binary on this worker: the spec text is written under the cache (by its
     hash, so every batch of it shares one build), then built as `reactc run` would."""
-    from ..build import cache_root, cached_binary
-    from ..cnames import prefix_of
-    from ..driver import UsageError, front_end
-
     digest = hashlib.sha256((real + "\n" + text).encode()).hexdigest()[:16]
     with _lock:
         if digest in _built:
@@ -33,10 +34,10 @@ def _binary(name: str, text: str, real: str = "double") -> Path:
             tmp = path.with_suffix(".tmp")
             tmp.write_text(text)
             tmp.replace(path)
-        fe = front_end(str(path), real)
-        if fe.model is None:
+        comp = Compilation.of(str(path), Options(real=real), report=False)
+        if not comp.ok:
             raise UsageError(f"{name} has errors on the worker (another reactc version?)")
-        binary, _ = cached_binary(fe, prefix_of(fe.model.spec.name), real)
+        binary, _ = comp.binary
         _built[digest] = binary
         return binary
 
@@ -44,8 +45,6 @@ def _binary(name: str, text: str, real: str = "double") -> Path:
 def run_batch(spec_name: str, spec_text: str, scenario: tuple[str, str] | None, sets: list[str],
               batch: str, n_rows: int, what: str, backend: str = "sim",
               model: tuple[str, str] | None = None, real: str = "double") -> str:
-    from .runner import batch_command, check_results
-
     binary = _binary(spec_name, spec_text, real)
     with tempfile.TemporaryDirectory(prefix="reactc-sweep-") as tmp:
         scenario_path = None
@@ -57,6 +56,6 @@ def run_batch(spec_name: str, spec_text: str, scenario: tuple[str, str] | None, 
             (Path(tmp) / "model").mkdir()  # apart from the scenario, whatever their names
             model_path = str(Path(tmp) / "model" / model[0])
             Path(model_path).write_text(model[1])
-        done = subprocess.run(batch_command(binary, scenario_path, sets, backend, model_path), input=batch,
-                              capture_output=True, text=True)
-    return check_results(done.stdout, n_rows, done.stderr, done.returncode, what)
+        world = Invocation(backend=backend, model=model_path, scenario=scenario_path, sets=tuple(sets))
+        done = subprocess.run(world.argv(binary, *BATCH_FLAGS), input=batch, capture_output=True, text=True)
+    return batch_results(done.stdout, n_rows, done.stderr, done.returncode, what)

@@ -15,7 +15,8 @@ from pathlib import Path
 from typing import Callable, Iterable
 
 from ..driver import UsageError
-from ..facts import EXIT, RESULT_COLUMNS
+from ..run import BATCH_FLAGS, Invocation, batch_results
+from .remote import run_batch
 
 
 @dataclass(frozen=True)
@@ -36,40 +37,12 @@ class SpecBuild:
     real: str = "double"  # the C's real type it was built with (--real float)
 
 
-class BatchFailed(UsageError):
-    pass
-
-
-def batch_command(binary: Path | str, scenario: str | None, sets: list[str], backend: str = "sim",
-                  model: str | None = None) -> list[str]:
-    cmd = [str(binary), "--backend", backend]
-    if model is not None:
-        cmd += ["--model", model]
-    if scenario is not None:
-        cmd += ["--scenario", scenario]
-    for kv in sets:
-        cmd += ["--set", kv]
-    return cmd + ["--batch", "-", "--results", "-"]
-
-
-def check_results(text: str, job_rows: int, stderr: str, code: int, what: str) -> str:
-    if code != EXIT["HALT_OK"]:  # a --batch run exits 0 whatever its episodes did
-        raise BatchFailed(f"{what}: the controller exited {code}:\n{stderr.strip()}")
-    lines = text.splitlines()
-    if not lines or lines[0] != ",".join(("row", *RESULT_COLUMNS)) or len(lines) - 1 < job_rows:
-        raise BatchFailed(f"{what}: the controller wrote {max(len(lines) - 1, 0)} result rows "
-                          f"for {job_rows} episodes:\n{stderr.strip()}")
-    return text
-
-
 class LocalPool:
     """--jobs controller processes at once, each in a process group of its own so that a
     terminal's Ctrl-C reaches reactc only; reactc then stops them (stop())."""
 
-    def __init__(self, specs: list[SpecBuild], scenario: str | None, sets: list[str], jobs: int,
-                 backend: str = "sim", model: str | None = None):
-        self.specs, self.scenario, self.sets = specs, scenario, sets
-        self.backend, self.model = backend, model
+    def __init__(self, specs: list[SpecBuild], world: Invocation, jobs: int):
+        self.specs, self.world = specs, world
         self.pool = ThreadPoolExecutor(max_workers=jobs)
         self.live: set[subprocess.Popen] = set()
         self.lock = threading.Lock()
@@ -77,10 +50,10 @@ class LocalPool:
 
     def _run(self, job: Job) -> str:
         spec = self.specs[job.spec]
-        cmd = batch_command(spec.binary, self.scenario, self.sets, self.backend, self.model)
+        cmd = self.world.argv(spec.binary, *BATCH_FLAGS)
         with self.lock:
             if self.stopping:
-                raise BatchFailed("stopped")
+                raise UsageError("stopped")
             proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                     stderr=subprocess.PIPE, text=True, process_group=0)
             self.live.add(proc)
@@ -89,7 +62,7 @@ class LocalPool:
         finally:
             with self.lock:
                 self.live.discard(proc)
-        return check_results(out, job.n_rows, err, proc.returncode, f"{spec.path}, batch {job.index + 1}")
+        return batch_results(out, job.n_rows, err, proc.returncode, f"{spec.path}, batch {job.index + 1}")
 
     def submit(self, job: Job) -> Future:
         return self.pool.submit(self._run, job)
@@ -117,32 +90,26 @@ class DaskPool:
     model travel as their text: a model that includes other files (meshes, <include>) needs
     them on the workers at the same relative place, which this does not arrange."""
 
-    def __init__(self, specs: list[SpecBuild], scenario: str | None, sets: list[str], address: str,
-                 backend: str = "sim", model: str | None = None):
-        try:
+    def __init__(self, specs: list[SpecBuild], world: Invocation, address: str):
+        try:  # Dask is an optional extra, imported only when a sweep uses a cluster
             from distributed import Client
         except ImportError:
             raise UsageError("--scheduler needs Dask distributed: pip install 'reactc[cluster]'") from None
-        from .remote import run_batch
-
-        self.run_batch = run_batch
         try:
             self.client = Client(address, timeout="10s")
         except (OSError, TimeoutError) as e:
             raise UsageError(f"--scheduler {address}: cannot connect: {e}") from None
         self.specs = specs
-        self.scenario = None
-        if scenario is not None:
-            self.scenario = (os.path.basename(scenario), Path(scenario).read_text())
-        self.sets = sets
-        self.backend = backend
-        self.model = None if model is None else (os.path.basename(model), Path(model).read_text())
+        self.world = world
+        self.scenario = None if world.scenario is None else \
+            (os.path.basename(world.scenario), Path(world.scenario).read_text())
+        self.model = None if world.model is None else (os.path.basename(world.model), Path(world.model).read_text())
 
     def submit(self, job: Job) -> Future:
         spec = self.specs[job.spec]
-        return self.client.submit(self.run_batch, os.path.basename(spec.path), spec.text, self.scenario,
-                                  self.sets, job.batch, job.n_rows, f"{spec.path}, batch {job.index + 1}",
-                                  self.backend, self.model, spec.real, pure=False)
+        return self.client.submit(run_batch, os.path.basename(spec.path), spec.text, self.scenario,
+                                  list(self.world.sets), job.batch, job.n_rows, f"{spec.path}, batch {job.index + 1}",
+                                  self.world.backend, self.model, spec.real, pure=False)
 
     @staticmethod
     def wait_any(futures: list) -> set:

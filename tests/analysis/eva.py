@@ -18,7 +18,7 @@ from pathlib import Path
 from reactc import ir
 from reactc.driver import front_end
 from reactc.emit import write_atomically
-from reactc.build import render_files
+from reactc.compilation import Compilation, Options
 from reactc.lower import lower
 
 # The initial effector values come from the backend: any finite value this large.
@@ -91,7 +91,7 @@ def analyse(spec: Path, out: Path) -> tuple[int, str]:
     c = lower(fe.model, str(spec), fe.source.text)
     if out.exists():
         shutil.rmtree(out)
-    write_atomically(render_files(fe, line_directives=False), out)
+    write_atomically(Compilation(fe, Options(line_directives=False)).files, out)
     (out / "harness.c").write_text(harness_c(c))
     done = subprocess.run(["frama-c", *EVA_FLAGS, "-cpp-extra-args=-I" + str(out),
                            str(out / f"{c.prefix}.c"), str(out / "harness.c"), str(MODELS)],

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from reactc.cli import outcome_line
+from reactc.run import outcome_line
 
 ROOT = Path(__file__).resolve().parents[2]
 

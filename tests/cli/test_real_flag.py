@@ -7,7 +7,7 @@ import argparse
 
 import pytest
 
-from reactc.cli import _parser
+from reactc.cli import parser
 from reactc.driver import front_end
 
 SPEC_COMMANDS = {  # each command that reads a spec, with the other arguments it needs
@@ -20,16 +20,16 @@ UNPROVEN = {"fmt"}  # reads a spec's text only: no proof, no arithmetic
 
 
 def _subcommands() -> dict[str, argparse.ArgumentParser]:
-    p = _parser()
+    p = parser()
     action = next(a for a in p._actions if isinstance(a, argparse._SubParsersAction))
     return dict(action.choices)
 
 
 @pytest.mark.parametrize("command", sorted(SPEC_COMMANDS))
 def test_every_command_that_reads_a_spec_takes_real_float(command: str) -> None:
-    args = _parser().parse_args([command, *SPEC_COMMANDS[command], "--real", "float"])
+    args = parser().parse_args([command, *SPEC_COMMANDS[command], "--real", "float"])
     assert args.real == "float"
-    assert _parser().parse_args([command, *SPEC_COMMANDS[command]]).real == "double"
+    assert parser().parse_args([command, *SPEC_COMMANDS[command]]).real == "double"
 
 
 def test_no_command_with_a_spec_argument_lacks_the_flag() -> None:

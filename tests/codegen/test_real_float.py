@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from reactc import embedded
-from reactc.build import _cache_key, cached_binary, compile_to
+from reactc import embedded, targets
+from reactc.compilation import Compilation, Options
 from reactc.cnames import prefix_of
 from reactc.driver import front_end
 from reactc.expr.literals import c_real, to_float32
@@ -59,7 +59,7 @@ def test_every_spec_compiles_strictly_with_float(cc: str, tmp_path: Path, runtim
         fe = front_end(str(spec))
         assert fe.model is not None, spec
         out = tmp_path / str(i)
-        compile_to(fe, out, real="float")
+        Compilation(fe, Options(real="float")).write(out)
         name = prefix_of(fe.model.spec.name)
         done = subprocess.run([cc, *STRICT, f"-I{ROOT / 'runtime' / 'include'}", str(out / f"{name}.c"),
                                str(out / "main.c")], capture_output=True, text=True)
@@ -70,7 +70,7 @@ def test_every_spec_compiles_strictly_with_float(cc: str, tmp_path: Path, runtim
 
 def test_the_state_holds_floats(tmp_path: Path) -> None:
     fe = front_end(str(SPEC))
-    compile_to(fe, tmp_path, real="float")
+    Compilation(fe, Options(real="float")).write(tmp_path)
     header = (tmp_path / "conveyor_grasp.h").read_text()
     assert "double" not in header.split("conveyor_grasp_reset")[0]  # inputs, outputs, state
     assert "float gripper;" in header
@@ -86,12 +86,13 @@ def _rows(path: Path) -> list[dict[str, str]]:
 @pytest.fixture(scope="module")
 def binaries(runtime_build: Path) -> dict[str, Path]:
     fe = front_end(str(SPEC))
-    return {real: cached_binary(fe, "conveyor_grasp", real)[0] for real in ("double", "float")}
+    return {real: Compilation(fe, Options(real=real)).binary[0] for real in ("double", "float")}
 
 
 def test_float_and_double_are_two_builds(binaries: dict[str, Path]) -> None:
     fe = front_end(str(SPEC))
-    assert _cache_key(fe, "float") != _cache_key(fe, "double") == _cache_key(fe)
+    assert Compilation(fe, Options(real="float")).cache_key != Compilation(fe, Options(real="double")).cache_key \
+        == Compilation(fe).cache_key
     assert binaries["float"] != binaries["double"]
 
 
@@ -150,8 +151,8 @@ def test_the_target_computes_in_float_what_the_host_does(binaries: dict[str, Pat
     fe = front_end(str(SPEC))
     sizes = {}
     for real in ("double", "float"):
-        elf = embedded.build_target(fe, tmp_path / real, "cortex-m4", False, real)["elf"]
-        run = embedded.run_qemu(embedded.target("cortex-m4"), elf, sim, target if real == "float" else None, [])
+        elf = Compilation(fe, Options(real, False, target="cortex-m4")).build_target(tmp_path / real)["elf"]
+        run = embedded.run_qemu(targets.target("cortex-m4"), elf, sim, target if real == "float" else None, [])
         assert run.code == 4, run.stderr
         sizes[real] = run.worst[0]
     assert target.read_bytes() == host.read_bytes()

@@ -6,7 +6,7 @@ from __future__ import annotations
 import subprocess
 from pathlib import Path
 
-from reactc.build import compile_file
+from reactc.compilation import Compilation
 from reactc.facts import strict_cflags
 
 HERE = Path(__file__).resolve().parent
@@ -14,7 +14,9 @@ HERE = Path(__file__).resolve().parent
 
 def test_two_instances_do_not_interfere(tmp_path: Path) -> None:
     out = tmp_path / "reent"
-    assert compile_file(str(HERE / "reent.react"), out).model is not None
+    comp = Compilation.of(str(HERE / "reent.react"), report=False)
+    assert comp.ok
+    comp.write(out)
     exe = tmp_path / "two_instances"
     subprocess.run(["gcc", *strict_cflags(), "-O2",
                     f"-I{out}", str(HERE / "c" / "two_instances.c"), str(out / "reent.c"),

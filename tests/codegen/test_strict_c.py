@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from reactc.build import compile_to
+from reactc.compilation import Compilation, Options
 from reactc.driver import front_end
 from reactc.facts import strict_cflags
 
@@ -36,7 +36,7 @@ def compiled(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[str, bool],
         assert fe.model is not None, key
         for line in (True, False):
             d = base / f"{i}-{'line' if line else 'noline'}"
-            compile_to(fe, d, line)
+            Compilation(fe, Options(line_directives=line)).write(d)
             out[(key, line)] = d
     return out
 

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import pytest
 
-from reactc import embedded, interp
-from reactc.build import cached_binary, compile_to
-from reactc.cli_embedded import TARGET_NAMES, target_sets
+from reactc import embedded, interp, targets
+from reactc.compilation import Compilation, Options
+from reactc.embedded import target_sets
 from reactc.cnames import prefix_of
 from reactc.driver import front_end
 from reactc.lower import lower
@@ -47,10 +47,6 @@ STRICT_SPECS = {f"golden/{p.parent.name}": p for p in sorted((ROOT / "tests" / "
 STRICT_SPECS.update({f"example/{p.parent.name}/{p.stem}": p for p in sorted((ROOT / "examples").glob("*/*.react"))})
 
 
-def test_target_names_agree() -> None:
-    assert TARGET_NAMES == list(embedded.TARGETS)
-
-
 @needs_arm
 @pytest.mark.parametrize("tname, real", [("cortex-m4", "double"), ("cortex-m0", "double"), ("cortex-m4", "float")])
 @pytest.mark.parametrize("key", list(STRICT_SPECS))
@@ -58,9 +54,9 @@ def test_step_cross_compiles_strictly(key: str, tname: str, real: str, tmp_path:
     """-Werror with the strict flags and -Wdouble-promotion, at -Os, for the target's CPU."""
     fe = front_end(str(STRICT_SPECS[key]))
     assert fe.model is not None
-    compile_to(fe, tmp_path / "c", real=real)
+    Compilation(fe, Options(real=real)).write(tmp_path / "c")
     name = prefix_of(fe.model.spec.name)
-    obj = embedded.compile_object(embedded.target(tname), tmp_path / "c" / f"{name}.c", tmp_path / "c")
+    obj = embedded.compile_object(targets.target(tname), tmp_path / "c" / f"{name}.c", tmp_path / "c")
     assert obj.stat().st_size > 0
 
 
@@ -127,7 +123,7 @@ def images(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
 def _image(images: dict[str, Path], tname: str, tmp_path_factory: pytest.TempPathFactory) -> Path:
     if tname not in images:
         fe = front_end(str(SPEC))
-        images[tname] = embedded.build_target(fe, tmp_path_factory.mktemp(tname) / "c", tname)["elf"]
+        images[tname] = Compilation(fe, Options(target=tname)).build_target(tmp_path_factory.mktemp(tname) / "c")["elf"]
     return images[tname]
 
 
@@ -148,7 +144,7 @@ def test_conveyor_on_qemu_traces_as_the_host(images: dict[str, Path], tmp_path_f
     _skip_without_qemu()
     image = _image(images, tname, tmp_path_factory)
     fe = front_end(str(SPEC))
-    binary, _ = cached_binary(fe, "conveyor_grasp")
+    binary, _ = Compilation(fe).binary
     sim, report, host, target = (tmp_path / n for n in ("sim.csv", "r.json", "host.csv", "target.csv"))
     ran = subprocess.run([str(binary), "--backend", "sim", "--scenario", str(SCENARIOS / f"{scenario}.toml"),
                           "--trace", str(sim), "--report", str(report)], capture_output=True, text=True)
@@ -157,7 +153,7 @@ def test_conveyor_on_qemu_traces_as_the_host(images: dict[str, Path], tmp_path_f
     again = subprocess.run([str(binary), "--backend", "replay", "--input", str(sim), "--trace", str(host),
                             *[x for kv in pose for x in ("--set", kv)]], capture_output=True, text=True)
     assert again.returncode == code, again.stderr
-    run = embedded.run_qemu(embedded.target(tname), image, sim, target, pose)
+    run = embedded.run_qemu(targets.target(tname), image, sim, target, pose)
     assert run.code == code, run.stderr
     assert target.read_bytes() == host.read_bytes() == sim.read_bytes()
     assert len(run.instructions) == len(host.read_text().splitlines()) - 1
@@ -203,9 +199,9 @@ def test_semantics_case_on_qemu(case_name: str, tname: str, real: str, tmp_path:
     code = interp.run(lower(fe.model, str(spec), fe.source.text, real=real), inp, out, params, summary=said)
     warned = capsys.readouterr().err.replace(str(inp), "in.csv")  # run_qemu reads its copy, in.csv
     assert code == case.exit or real == "float"
-    elf = embedded.build_target(fe, tmp_path / "c", tname, real=real)["elf"]
+    elf = Compilation(fe, Options(real=real, target=tname)).build_target(tmp_path / "c")["elf"]
     trace = tmp_path / "target.csv"
-    run = embedded.run_qemu(embedded.target(tname), elf, inp, trace, target_sets(case.sets))
+    run = embedded.run_qemu(targets.target(tname), elf, inp, trace, target_sets(case.sets))
     assert run.code == code, run.stderr
     assert trace.read_text() == out.getvalue()
     # how it ended, in the host binary's words: the halt error's message, the fault's cause
@@ -226,5 +222,5 @@ def test_embedded_doc_names_what_exists() -> None:
     for f in embedded.HARNESS + ["mps2.ld", "microbit.ld", "hx.h"]:
         assert (ROOT / "runtime" / "embedded" / f).is_file()
         assert f"`{f}`" in doc or f == "hx.h"
-    for t in embedded.TARGETS:
+    for t in targets.TARGETS:
         assert f"`{t}`" in doc

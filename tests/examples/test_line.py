@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from reactc import interp
-from reactc.cli import outcome_line
+from reactc.run import outcome_line
 from reactc.driver import front_end
 from reactc.lower import lower
 

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from reactc import cli
-from reactc.build import render_files
+from reactc.compilation import Compilation
 from reactc.checks import check
 from reactc.diagnostics import DiagnosticError, Diagnostics, render_all
 from reactc.driver import FrontEnd
@@ -103,7 +103,7 @@ def test_formatting_keeps_the_spec(name: str) -> None:
     assert _said(after) == _said(before)
     if before.model is not None:
         assert after.model is not None
-        assert c_code(render_files(after)) == c_code(render_files(before))
+        assert c_code(Compilation(after).files) == c_code(Compilation(before).files)
 
 
 @pytest.mark.parametrize("example", EXAMPLES, ids=lambda p: str(p.relative_to(ROOT / "examples")))

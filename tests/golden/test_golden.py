@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from reactc.build import compile_file
+from reactc.compilation import Compilation, Options
 
 ROOT = Path(__file__).resolve().parents[2]
 GOLDEN = ROOT / "tests" / "golden"
@@ -23,7 +23,9 @@ def compile_case(case: str, out: Path, monkeypatch: pytest.MonkeyPatch, line: bo
     """Compile tests/golden/<case>/spec.react into out; every written file, by name."""
     with monkeypatch.context() as m:
         m.chdir(GOLDEN / case)
-        assert compile_file("spec.react", out, line).model is not None
+        comp = Compilation.of("spec.react", Options(line_directives=line), report=False)
+        assert comp.ok
+        comp.write(out)
     return {p.name: p.read_bytes() for p in sorted(out.iterdir())}
 
 

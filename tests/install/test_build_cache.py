@@ -17,40 +17,42 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def test_cache_key_follows_the_runtime_sources(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     from reactc import build
+    from reactc.compilation import Compilation
     from reactc.driver import front_end
 
     fe = front_end(str(ROOT / "examples" / "conveyor" / "conveyor.react"))
     rt = tmp_path / "runtime"
     shutil.copytree(ROOT / "runtime", rt, ignore=shutil.ignore_patterns("build*"))
     monkeypatch.setattr(build, "runtime_dir", lambda: rt)
-    before = build._cache_key(fe)
-    assert build._cache_key(fe) == before
+    before = Compilation(fe).cache_key
+    assert Compilation(fe).cache_key == before
     (rt / "build").mkdir()
     (rt / "build" / "x.o.d").write_text("a build output")  # build outputs are not sources
-    assert build._cache_key(fe) == before
+    assert Compilation(fe).cache_key == before
     main = rt / "src" / "rt_main.c"
     main.write_text(main.read_text() + "\n/* changed */\n")
-    assert build._cache_key(fe) != before
+    assert Compilation(fe).cache_key != before
 
 
 def test_cache_key_follows_the_code_generator(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """A change to reactc's own Python (the lowering, the printing of C) is a new build, even
     at the same version: else a checkout being worked on would run a binary of the old code."""
     from reactc import build
+    from reactc.compilation import Compilation
     from reactc.driver import front_end
 
     fe = front_end(str(ROOT / "examples" / "conveyor" / "conveyor.react"))
-    before = build._cache_key(fe)
+    before = Compilation(fe).cache_key
     pkg = tmp_path / "reactc"
     shutil.copytree(ROOT / "reactc", pkg, ignore=shutil.ignore_patterns("__pycache__"))
     monkeypatch.setattr(build, "__file__", str(pkg / "build.py"))
     build._compiler_digest.cache_clear()
     try:
-        assert build._cache_key(fe) == before  # the same sources elsewhere: the same key
+        assert Compilation(fe).cache_key == before  # the same sources elsewhere: the same key
         lower = pkg / "lower.py"
         lower.write_text(lower.read_text() + "\n# changed\n")
         build._compiler_digest.cache_clear()
-        assert build._cache_key(fe) != before
+        assert Compilation(fe).cache_key != before
     finally:
         build._compiler_digest.cache_clear()
 
@@ -58,19 +60,20 @@ def test_cache_key_follows_the_code_generator(tmp_path: Path, monkeypatch: pytes
 def test_cache_key_follows_the_grammar(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """The grammar parses the spec: a change to it is a new build too."""
     from reactc import build
+    from reactc.compilation import Compilation
     from reactc.driver import front_end
 
     fe = front_end(str(ROOT / "examples" / "conveyor" / "conveyor.react"))
-    before = build._cache_key(fe)
+    before = Compilation(fe).cache_key
     grammar = tmp_path / "react.lark"
     shutil.copyfile(ROOT / "grammar" / "react.lark", grammar)
     monkeypatch.setattr(build, "grammar_path", lambda: grammar)
     build._compiler_digest.cache_clear()
     try:
-        assert build._cache_key(fe) == before
+        assert Compilation(fe).cache_key == before
         grammar.write_text(grammar.read_text() + "\n// changed\n")
         build._compiler_digest.cache_clear()
-        assert build._cache_key(fe) != before
+        assert Compilation(fe).cache_key != before
     finally:
         build._compiler_digest.cache_clear()
 

@@ -58,11 +58,12 @@ def test_installed_package_checks_from_elsewhere(wheel: Path, tmp_path: Path) ->
 def test_a_compiler_bug_is_reported_without_a_traceback(monkeypatch, capsys) -> None:
     """An internal failure says it is a bug in reactc, in a paragraph, not a traceback."""
     from reactc import cli
+    from reactc.commands import check
 
     def broken(*_args):
         raise AssertionError("lowering lost a reaction")
 
-    monkeypatch.setattr(cli, "front_end", broken)
+    monkeypatch.setattr(check, "checked", broken)
     monkeypatch.delenv("REACTC_TRACEBACK", raising=False)
     assert cli.main(["check", str(ROOT / "examples/conveyor/conveyor.react")]) == 2
     err = capsys.readouterr().err

@@ -32,12 +32,11 @@ pytestmark = [pytest.mark.mujoco, pytest.mark.skipif(
 
 @pytest.fixture(scope="module")
 def binary(runtime_build: Path) -> Path:
-    from reactc.build import cached_binary
-    from reactc.cnames import prefix_of
+    from reactc.compilation import Compilation
     from reactc.driver import front_end
 
     fe = front_end(str(SPEC))
-    return cached_binary(fe, prefix_of(fe.model.spec.name))[0]
+    return Compilation(fe).binary[0]
 
 
 def edges(trace: Path, column: str) -> list[tuple[float, str]]:

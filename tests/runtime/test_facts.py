@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from reactc import facts
-from reactc.build import compile_to, make
+from reactc.compilation import Compilation, Options
 from reactc.cnames import prefix_of
 from reactc.driver import front_end
 from reactc.interp import Interpreter, ParamError
@@ -172,7 +172,7 @@ def test_a_generated_build_uses_the_fragment(runtime_build: Path, tmp_path: Path
     spec.write_text("controller s\nperiod 1 ms\neffector e\nreceptor r : real\n"
                     "task t { main reaction m { step { e = r * 2 + 1 } } }\n")
     fe = front_end(str(spec))
-    compile_to(fe, tmp_path / "out")
+    Compilation(fe).write(tmp_path / "out")
     done = subprocess.run(["make", "-n", "-B", "-C", str(tmp_path / "out"), f"{prefix_of(fe.model.spec.name)}.o"],
                           capture_output=True, text=True, check=True)
     assert all(f in done.stdout.split() for f in facts.strict_cflags()), done.stdout
@@ -201,8 +201,7 @@ def test_a_param_takes_the_same_values_in_c_and_the_interpreter(runtime_build: P
     spec.write_text(PARAMS_SPEC)
     fe = front_end(str(spec))
     assert fe.model is not None
-    compile_to(fe, tmp_path / "out", real=real)
-    binary = make(tmp_path / "out", prefix_of(fe.model.spec.name))
+    binary = Compilation(fe, Options(real=real)).build(tmp_path / "out")
     (tmp_path / "in.csv").write_text("t,r\n0,1\n")
     controller = lower(fe.model, str(spec), fe.source.text, real=real)
     differ = []

@@ -10,8 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from reactc.build import compile_to, make
-from reactc.cnames import prefix_of
+from reactc.compilation import Compilation
 from reactc.driver import front_end
 
 HEAD = "controller fc\nperiod 1 s\neffector e\nreceptor d : real [0 .. 4]\n"
@@ -43,8 +42,7 @@ def test_the_fault_message_names_the_cause(case: str, tmp_path: Path, runtime_bu
     spec.write_text(HEAD + body)
     fe = front_end(str(spec))
     assert fe.model is not None, [d.message for d in fe.diags.items]
-    compile_to(fe, tmp_path / "out")
-    binary = make(tmp_path / "out", prefix_of(fe.model.spec.name))
+    binary = Compilation(fe).build(tmp_path / "out")
     inp = tmp_path / "in.csv"
     inp.write_text("t,d\n" + "".join(f"{i},{x}\n" for i, x in enumerate(rows.split())))
     report = tmp_path / "r.json"
@@ -80,9 +78,8 @@ def test_bool_runs_read_in_a_loop_name_the_first_fault(bad: str, expected: str, 
     spec.write_text(MIXED)
     fe = front_end(str(spec))
     assert fe.model is not None, [d.message for d in fe.diags.items]
-    compile_to(fe, tmp_path / "out")
+    binary = Compilation(fe).build(tmp_path / "out")
     assert "rc_bool_reads[6]" in (tmp_path / "out" / "fc.c").read_text()  # both runs in the table
-    binary = make(tmp_path / "out", "fc")
     inp = tmp_path / "in.csv"
     inp.write_text("t,a,b,c,n,x,y,z\n0," + GOOD + "\n1," + GOOD.replace("1,0,1,2", "0,1,1,3") + "\n2," + bad + "\n")
     trace = tmp_path / "t.csv"

@@ -107,12 +107,11 @@ def test_reactc_run_passes_a_stop_signal_on(runtime_build: Path, tmp_path: Path,
     """A signal to `reactc run` stops the binary cleanly too, rather than killing it. The
     binary is put in reactc's build cache first (the one the command reads), so that the
     signal reaches a run, not a build."""
-    from reactc.build import cached_binary
-    from reactc.cnames import prefix_of
+    from reactc.compilation import Compilation
     from reactc.driver import front_end
 
     fe = front_end(str(SPEC))
-    cached_binary(fe, prefix_of(fe.model.spec.name))
+    Compilation(fe).binary
     out = tmp_path / "out"
     out.mkdir()
     proc = subprocess.Popen([sys.executable, "-m", "reactc", "run", str(SPEC), "--scenario", str(NOMINAL),

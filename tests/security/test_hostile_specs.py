@@ -116,11 +116,11 @@ def test_a_runtime_path_the_shell_would_read_is_refused(build_dir: str, tmp_path
                                                         monkeypatch: pytest.MonkeyPatch) -> None:
     """The Makefile's recipes pass RC_BUILD to the shell unquoted: such a path is refused
     (a usage error, exit 2, from `reactc build`) rather than written."""
-    import reactc.build as build
+    import reactc.compilation as compilation
     from reactc.driver import UsageError, front_end
 
     spec = tmp_path / "plain.react"
     spec.write_text(PLAIN)
-    monkeypatch.setattr(build, "runtime_build_dir", lambda: Path(build_dir))
+    monkeypatch.setattr(compilation, "runtime_build_dir", lambda: Path(build_dir))
     with pytest.raises(UsageError, match="cannot be written into the generated Makefile"):
-        build.render_files(front_end(str(spec)))
+        _ = compilation.Compilation(front_end(str(spec))).files

@@ -36,8 +36,8 @@ from pathlib import Path
 import pytest
 
 from reactc import interp
-from reactc.build import compile_to, make
-from reactc.cnames import prefix_of
+from reactc.build import make
+from reactc.compilation import Compilation, Options
 from reactc.driver import front_end
 from reactc.lower import lower
 from reactc.facts import strict_cflags
@@ -146,8 +146,9 @@ def _build(case: Case, root: Path, real: str = "double") -> Built:
     fe = front_end(str(spec))
     diags, model = fe.diags, fe.model
     assert model is not None, f"{case.name}: the spec does not check:\n{[str(x) for x in diags.items]}"
-    compile_to(fe, d / "out", real=real)
-    binary = make(d / "out", prefix_of(model.spec.name), (f"CFLAGS={CFLAGS}",))
+    comp = Compilation(fe, Options(real=real))
+    comp.write(d / "out")
+    binary = make(d / "out", comp.prefix, (f"CFLAGS={CFLAGS}",))
     inp = d / "input.csv"
     with inp.open("w") as f:
         f.write(",".join(["t"] + case.inputs) + "\n")

@@ -52,12 +52,11 @@ def test_episodes_are_mujoco_runs(reference: Path, tmp_path: Path) -> None:
     assert summary["backend"] == "mujoco" and summary["model"] == str(CELL)
     eps = rows(reference / "episodes.csv")
     assert [e["calib.dx"] for e in eps] == ["-0.02"] * 3 + ["0"] * 3 + ["0.02"] * 3
-    from reactc.build import cached_binary
-    from reactc.cnames import prefix_of
+    from reactc.compilation import Compilation
     from reactc.driver import front_end
 
     fe = front_end(str(SPEC))
-    binary, _ = cached_binary(fe, prefix_of(fe.model.spec.name))
+    binary, _ = Compilation(fe).binary
     for e in (eps[0], eps[5], eps[7]):  # each row is the report of that run alone, in MuJoCo
         report = tmp_path / "r.json"
         done = subprocess.run([str(binary), *WORLD, "--set", "barrier.noise=0.0005", "--set",

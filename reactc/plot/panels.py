@@ -1,39 +1,19 @@
-"""`reactc plot`: one run drawn against time (docs/plot.md).
-
-The trace gives the panels: the task, subspace and reaction of each period as coloured
-bands, then one panel per receptor, virtual and effector column (bool columns as 0/1
-bands, the others as curves). The report adds the halt and the impact as vertical lines,
-and the sim's world trace (--set sim.world_trace=F) adds the gripper against the cylinder:
-the finger tips relative to the cylinder against time, and the belt plane seen from above
-in the cylinder's frame.
-
-Reading the files needs nothing but the standard library; matplotlib is imported only when
-the figure is built, so that the other commands do not pay for it.
-"""
+"""The panels of `reactc plot` and the figure they make: the run in the window drawn, the
+marks (halt, fault, impact), a band or a curve per column, the world's truth, and the
+figure stacking them on one time axis. matplotlib is imported only here, and only when a
+figure is drawn."""
 
 from __future__ import annotations
 
-import io
-import json
 import math
-import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
 
-from .driver import UsageError
-from .facts import ENDING, GENERIC_OUTCOMES, TRACE_FIXED_COLUMNS
-from .files import write_whole
-from .replay import InputError, is_replay_number, read_lines, show_field
-
-FIXED = TRACE_FIXED_COLUMNS
-CATEGORIES = ("task", "subspace", "reaction")
-# The world trace's columns that the plot reads (runtime/sim/README.md, "World trace").
-WORLD_COLUMNS = ("t", "cylinder_x", "cylinder_y", "cylinder_r", "held", "rear_tip_x", "rear_tip_y",
-                 "rear_root_x", "rear_root_y", "front_tip_x", "front_tip_y", "front_root_x",
-                 "front_root_y", "impact")
-WORLD_X, WORLD_Y, WORLD_TOP = "world:x", "world:y", "world:top"
-FORMATS = {".png": "png", ".svg": "svg"}
+from ..driver import UsageError
+from ..facts import ENDING, GENERIC_OUTCOMES
+from ..run import outcome_line
+from .tables import CATEGORIES, WORLD_TOP, WORLD_X, WORLD_Y, Signal, Table
 
 DPI = 100
 WIDTH = 11.0          # inches: the time panels
@@ -45,175 +25,6 @@ FAULT_COLOR = "#d62728"
 ROLE_COLORS = {"receptor": "#1f77b4", "virtual": "#9467bd", "effector": "#2ca02c", "value": "#1f77b4"}
 HALT_STYLE = {ENDING["HALT_OK"].halt: ("#2ca02c", "halt ok"), ENDING["HALT_ERROR"].halt: ("#ff7f0e", "halt error"),
               ENDING["FAULT"].halt: (FAULT_COLOR, "fault"), ENDING["END"].halt: ("#7f7f7f", "ran out")}
-
-
-# --- reading ----------------------------------------------------------------------------
-
-@dataclass
-class Table:
-    """A CSV in the trace's format: the header, the text columns, the numbers of the rest."""
-
-    path: str
-    header: list[str]
-    texts: dict[str, list[str]]
-    numbers: dict[int, list[float]]  # by header position
-    n_rows: int
-
-    def column(self, name: str) -> list[float]:
-        return self.numbers[self.header.index(name)]
-
-
-def _utf8(latin1: str) -> str:
-    """A field read byte for byte (read_lines) as the UTF-8 text it was written as."""
-    return latin1.encode("latin-1").decode("utf-8", errors="replace")
-
-
-def read_table(path: str, what: str, required: Sequence[str], text_columns: Sequence[str] = ()) -> Table:
-    """Read a CSV of the trace's kind, or raise UsageError naming the file and line. Every
-    column but `text_columns` must hold numbers in the replay syntax (docs/replay-input.md)."""
-    try:
-        with open(path, "rb") as f:
-            return _read_table(f, path, what, required, text_columns)
-    except InputError as e:
-        raise UsageError(f"{e}; expected {what}") from None
-    except OSError as e:
-        raise UsageError(f"cannot read {path}: {e.strerror or e}") from None
-
-
-def _read_table(f, path: str, what: str, required: Sequence[str], text_columns: Sequence[str]) -> Table:
-    lines = read_lines(f, path)
-    first = next(lines, None)
-    if first is None or first[1] == "":
-        raise UsageError(f"{path}:1: no header line; expected {what}")
-    header = [_utf8(name) for name in first[1].split(",")]
-    missing = [name for name in required if name not in header]
-    if missing:
-        listed = ", ".join(f"'{m}'" for m in missing)
-        raise UsageError(f"{path}:1: not {what}: the header has no column{'s' if len(missing) > 1 else ''} {listed}")
-    text_at = {header.index(name): name for name in text_columns}
-    texts: dict[str, list[str]] = {name: [] for name in text_columns}
-    numbers: dict[int, list[float]] = {i: [] for i in range(len(header)) if i not in text_at}
-    n_rows, blank = 0, 0
-    for number, line in lines:
-        if line == "":
-            blank = blank or number
-            continue
-        if blank:
-            raise UsageError(f"{path}:{blank}: blank line inside the file")
-        fields = line.split(",")
-        if len(fields) != len(header):
-            raise UsageError(f"{path}:{number}: row has {len(fields)} fields, the header has {len(header)}")
-        for i, text in enumerate(fields):
-            if i in text_at:
-                texts[text_at[i]].append(_utf8(text))
-            elif is_replay_number(text):
-                numbers[i].append(float(text))
-            else:
-                raise UsageError(f"{path}:{number}: column '{header[i]}': '{show_field(text)}' is not a number")
-        n_rows += 1
-    if n_rows == 0:
-        raise UsageError(f"{path}: no rows to plot, only a header")
-    return Table(path, header, texts, numbers, n_rows)
-
-
-def read_trace(path: str) -> Table:
-    trace = read_table(path, f"a trace CSV ({','.join(FIXED)}, then the values)", FIXED, CATEGORIES)
-    for t in trace.column("t"):
-        if not math.isfinite(t):
-            raise UsageError(f"{path}: column 't' holds '{t}'; a trace's times are finite")
-    return trace
-
-
-def read_world(path: str, trace: Table) -> Table:
-    """The world trace of the same run as `trace`: one row per period, on the same clock."""
-    world = read_table(path, "a world trace CSV (--set sim.world_trace=F)", WORLD_COLUMNS)
-    if world.n_rows != trace.n_rows:
-        raise UsageError(f"{path}: {world.n_rows} rows, but {trace.path} has {trace.n_rows}; "
-                         "a world trace and its trace come from the same run")
-    for k, (a, b) in enumerate(zip(world.column("t"), trace.column("t"))):
-        if a != b:
-            raise UsageError(f"{path}:{k + 2}: t = {a:g} where {trace.path} has {b:g}; "
-                             "a world trace and its trace come from the same run")
-    return world
-
-
-def read_report(path: str, trace: Table) -> dict:
-    try:
-        report = json.loads(Path(path).read_bytes())
-    except OSError as e:
-        raise UsageError(f"cannot read {path}: {e.strerror or e}") from None
-    except json.JSONDecodeError as e:
-        raise UsageError(f"{path}:{e.lineno}: not a JSON report: {e.msg}") from None
-    except UnicodeDecodeError:
-        raise UsageError(f"{path}: not a JSON report: not UTF-8 text") from None
-    if not isinstance(report, dict):
-        raise UsageError(f"{path}: not a JSON report: expected an object of fields")
-    cycles = report.get("cycles")
-    if type(cycles) is int and cycles != trace.n_rows:
-        raise UsageError(f"{path}: the report counts {cycles} periods, but {trace.path} has "
-                         f"{trace.n_rows} rows; a report and its trace come from the same run")
-    return report
-
-
-# --- what the columns are ---------------------------------------------------------------
-
-@dataclass(frozen=True)
-class Signal:
-    """One value column of the trace: what it is and how it is drawn."""
-
-    name: str
-    index: int  # position in the header
-    role: str  # receptor, virtual, effector; value when only the trace was read
-    ty: str  # bool (a 0/1 band), int (a step curve), real (a curve)
-
-
-def classify(trace: Table, controller=None) -> list[Signal]:
-    """With the spec's IR the kinds are exact. Without it: the effectors come last in the
-    header and a component is `name.comp`, so everything from the first dotted column on is
-    an effector (real); before it, a column whose values are all 0 or 1 is taken as a bool,
-    one of whole numbers as an int, any other as a real."""
-    names = trace.header[len(FIXED):]
-    if controller is not None:
-        expected = ([r.channel for r in controller.receptors] + [v.name for v in controller.virtual_columns]
-                    + controller.effector_columns)
-        if trace.header[:len(FIXED)] != list(FIXED) or names != expected:
-            raise UsageError(f"{trace.path}:1: not a trace of controller '{controller.name}': its columns "
-                             f"should be {','.join([*FIXED, *expected])}")
-        kinds = ([("receptor", r.ty) for r in controller.receptors]
-                 + [("virtual", v.ty) for v in controller.virtual_columns]
-                 + [("effector", "real")] * len(controller.effector_columns))
-    else:
-        first_dotted = next((i for i, n in enumerate(names) if "." in n), len(names))
-        kinds = []
-        for i in range(len(names)):
-            values = trace.numbers[len(FIXED) + i]
-            if i >= first_dotted:
-                kinds.append(("effector", "real"))
-            elif all(v in (0.0, 1.0) for v in values):
-                kinds.append(("value", "bool"))
-            elif all(math.isfinite(v) and v == int(v) for v in values):
-                kinds.append(("value", "int"))
-            else:
-                kinds.append(("value", "real"))
-    signals = []
-    for k, (name, (role, ty)) in enumerate(zip(names, kinds)):
-        index = len(FIXED) + k
-        if ty == "bool" and not all(v in (0.0, 1.0) for v in trace.numbers[index]):
-            ty = "int"  # a reading outside the domain (a fault) is drawn as it was read
-        signals.append(Signal(name, index, role, ty))
-    return signals
-
-
-def load_controller(spec: str, real: str = "double"):
-    """The IR of a spec that checks (proven in `real`), for the exact kinds of its trace's columns."""
-    from .driver import front_end
-    from .lower import lower
-
-    fe = front_end(spec, real)
-    fe.report()
-    if fe.model is None:
-        raise UsageError(f"{spec} has errors (above); fix them or plot without --spec")
-    return lower(fe.model, spec, fe.source.text)
 
 
 # --- the run and its marks --------------------------------------------------------------
@@ -544,67 +355,7 @@ def build(run: Run, only: str | None = None):
 
 
 def _title(run: Run) -> str:
-    from .cli import outcome_line
-
     title = Path(run.trace.path).name
     if run.report is not None and "outcome" in run.report:
         title += ": " + outcome_line(run.report)
     return title
-
-
-def figure(trace: str, report: str | None = None, world: str | None = None, spec: str | None = None,
-           only: str | None = None, window: str | None = None, real: str = "double"):
-    """Read the files and build the figure; UsageError for anything wrong with them."""
-    span = parse_window(window) if window is not None else None
-    table = read_trace(trace)
-    controller = load_controller(spec, real) if spec is not None else None
-    signals = classify(table, controller)
-    run = make_run(table, signals, read_report(report, table) if report is not None else None,
-                   read_world(world, table) if world is not None else None, span)
-    try:
-        import matplotlib  # noqa: F401
-    except ImportError:
-        raise UsageError("plot needs matplotlib (pip install matplotlib)") from None
-    return build(run, only)
-
-
-def image_format(output: str) -> str:
-    fmt = FORMATS.get(Path(output).suffix.lower())
-    if fmt is None:
-        raise UsageError(f"-o {output}: the image is written as .png or .svg, named by its suffix")
-    return fmt
-
-
-def render(fig, fmt: str) -> bytes:
-    """The figure's bytes, the same on every run (no date or software in the metadata)."""
-    import matplotlib
-
-    buf = io.BytesIO()
-    metadata = {"Software": None} if fmt == "png" else {"Date": None, "Creator": None}
-    with matplotlib.rc_context({"svg.hashsalt": "reactc-plot"}):
-        fig.savefig(buf, format=fmt, dpi=DPI, metadata=metadata)
-    return buf.getvalue() if fmt == "png" else _stable_clip_ids(buf.getvalue())
-
-
-_CLIP_ID = re.compile(rb'(id="|url\(#)(p[0-9a-f]{10})\b')
-
-
-def _stable_clip_ids(svg: bytes) -> bytes:
-    """matplotlib's SVG names a clip path by a hash that includes the id() of a Python
-    object, which differs from run to run; number the clip paths in order of appearance."""
-    names: dict[bytes, bytes] = {}
-
-    def rename(m: re.Match) -> bytes:
-        name = names.setdefault(m.group(2), b"clip%d" % len(names))
-        return m.group(1) + name
-
-    return _CLIP_ID.sub(rename, svg)
-
-
-def plot(trace: str, output: str, report: str | None = None, world: str | None = None,
-         spec: str | None = None, only: str | None = None, window: str | None = None,
-         real: str = "double") -> None:
-    """`reactc plot`: every input is read and checked before anything is written."""
-    fmt = image_format(output)
-    fig = figure(trace, report, world, spec, only, window, real)
-    write_whole(output, render(fig, fmt))
