@@ -24,7 +24,8 @@ The studies:
 - weakband: v3 and v4 on noisy.toml at 0.5 mm steps of calib.dx from -7 to +7 mm.
 - search_box, search_box_noisy, search_falsify: a uniform random search of 5,000 episodes
   (--sample) over issue 25's box (dx +-20 mm, dy -10 .. +37.5 mm) and over the falsify
-  problem's box (dx +-40 mm, dy -15 .. +40 mm, yaw +-0.1 rad, ripple 0 .. 0.15).
+  problem's box (dx +-40 mm, dy -15 .. +40 mm, yaw +-0.1 rad, ripple 0 .. 0.15);
+  search_box_eps50, search_box_noisy_eps50: the open loop with eps = 50 mm on the first box.
 """
 
 from __future__ import annotations
@@ -123,6 +124,19 @@ STUDIES: dict[str, dict] = {
                          "quick": ["--vary", "calib.dx=-0.02:0.02", "--vary", "calib.dy=-0.01:0.0375",
                                    "--sample", "20"],
                          "runs": 1, "figure": None},
+    # the open loop at its widest opening of the eps study, on the same two boxes
+    "search_box_eps50": {"specs": lambda o: [OPEN], "scenario": SC / "nominal.toml", "kind": "search",
+                         "args": ["--set", "eps=0.05", "--vary", "calib.dx=-0.02:0.02", "--vary",
+                                  "calib.dy=-0.01:0.0375", "--sample", "5000"],
+                         "quick": ["--set", "eps=0.05", "--vary", "calib.dx=-0.02:0.02", "--vary",
+                                   "calib.dy=-0.01:0.0375", "--sample", "20"],
+                         "runs": 1, "figure": None},
+    "search_box_noisy_eps50": {"specs": lambda o: [OPEN], "scenario": SC / "noisy.toml", "kind": "search",
+                               "args": ["--set", "eps=0.05", "--vary", "calib.dx=-0.02:0.02", "--vary",
+                                        "calib.dy=-0.01:0.0375", "--sample", "5000"],
+                               "quick": ["--set", "eps=0.05", "--vary", "calib.dx=-0.02:0.02", "--vary",
+                                         "calib.dy=-0.01:0.0375", "--sample", "20"],
+                               "runs": 1, "figure": None},
     "search_falsify": {"specs": lambda o: MAP_SPECS, "scenario": SC / "nominal.toml", "kind": "search",
                        "args": ["--vary", "calib.dx=-0.04:0.04", "--vary", "calib.dy=-0.015:0.04",
                                 "--vary", "calib.yaw=-0.1:0.1", "--vary", "conveyor.ripple=0:0.15",

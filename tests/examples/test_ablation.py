@@ -121,5 +121,5 @@ def test_stress_bench_quick(tmp_path: Path) -> None:
 def test_stress_bench_quick_every_study(tmp_path: Path) -> None:
     done = stress(tmp_path)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.count("\n## ") == 14
+    assert done.stdout.count("\n## ") == 16
 
