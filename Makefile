@@ -105,9 +105,13 @@ footprint: runtime
 	$(PY) bench/footprint.py
 
 # The robustness curves of docs/results.md: reactive against open-loop, 1,000 episodes per
-# point (about 5 minutes on two cores). One study: $(PY) bench/results.py --study NAME.
+# point (about 5 minutes on two cores), then the stress tests of docs/results.md and
+# docs/refinement.md (two-error maps, baselines, ablation, v4: bench/stress.py, about an
+# hour on two shared cores). One study: $(PY) bench/results.py --study NAME, or
+# $(PY) bench/stress.py --study NAME.
 results: runtime
 	$(PY) bench/results.py
+	$(PY) bench/stress.py
 
 # docs/refinement.md: v1, v2 and v3 of the conveyor on identical worlds, 200 episodes per
 # point (500 on noisy.toml). One study: $(PY) bench/refinement.py --study NAME.
