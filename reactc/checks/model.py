@@ -4,11 +4,13 @@ each partition was proven (which lowering reuses to classify)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 from .. import ast as A
 from ..expr.arith import Value
 from ..expr.builtins import FUNCTIONS, VALUES
 from ..expr.consteval import NotConstant
+from ..scope import Scope
 from .intervals import Set
 
 
@@ -81,8 +83,13 @@ class Model:
     classifications: dict[str, Classification] = field(default_factory=dict)  # by task name
     requirements: list = field(default_factory=list)  # checks.requirements.Requirement, in source order
 
+    @cached_property
+    def scope(self) -> Scope:
+        """What each name of the spec stands for (scope.py, which the language server shares)."""
+        return Scope(self.spec)
+
     def task(self, name: str) -> A.Task | None:
-        return next((t for t in self.spec.tasks if t.name == name), None)
+        return self.scope.tasks.get(name)
 
     def kind(self, e: A.Expr) -> str:
         """The type kind (bool, int, real) the type pass gave e."""

@@ -9,11 +9,9 @@ from typing import Iterable, Iterator
 from .. import ast as A
 from ..diagnostics import Diagnostics, Note
 from ..facts import TRACE_FIXED_COLUMNS
+from ..scope import BUILT_IN_FUNCTION, BUILT_IN_VALUE, DECL_KINDS, LOCAL, TASK
 from .model import BUILTIN_FUNCS, BUILTIN_VALUES, BUILTINS, Model, Symbol
 from .walk import subexprs
-
-_KIND_OF = {A.Const: "const", A.Param: "param", A.Effector: "effector", A.Receptor: "receptor",
-            A.Memory: "memory", A.Virtual: "virtual"}
 
 # Where an expression stands, and which kinds of name it may use there.
 CONTEXTS: dict[str, tuple[set[str], str]] = {
@@ -46,22 +44,22 @@ def suggest(name: str, candidates: Iterable[str]) -> tuple[Note, ...]:
 
 
 def _declare(model: Model, diags: Diagnostics) -> None:
-    spec = model.spec
+    """A symbol for each value the scope resolves to; a built-in's name, or a name declared
+    again, is an error at the declaration that the scope does not resolve to."""
+    spec, scope = model.spec, model.scope
     for decl in spec.decls:
-        kind = _KIND_OF.get(type(decl))
-        if kind is None:
+        if type(decl) not in DECL_KINDS:
             continue
         ident = decl.ident  # type: ignore[attr-defined]
-        if ident.name in BUILTINS:
+        first = scope.values.get(ident.name)
+        if first is None:
             diags.error(ident.span, f"'{ident.name}' is a built-in and cannot be redeclared")
-            continue
-        prev = model.symbols.get(ident.name)
-        if prev is not None:
+        elif first is not decl:
             diags.error(ident.span, f"'{ident.name}' is already declared",
-                        Note(f"the {prev.kind} '{ident.name}' is declared here",
-                             prev.decl.ident.span))  # type: ignore[attr-defined]
-            continue
-        model.symbols[ident.name] = Symbol(kind, ident.name, decl)
+                        Note(f"the {scope.kind(first)} '{ident.name}' is declared here",
+                             first.ident.span))  # type: ignore[attr-defined]
+        else:
+            model.symbols[ident.name] = Symbol(scope.kind(decl), ident.name, decl)
     for eff in spec.effectors:
         seen: dict[str, A.Ident] = {}
         for comp in eff.components:
@@ -148,23 +146,24 @@ def check_use(model: Model, e: A.Expr, context: str, diags: Diagnostics,
 
 def _check_name(model: Model, x: A.Name, allowed: set[str], why: str,
                 local: dict[str, A.Ident], diags: Diagnostics) -> None:
-    if x.name in local:
+    meaning = model.scope.resolve(x.name, local)
+    if meaning is None:
+        names = list(model.symbols) + list(local) + list(BUILTIN_VALUES)
+        diags.error(x.span, f"undefined name '{x.name}'", *suggest(x.name, names))
         return
-    if x.name in BUILTIN_VALUES:
+    if meaning.kind == LOCAL:
+        return
+    if meaning.kind == BUILT_IN_VALUE:
         if x.name == "time" and "time" not in allowed:
             diags.error(x.span, f"'time' changes while the controller runs; {why}")
         return
-    if x.name in BUILTIN_FUNCS:
+    if meaning.kind == BUILT_IN_FUNCTION:
         diags.error(x.span, f"'{x.name}' is a function; call it, e.g. {x.name}(...)")
         return
-    sym = model.symbols.get(x.name)
-    if sym is None:
-        if model.task(x.name) is not None:
-            diags.error(x.span, f"'{x.name}' is a task, not a value")
-        else:
-            names = list(model.symbols) + list(local) + list(BUILTIN_VALUES)
-            diags.error(x.span, f"undefined name '{x.name}'", *suggest(x.name, names))
+    if meaning.kind == TASK:
+        diags.error(x.span, f"'{x.name}' is a task, not a value")
         return
+    sym = model.symbols[x.name]
     if sym.kind == "effector" and sym.decl.components:  # type: ignore[attr-defined]
         comps = ", ".join(f"{x.name}.{c.name}" for c in sym.decl.components)  # type: ignore[attr-defined]
         diags.error(x.span, f"'{x.name}' has components; name one of them ({comps})")

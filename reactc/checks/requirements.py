@@ -272,30 +272,14 @@ class _Reader:
             self.error(other.span, f"'{word.word}' is compared with the name of a {word.word}")
             return Formula("const", e, value=True)
         tasks = self.m.spec.tasks
-        found: list[tuple[int, int]] = []
+        found = [(s.task, s.id) for s in self.m.scope.states(word.word, other.name)]
         if word.word == "task":
-            found = [(i, i) for i, t in enumerate(tasks) if t.name == other.name]
             names = [t.name for t in tasks]
         elif word.word == "reaction":
-            rid = 0
-            names = []
-            for i, t in enumerate(tasks):
-                for r in t.reactions:
-                    names.append(r.name)
-                    if r.name == other.name:
-                        found.append((i, rid))
-                    rid += 1
+            names = [r.name for t in tasks for r in t.reactions]
         else:
-            names = ["fault"]
-            for i, t in enumerate(tasks):
-                if other.name == "fault":
-                    found.append((i, -2))
-                for j, rule in enumerate(t.partition.subspaces if t.partition else ()):
-                    names.append(rule.ident.name)  # type: ignore[union-attr]
-                    if rule.ident.name == other.name:  # type: ignore[union-attr]
-                        found.append((i, j))
-            if other.name == "fault" and not found:
-                found = [(i, -2) for i in range(len(tasks))]
+            names = ["fault"] + [rule.ident.name for t in tasks  # type: ignore[union-attr]
+                                 for rule in (t.partition.subspaces if t.partition else ())]
         if not found:
             listed = ", ".join(dict.fromkeys(names)) or "none"
             self.error(other.span, f"no {word.word} is named '{other.name}'",

@@ -16,40 +16,12 @@ import lark
 from .. import ast as A
 from ..checks import run_passes
 from ..checks.model import BUILTIN_FUNCS, BUILTIN_VALUES, Model
-from ..checks.walk import subexprs
 from ..checks.witness import number
 from ..diagnostics import Diagnostic, Diagnostics
 from ..grammar import FORMULA_WORDS, lark_parser
 from ..parser import parse_with_rest
 from ..source import MAX_BYTES, NO_SPAN, Source, Span
-
-_KIND_OF = {A.Const: "const", A.Param: "param", A.Effector: "effector", A.Receptor: "receptor",
-            A.Memory: "memory", A.Virtual: "virtual"}
-
-
-@dataclass(frozen=True, eq=False)
-class Entity:
-    """Something a name can stand for: a declaration, or a built-in (no span, no node).
-    kind: controller const param receptor memory virtual effector component task reaction
-    subspace, "step variable", "built-in value" or "built-in function". owner: the
-    effector of a component, the task of a reaction or subspace, the reaction of a step
-    variable."""
-
-    kind: str
-    name: str
-    span: Span | None
-    node: A.Node | None = None
-    owner: str | None = None
-
-
-@dataclass(frozen=True)
-class Occurrence:
-    """One name in the text: where it is and what it stands for (None: nothing declared)."""
-
-    span: Span
-    name: str
-    entity: Entity | None
-    is_declaration: bool = False
+from .index import Entity, Occurrence, index
 
 
 @dataclass
@@ -111,163 +83,13 @@ def analyse(text: str, path: str, real: str = "double") -> Analysis:
                      spec is not None, model)
     if rest is not None:
         try:
-            ix = _Indexer()
-            ix.run(rest)
-            found.entities, found.occurrences = ix.entities, ix.occurrences
+            found.entities, found.occurrences = index(rest)
         except Exception:  # noqa: BLE001 - no index is better than no server
             pass
     return found
 
 
 # ---- the index ------------------------------------------------------------------------
-
-class _Indexer:
-    """Every declaration first (a name may be used before it is declared), then every use,
-    resolved as the checker resolves it: a step variable, then a declared value, then a
-    built-in; a partition's target among its task's reactions; `then` among the tasks."""
-
-    def __init__(self) -> None:
-        self.entities: list[Entity] = []
-        self.occurrences: list[Occurrence] = []
-        self.values: dict[str, Entity] = {}
-        self.components: dict[tuple[str, str], Entity] = {}
-        self.tasks: dict[str, Entity] = {}
-        self.reactions: dict[tuple[str, str], Entity] = {}
-        self.builtins = {n: Entity("built-in value", n, None) for n in sorted(BUILTIN_VALUES)}
-        self.builtins.update({n: Entity("built-in function", n, None) for n in sorted(BUILTIN_FUNCS)})
-
-    def declare(self, kind: str, ident: A.Ident, node: A.Node, owner: str | None = None,
-                table: dict | None = None, key: object = None) -> Entity:
-        e = Entity(kind, ident.name, ident.span, node, owner)
-        self.entities.append(e)
-        self.occurrences.append(Occurrence(ident.span, ident.name, e, True))
-        if table is not None:
-            table.setdefault(key, e)  # a name declared twice stands for its first declaration
-        return e
-
-    def use(self, span: Span, name: str, entity: Entity | None) -> None:
-        self.occurrences.append(Occurrence(span, name, entity))
-
-    def run(self, spec: A.Spec) -> None:
-        self.declare("controller", spec.ident, spec)
-        for d in spec.decls:
-            kind = _KIND_OF.get(type(d))
-            if kind is None:
-                continue
-            self.declare(kind, d.ident, d, table=self.values, key=d.name)  # type: ignore[attr-defined]
-            if isinstance(d, A.Effector):
-                for c in d.components:
-                    self.declare("component", c, d, d.name, self.components, (d.name, c.name))
-        for t in spec.tasks:
-            self.declare("task", t.ident, t, table=self.tasks, key=t.name)
-            for part in t.partitions:
-                for rule in part.rules:
-                    if rule.ident is not None:
-                        self.declare("subspace", rule.ident, rule, t.name)
-            for r in t.reactions:
-                self.declare("reaction", r.ident, r, t.name, self.reactions, (t.name, r.name))
-        for q in spec.requirements:
-            self.declare("requirement", q.ident, q)
-        for t in spec.tasks:
-            for q in t.requirements:
-                self.declare("requirement", q.ident, q, t.name)
-        self.uses(spec)
-
-    def uses(self, spec: A.Spec) -> None:
-        for d in spec.decls:
-            if isinstance(d, A.Period):
-                self.expr(d.value)
-            ty = getattr(d, "type", None)
-            if isinstance(ty, A.TypeRef):
-                for bound in (ty.lo, ty.hi):
-                    if bound is not None:
-                        self.expr(bound)
-            for e in (getattr(d, "expr", None), getattr(d, "init", None)):
-                if isinstance(e, A.Expr):
-                    self.expr(e)
-            if isinstance(d, A.On):
-                self.expr(d.event)
-                self.body(d.body, {})
-        for t in spec.tasks:
-            if t.until is not None:
-                self.expr(t.until)
-            for part in t.partitions:
-                for rule in part.rules:
-                    if rule.pred is not None:
-                        self.expr(rule.pred)
-                    if rule.target.reaction is not None:
-                        target = rule.target.reaction
-                        self.use(target.span, target.name, self.reactions.get((t.name, target.name)))
-            for r in t.reactions:
-                for item in r.items:
-                    if item.count is not None:
-                        self.expr(item.count)
-                    local = {}
-                    if item.var is not None:
-                        local[item.var.name] = self.declare("step variable", item.var, item, r.name)
-                    self.body(item.body, local)
-                self.then(r.then)
-            self.then(t.then)
-        for q in spec.requirements:
-            self.requirement(q, None)
-        for t in spec.tasks:
-            for q in t.requirements:
-                self.requirement(q, t.name)
-
-    def requirement(self, q: A.Require, task: str | None) -> None:
-        """The names a requirement reads; `task == T`, `reaction == R` and `subspace == S`
-        name a task, a reaction (of any task) and a subspace; its else names a reaction."""
-        self.expr(q.formula)
-        for x in subexprs(q.formula):
-            if isinstance(x, (A.Temporal, A.Since)) and x.interval is not None:
-                for b in (x.interval.lo, x.interval.hi):
-                    if b.value is not None:
-                        self.expr(b.value)
-            if isinstance(x, A.Binary) and isinstance(x.left, A.StateWord) and isinstance(x.right, A.Name):
-                self.state_use(x.left.word, x.right)
-            elif isinstance(x, A.Binary) and isinstance(x.right, A.StateWord) and isinstance(x.left, A.Name):
-                self.state_use(x.right.word, x.left)
-        if q.reaction is not None and task is not None:
-            self.use(q.reaction.span, q.reaction.name, self.reactions.get((task, q.reaction.name)))
-
-    def state_use(self, word: str, name: A.Name) -> None:
-        if word == "task":
-            found = self.tasks.get(name.name)
-        elif word == "reaction":
-            found = next((e for (_, r), e in self.reactions.items() if r == name.name), None)
-        else:
-            found = next((e for e in self.entities if e.kind == "subspace" and e.name == name.name), None)
-        # the name was recorded as a use of a value by expr(); this occurrence says what it is
-        self.occurrences = [o for o in self.occurrences if o.span != name.span]
-        self.use(name.span, name.name, found)
-
-    def then(self, then: A.Then | None) -> None:
-        if then is not None and then.task is not None:
-            self.use(then.task.span, then.task.name, self.tasks.get(then.task.name))
-
-    def body(self, body: tuple[A.Assign, ...], local: dict[str, Entity]) -> None:
-        for st in body:
-            name = st.target.name
-            self.use(st.target.span, name, local.get(name) or self.values.get(name))
-            if st.component is not None:
-                self.use(st.component.span, st.component.name, self.components.get((name, st.component.name)))
-            self.expr(st.expr, local)
-
-    def expr(self, e: A.Expr, local: dict[str, Entity] | None = None) -> None:
-        local = local or {}
-        for x in subexprs(e):
-            if isinstance(x, A.Name):
-                n = x.name
-                self.use(x.span, n, local.get(n) or self.values.get(n) or self.builtins.get(n) or self.tasks.get(n))
-            elif isinstance(x, A.Field):
-                sp = x.span
-                self.use(Span(sp.line, sp.col, sp.line, sp.col + len(x.base)), x.base, self.values.get(x.base))
-                self.use(Span(sp.end_line, sp.end_col - len(x.component), sp.end_line, sp.end_col), x.component,
-                         self.components.get((x.base, x.component)))
-            elif isinstance(x, A.Call):
-                sp = x.span
-                self.use(Span(sp.line, sp.col, sp.line, sp.col + len(x.func)), x.func, self.builtins.get(x.func))
-
 
 # ---- hover ----------------------------------------------------------------------------
 

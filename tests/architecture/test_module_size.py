@@ -10,8 +10,6 @@ LIMIT = 450
 # Modules allowed past LIMIT, each with its reason. An entry of a module that is back under
 # the limit, or gone, fails too: the list holds only what is true.
 ALLOWED = {
-    "reactc/lsp/analysis.py": "over since requirements came in; its index of names moves to the resolver the "
-                              "checker shares (scope.py, the next change), which brings it back under",
     "reactc/expr/builtins.py": "the one table of the language's built-ins and operators (issue 20 item 4): "
                                "each entry holds every form of its built-in (value, Python, C, SMT) side "
                                "by side, so that a missing part shows; split by part it would be the five "
