@@ -59,6 +59,12 @@ RT_OBJ := $(patsubst $(HERE)/%.c,$(BUILD)/%.o,$(RT_SRC))
 SIM_OBJ := $(patsubst $(HERE)/%.cpp,$(BUILD)/%.o,$(SIM_SRC))
 MUJOCO_SRC := $(sort $(wildcard $(HERE)/mujoco/*.cpp))
 MUJOCO_OBJ := $(patsubst $(HERE)/%.cpp,$(BUILD)/%.o,$(MUJOCO_SRC))
+# The world layer both worlds share (world/: the TOML reader, the --settings writer, the
+# seeded draws). Its objects go into both archives, so that either links alone; linked
+# together, the first archive's copy satisfies the second's references and no member is
+# taken twice.
+WORLD_SRC := $(sort $(wildcard $(HERE)/world/*.cpp))
+WORLD_OBJ := $(patsubst $(HERE)/%.cpp,$(BUILD)/%.o,$(WORLD_SRC))
 
 .PHONY: all rt sim mujoco clean
 .DELETE_ON_ERROR:
@@ -88,11 +94,11 @@ $(BUILD)/libreactc_rt.a: $(RT_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
 
-$(BUILD)/libreactc_sim.a: $(SIM_OBJ)
+$(BUILD)/libreactc_sim.a: $(SIM_OBJ) $(WORLD_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
 
-$(BUILD)/libreactc_mujoco.a: $(MUJOCO_OBJ)
+$(BUILD)/libreactc_mujoco.a: $(MUJOCO_OBJ) $(WORLD_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
 
@@ -114,4 +120,4 @@ $(BUILD)/%.o: $(HERE)/%.cpp $(FLAGS_FILES)
 clean:
 	rm -rf $(BUILD)
 
--include $(RT_OBJ:.o=.d) $(SIM_OBJ:.o=.d) $(MUJOCO_OBJ:.o=.d)
+-include $(RT_OBJ:.o=.d) $(SIM_OBJ:.o=.d) $(MUJOCO_OBJ:.o=.d) $(WORLD_OBJ:.o=.d)

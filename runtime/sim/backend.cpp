@@ -5,7 +5,7 @@
 #include "rt_report.h"
 #include "rt_value.h"
 
-#include "rng.hpp"
+#include "../world/rng.hpp"
 #include "scenario.hpp"
 #include "world.hpp"
 
@@ -22,6 +22,8 @@
 
 namespace reactc_sim {
 
+using reactc_world::Rng;
+
 namespace {
 
 enum Sensor { kG1, kG2, kG3, kG4, kD3, kD4, kSensors };
@@ -29,7 +31,6 @@ const char* const kSensorNames[kSensors] = {"G1", "G2", "G3", "G4", "D3", "D4"};
 // D3/D4 noise has its own stream, drawn only when one of them is bound, so the G1..G4
 // draws (and every trace of a controller that reads only them) stay as they were.
 const std::uint64_t kDistanceStream = 0x6A09E667F3BCC909ull;
-const double kTwoPi = 6.28318530717958647692;
 
 // Command slots: conveyor, robot x y z a b c, gripper.
 const int kConveyorSlot = 0, kRobotSlot = 1, kGripperSlot = 1 + kRobotAxes, kCommandSlots = 8;
@@ -245,13 +246,6 @@ int sim_start(void* impl, double* initial_outputs, char* err, std::size_t errlen
     return RT_OK;
 }
 
-// Standard normal draw (Box-Muller, one of the pair): two uniforms, always two.
-double gaussian(Rng& rng)
-{
-    const double u1 = rng.uniform(), u2 = rng.uniform();
-    return std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(kTwoPi * u2);
-}
-
 // D3 then D4: truth saturated at the range; a dropout reads the range, else Gaussian noise is
 // added and the reading clamped to [0, range]. Draws from distance_rng, in that order.
 void read_distances(SimBackend& b, double* out)
@@ -265,7 +259,7 @@ void read_distances(SimBackend& b, double* out)
             continue;
         }
         if (s.distance_noise > 0.0)
-            out[i] = std::clamp(out[i] + s.distance_noise * gaussian(b.distance_rng), 0.0, range);
+            out[i] = std::clamp(out[i] + s.distance_noise * b.distance_rng.gaussian(), 0.0, range);
     }
 }
 

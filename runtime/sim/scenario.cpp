@@ -1,16 +1,14 @@
 // scenario.cpp - the parameter table, value parsing and the scenario file reader.
 #include "scenario.hpp"
 
-#include "rt_report.h"
+#include "../world/settings.hpp"
+#include "../world/toml.hpp"
 
-#include <cctype>
-#include <cerrno>
+#include "rt_report.h"
+#include "rt_value.h"
+
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <system_error>
 
 namespace reactc_sim {
 
@@ -20,11 +18,8 @@ const double kInf = HUGE_VAL;
 const double kPi = 3.14159265358979323846;
 const double kMaxStream = 100000;
 
-// What the scenario reader takes of TOML, said in its errors (and runtime/sim/README.md).
-const char* const kNumberSubset =
-    "the sim's TOML subset takes decimal numbers: 2, -0.5, 1_000, 6.02e23, inf";
-const char* const kStringSubset =
-    "the sim's TOML subset takes one-line strings: \"...\" with TOML's escapes, or '...'";
+using reactc_world::kTomlNumbers;
+using reactc_world::kTomlStrings;
 
 ParamSpec global(const char* key, ParamKind kind, double def, double lo, double hi,
                  const char* unit, const char* meaning, double Scenario::*field)
@@ -207,198 +202,6 @@ const ParamSpec* find(const std::string& key)
     return nullptr;
 }
 
-bool is_digit(char c)
-{
-    return c >= '0' && c <= '9';
-}
-
-// TOML's digit run at i: digits with single '_' between two digits; its end, or npos.
-std::size_t toml_digits(const std::string& t, std::size_t i)
-{
-    if (i >= t.size() || !is_digit(t[i]))
-        return std::string::npos;
-    while (i < t.size() &&
-           (is_digit(t[i]) || (t[i] == '_' && i + 1 < t.size() && is_digit(t[i + 1]))))
-        i++;
-    return i;
-}
-
-// A TOML decimal integer or float (1, +2, 1_000, 0.5, -3e-2, 6.02E23, inf, -inf, nan):
-// no leading zeros, a digit on both sides of '.', '_' only between digits.
-bool toml_number_syntax(const std::string& t)
-{
-    std::size_t i = (!t.empty() && (t[0] == '+' || t[0] == '-')) ? 1 : 0;
-    if (t.compare(i, std::string::npos, "inf") == 0 || t.compare(i, std::string::npos, "nan") == 0)
-        return true;
-    const std::size_t start = i;
-    i = toml_digits(t, i);
-    if (i == std::string::npos || (t[start] == '0' && i - start > 1))
-        return false;
-    if (i < t.size() && t[i] == '.')
-        i = toml_digits(t, i + 1);
-    if (i != std::string::npos && i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
-        i++;
-        if (i < t.size() && (t[i] == '+' || t[i] == '-'))
-            i++;
-        i = toml_digits(t, i);
-    }
-    return i == t.size();
-}
-
-// A number as TOML reads it (a double: integers too); a decimal past the double range is
-// rounded to +-inf or 0, as Python's tomllib does.
-bool parse_number(const std::string& text, double& out)
-{
-    if (!toml_number_syntax(text))
-        return false;
-    std::string plain;
-    for (char c : text)
-        if (c != '_')
-            plain += c;
-    out = std::strtod(plain.c_str(), nullptr);
-    return true;
-}
-
-// Append code point cp as UTF-8; false if it is not a Unicode scalar value.
-bool append_utf8(std::string& out, unsigned long cp)
-{
-    if (cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))
-        return false;
-    if (cp < 0x80) {
-        out += static_cast<char>(cp);
-    } else if (cp < 0x800) {
-        out += static_cast<char>(0xC0 | (cp >> 6));
-        out += static_cast<char>(0x80 | (cp & 0x3F));
-    } else if (cp < 0x10000) {
-        out += static_cast<char>(0xE0 | (cp >> 12));
-        out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-        out += static_cast<char>(0x80 | (cp & 0x3F));
-    } else {
-        out += static_cast<char>(0xF0 | (cp >> 18));
-        out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
-        out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-        out += static_cast<char>(0x80 | (cp & 0x3F));
-    }
-    return true;
-}
-
-// TOML forbids control characters other than tab inside a string.
-bool toml_control(char c)
-{
-    const unsigned char u = static_cast<unsigned char>(c);
-    return (u < 0x20 && u != '\t') || u == 0x7F;
-}
-
-// The escape after a backslash at text[i] (\b \t \n \f \r \" \\ \uXXXX \UXXXXXXXX); advances i.
-bool parse_escape(const std::string& text, std::size_t& i, std::string& out)
-{
-    static const char from[] = "btnfr\"\\", to[] = "\b\t\n\f\r\"\\";
-    const char c = text[++i];
-    if (const char* hit = c != '\0' ? std::strchr(from, c) : nullptr) {
-        out += to[hit - from];
-        return true;
-    }
-    const std::size_t n = c == 'u' ? 4 : c == 'U' ? 8 : 0;
-    if (n == 0 || i + n >= text.size())
-        return false;
-    unsigned long cp = 0;
-    for (std::size_t k = 1; k <= n; k++) {
-        const char h = text[i + k];
-        if (!std::isxdigit(static_cast<unsigned char>(h)))
-            return false;
-        cp = cp * 16 + static_cast<unsigned long>(std::isdigit(static_cast<unsigned char>(h))
-                                                      ? h - '0'
-                                                      : (h | 0x20) - 'a' + 10);
-    }
-    i += n;
-    return append_utf8(out, cp);
-}
-
-// A TOML one-line string, nothing after its closing quote: basic ("...", with TOML's
-// escapes) or literal ('...', taken as written).
-bool parse_quoted(const std::string& text, std::string& out)
-{
-    if (text.size() < 2 || (text[0] != '"' && text[0] != '\''))
-        return false;
-    const char quote = text[0];
-    if (text.compare(0, 3, std::string(3, quote)) == 0)
-        return false;  // a multi-line string: not part of the subset
-    out.clear();
-    for (std::size_t i = 1; i < text.size(); i++) {
-        const char c = text[i];
-        if (c == quote)
-            return i + 1 == text.size();
-        if (toml_control(c))
-            return false;
-        if (c == '\\' && quote == '"') {
-            if (!parse_escape(text, i, out))
-                return false;
-        } else {
-            out += c;
-        }
-    }
-    return false;
-}
-
-std::string shortest(double v)
-{
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.15g", v);
-    if (std::strtod(buf, nullptr) != v)
-        std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
-}
-
-std::string trim(const std::string& s)
-{
-    const char* space = " \t\r\n";
-    const std::size_t a = s.find_first_not_of(space);
-    if (a == std::string::npos)
-        return "";
-    const std::size_t b = s.find_last_not_of(space);
-    return s.substr(a, b - a + 1);
-}
-
-// The line without its `#` comment (a `#` inside a "basic" or 'literal' string does not count).
-std::string strip_comment(const std::string& line)
-{
-    char quote = 0;
-    for (std::size_t i = 0; i < line.size(); i++) {
-        if (quote == '"' && line[i] == '\\')
-            i++;
-        else if (quote == 0 && (line[i] == '"' || line[i] == '\''))
-            quote = line[i];
-        else if (line[i] == quote)
-            quote = 0;
-        else if (line[i] == '#' && quote == 0)
-            return line.substr(0, i);
-    }
-    return line;
-}
-
-// A dotted TOML key of bare parts ([A-Za-z0-9_-]+, space allowed around the dots) as the
-// table spells it ("robot . init.x" is robot.init.x); false for anything else (quoted keys).
-bool normalize_key(const std::string& key, std::string& out)
-{
-    out.clear();
-    std::size_t start = 0;
-    for (;;) {
-        const std::size_t dot = key.find('.', start);
-        const std::size_t len = dot == std::string::npos ? dot : dot - start;
-        const std::string part = trim(key.substr(start, len));
-        if (part.empty())
-            return false;
-        for (char c : part)
-            if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'))
-                return false;
-        out += part;
-        if (dot == std::string::npos)
-            return true;
-        out += '.';
-        start = dot + 1;
-    }
-}
-
 }  // namespace
 
 const std::vector<ParamSpec>& param_table()
@@ -427,9 +230,9 @@ bool set_param(Scenario& s, const std::string& key, const std::string& text, std
     }
     if (p->kind == ParamKind::String) {
         std::string& slot = s.*p->text;
-        if (!parse_quoted(text, slot)) {
+        if (!reactc_world::toml_string(text, slot)) {
             if (!text.empty() && (text[0] == '"' || text[0] == '\'')) {
-                err = "bad string for " + key + ": " + text + " (" + kStringSubset + ")";
+                err = "bad string for " + key + ": " + text + " (" + kTomlStrings + ")";
                 return false;
             }
             slot = text;  // --set sim.name=label needs no quotes (a file does: load_scenario)
@@ -439,13 +242,13 @@ bool set_param(Scenario& s, const std::string& key, const std::string& text, std
     double v = 0;
     if (p->kind == ParamKind::Bool && (text == "true" || text == "false")) {
         v = text == "true" ? 1 : 0;
-    } else if (!parse_number(text, v)) {
+    } else if (!reactc_world::toml_number(text, v)) {
         const bool radix =
             text.size() > 1 && text[0] == '0' && text[1] != '\0' && std::strchr("xob", text[1]);
         err = key + " needs " + (p->kind == ParamKind::Bool ? "true, false or " : "") +
               "a number, not '" + text + "' (" +
               (radix ? "no hex, octal or binary integers: " : "") +
-              kNumberSubset + ")";
+              kTomlNumbers + ")";
         return false;
     }
     if ((p->kind == ParamKind::Int || p->kind == ParamKind::Bool) && v != std::floor(v)) {
@@ -453,8 +256,8 @@ bool set_param(Scenario& s, const std::string& key, const std::string& text, std
         return false;
     }
     if (std::isnan(v) || v < p->min || v > p->max) {
-        err = key + " = " + text + " is out of range [" + shortest(p->min) + ", " +
-              shortest(p->max) + "]";
+        err = key + " = " + text + " is out of range [" + reactc_world::number_text(p->min) + ", " +
+              reactc_world::number_text(p->max) + "]";
         return false;
     }
     *locate(s, *p) = v;
@@ -465,70 +268,16 @@ bool set_param(Scenario& s, const std::string& key, const std::string& text, std
 
 bool load_scenario(Scenario& s, const char* path, std::string& err)
 {
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec)) {  // ifstream would read it as empty
-        err = std::string(path) + ": cannot read scenario: is a directory";
-        return false;
-    }
-    std::ifstream in(path);
-    if (!in) {
-        err = std::string(path) + ": cannot read scenario: " + std::strerror(errno);
-        return false;
-    }
-    std::vector<std::string> seen;
-    std::vector<int> seen_line;
-    std::string raw;
-    int line_no = 0;
-    while (std::getline(in, raw)) {
-        line_no++;
-        const std::string where = std::string(path) + ":" + std::to_string(line_no) + ": ";
-        const std::string line = trim(strip_comment(raw));
-        if (line.empty())
-            continue;
-        if (line[0] == '[') {
-            err = where + "tables are not in the sim's TOML subset; write flat dotted keys "
-                          "(cylinder.y = 0.06)";
-            return false;
-        }
-        const std::size_t eq = line.find('=');
-        if (eq == std::string::npos) {
-            err = where + "expected KEY = VALUE, got '" + line + "'";
-            return false;
-        }
-        std::string key;
-        const std::string value = trim(line.substr(eq + 1));
-        if (!normalize_key(trim(line.substr(0, eq)), key)) {
-            err = where + "bad key '" + trim(line.substr(0, eq)) +
-                  "' (the sim's TOML subset takes dotted bare keys: letters, digits, _ and -)";
-            return false;
-        }
-        if (value.empty()) {
-            err = where + "missing value for " + key;
-            return false;
-        }
+    err = reactc_world::read_toml(path, [&s](const std::string& key, const std::string& value) {
         const ParamSpec* spec = find(key);
-        if (spec != nullptr && spec->kind == ParamKind::String && value[0] != '"' &&
-            value[0] != '\'') {
-            err = where + key + " needs a quoted string, not '" + value + "' (" + kStringSubset +
-                  ")";
-            return false;
-        }
-        for (std::size_t i = 0; i < seen.size(); i++)
-            if (seen[i] == key) {
-                err = where + key + " is set twice (first on line " +
-                      std::to_string(seen_line[i]) + ")";
-                return false;
-            }
-        seen.push_back(key);
-        seen_line.push_back(line_no);
+        if (spec != nullptr && spec->kind == ParamKind::String && !reactc_world::toml_quoted(value))
+            return key + " needs a quoted string, not '" + value + "' (" + reactc_world::kTomlStrings + ")";
         std::string why;
         bool unknown = false;
-        if (!set_param(s, key, value, why, unknown)) {
-            err = where + why;
-            return false;
-        }
-    }
-    return true;
+        set_param(s, key, value, why, unknown);
+        return why;
+    });
+    return err.empty();
 }
 
 bool is_line_key(const std::string& key)
@@ -544,8 +293,8 @@ bool line_in_use(const Scenario& s)
 std::string check_scenario(const Scenario& s)
 {
     if (s.stream_count > 1 && s.stream_spacing < s.cylinders[0].diameter)
-        return "stream.spacing = " + shortest(s.stream_spacing) +
-               " is less than cylinder.diameter = " + shortest(s.cylinders[0].diameter) +
+        return "stream.spacing = " + reactc_world::number_text(s.stream_spacing) +
+               " is less than cylinder.diameter = " + reactc_world::number_text(s.cylinders[0].diameter) +
                ": the stream's cylinders would overlap";
     return "";
 }
@@ -572,34 +321,17 @@ void write_scenario_json(std::FILE* f, const Scenario& s, const char* indent)
 void write_settings_json(std::FILE* f, const Scenario& s)
 {
     static const char* const kinds[] = {"real", "int", "bool", "string"};
-    const char* sep = "";
-    std::fputc('[', f);
+    reactc_world::SettingsWriter w(f);
     for (const ParamSpec& p : param_table()) {
-        std::fprintf(f, "%s\n  {\"key\": ", sep);
-        rt_report_json_string(f, p.key.c_str());
-        std::fprintf(f, ", \"kind\": \"%s\", \"value\": ", kinds[static_cast<int>(p.kind)]);
         if (p.kind == ParamKind::String)
-            rt_report_json_string(f, s.name.c_str());
+            w.text(p.key, s.*p.text, p.unit, p.meaning);
         else if (p.kind == ParamKind::Bool)
-            std::fputs(value_of(s, p) != 0 ? "true" : "false", f);
+            w.flag(p.key, value_of(s, p) != 0, p.default_value, p.unit, p.meaning);
         else
-            rt_report_json_number(f, value_of(s, p));
-        if (p.kind != ParamKind::String) {
-            std::fputs(", \"default\": ", f);
-            rt_report_json_number(f, p.default_value);
-            std::fputs(", \"min\": ", f);
-            rt_report_json_number(f, p.min);
-            std::fputs(", \"max\": ", f);
-            rt_report_json_number(f, p.max);
-        }
-        std::fputs(", \"unit\": ", f);
-        rt_report_json_string(f, p.unit);
-        std::fputs(", \"meaning\": ", f);
-        rt_report_json_string(f, p.meaning);
-        std::fputc('}', f);
-        sep = ",";
+            w.number(p.key, kinds[static_cast<int>(p.kind)], value_of(s, p), p.default_value, p.min, p.max,
+                     p.unit, p.meaning);
     }
-    std::fputs("\n]", f);
+    w.close();
 }
 
 }  // namespace reactc_sim

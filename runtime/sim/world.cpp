@@ -1,12 +1,14 @@
 // world.cpp - ground-truth physics of the conveyor world, one period at a time.
 #include "world.hpp"
 
-#include "rng.hpp"
+#include "../world/rng.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 namespace reactc_sim {
+
+using reactc_world::Rng;
 
 namespace {
 

@@ -1,8 +1,9 @@
 /* rt_report.c - the --report JSON when the backend writes none, and JSON helpers for those that do. */
 #include "rt_report.h"
 
-#include <float.h>
-#include <stdlib.h>
+#include "rt_value.h"
+
+#include <math.h>
 
 const char *rt_report_outcome(rt_status_t status, int ran_out)
 {
@@ -89,17 +90,12 @@ void rt_report_json_string(FILE *f, const char *s)
 
 void rt_report_json_number(FILE *f, double v)
 {
-    char text[32];
-    if (v != v)
-        fputs("\"nan\"", f);
-    else if (v > DBL_MAX || v < -DBL_MAX)
-        fputs(v > 0 ? "\"inf\"" : "\"-inf\"", f);
-    else {
-        snprintf(text, sizeof text, "%.15g", v);
-        if (strtod(text, NULL) != v)
-            snprintf(text, sizeof text, "%.17g", v);
+    char text[RT_VALUE_TEXT_MAX];
+    rt_value_format_short(text, v);
+    if (isnan(v) || isinf(v)) /* JSON has no such numbers: a string, as reactc reads them */
+        fprintf(f, "\"%s\"", text);
+    else
         fputs(text, f);
-    }
 }
 
 void rt_report_write_generic_fields(FILE *f, const char *outcome, const char *halt,

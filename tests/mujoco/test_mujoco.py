@@ -268,9 +268,11 @@ def test_bad_models_are_clear_errors(bins: dict[str, Path], tmp_path: Path, case
     ("gripper.sensor_noise = 2\n", "s.toml:1: gripper.sensor_noise: 2 is out of range: it must be in [0, 1]"),
     ("sim.max_time = -1\n", "s.toml:1: sim.max_time: -1 is out of range"),
     ("calib.dx 0.01\n", "s.toml:1: expected KEY = VALUE"),
-    ("sim.name = \"open\n", "s.toml:1: unterminated string"),
-    ("calib.dx = 0\ncalib.dx = 0.01\n", "s.toml:2: key 'calib.dx' given twice"),
-    ("outcome.success = cylinder above 3\n", "s.toml:1: outcome.success: expected 'BODY.x|y|z OP VALUE'"),
+    ("sim.name = \"open\n", "s.toml:1: bad string: \"open"),
+    ("sim.name = open\n", "s.toml:1: sim.name needs a quoted string, not 'open'"),
+    ("calib.dx = 1__0\n", "s.toml:1: calib.dx needs a number, not '1__0'"),
+    ("calib.dx = 0\ncalib.dx = 0.01\n", "s.toml:2: calib.dx is set twice (first on line 1)"),
+    ("outcome.success = 'cylinder above 3'\n", "s.toml:1: outcome.success: expected 'BODY.x|y|z OP VALUE'"),
 ])
 def test_bad_scenario_files_are_clear_errors(bins: dict[str, Path], tmp_path: Path, text: str, message: str) -> None:
     scenario = tmp_path / "s.toml"
@@ -279,6 +281,28 @@ def test_bad_scenario_files_are_clear_errors(bins: dict[str, Path], tmp_path: Pa
     assert done.returncode == 2 and message in done.stderr, done.stderr
     missing = run(bins["conveyor"], "--model", str(CELL), "--scenario", str(tmp_path / "none.toml"))
     assert missing.returncode == 2 and "cannot read scenario" in missing.stderr
+
+
+@pytest.mark.xdist_group("mujoco")
+@pytest.mark.parametrize("path, reason", [("/proc/self/mem", "Input/output error"), ("DIR", "Is a directory")])
+def test_a_scenario_that_cannot_be_read_is_an_error(bins: dict[str, Path], tmp_path: Path, path: str,
+                                                    reason: str) -> None:
+    path = str(tmp_path) if path == "DIR" else path
+    done = run(bins["conveyor"], "--model", str(CELL), "--scenario", path)
+    assert done.returncode == 2 and f"{path}: cannot read scenario: {reason}" in done.stderr, done.stderr
+
+
+@pytest.mark.xdist_group("mujoco")
+def test_the_scenario_file_is_read_as_the_sim_reads_it(bins: dict[str, Path], tmp_path: Path) -> None:
+    """The one TOML reader of the worlds: escapes, literal strings, 1_000, comments."""
+    scenario = tmp_path / "s.toml"
+    scenario.write_text('sim.name = "a\\tb \\u00e9 # not a comment"  # a comment\n'
+                        "sim.max_time = 1_0\noutcome.success_name = 'held'\n")
+    done = run(bins["conveyor"], "--model", str(CELL), "--scenario", str(scenario), "--settings")
+    assert done.returncode == 0, done.stderr
+    rows = {r["key"]: r["value"] for r in json.loads(done.stdout)["settings"]}
+    assert rows["sim.name"] == "a\tb \u00e9 # not a comment"
+    assert rows["sim.max_time"] == 10 and rows["outcome.success_name"] == "held"
 
 
 @pytest.mark.xdist_group("mujoco")
@@ -511,7 +535,7 @@ def test_slip_and_ripple_of_an_effector(bins: dict[str, Path], tmp_path: Path) -
     (["flip.G1=1.5"], "flip.G1: 1.5 is out of range: it must be in [0, 1]"),
     (["barrier.dropout=x"], "barrier.dropout: 'x' is not a finite number"),
     (["sim.seed=1.5"], "sim.seed: 1.5 is not an integer"),
-    (["sim.max_time=0"], "sim.max_time: 0 is out of range: it must be in (0, 1e+09]"),
+    (["sim.max_time=0"], "sim.max_time: 0 is out of range: it must be in (0, 1000000000]"),
     (["cylinder.diameter=0"], "cylinder.diameter: 0 is out of range: it must be in [0.0001, 1]"),
     (["drive.vmax=inf"], "drive.vmax: 'inf' is not a finite number"),
 ])

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from reactc.facts import strict_cflags
 from reactc.resources import eigen_include
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -30,7 +31,7 @@ def _make(*args: str) -> None:
 def sim_probe(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """tests/sim/c/sim_probe.c linked with the sim backend (and the runtime's JSON helpers)."""
     exe = tmp_path_factory.mktemp("probe") / "sim_probe"
-    cmd = ["cc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
+    cmd = ["cc", *strict_cflags(), "-O2",
            f"-I{ROOT / 'runtime' / 'include'}", str(Path(__file__).parent / "c" / "sim_probe.c"),
            "-o", str(exe), f"-L{runtime_build}", "-lreactc_sim", "-lreactc_rt", "-lstdc++",
            "-lm"]

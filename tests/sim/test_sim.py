@@ -324,7 +324,7 @@ def test_scenario_directory_is_an_error(handwritten: Path, tmp_path: Path) -> No
     done = subprocess.run([str(handwritten), "--backend", "sim", "--scenario", str(tmp_path)],
                           capture_output=True, text=True)
     assert done.returncode == 2
-    assert f"{tmp_path}: cannot read scenario: is a directory" in done.stderr
+    assert f"{tmp_path}: cannot read scenario: Is a directory" in done.stderr
 
 
 @pytest.mark.parametrize("max_time", ["1.9e16", "1e300"])
