@@ -1,6 +1,6 @@
 """How `reactc check` scales with the number of subspaces: bit patterns and real intervals.
 
-    .venv/bin/python bench/check_scale.py [--runs 5] [--sizes 10,100,1000] [--keep DIR]
+    .venv/bin/python bench/check_scale.py [--runs 5] [--sizes 10,100,1000] [--keep DIR] [--quick]
 
 For n = 10, 100, 1000 subspaces, two families of generated specs, each subspace but the
 neutral one naming its own corrective reaction:
@@ -10,7 +10,9 @@ neutral one naming its own corrective reaction:
          `a_i <= x and x < a_{i+1}`, ..., `x >= a_{n-1}` (decided by z3)
 Prints the median wall-clock time of `reactc check` in a fresh process (interpreter start
 included) and of the check alone in this process, plus the conveyor example.
-Targets: conveyor < 0.5 s wall; n = 1000 real intervals < 2 s wall.
+Targets: conveyor < 0.5 s wall; n = 1000 real intervals < 2 s wall. The verdicts are
+printed; the exit code is 0 whenever the bench ran. --quick: n = 10 once, to show that the
+bench still works (the suite runs it).
 """
 
 from __future__ import annotations
@@ -62,16 +64,15 @@ def reactc_command() -> list[str]:
     return [str(script)] if script.exists() else [sys.executable, "-m", "reactc"]
 
 
-def wall(path: Path, runs: int) -> tuple[float, int]:
-    times, code = [], 0
+def wall(path: Path, runs: int) -> float:
+    times = []
     for _ in range(runs):
         t = time.perf_counter()
         done = subprocess.run(reactc_command() + ["check", "-q", str(path)], capture_output=True, text=True)
         times.append(time.perf_counter() - t)
-        code = done.returncode
-        if code != 0:
-            sys.stderr.write(done.stderr[:2000])
-    return statistics.median(times), code
+        if done.returncode != 0:
+            sys.exit(f"reactc check {path} exited {done.returncode}:\n{done.stderr[:2000]}")
+    return statistics.median(times)
 
 
 def in_process(path: Path, runs: int) -> float:
@@ -93,7 +94,10 @@ def main() -> int:
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--sizes", default="10,100,1000")
     ap.add_argument("--keep", type=Path, help="write the generated specs here")
+    ap.add_argument("--quick", action="store_true", help="n = 10, one run: the bench still works")
     args = ap.parse_args()
+    if args.quick:
+        args.sizes, args.runs = "10", 1
     sizes = [int(s) for s in args.sizes.split(",")]
     work = Path(tempfile.mkdtemp(prefix="reactc-bench-"))
     cases = [("conveyor", 0, CONVEYOR)]
@@ -104,22 +108,19 @@ def main() -> int:
             cases.append((family, n, p))
     print(f"reactc check, median of {args.runs} runs ({' '.join(reactc_command())})")
     print(f"{'spec':<10} {'n':>5} {'lines':>6} {'wall s':>8} {'in-proc s':>10} {'target':>8}")
-    missed = 0
     for family, n, p in cases:
-        w, code = wall(p, args.runs)
+        w = wall(p, args.runs)
         ip = in_process(p, args.runs)
         target = TARGETS.get((family, n))
         verdict = "" if target is None else (f"< {target}" + (" ok" if w < target else " MISSED"))
-        missed += target is not None and w >= target
         lines = p.read_text().count("\n")
-        status = "" if code == 0 else f"  (exit {code})"
-        print(f"{family:<10} {n or '':>5} {lines:>6} {w:>8.3f} {ip:>10.3f} {verdict:>8}{status}")
+        print(f"{family:<10} {n or '':>5} {lines:>6} {w:>8.3f} {ip:>10.3f} {verdict:>8}")
     if args.keep:
         args.keep.mkdir(parents=True, exist_ok=True)
         for _, _, p in cases[1:]:
             shutil.copy(p, args.keep / p.name)
     shutil.rmtree(work)
-    return 1 if missed else 0
+    return 0
 
 
 if __name__ == "__main__":

@@ -2,7 +2,9 @@
 10 / 100 / 1,000 subspaces and reactions, half over bits of bool receptors (switch) and
 half over real intervals (decision tree); wall clock of the command, median of 3.
 
-    .venv/bin/python bench/compile_scale.py [--sizes 10 100 1000] [--profile N]
+    .venv/bin/python bench/compile_scale.py [--sizes 10 100 1000] [--profile N] [--quick]
+
+--quick: n = 10 once, to show that the bench still works (the suite runs it).
 """
 
 from __future__ import annotations
@@ -65,14 +67,18 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[10, 100, 1000])
     ap.add_argument("--profile", type=int, metavar="N", help="also cProfile the compile of size N")
+    ap.add_argument("--quick", action="store_true", help="n = 10, one run: the bench still works")
     args = ap.parse_args()
+    runs = 1 if args.quick else 3
+    if args.quick:
+        args.sizes = [10]
     with tempfile.TemporaryDirectory(prefix="compile-scale-") as tmp:
         t = Path(tmp)
         rows = []
         for n in args.sizes:
             path = t / f"scale{n}.react"
             path.write_text(spec(n))
-            times = [time_compile(path, t / f"out{n}") for _ in range(3)]
+            times = [time_compile(path, t / f"out{n}") for _ in range(runs)]
             c_lines = sum(1 for _ in (t / f"out{n}" / f"scale{n}.c").open())
             rows.append((n, len(path.read_text().splitlines()), c_lines, statistics.median(times), min(times)))
         print(f"{'subspaces':>10} {'spec lines':>11} {'C lines':>9} {'median s':>9} {'min s':>7}")

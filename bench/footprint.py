@@ -5,7 +5,10 @@ step link), rodata, state and stack bytes, and on the targets (QEMU, -icount) th
 step over a whole replay; examples/conveyor/handwritten.c, bound to the same harness by
 bench/handwritten_hx.c, is the denominator of the ratios.
 
-    .venv/bin/python bench/footprint.py [--no-qemu]
+    .venv/bin/python bench/footprint.py [--no-qemu] [--quick]
+
+--quick: the conveyor (double and float) and the handwritten controller on the host only,
+no QEMU, to show that the bench still works (the suite runs it; it needs no cross compiler).
 """
 
 from __future__ import annotations
@@ -64,22 +67,27 @@ def scale_input(work: Path, n: int, rows: int = 2000) -> Path:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--no-qemu", action="store_true", help="sizes only: no instruction counts")
+    ap.add_argument("--quick", action="store_true", help="the conveyor on the host, no QEMU: the bench still works")
     args = ap.parse_args()
-    qemu = not args.no_qemu and shutil.which("qemu-system-arm") is not None
+    qemu = not args.no_qemu and not args.quick and shutil.which("qemu-system-arm") is not None
+    run_targets = ["host"] if args.quick else TARGETS
+    specs = [("conveyor", CONVEYOR, "double"), ("conveyor-float", CONVEYOR, "float")]
     rows: list[dict] = []
     notes: list[str] = []
     with tempfile.TemporaryDirectory(prefix="footprint-") as tmp:
         work = Path(tmp)
-        scale = work / "scale1000.react"
-        scale.write_text(scale_spec(1000))
-        inputs = {"conveyor": conveyor_input(work), "scale1000": (scale_input(work, 1000), [])}
+        inputs = {"conveyor": conveyor_input(work)}
         inputs["conveyor-float"] = inputs["conveyor"]
-        for label, path, real in (("conveyor", CONVEYOR, "double"), ("conveyor-float", CONVEYOR, "float"),
-                                  ("scale1000", scale, "double")):
+        if not args.quick:
+            scale = work / "scale1000.react"
+            scale.write_text(scale_spec(1000))
+            inputs["scale1000"] = (scale_input(work, 1000), [])
+            specs.append(("scale1000", scale, "double"))
+        for label, path, real in specs:
             fe = front_end(str(path))
             assert fe.model is not None, label
             name = prefix_of(fe.model.spec.name)
-            for tname in TARGETS:
+            for tname in run_targets:
                 t = targets.target(tname)
                 d = work / f"{label}-{tname}"
                 Compilation(fe, Options(real, False)).write(d)
@@ -94,7 +102,7 @@ def main() -> None:
                     row["max"], row["at"] = run.worst
                     row["median"] = run.median
                 rows.append(row)
-        for tname in TARGETS:
+        for tname in run_targets:
             t = targets.target(tname)
             d = work / f"handwritten-{tname}"
             d.mkdir()
@@ -125,7 +133,7 @@ def main() -> None:
     for r in rows:
         print("| " + " | ".join(cell(r[c]) for c in cols) + " |")
     print()
-    for tname in TARGETS:
+    for tname in run_targets:
         g = next(r for r in rows if r["spec"] == "conveyor" and r["target"] == tname)
         h = next(r for r in rows if r["spec"] == "handwritten" and r["target"] == tname)
         line = (f"{tname}: generated/handwritten text {g['text'] / h['text']:.2f} (target <= 1.2), "
@@ -136,7 +144,7 @@ def main() -> None:
                      f"max {g['max'] / h['max']:.2f}")
         print(line + f"; state {g['state']} B (target <= 256); step's text {g['step_text']} B"
               + (" (target <= 2048)" if tname == "cortex-m4" else ""))
-    for tname in TARGETS:
+    for tname in run_targets:
         g = next(r for r in rows if r["spec"] == "conveyor" and r["target"] == tname)
         f = next(r for r in rows if r["spec"] == "conveyor-float" and r["target"] == tname)
         line = (f"{tname}: --real float/double text {f['text'] / g['text']:.2f}, step's text "

@@ -1,6 +1,7 @@
 """The sim's conveyor world against MuJoCo's cell (examples/conveyor/cell.xml), by reactc sweep.
 
     python bench/mujoco_cross.py [--study calib_dx|noisy ...] [--runs N] [--noisy-runs N] [--redraw]
+                                 [--quick [--out DIR]]
 
 calib_dx: the calibration-error curve, calib.dx from -20 to +20 mm in 2.5 mm steps, of the
 reactive controller (conveyor.react) and the open-loop baseline (open_loop.react) together,
@@ -15,7 +16,9 @@ world; the success rates with their 95 % Wilson intervals, and whether those ove
 
 Each sweep writes out/mujoco_cross/<study>-<world>/ (episodes.csv, summary.json); a Markdown
 table of each study is printed, as docs/mujoco.md quotes it, with the sweep commands. Needs
-the reactc[mujoco] extra.
+the reactc[mujoco] extra. --quick: calib_dx at its two ends and noisy, 2 episodes each,
+into out/mujoco_cross-quick/ (or --out), the figure there too and not in docs/: the suite's
+check that the bench still runs.
 """
 
 from __future__ import annotations
@@ -29,6 +32,8 @@ import sys
 import time
 from pathlib import Path
 
+from benchlib import coarse
+
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "out" / "mujoco_cross"
 FIGURE = ROOT / "docs" / "results" / "mujoco_calib_dx.png"
@@ -39,6 +44,11 @@ NOISY = CONVEYOR / "scenarios" / "noisy.toml"
 WORLDS = {"sim": [], "mujoco": ["--backend", "mujoco", "--model", str(CONVEYOR / "cell.xml")]}
 JITTER = ["--jitter", "cylinder.y=0.002", "--jitter", "cylinder.x0=0.005"]
 REACTC = [sys.executable, "-m", "reactc"]
+QUICK = False
+
+
+def rel(p: Path) -> str:
+    return str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else str(p)
 
 
 def shown(cmd: list[str]) -> str:
@@ -66,8 +76,10 @@ def calib_dx(runs: int, redraw: bool) -> str:
         summaries = {w: json.loads((OUT / f"calib_dx-{w}" / "summary.json").read_text()) for w in WORLDS}
         runs = summaries["sim"]["runs"]
     else:
-        summaries = {w: sweep([*map(str, SPECS), *args, "--scenario", str(NOMINAL), "--vary",
-                               "calib.dx=-0.02:0.02:17", *JITTER, "--runs", str(runs)], OUT / f"calib_dx-{w}")
+        grid = ["--vary", "calib.dx=-0.02:0.02:17"]
+        grid = coarse(grid) if QUICK else grid
+        summaries = {w: sweep([*map(str, SPECS), *args, "--scenario", str(NOMINAL), *grid, *JITTER,
+                               "--runs", str(runs)], OUT / f"calib_dx-{w}")
                      for w, args in WORLDS.items()}
     draw(summaries, runs)
     head = ["calib.dx (mm)"] + [f"{w} {s}: success (impact)" for w in WORLDS for s in ("conveyor", "open_loop")]
@@ -83,7 +95,7 @@ def calib_dx(runs: int, redraw: bool) -> str:
     mean = {w: {pt["spec"] + f"@{pt['values']['calib.dx'] * 1e3:g}": pt["mean_cycles"] for pt in s["points"]}
             for w, s in summaries.items()}
     cycles = ", ".join(f"{k}: sim {mean['sim'][k]:.0f}, mujoco {mean['mujoco'][k]:.0f}"
-                       for k in ("conveyor@0", "conveyor@10", "conveyor@20", "conveyor@-20"))
+                       for k in ("conveyor@0", "conveyor@10", "conveyor@20", "conveyor@-20") if k in mean["sim"])
     return "\n".join(lines) + f"\n\nmean periods, {cycles}"
 
 
@@ -121,9 +133,10 @@ def draw(summaries: dict[str, dict], runs: int) -> None:
     png = io.BytesIO()
     fig.savefig(png, format="png", dpi=110, metadata={"Software": None})
     plt.close(fig)
-    FIGURE.parent.mkdir(parents=True, exist_ok=True)
-    write_whole(FIGURE, png.getvalue())
-    print(f"wrote {FIGURE.relative_to(ROOT)}")
+    figure = OUT / FIGURE.name if QUICK else FIGURE
+    figure.parent.mkdir(parents=True, exist_ok=True)
+    write_whole(figure, png.getvalue())
+    print(f"wrote {rel(figure)}")
 
 
 def noisy(runs: int) -> str:
@@ -148,7 +161,15 @@ def main() -> int:
     ap.add_argument("--runs", type=int, default=20, help="calib_dx: episodes per point (default 20)")
     ap.add_argument("--noisy-runs", type=int, default=500, help="noisy: episodes per world (default 500)")
     ap.add_argument("--redraw", action="store_true", help="calib_dx: redraw the figure from the last run")
+    ap.add_argument("--quick", action="store_true",
+                    help="2 episodes, calib_dx's two ends, into out/mujoco_cross-quick/: the bench still works")
+    ap.add_argument("--out", type=Path,
+                    help="where the sweeps go (default out/mujoco_cross/, out/mujoco_cross-quick/)")
     a = ap.parse_args()
+    global OUT, QUICK
+    if a.quick:
+        QUICK, a.runs, a.noisy_runs = True, 2, 2
+    OUT = a.out or ROOT / "out" / ("mujoco_cross-quick" if a.quick else "mujoco_cross")
     sys.path.insert(0, str(ROOT))
     from reactc.resources import mujoco_paths
 

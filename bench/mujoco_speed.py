@@ -1,7 +1,7 @@
 """MuJoCo's periods per second beside the sim's: the conveyor's nominal run in both worlds
 (the same controller binary), and the mobile example in MuJoCo (it has no sim world).
 
-    python bench/mujoco_speed.py [--repeats 5]          (make bench runs it)
+    python bench/mujoco_speed.py [--repeats 5] [--quick]          (make bench runs it)
 
 Each measurement is the controller binary alone (built through reactc's cache, as `reactc
 run` builds it), pinned to one CPU, running the episode K times in one process (`--batch`,
@@ -12,7 +12,8 @@ The time of one episode is (cpu(K episodes) - cpu(1 episode)) / (K - 1): process
 left out, opening the backend (for MuJoCo, reading and compiling the model) is in. `periods/s` is the episode's
 periods over that time, the median of --repeats such measurements; the ratio is the sim's
 rate over MuJoCo's. K is 200 for the sim and 6 for MuJoCo, so that each takes a while.
-Without the reactc[mujoco] extra it says so and exits 0.
+Without the reactc[mujoco] extra it says so and exits 0. --quick: batches of 3 and 2
+episodes, once, to show that the bench still works (the suite runs it).
 """
 
 from __future__ import annotations
@@ -73,7 +74,11 @@ def measure(cmd: list[str], episodes: int, repeats: int) -> dict:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5, help="runs of each, the median is taken (default 5)")
+    ap.add_argument("--quick", action="store_true", help="small batches, once: the bench still works")
     args = ap.parse_args()
+    if args.quick:
+        args.repeats = 1
+    k_sim, k_mujoco = (3, 2) if args.quick else (200, 6)
     from reactc.resources import mujoco_paths
 
     if mujoco_paths() is None:
@@ -85,10 +90,11 @@ def main() -> int:
     cell, arena = str(CONVEYOR / "cell.xml"), str(MOBILE / "arena.xml")
     rows = [
         ("conveyor nominal", "sim", measure([str(conveyor), "--backend", "sim", "--scenario", str(NOMINAL)],
-                                            200, args.repeats)),
+                                            k_sim, args.repeats)),
         ("conveyor nominal", "mujoco", measure([str(conveyor), "--backend", "mujoco", "--model", cell,
-                                                "--scenario", str(NOMINAL)], 6, args.repeats)),
-        ("mobile", "mujoco", measure([str(mobile), "--backend", "mujoco", "--model", arena], 6, args.repeats)),
+                                                "--scenario", str(NOMINAL)], k_mujoco, args.repeats)),
+        ("mobile", "mujoco", measure([str(mobile), "--backend", "mujoco", "--model", arena], k_mujoco,
+                                     args.repeats)),
     ]
     print(f"{'run':<18} {'backend':<8} {'periods':>8} {'episode s':>10} {'periods/s':>12}"
           f"   (median of {args.repeats}, one CPU)")

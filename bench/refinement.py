@@ -1,6 +1,6 @@
 """The conveyor's three designs on identical worlds: does each refinement grasp more often?
 
-    python bench/refinement.py [--study NAME ...] [--runs N] [--tables]   (make refinement)
+    python bench/refinement.py [--study NAME ...] [--runs N] [--tables] [--quick [--out DIR]]   (make refinement)
 
 v1 (examples/conveyor/refine/v1.react: any proximity reading aborts), v2 (the paper's
 controller, refine/v2.react -> ../conveyor.react) and v3 (refine/v3.react: the analog
@@ -11,7 +11,9 @@ out/refinement/<study>/ (episodes.csv, summary.json, sweep.png, table.md); sweep
 copied to docs/refinement/<study>.png. A Markdown table is printed per study: per point
 and spec the success rate with its 95 % Wilson interval, the impact rate and the other
 outcomes' rates; consecutive points with the same cells share a row. --tables prints them
-again from the last run without sweeping. docs/refinement.md holds the last run's.
+again from the last run without sweeping. docs/refinement.md holds the last run's. --quick
+runs every study with 2 episodes on the two ends of each grid into out/refinement-quick/
+(or --out), and copies no figure into docs/: the suite's check that the bench still runs.
 """
 
 from __future__ import annotations
@@ -24,9 +26,12 @@ import sys
 import time
 from pathlib import Path
 
+from benchlib import coarse
+
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "out" / "refinement"
-DOCS = ROOT / "docs" / "refinement"
+DOCS: Path | None = ROOT / "docs" / "refinement"  # None: --quick, no figure copied
+QUICK = False
 REFINE = ROOT / "examples" / "conveyor" / "refine"
 SPECS = [REFINE / "v1.react", REFINE / "v2.react", REFINE / "v3.react"]
 SCENARIOS = ROOT / "examples" / "conveyor" / "scenarios"
@@ -66,9 +71,10 @@ def rel(p: object) -> str:
 
 def sweep_command(name: str, runs: int) -> list[str]:
     st = STUDIES[name]
-    return [*map(str, st["specs"]), "--scenario", str(SCENARIOS / f"{st['scenario']}.toml"), *st["args"],
-            *JITTER, "--runs", str(st.get("runs") or runs), "--seed", str(SEED), "--jobs", "2",
-            "-o", str(OUT / name)]
+    runs = runs if QUICK else st.get("runs") or runs
+    return [*map(str, st["specs"]), "--scenario", str(SCENARIOS / f"{st['scenario']}.toml"),
+            *(coarse(st["args"]) if QUICK else st["args"]), *JITTER, "--runs", str(runs), "--seed", str(SEED),
+            "--jobs", "2", "-o", str(OUT / name)]
 
 
 def run_study(name: str, runs: int) -> None:
@@ -80,8 +86,9 @@ def run_study(name: str, runs: int) -> None:
     done = subprocess.run([*REACTC, "sweep", *cmd], cwd=ROOT, capture_output=True, text=True)
     if done.returncode != 0:
         sys.exit(f"the sweep failed (exit {done.returncode}):\n{done.stderr}")
-    DOCS.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(out / "sweep.png", DOCS / f"{name}.png")
+    if DOCS is not None:
+        DOCS.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(out / "sweep.png", DOCS / f"{name}.png")
 
 
 def varied(name: str) -> list[str]:
@@ -133,7 +140,15 @@ def main() -> int:
                     help=f"run only this study (repeatable): {', '.join(STUDIES)}")
     ap.add_argument("--runs", type=int, default=200, help="episodes per point (default 200)")
     ap.add_argument("--tables", action="store_true", help="only print the tables of the last run")
+    ap.add_argument("--quick", action="store_true",
+                    help="2 episodes on each grid's ends, into out/refinement-quick/: the bench still works")
+    ap.add_argument("--out", type=Path, help="where the sweeps go (default out/refinement/, out/refinement-quick/)")
     a = ap.parse_args()
+    global OUT, DOCS, QUICK
+    if a.quick:
+        QUICK, DOCS = True, None
+        a.runs = 2
+    OUT = a.out or ROOT / "out" / ("refinement-quick" if a.quick else "refinement")
     started = time.perf_counter()
     total = 0
     for name in a.study or list(STUDIES):

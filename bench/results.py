@@ -1,6 +1,6 @@
 """Robustness curves of the paper's reactive controller against the open-loop baseline.
 
-    python bench/results.py [--study NAME ...] [--runs N]     (make results runs them all)
+    python bench/results.py [--study NAME ...] [--runs N] [--quick [--out DIR]]     (make results runs them all)
 
 Each study is one `reactc sweep` of examples/conveyor/conveyor.react and open_loop.react
 together, so the two controllers run on identical worlds (the same seeds and drawn values,
@@ -15,7 +15,9 @@ For each study a Markdown table is printed (and written to out/results/<study>/t
 per point and spec, the success rate with its 95 % Wilson interval, the impact rate, and the
 rates of the other outcomes; consecutive points with the same results share a row. --tables
 prints them again from the last run's summary.json files without sweeping. docs/results.md
-holds the tables and figures of the last run.
+holds the tables and figures of the last run. --quick runs every study with 2 episodes on
+the two ends of each grid (one period, 20 ms) into out/results-quick/ (or --out), and copies no
+figure into docs/: the suite's check that the bench still runs.
 """
 
 from __future__ import annotations
@@ -28,9 +30,12 @@ import sys
 import time
 from pathlib import Path
 
+from benchlib import coarse
+
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "out" / "results"
-DOCS = ROOT / "docs" / "results"
+DOCS: Path | None = ROOT / "docs" / "results"  # None: --quick, no figure copied
+QUICK = False
 SPECS = [ROOT / "examples" / "conveyor" / "conveyor.react", ROOT / "examples" / "conveyor" / "open_loop.react"]
 NOMINAL = ROOT / "examples" / "conveyor" / "scenarios" / "nominal.toml"
 REACTC = [sys.executable, "-m", "reactc"]
@@ -133,9 +138,10 @@ def study_columns(name: str) -> list[tuple[str, str, float]]:
 
 def run_study(name: str, runs: int) -> None:
     out = OUT / name
-    sweep(SPECS, STUDIES[name]["args"], out, runs)
-    DOCS.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(out / "sweep.png", DOCS / f"{name}.png")
+    sweep(SPECS, coarse(STUDIES[name]["args"]) if QUICK else STUDIES[name]["args"], out, runs)
+    if DOCS is not None:
+        DOCS.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(out / "sweep.png", DOCS / f"{name}.png")
 
 
 def study_table(name: str) -> tuple[str, int]:
@@ -211,10 +217,11 @@ def period_summaries() -> dict[str, dict]:
 def run_period(runs: int) -> None:
     out = OUT / "period"
     for p, pair in period_specs(out):
-        sweep(pair, PERIOD_VARY, out / f"p{p}ms", runs, plot=False)
-    DOCS.mkdir(parents=True, exist_ok=True)
+        sweep(pair, coarse(PERIOD_VARY) if QUICK else PERIOD_VARY, out / f"p{p}ms", runs, plot=False)
     period_png(period_summaries(), out / "period.png")
-    shutil.copyfile(out / "period.png", DOCS / "period.png")
+    if DOCS is not None:
+        DOCS.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(out / "period.png", DOCS / "period.png")
 
 
 def period_table() -> tuple[str, int]:
@@ -235,7 +242,15 @@ def main() -> int:
     ap.add_argument("--runs", type=int, default=1000, help="episodes per point (default 1000)")
     ap.add_argument("--tables", action="store_true",
                     help="only print the tables of the last run (from its summary.json files)")
+    ap.add_argument("--quick", action="store_true",
+                    help="2 episodes on each grid's ends, into out/results-quick/: the bench still works")
+    ap.add_argument("--out", type=Path, help="where the sweeps go (default out/results/, out/results-quick/)")
     a = ap.parse_args()
+    global OUT, DOCS, QUICK, PERIODS_MS
+    if a.quick:
+        QUICK, DOCS, PERIODS_MS = True, None, ["20"]
+        a.runs = 2
+    OUT = a.out or ROOT / "out" / ("results-quick" if a.quick else "results")
     started = time.perf_counter()
     total = 0
     for name in a.study or list(STUDIES):

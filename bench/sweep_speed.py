@@ -1,7 +1,7 @@
 """Sweep speed: episodes per second of `reactc sweep` against one process per episode and
 against what the world and controller alone can do.
 
-    python3 bench/sweep_speed.py [--repeat 3] [--runs 500] [--single 300]
+    python3 bench/sweep_speed.py [--repeat 3] [--runs 500] [--single 300] [--quick]
 
 The workload is the README's sweep: the conveyor on nominal.toml, calib.dx over 21 points
 from -0.02 to 0.02, --runs episodes per point (10,500 at the default). Printed, each the
@@ -15,7 +15,8 @@ median of --repeat runs, side by side in one run:
 - the machine's own parallel scaling: two batch processes at once against one.
 
 Targets (issue 7): per-episode cost of the sweep <= 0.2 x one process per episode; 10,000
-episodes in < 10 s wall with --jobs 2; within 2 x of the bound.
+episodes in < 10 s wall with --jobs 2; within 2 x of the bound. --quick: 5 runs per point,
+once, and short side runs, to show that the bench still works (the suite runs it).
 """
 
 from __future__ import annotations
@@ -123,7 +124,12 @@ def main() -> int:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--runs", type=int, default=500, help="episodes per point (21 points)")
     ap.add_argument("--single", type=int, default=300, help="episodes run one process each")
+    ap.add_argument("--quick", action="store_true", help="a small sweep, once: the bench still works")
     a = ap.parse_args()
+    if a.quick:
+        a.repeat, a.runs, a.single = 1, 5, 5
+    side = 2 if a.quick else 20  # `reactc run`s per repeat
+    grasp_periods = 100_000 if a.quick else 1_000_000
     exe = binary()
     tmp = Path(tempfile.mkdtemp(prefix="sweep-speed-"))
     walls: dict[int, list[float]] = {1: [], 2: []}
@@ -137,8 +143,8 @@ def main() -> int:
             walls[jobs].append(wall)
             inner[jobs].append(batches)
         singles.append(single_processes(exe, episodes, a.single))
-        runs.append(reactc_runs(episodes, 20))
-        rates.append(grasp_rate(exe))
+        runs.append(reactc_runs(episodes, side))
+        rates.append(grasp_rate(exe, grasp_periods))
         rows = ["calib.dx,sim.seed"] + [f"{e['calib.dx']},{e['seed']}" for e in episodes[:2000]]
         scalings.append(parallel_scaling(exe, "\n".join(rows) + "\n"))
     n = len(episodes)
@@ -157,7 +163,7 @@ def main() -> int:
               f" its batches {b:.2f} s, {n / b:.0f} episodes/s")
     print(f"one process per episode: {single * 1e3:.3f} ms/episode ({1 / single:.0f} episodes/s), "
           f"{len(singles) and a.single} episodes")
-    print(f"one `reactc run` per episode: {per_run * 1e3:.1f} ms/episode, 20 episodes")
+    print(f"one `reactc run` per episode: {per_run * 1e3:.1f} ms/episode, {side} episodes")
     print(f"grasp phase: {rate / 1e6:.2f} M periods/s -> bound {bound1:.0f} episodes/s on one core, "
           f"{bound1 * scaling:.0f} on this machine's two ({scaling:.2f}x parallel scaling)")
     print("targets:")

@@ -201,15 +201,3 @@ def test_help_lists_the_flags_and_exit_6(echo_fast: Path) -> None:
     for flag in ("--realtime", "--priority N", "--cpu K", "--max-overruns N"):
         assert flag in done.stdout
     assert "6 too many" in done.stdout
-
-
-def test_the_jitter_bench_still_runs(repo_root: Path) -> None:
-    """bench/realtime_jitter.py --quick: it builds, runs and prints its table (the figures it
-    prints are the machine's, and not checked)."""
-    done = subprocess.run([sys.executable, str(repo_root / "bench" / "realtime_jitter.py"), "--quick"],
-                          capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stderr
-    lines = done.stdout.splitlines()
-    assert lines[0] == "--realtime, 50 periods of 2 ms, 1 run"
-    assert lines[1].split() == ["run", "median", "us", "p99", "us", "max", "us", "overruns", "dropped"]
-    assert lines[2].split()[0] == "1" and lines[3].split()[0] == "med"
