@@ -56,6 +56,8 @@ ENDINGS = (
     Ending("STOPPED", 5, None, None, None, "SIGTERM or SIGINT: the period in hand finished, outputs dropped"),
     Ending("OVERRUN", 6, "overrun", "none", "halted by overruns",
            "--realtime --max-overruns N: the Nth overrun halted the run"),
+    Ending("BACKEND_FAULT", 7, "backend_fault", "none", "backend fault",
+           "the backend's world became invalid (its physics diverged): the run ends there"),
 )
 ENDING = {e.name: e for e in ENDINGS}
 EXIT = {e.name: e.exit for e in ENDINGS}
@@ -72,7 +74,8 @@ WORLD_OUTCOMES = ("impact", "timeout")
 # The conveyor world's words for its task done or not; MuJoCo's defaults, which a model renames.
 SUCCESS_OUTCOME, FAILURE_OUTCOME = "grasped", "missed"
 # What a success or failure name may not be: every outcome that means something else.
-RESERVED_OUTCOMES = (*GENERIC_OUTCOMES, ENDING["OVERRUN"].outcome, *WORLD_OUTCOMES)
+RESERVED_OUTCOMES = (*GENERIC_OUTCOMES, ENDING["OVERRUN"].outcome, ENDING["BACKEND_FAULT"].outcome,
+                     *WORLD_OUTCOMES)
 
 
 # ---- values -----------------------------------------------------------------------------

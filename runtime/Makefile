@@ -14,7 +14,8 @@ ifeq ($(SAN),1)
 BUILD ?= build-san
 # -O1 (after the -O2 below, so it wins): the sanitizers catch the same faults, and the
 # sim's world.cpp, which takes 25 s under ASan/UBSan at -O2, builds in a fraction of that.
-SANFLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -g -O1
+# float-cast-overflow: a double out of an integer's range converted to it (not in -fsanitize=undefined).
+SANFLAGS := -fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -g -O1
 else
 BUILD ?= build
 SANFLAGS :=

@@ -17,6 +17,11 @@ extern "C" {
 #define RT_ERR_BIND (-2)    /* a channel the backend does not have */
 #define RT_ERR_INPUT (-3)   /* malformed input (replay row, scenario line) */
 #define RT_END (-4)         /* the backend has no more input or time */
+#define RT_ERR_WORLD (-5)   /* read/write: the backend's world cannot go on (its state is
+                             * invalid, e.g. diverged physics): the run ends there as a
+                             * backend fault (RT_EXIT_BACKEND_FAULT), its trace and report
+                             * written, err saying why */
+#define RT_ERR_UNKNOWN (-6) /* set: the backend has no such key (RT_ERR_USAGE: a bad value) */
 
 /* What one controller step returned. */
 typedef enum rt_status {

@@ -19,6 +19,7 @@
 #define RT_EXIT_END 4 /* the backend ran out of input or time */
 #define RT_EXIT_STOPPED 5 /* SIGTERM or SIGINT: the period in hand finished, outputs dropped */
 #define RT_EXIT_OVERRUN 6 /* --realtime --max-overruns N: the Nth overrun halted the run */
+#define RT_EXIT_BACKEND_FAULT 7 /* the backend's world became invalid (its physics diverged): the run ends there */
 
 /* The report's "outcome", "halt" and the summary's words for the ends that have them. */
 #define RT_OUTCOME_HALT_OK "halted_ok"
@@ -36,6 +37,9 @@
 #define RT_OUTCOME_OVERRUN "overrun"
 #define RT_HALT_WORD_OVERRUN "none"
 #define RT_SAYS_OVERRUN "halted by overruns"
+#define RT_OUTCOME_BACKEND_FAULT "backend_fault"
+#define RT_HALT_WORD_BACKEND_FAULT "none"
+#define RT_SAYS_BACKEND_FAULT "backend fault"
 #define RT_HALT_WORD_NONE "none"
 
 /* Outcomes a world reports of its own, and its success and failure words by default. */
@@ -44,8 +48,8 @@
 #define RT_OUTCOME_SUCCESS "grasped"
 #define RT_OUTCOME_FAILURE "missed"
 /* What a success or failure name may not be (an initializer list). */
-#define RT_RESERVED_OUTCOMES "halted_ok", "halted_error", "fault", "input_end", "overrun", "impact", "timeout"
-#define RT_N_RESERVED_OUTCOMES 7
+#define RT_RESERVED_OUTCOMES "halted_ok", "halted_error", "fault", "input_end", "overrun", "backend_fault", "impact", "timeout"
+#define RT_N_RESERVED_OUTCOMES 8
 
 /* Kind of a channel value; all values travel as double (bool as 0/1). */
 typedef enum rt_kind { RT_BOOL = 0, RT_INT = 1, RT_REAL = 2 } rt_kind_t;

@@ -25,12 +25,16 @@ typedef struct rt_afile {
     rt_afile_mode_t mode;
 } rt_afile_t;
 
-/* Create the temp file beside path (or open the stream); 0 or RT_ERR_USAGE (with the OS
- * reason in err). */
+/* Create the temp file beside path, exclusively (never through a file or symlink already at
+ * its name), or open the stream; 0 or RT_ERR_USAGE (with the OS reason in err). */
 int rt_afile_open(rt_afile_t *af, const char *path, char *err, size_t errlen);
 
 /* Flush, close and rename the temp file over path; 0 or RT_ERR_USAGE. Always releases af. */
 int rt_afile_commit(rt_afile_t *af, char *err, size_t errlen);
+
+/* Whether the output paths a and b name one file: the same text, one existing file (by
+ * another name, ./F, a symlink), or where they do not exist yet, one name in one directory. */
+int rt_afile_same(const char *a, const char *b);
 
 /* Close and remove the temp file, leaving path as it was (a stream keeps what it was sent);
  * safe on a zeroed or released af. */

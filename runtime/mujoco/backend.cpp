@@ -11,15 +11,33 @@ void on_error(const char* msg)
     std::fprintf(stderr, "mujoco: error: %s\n", msg);
     std::exit(RT_EXIT_USAGE);
 }
-void on_warning(const char*) {}
+// MuJoCo's warnings come through this hook with their text; which one it was, the counts in
+// mjData say after the step (stepping.cpp's check_warnings). The text is kept for that.
+char warning_text[512];
+void on_warning(const char* msg)
+{
+    std::snprintf(warning_text, sizeof warning_text, "%s", msg);
+}
+
+const char* last_warning() { return warning_text; }
 
 std::string check_substeps(Backend* b)
 {
     const double h = b->m->opt.timestep;
     const double ratio = b->period / h;
+    char text[320];
+    if (!(std::isfinite(h) && h > 0)) {
+        std::snprintf(text, sizeof text, "mujoco.timestep = %g: MuJoCo's timestep must be a finite number above 0 "
+                      "(the model's <option timestep=...> or --set mujoco.timestep=...)", h);
+        return text;
+    }
+    if (!(ratio <= kMaxSubsteps)) {
+        std::snprintf(text, sizeof text, "mujoco.timestep = %g s makes %.6g substeps of the controller's period %g s, "
+                      "more than the limit of %.0f: use a larger timestep", h, ratio, b->period, kMaxSubsteps);
+        return text;
+    }
     const double n = std::round(ratio);
     if (n < 1 || std::fabs(ratio - n) > 1e-9 * n) {
-        char text[256];
         std::snprintf(text, sizeof text,
                       "the controller's period %g s is not a whole number of the model's "
                       "timestep %g s (%.6g substeps); use a timestep that divides it "
@@ -96,8 +114,9 @@ try {
 int mj_set(void* impl, const char* key, const char* value, char* err, std::size_t errlen)
 try {
     Backend* b = backend(impl);
-    const std::string why = set_key(b->sc, key, value, b->m, b->model_path);
-    if (!why.empty()) return fail(err, errlen, RT_ERR_USAGE, std::string(key) + ": " + why);
+    bool unknown = false;
+    const std::string why = set_key(b->sc, key, value, b->m, b->model_path, &unknown);
+    if (!why.empty()) return fail(err, errlen, unknown ? RT_ERR_UNKNOWN : RT_ERR_USAGE, std::string(key) + ": " + why);
     if (std::strcmp(key, "mujoco.timestep") == 0) {
         b->m->opt.timestep = b->sc.timestep;
         const std::string bad = check_substeps(b);

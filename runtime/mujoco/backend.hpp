@@ -12,6 +12,7 @@
 #include "rt_report.h"
 #include "rt_value.h"
 
+#include "../world/guards.hpp"
 #include "../world/rng.hpp"
 #include "../world/settings.hpp"
 #include "../world/toml.hpp"  // the worlds' seeded source (splitmix64), one stream per receptor
@@ -41,7 +42,11 @@ using reactc_world::Rng;
 
 const double kInf = INFINITY;
 const double kTwoPi = 6.28318530717958647692;
-const double kSeedLimit = 9007199254740992.0;  // 2^53: every integer seed is exact
+using reactc_world::kSeedLimit;
+
+// The most MuJoCo steps one controller period may take (docs/mujoco.md): a timestep that
+// needs more (1e-12 s in a 2 ms period is 2e9 steps) is refused, not run for hours.
+const double kMaxSubsteps = 100000;
 
 // ---------------------------------------------------------------------------------------
 // Scenario: every key with its text as given (for the report), and the parsed values.
@@ -232,6 +237,9 @@ struct Backend {
     double max_force = 0;    // largest contact force between the sets seen before the close
     bool judged = false;
     long settled = 0;
+    std::string fault;          // a MuJoCo warning that invalidated the state: the run's end
+    int warnings[mjNWARNING] = {};   // each warning's count, as last seen
+    bool warned[mjNWARNING] = {};    // said on stderr (once each)
     ~Backend()
     {
         if (d) mj_deleteData(d);
@@ -256,11 +264,12 @@ std::string parse_impact(const std::string& text, ImpactRule& r);
 std::string parse_success(const std::string& text, Condition& c);
 std::string check_outcome_name(const std::string& name);
 std::string set_key(Scenario& s, const std::string& key, const std::string& text, const mjModel* m,
-                    const std::string& model_path);
+                    const std::string& model_path, bool* unknown = nullptr);
 std::string load_scenario(Scenario& s, const char* path, const mjModel* m, const std::string& model_path);
 
 // backend.cpp: the model
 std::string check_substeps(Backend* b);
+const char* last_warning();
 std::string compile(Backend* b);
 
 // binding.cpp: channels and the start

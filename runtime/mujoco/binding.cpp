@@ -332,7 +332,7 @@ try {
         initial_outputs[e.slot] = v;
     }
     mj_forward(m, d);
-    b->max_cycles = static_cast<long>(std::ceil(b->sc.max_time / b->period - 1e-9));
+    b->max_cycles = reactc_world::periods_in(b->sc.max_time, b->period);
     b->closed = b->impact = b->judged = false;
     b->impact_cycle = -1;
     b->max_force = 0;

@@ -18,13 +18,15 @@ const char* judge(Backend* b, rt_status_t status, int ran_out, const char** outc
         b->judged = true;
         b->settled = 0;
         if (std::strcmp(halt, RT_HALT_WORD_NONE) != 0 && b->sc.settle > 0) {
-            const long n = static_cast<long>(std::ceil(b->sc.settle / b->period - 1e-9));
-            for (long i = 0; i < n; i++) advance(b, -1, 0);
-            b->settled = n;
+            const long n = reactc_world::periods_in(b->sc.settle, b->period);
+            long i = 0;
+            for (; i < n && b->fault.empty(); i++) advance(b, -1, 0);
+            b->settled = i;
         }
     }
     const bool grasped = b->has_success && b->success.holds(body_coordinate(b, b->success.lhs));
-    if (b->impact) *outcome = RT_OUTCOME_IMPACT;
+    if (!b->fault.empty()) *outcome = RT_OUTCOME_BACKEND_FAULT;
+    else if (b->impact) *outcome = RT_OUTCOME_IMPACT;
     else if (std::strcmp(halt, RT_HALT_WORD_HALT_ERROR) == 0) *outcome = RT_OUTCOME_HALT_ERROR;
     else if (std::strcmp(halt, RT_HALT_WORD_FAULT) == 0) *outcome = RT_OUTCOME_FAULT;
     else if (std::strcmp(halt, RT_HALT_WORD_HALT_OK) != 0) *outcome = RT_OUTCOME_TIMEOUT;
@@ -57,6 +59,11 @@ int mj_report(void* impl, FILE* f, rt_status_t status, int ran_out, long cycles)
         std::fprintf(f, ": %s,\n", grasped ? "true" : "false");
     }
     std::fprintf(f, "  \"halt\": \"%s\",\n  \"cycles\": %ld,\n", halt, cycles);
+    if (!b->fault.empty()) {  // the warning that ended the run, in MuJoCo's words
+        std::fputs("  \"backend_fault\": ", f);
+        rt_report_json_string(f, b->fault.c_str());
+        std::fputs(",\n", f);
+    }
     if (b->impact) {
         std::fputs("  \"impact_time\": ", f);
         rt_report_json_number(f, b->impact_time);

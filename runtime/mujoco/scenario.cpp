@@ -162,7 +162,7 @@ std::string check_fixed(const mjModel* m, const std::string& model_path, const s
 // One key = value, checked against the model m. The sim's conveyor keys that a model with the
 // cell's names takes are set under their own names too (kAliases).
 std::string set_key(Scenario& s, const std::string& key, const std::string& text, const mjModel* m,
-                    const std::string& model_path)
+                    const std::string& model_path, bool* unknown)
 {
     std::string why, rest;
     double v = 0;
@@ -175,7 +175,8 @@ std::string set_key(Scenario& s, const std::string& key, const std::string& text
     if (key == "sim.name") s.name = text;
     else if (key == "sim.seed") {
         if (number(0, kSeedLimit, false) && v != std::floor(v)) why = text + " is not an integer";
-        else if (why.empty()) s.seed = v;
+        else if (why.empty()) why = reactc_world::inexact_integer(text, v);
+        if (why.empty()) s.seed = v;
     }
     else if (key == "sim.max_time") { if (number(0, 1e9, true)) s.max_time = v; }
     else if (key == "sim.settle") { if (number(0, 1e9, false)) s.settle = v; }
@@ -211,6 +212,9 @@ std::string set_key(Scenario& s, const std::string& key, const std::string& text
         }
     } else if (key == kGeometryKeys[0] || key == kGeometryKeys[1]) {
         if (number(1e-4, 1, false)) s.fixed[key] = v;
+    } else if (!numeric(m, "scenario:" + key, v)) {
+        if (unknown != nullptr) *unknown = true;
+        why = check_fixed(m, model_path, key, 0);
     } else if (number(-kInf, kInf, false)) {
         why = check_fixed(m, model_path, key, v);
         if (why.empty()) s.fixed[key] = v;

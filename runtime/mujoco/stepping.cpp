@@ -75,6 +75,31 @@ void check_impact(Backend* b, long cycle, double t)
 }
 
 // Run one period with the current commands (cycle < 0: settling after the halt).
+// A warning after which MuJoCo has reset the state (a NaN, an infinity or a huge value in
+// qpos, qvel or qacc): what the world reads from then on is not the run's, so the run ends.
+bool invalidates(int warning)
+{
+    return warning == mjWARN_BADQPOS || warning == mjWARN_BADQVEL || warning == mjWARN_BADQACC;
+}
+
+// The warnings the last step raised: one that invalidates the state becomes the backend's
+// fault (its text the reason); any other is said on stderr, once a run.
+void check_warnings(Backend* b)
+{
+    for (int i = 0; i < mjNWARNING; i++) {
+        const int n = b->d->warning[i].number;
+        if (n == b->warnings[i]) continue;
+        b->warnings[i] = n;
+        const std::string text = *last_warning() ? last_warning() : "warning " + std::to_string(i);
+        if (invalidates(i)) {
+            if (b->fault.empty()) b->fault = "MuJoCo: " + text;
+        } else if (!b->warned[i]) {
+            b->warned[i] = true;
+            std::fprintf(stderr, "mujoco: warning: %s\n", text.c_str());
+        }
+    }
+}
+
 void advance(Backend* b, long cycle, double t)
 {
     mjModel* m = b->m;
@@ -106,12 +131,14 @@ void advance(Backend* b, long cycle, double t)
         }
         for (int i = 0; i < n_angles; i++) mocap_set_angles(b, angle_ids[i], angles[i]);
         mj_step(m, d);
+        check_warnings(b);
+        if (!b->fault.empty()) return;  // the state was reset: nothing after is the run's
         if (cycle >= 0) check_impact(b, cycle, t);
     }
     mj_forward(m, d);  // sensors of the state the next period reads
 }
 
-int mj_write(void* impl, long cycle, double t, const double* outputs, char*, std::size_t)
+int mj_write(void* impl, long cycle, double t, const double* outputs, char* err, std::size_t errlen)
 {
     Backend* b = backend(impl);
     double raw[2] = {0, 0};
@@ -148,6 +175,7 @@ int mj_write(void* impl, long cycle, double t, const double* outputs, char*, std
         if (yaw != nullptr) yaw->cmd += b->sc.calib_yaw;  // the gripper turns with the frame
     }
     advance(b, cycle, t);
+    if (!b->fault.empty()) return fail(err, errlen, RT_ERR_WORLD, b->fault);
     return RT_OK;
 }
 

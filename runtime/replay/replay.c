@@ -132,7 +132,7 @@ static int replay_set(void *impl, const char *key, const char *value, char *err,
     double x;
     if (strncmp(key, "init.", 5) != 0) {
         snprintf(err, errlen, "replay has no setting '%s' (it takes init.EFFECTOR=VALUE)", key);
-        return RT_ERR_USAGE;
+        return RT_ERR_UNKNOWN;
     }
     if (strlen(key + 5) == 0 || strlen(key + 5) >= RT_REPLAY_NAME_MAX || r->n_initial >= RT_REPLAY_MAX_INIT) {
         snprintf(err, errlen, "replay: cannot take '%s' (name too long or too many init values)", key);

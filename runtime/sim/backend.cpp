@@ -5,6 +5,7 @@
 #include "rt_report.h"
 #include "rt_value.h"
 
+#include "../world/guards.hpp"
 #include "../world/rng.hpp"
 #include "scenario.hpp"
 #include "world.hpp"
@@ -129,7 +130,7 @@ int sim_set(void* impl, const char* key, const char* value, char* err, std::size
         std::string why;
         bool unknown = false;
         if (!set_param(backend(impl)->scenario, key, value, why, unknown))
-            return fail(err, errlen, RT_ERR_USAGE, why);
+            return fail(err, errlen, unknown ? RT_ERR_UNKNOWN : RT_ERR_USAGE, why);
         return refuse_world_trace_in_batch(backend(impl), err, errlen);
     } catch (const std::bad_alloc&) {
         return fail(err, errlen, RT_ERR_USAGE, "out of memory");
@@ -198,15 +199,6 @@ try {
     return fail(err, errlen, RT_ERR_BIND, "out of memory");
 }
 
-// Periods that fit in max_time, as a long: a limit past LONG_MAX (sim.max_time = 1.9e16, or
-// inf) is LONG_MAX, since casting a double out of long's range is undefined behaviour.
-long cycle_limit(double max_time, double period)
-{
-    const double cycles = std::ceil(max_time / period - 1e-9);
-    const double past_long = static_cast<double>(LONG_MAX);  // 2^63, exactly
-    return cycles < past_long ? static_cast<long>(cycles) : LONG_MAX;
-}
-
 // Create the world trace's temp file (committed by finish, dropped by close) and its header.
 int open_world_trace(SimBackend* b, char* err, std::size_t errlen)
 {
@@ -233,9 +225,9 @@ int sim_start(void* impl, double* initial_outputs, char* err, std::size_t errlen
     if (!b->world_tracing && !b->scenario.world_trace.empty())
         if (const int rc = open_world_trace(b, err, errlen))
             return rc;
-    b->rng = Rng(static_cast<std::uint64_t>(b->scenario.seed));
-    b->distance_rng = Rng(static_cast<std::uint64_t>(b->scenario.seed) ^ kDistanceStream);
-    b->max_cycles = cycle_limit(b->scenario.max_time, b->period);
+    b->rng = Rng(reactc_world::seed_bits(b->scenario.seed));
+    b->distance_rng = Rng(reactc_world::seed_bits(b->scenario.seed) ^ kDistanceStream);
+    b->max_cycles = reactc_world::periods_in(b->scenario.max_time, b->period);
     const Command& init = b->world->initial_command();
     b->command[kConveyorSlot] = init.conveyor;
     for (int i = 0; i < kRobotAxes; i++)

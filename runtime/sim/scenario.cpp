@@ -1,6 +1,7 @@
 // scenario.cpp - the parameter table, value parsing and the scenario file reader.
 #include "scenario.hpp"
 
+#include "../world/guards.hpp"
 #include "../world/settings.hpp"
 #include "../world/toml.hpp"
 
@@ -253,6 +254,10 @@ bool set_param(Scenario& s, const std::string& key, const std::string& text, std
     }
     if ((p->kind == ParamKind::Int || p->kind == ParamKind::Bool) && v != std::floor(v)) {
         err = key + " needs an integer, not '" + text + "'";
+        return false;
+    }
+    if (p->kind == ParamKind::Int && !(err = reactc_world::inexact_integer(text, v)).empty()) {
+        err = key + ": " + err;
         return false;
     }
     if (std::isnan(v) || v < p->min || v > p->max) {

@@ -1,6 +1,7 @@
 // world.cpp - ground-truth physics of the conveyor world, one period at a time.
 #include "world.hpp"
 
+#include "../world/guards.hpp"
 #include "../world/rng.hpp"
 
 #include <algorithm>
@@ -68,7 +69,7 @@ World::World(const Scenario& s, double period)
     // stream.spacing (plus its jitter) behind; its own random source keeps the noise as it was.
     const bool stream = s.stream_count >= 1;
     const int n = static_cast<int>(stream ? s.stream_count : s.cylinder_count);
-    Rng jitter(static_cast<std::uint64_t>(s.seed) ^ kStreamSalt);
+    Rng jitter(reactc_world::seed_bits(s.seed) ^ kStreamSalt);
     double x0 = s.cylinders[0].x0;
     cylinders_.resize(static_cast<std::size_t>(n));
     for (int k = 0; k < n; k++) {

@@ -82,6 +82,8 @@ typedef struct run {
     rt_realtime_t rt;     /* --realtime: deadlines, lateness, overruns */
     int realtime;         /* rt is set up */
     int overrun_halt;     /* --max-overruns: the last period was the Nth overrun */
+    int backend_fault;    /* the backend's world could not go on (RT_ERR_WORLD); why in fault_text */
+    char fault_text[ERR_LEN];
     rt_batch_t batch;     /* --batch: the episodes */
     rt_afile_t results;   /* --batch: their --results */
     int writing_results;
@@ -205,6 +207,7 @@ static long find_param(const rt_controller_t *c, const char *name, size_t len)
 static int apply_kv(run_t *r, const char *key, const char *value, const char *shown)
 {
     long p = find_param(r->ctl, key, strlen(key));
+    int rc;
     if (p >= 0) {
         const rt_param_desc_t *d = &r->ctl->params[p];
         if (rt_value_parse(d->kind, value, &r->param_values[p]) < 0)
@@ -214,10 +217,13 @@ static int apply_kv(run_t *r, const char *key, const char *value, const char *sh
         return RT_OK;
     }
     r->err[0] = '\0';
-    if (r->be->set == NULL || r->be->set(r->impl, key, value, r->err, sizeof r->err) < 0)
+    rc = r->be->set == NULL ? RT_ERR_UNKNOWN : r->be->set(r->impl, key, value, r->err, sizeof r->err);
+    if (rc == RT_ERR_UNKNOWN)
         return fail(r, RT_ERR_USAGE,
                     "bad %s: '%s' is not a param of %s nor a setting of backend '%s'%s%s",
                     shown, key, r->ctl->name, r->be->name, r->err[0] ? ": " : "", r->err);
+    if (rc < 0) /* the backend has the key: what is wrong is the value, which it says */
+        return fail(r, RT_ERR_USAGE, "bad %s: %s", shown, r->err[0] ? r->err : "the backend refuses the value");
     return RT_OK;
 }
 
@@ -290,9 +296,14 @@ static int start(run_t *r)
     return RT_OK;
 }
 
-/* Both output files are created before the loop, so a bad path costs no run. */
+/* Both output files are created before the loop, so a bad path costs no run; one file
+ * named twice (the same path, ./F, a symlink to it) is refused, since one would overwrite the
+ * other. */
 static int open_outputs(run_t *r)
 {
+    if (r->args.trace != NULL && r->args.report != NULL && rt_afile_same(r->args.trace, r->args.report))
+        return fail(r, RT_ERR_USAGE, "--trace %s and --report %s name the same file: the report would "
+                    "replace the trace; give each its own", r->args.trace, r->args.report);
     if (r->args.trace != NULL) {
         if (rt_trace_open(&r->trace, r->args.trace, r->ctl, r->err, sizeof r->err) < 0)
             return fail(r, RT_ERR_USAGE, "trace: %s", r->err);
@@ -398,6 +409,31 @@ static int (*const batch_stages[])(run_t *) = {
     choose_backend, check_controller, allocate, read_batch, check_rows, open_results,
 };
 
+/* The --set values given to params, offered to a reset controller (initial outputs all zero:
+ * only the params' own ranges matter); RT_OK or RT_ERR_USAGE. */
+static int check_params(run_t *r)
+{
+    size_t p;
+    r->ctl->reset(r->state, r->initial);
+    for (p = 0; p < r->ctl->n_params; p++)
+        if (r->param_given[p] && r->ctl->set_param(r->state, p, r->param_values[p]) < 0)
+            return fail(r, RT_ERR_USAGE, "%s rejects %s=%.17g (outside the param's declared range?)",
+                        r->ctl->name, r->ctl->params[p].name, r->param_values[p]);
+    return RT_OK;
+}
+
+/* The --set values of params alone, for a backend that is not opened. */
+static int apply_param_sets(run_t *r)
+{
+    size_t i;
+    for (i = 0; i < r->args.n_sets; i++) {
+        const char *set = r->args.sets[i], *eq = strchr(set, '=');
+        if (find_param(r->ctl, set, (size_t)(eq - set)) >= 0 && apply_set(r, set) < 0)
+            return RT_ERR_USAGE;
+    }
+    return RT_OK;
+}
+
 /* --settings: what --set (and a --batch header) can name, as JSON on stdout, each with its
  * value once --scenario and --set are applied. */
 static int print_settings(run_t *r)
@@ -410,6 +446,10 @@ static int print_settings(run_t *r)
     /* A backend without a table is not opened (replay would need its --input for nothing),
      * so its params show their defaults. */
     if (r->be->settings != NULL && ((rc = open_backend(r)) < 0 || (rc = apply_sets(r)) < 0))
+        return rc;
+    if (r->be->settings == NULL && (rc = apply_param_sets(r)) < 0)
+        return rc;
+    if ((rc = check_params(r)) < 0)
         return rc;
     fputs("{\n  \"controller\": ", stdout);
     rt_report_json_string(stdout, c->name);
@@ -463,6 +503,15 @@ static int prepare(run_t *r, int argc, char **argv)
 /* The step info a controller that fills in nothing reports. */
 static const rt_step_info_t no_step = {"", "", "", 0, NULL};
 
+/* The backend's world cannot go on: the run is over, as a backend fault, why kept for the
+ * report and the summary. */
+static int backend_fault(run_t *r)
+{
+    r->backend_fault = 1;
+    snprintf(r->fault_text, sizeof r->fault_text, "%s", r->err[0] ? r->err : "the world's state is invalid");
+    return 0;
+}
+
 /* One period; 1 to go on, 0 when the run is over, or a negative RT_ERR_* after a backend error. */
 static int period(run_t *r, long cycle)
 {
@@ -476,16 +525,20 @@ static int period(run_t *r, long cycle)
         r->ran_out = 1;
         return 0;
     }
+    if (rc == RT_ERR_WORLD)
+        return backend_fault(r);
     if (rc < 0)
         return fail(r, rc, "%s", r->err);
     r->last = no_step;
     r->status = c->step(r->state, r->inputs, r->outputs, r->virtuals, &r->last);
     r->cycles = cycle + 1;
     rc = r->be->write(r->impl, cycle, t, r->outputs, r->err, sizeof r->err);
-    if (rc < 0 && rc != RT_END)
+    if (rc < 0 && rc != RT_END && rc != RT_ERR_WORLD)
         return fail(r, rc, "%s", r->err);
     if (r->tracing)
         rt_trace_row(&r->trace, t, &r->last, r->inputs, r->virtuals, r->outputs);
+    if (rc == RT_ERR_WORLD) /* the period ran, and its row says what the controller did */
+        return backend_fault(r);
     if (r->realtime && rt_realtime_end_period(&r->rt) && r->args.max_overruns > 0 &&
         r->rt.overruns >= r->args.max_overruns && r->status == RT_RUNNING && rc != RT_END) {
         r->overrun_halt = 1;
@@ -510,6 +563,8 @@ static int exit_code(const run_t *r, int rc)
         return RT_EXIT_HALT_OK;
     if (r->overrun_halt)
         return RT_EXIT_OVERRUN;
+    if (r->backend_fault)
+        return RT_EXIT_BACKEND_FAULT;
     if (r->ran_out)
         return RT_EXIT_END;
     switch (r->status) {
@@ -531,6 +586,9 @@ static int write_report(run_t *r)
     if (r->be->report != NULL) {
         if (r->be->report(r->impl, f, r->status, r->ran_out, r->cycles) < 0)
             return fail(r, RT_ERR_USAGE, "report: backend '%s' could not write it", r->be->name);
+    } else if (r->backend_fault) {
+        rt_report_write_generic_fields(f, RT_OUTCOME_BACKEND_FAULT, RT_HALT_WORD_NONE, r->cycles, r->fault_text);
+        fputs("}\n", f);
     } else if (!r->realtime) {
         rt_report_write_generic(f, r->status, r->ran_out, r->cycles, r->last.message);
     } else {
@@ -565,12 +623,15 @@ static int write_report(run_t *r)
 static void summarize(const run_t *r)
 {
     const char *name = r->ctl->name;
-    const char *what = r->overrun_halt             ? RT_SAYS_OVERRUN
+    const char *what = r->backend_fault            ? RT_SAYS_BACKEND_FAULT
+                       : r->overrun_halt           ? RT_SAYS_OVERRUN
                        : r->ran_out                ? RT_SAYS_END
                        : r->status == RT_HALT_OK    ? RT_SAYS_HALT_OK
                        : r->status == RT_HALT_ERROR ? RT_SAYS_HALT_ERROR
                                                     : RT_SAYS_FAULT;
-    if (!r->ran_out && r->status == RT_HALT_ERROR)
+    if (r->backend_fault)
+        fprintf(stderr, "%s: %s: %s\n", name, RT_SAYS_BACKEND_FAULT, r->fault_text);
+    else if (!r->ran_out && r->status == RT_HALT_ERROR)
         fprintf(stderr, "%s: halt error: %s\n", name,
                 r->last.message != NULL ? r->last.message : "(no message)");
     else if (!r->ran_out && r->status == RT_FAULT && r->last.message != NULL)
@@ -595,6 +656,7 @@ static int run_periods(run_t *r)
     int more = 1;
     r->status = RT_RUNNING;
     r->ran_out = 0;
+    r->backend_fault = 0;
     r->cycles = 0;
     r->last = no_step;
     for (cycle = 0; more == 1; cycle++) {
@@ -663,7 +725,7 @@ static int write_result(run_t *r, size_t row)
     FILE *f = r->results.f;
     rt_status_t status = r->ran_out ? RT_RUNNING : r->status;
     rt_result_t res;
-    res.outcome = rt_report_outcome(r->status, r->ran_out);
+    res.outcome = r->backend_fault ? RT_OUTCOME_BACKEND_FAULT : rt_report_outcome(r->status, r->ran_out);
     res.impact = -1;
     res.impact_time = NAN;
     res.settle_periods = -1;
@@ -679,7 +741,9 @@ static int write_result(run_t *r, size_t row)
     if (res.settle_periods >= 0)
         fprintf(f, "%ld", res.settle_periods);
     fputc(',', f);
-    if (status != RT_RUNNING && r->last.message != NULL)
+    if (r->backend_fault)
+        csv_field(f, r->fault_text);
+    else if (status != RT_RUNNING && r->last.message != NULL)
         csv_field(f, r->last.message);
     fputc('\n', f);
     return RT_OK;

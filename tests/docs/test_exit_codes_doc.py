@@ -28,7 +28,7 @@ def test_every_binary_exit_code_is_in_the_table() -> None:
     assert len(codes) >= 7
     rows = _rows()
     words = {"HALT_OK": "halt ok", "HALT_ERROR": "halt error", "USAGE": "usage", "FAULT": "fault",
-             "END": "ran out of input", "STOPPED": "SIGTERM", "OVERRUN": "same"}
+             "END": "ran out of input", "STOPPED": "SIGTERM", "OVERRUN": "same", "BACKEND_FAULT": "backend fault"}
     for name, code in codes.items():
         assert code in rows, f"RT_EXIT_{name} = {code} is not in docs/exit-codes.md"
         assert words[name] in rows[code][2], (name, rows[code][2])

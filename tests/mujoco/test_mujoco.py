@@ -560,3 +560,53 @@ def test_the_scenario_names_the_success_and_failure(bins: dict[str, Path], tmp_p
                            ("missed", "outcome.success_name and outcome.failure_name are both 'missed'")):
         done = run(bins["conveyor"], *base, "--set", f"outcome.success_name={value}")
         assert done.returncode == 2 and message in done.stderr, done.stderr
+
+
+# --- degenerate physics (docs/mujoco.md, "When the physics cannot go on") ---------------------
+
+@pytest.mark.xdist_group("mujoco")
+@pytest.mark.parametrize("timestep, says", [
+    ("0", "mujoco.timestep = 0: MuJoCo's timestep must be a finite number above 0"),
+    ("1e-300", "more than the limit of 100000"),
+    ("1e-12", "more than the limit of 100000"),
+])
+def test_a_timestep_that_cannot_run_is_refused(bins: dict[str, Path], tmp_path: Path, timestep: str,
+                                               says: str) -> None:
+    """A timestep of 0 made 'substeps': -2147483648 and never stepped, exit 0; 1e-12 ran 2e9
+    steps a period. Now exit 2, naming the key and the limit, from the model or from --set."""
+    model = tmp_path / "m.xml"
+    model.write_text(PROBE_MODEL.replace('timestep="0.001"', f'timestep="{timestep}"'))
+    done = run(bins["probe"], "--model", str(model))
+    assert done.returncode == 2 and says in done.stderr, done.stderr
+    if timestep != "0":  # --set refuses 0 as out of its range already
+        done = run(bins["probe"], "--model", str(bins["probe.xml"]), "--set", f"mujoco.timestep={timestep}")
+        assert done.returncode == 2 and says in done.stderr and "not a param" not in done.stderr, done.stderr
+
+
+@pytest.mark.xdist_group("mujoco")
+def test_diverging_physics_ends_the_run_as_a_backend_fault(bins: dict[str, Path], tmp_path: Path) -> None:
+    """gear=1e300: MuJoCo resets the state on every step (mjWARN_BADQACC) and the run looked
+    normal, positions 0. Now the first such warning ends it: exit 7, outcome backend_fault, the
+    warning's text in the report and on stderr; the trace has the period that ran."""
+    model = tmp_path / "m.xml"
+    model.write_text(PROBE_MODEL.replace('<position name="push" joint="slide" kp="200" kv="40"/>',
+                                         '<motor name="push" joint="slide" gear="1e300"/>'))
+    trace, report = tmp_path / "t.csv", tmp_path / "r.json"
+    done = run(bins["probe"], "--model", str(model), "--trace", str(trace), "--report", str(report))
+    assert done.returncode == 7, done.stderr
+    got = json.loads(report.read_text())
+    assert got["outcome"] == "backend_fault" and got["halt"] == "none"
+    assert "QACC" in got["backend_fault"], got
+    assert "probe: backend fault: MuJoCo: " in done.stderr and "QACC" in done.stderr
+    assert len(trace.read_text().splitlines()) == 1 + got["cycles"]
+
+
+@pytest.mark.xdist_group("mujoco")
+def test_a_known_key_with_a_bad_value_says_what_is_wrong(bins: dict[str, Path]) -> None:
+    done = run(bins["probe"], "--model", str(bins["probe.xml"]), "--set", "mujoco.timestep=0.004")
+    assert done.returncode == 2 and "not a whole number" in done.stderr, done.stderr
+    assert "not a param" not in done.stderr
+    done = run(bins["probe"], "--model", str(bins["probe.xml"]), "--set", "sim.seed=9007199254740993")
+    assert done.returncode == 2 and "not exact as a double" in done.stderr, done.stderr
+    done = run(bins["probe"], "--model", str(bins["probe.xml"]), "--set", "nosuch.key=1")
+    assert done.returncode == 2 and "is not a param of probe nor a setting of backend 'mujoco'" in done.stderr

@@ -7,6 +7,7 @@ Skipped, with the reason, where the reactc[mujoco] extra is not installed."""
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -41,7 +42,7 @@ def sanitized(runtime_build: Path, tmp_path_factory: pytest.TempPathFactory, bui
     done = subprocess.run([sys.executable, "-m", "reactc", "compile", str(CONVEYOR / "conveyor.react"), "-o", str(out)],
                           capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
-    flags = "-std=c99 -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -Wall -Wextra -Werror"
+    flags = "-std=c99 -O1 -g -fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -Wall -Wextra -Werror"
     done = subprocess.run(["make", "-s", "-C", str(out), f"RC_BUILD={san_build}", "SAN=1",
                            f"EIGEN_INC={eigen_include() or ''}", f"CFLAGS={flags}"], capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
@@ -84,5 +85,20 @@ def test_batch_settings_and_a_bad_model_under_sanitizers(sanitized: Path, tmp_pa
     done = subprocess.run([str(sanitized), "--backend", "mujoco", "--model", str(bad)], capture_output=True,
                           text=True, env=ENV, timeout=60)
     assert done.returncode == 2 and "XML parse error" in done.stderr
+    for marker in MARKERS:
+        assert marker not in done.stderr, done.stderr
+
+
+@pytest.mark.xdist_group("build-san")
+@pytest.mark.parametrize("timestep", ["0", "1e-300", "1e-12"])
+def test_degenerate_timesteps_under_float_cast_overflow(sanitized: Path, tmp_path: Path, timestep: str) -> None:
+    """period / timestep was cast to int unchecked: undefined behaviour that
+    -fsanitize=float-cast-overflow reports (and x86 made INT_MIN substeps). Refused now, with
+    no sanitizer report."""
+    model = tmp_path / "cell.xml"
+    model.write_text(re.sub(r'timestep="[^"]*"', f'timestep="{timestep}"', CELL.read_text(), count=1))
+    done = subprocess.run([str(sanitized), "--backend", "mujoco", "--model", str(model)], capture_output=True,
+                          text=True, env=ENV, timeout=60)
+    assert done.returncode == 2 and "mujoco.timestep" in done.stderr, done.stderr
     for marker in MARKERS:
         assert marker not in done.stderr, done.stderr

@@ -57,3 +57,22 @@ def test_the_mujoco_backend_is_split_by_concern():
     assert {p.stem for p in files} >= {"scenario", "binding", "stepping", "judging"}
     for p in files:
         assert len(p.read_text().splitlines()) <= 450, f"{p.name} is over 450 lines"
+
+
+@pytest.mark.parametrize("kv, says", [
+    ("sim.settle=2", "bad --set sim.settle=2: sim.settle = 2 is out of range [0, 1]"),
+    ("sim.seed=9007199254740993", "sim.seed: '9007199254740993' is not exact as a double"),
+    ("sim.seed=1.5", "sim.seed needs an integer"),
+])
+def test_a_known_key_with_a_bad_value_says_what_is_wrong(handwritten: Path, kv: str, says: str):
+    """It was described as "not a param ... nor a setting of backend 'sim'"; 2^53 + 1 was
+    silently taken as 2^53."""
+    done = subprocess.run([str(handwritten), "--backend", "sim", "--set", kv], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == 2 and says in done.stderr and "not a param" not in done.stderr, done.stderr
+
+
+def test_an_unknown_key_is_named_as_unknown(handwritten: Path):
+    done = subprocess.run([str(handwritten), "--backend", "sim", "--set", "sim.nosuch=1"], capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 2 and "'sim.nosuch' is not a param of" in done.stderr, done.stderr
