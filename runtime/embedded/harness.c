@@ -293,6 +293,7 @@ int hx_main(const hx_controller *c)
     layout.virtual_kinds = c->virtual_kinds;
     layout.n_outputs = c->n_outputs;
     layout.outputs = c->output_names;
+    layout.cells = NULL; /* no cells: a board has the RAM for the row alone */
     if (trace_handle >= 0)
         rt_trace_put_header(&trace_out, &layout);
     counter_start();

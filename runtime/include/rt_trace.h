@@ -5,6 +5,7 @@
 #include "rt.h"
 #include "rt_file.h"
 #include "rt_io.h"
+#include "rt_value.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -21,6 +22,7 @@ typedef struct rt_trace_layout {
     const unsigned char *virtual_kinds; /* rt_kind_t of each */
     size_t n_outputs;
     const char *const *outputs;         /* "conveyor", "robot.x", ... one per output slot */
+    rt_value_cell_t *cells;             /* n_receptors + n_virtuals + n_outputs, zeroed; or NULL */
 } rt_trace_layout_t;
 
 /* Longest text one value takes in a row: its comma, then the number. */

@@ -21,6 +21,17 @@ void rt_value_format_short(char buf[RT_VALUE_TEXT_MAX], double v);
 /* Write v by kind: bool 0/1, int as a decimal integer (truncated), real as above. */
 void rt_value_format(char buf[RT_VALUE_TEXT_MAX], rt_kind_t kind, double v);
 
+/* The last value a column printed and its text: a value that repeats is not formatted again. */
+typedef struct rt_value_cell {
+    double value;
+    char text[RT_VALUE_TEXT_MAX];
+    unsigned char len; /* the text's length; 0: the cell is empty */
+} rt_value_cell_t;
+
+/* v by kind as rt_value_format writes it, through cell (zeroed at first): formatted only
+ * when v is not the cell's value bit for bit (-0 is not 0); the text, its length in *len. */
+const char *rt_value_format_cell(rt_value_cell_t *cell, rt_kind_t kind, double v, size_t *len);
+
 /* Parse the text of a --set value of kind: bool true/false/0/1, int a decimal integer that
  * int64 holds, real a finite number in the replay's syntax; 0 or RT_ERR_USAGE. reactc.facts'
  * parse_value reads it the same (tests/runtime/test_facts.py). */

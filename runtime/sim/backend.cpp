@@ -63,6 +63,7 @@ struct SimBackend {
     bool in_batch;         // opened by a --batch run: no world trace
     bool world_tracing;    // world_file is open (sim.world_trace), committed by finish
     rt_afile_t world_file;
+    rt_value_cell_t world_cells[32];  // the world trace's last value and text, per number column
 };
 
 // The world trace (sim.world_trace): the ground truth of each period, as its sensors read it.
@@ -206,6 +207,8 @@ int open_world_trace(SimBackend* b, char* err, std::size_t errlen)
     if (rt_afile_open(&b->world_file, b->scenario.world_trace.c_str(), why, sizeof why) < 0)
         return fail(err, errlen, RT_ERR_USAGE, std::string("world trace: ") + why);
     b->world_tracing = true;
+    if (b->world_file.mode != RT_AFILE_STDOUT)  // rows go out in 64 KiB writes
+        std::setvbuf(b->world_file.f, nullptr, _IOFBF, 1 << 16);
     std::fputs(kWorldHeader, b->world_file.f);
     return RT_OK;
 }
@@ -285,17 +288,32 @@ int sim_read(void* impl, long cycle, double, double* inputs, char*, std::size_t)
     return RT_OK;
 }
 
-void put_number(std::FILE* f, double v)
-{
-    char text[RT_VALUE_TEXT_MAX];
-    rt_value_format_real(text, v);
-    std::fputc(',', f);
-    std::fputs(text, f);
-}
+// One world trace row, gathered in a buffer and written in one call: each value through
+// its column's cell (a value that repeats the row before is not formatted again).
+struct WorldRow {
+    char text[64 * (RT_VALUE_TEXT_MAX + 1)];
+    std::size_t n = 0;
+    rt_value_cell_t* cells;
+    std::size_t column = 0;
+    explicit WorldRow(rt_value_cell_t* c) : cells(c) {}
+    void put(const char* s, std::size_t len)
+    {
+        std::memcpy(text + n, s, len);
+        n += len;
+    }
+    void number(double v)
+    {
+        std::size_t len = 0;
+        const char* s = rt_value_format_cell(&cells[column++], RT_REAL, v, &len);
+        put(",", 1);
+        put(s, len);
+    }
+    void flag(bool v) { put(v ? ",1" : ",0", 2); }
+};
 
 // The world trace's row of period t up to its impact column: the world as the period's
 // sensors read it, before its command moves anything.
-void put_world_state(std::FILE* f, const World& w, double t)
+void put_world_state(WorldRow& row, const World& w, double t)
 {
     char text[RT_VALUE_TEXT_MAX];
     const Cylinder cyl = w.cylinder(0);
@@ -303,17 +321,17 @@ void put_world_state(std::FILE* f, const World& w, double t)
     const Fingers fingers = w.fingers();
     const SensorTruth& truth = w.truth();
     rt_value_format_real(text, t);
-    std::fputs(text, f);
+    row.put(text, std::strlen(text));
     for (double v : {w.belt_position(), cyl.base.x(), cyl.base.y(), cyl.base.z(), cyl.radius})
-        put_number(f, v);
-    std::fputs(cyl.held ? ",1" : ",0", f);
+        row.number(v);
+    row.flag(cyl.held);
     for (double v : {tip.x(), tip.y(), tip.z(), w.opening()})
-        put_number(f, v);
+        row.number(v);
     for (const Segment& bar : {fingers.rear_bar, fingers.front_bar})
         for (double v : {bar.from.x(), bar.from.y(), bar.to.x(), bar.to.y()})
-            put_number(f, v);
+            row.number(v);
     for (bool g : {truth.g1, truth.g2, truth.g3, truth.g4})
-        std::fputs(g ? ",1" : ",0", f);
+        row.flag(g);
 }
 
 int sim_write(void* impl, long cycle, double t, const double* outputs, char*, std::size_t)
@@ -325,11 +343,12 @@ int sim_write(void* impl, long cycle, double t, const double* outputs, char*, st
         b->world->advance(to_command(b->command), cycle, t);
         return RT_OK;
     }
-    std::FILE* f = b->world_file.f;
-    put_world_state(f, *b->world, t);
+    WorldRow row(b->world_cells);
+    put_world_state(row, *b->world, t);
     b->world->advance(to_command(b->command), cycle, t);
     const bool impact_now = b->world->impact() && b->world->impact_cycle() == cycle;
-    std::fputs(impact_now ? ",1\n" : ",0\n", f);
+    row.put(impact_now ? ",1\n" : ",0\n", 3);
+    std::fwrite(row.text, 1, row.n, b->world_file.f);
     return RT_OK;
 }
 

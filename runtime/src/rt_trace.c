@@ -30,10 +30,15 @@ static int make_layout(rt_trace_t *tr, const rt_controller_t *ctl)
         for (k = 0; k < e->n_components; k++)
             text_len += strlen(e->name) + strlen(e->components[k]) + 2;
     }
+    tr->layout.cells = calloc(ctl->n_receptors + ctl->n_virtuals + n_out + 1, sizeof *tr->layout.cells);
     names = malloc((ctl->n_receptors + ctl->n_virtuals + n_out + 1) * sizeof *names + ctl->n_virtuals + 1
                    + text_len + TRACE_BUFFER_SIZE);
-    if (names == NULL)
+    if (names == NULL || tr->layout.cells == NULL) {
+        free(names);
+        free(tr->layout.cells);
+        tr->layout.cells = NULL;
         return RT_ERR_USAGE;
+    }
     kinds = (unsigned char *)(names + ctl->n_receptors + ctl->n_virtuals + n_out + 1);
     text = (char *)(kinds + ctl->n_virtuals + 1);
     buffer = text + text_len;
@@ -74,6 +79,7 @@ int rt_trace_open(rt_trace_t *tr, const char *path, const rt_controller_t *ctl, 
                   size_t errlen)
 {
     tr->storage = NULL;
+    tr->layout.cells = NULL;
     if (rt_afile_open(&tr->file, path, err, errlen) != RT_OK)
         return RT_ERR_USAGE;
     if (make_layout(tr, ctl) != RT_OK) {
@@ -102,7 +108,9 @@ int rt_trace_commit(rt_trace_t *tr, char *err, size_t errlen)
     rt_out_flush(&tr->out); /* a failed fwrite leaves ferror set, which the commit sees */
     rc = rt_afile_commit(&tr->file, err, errlen);
     free(tr->storage);
+    free(tr->layout.cells);
     tr->storage = NULL;
+    tr->layout.cells = NULL;
     return rc;
 }
 
@@ -112,5 +120,7 @@ void rt_trace_abort(rt_trace_t *tr)
         rt_out_flush(&tr->out); /* a stream keeps what it was sent */
     rt_afile_abort(&tr->file);
     free(tr->storage);
+    free(tr->layout.cells);
     tr->storage = NULL;
+    tr->layout.cells = NULL;
 }

@@ -87,6 +87,8 @@ def test_sim_speed(runtime_build: Path, build_lock) -> None:
     with build_lock(runtime_build, CONVEYOR_BUILD):  # it makes examples/conveyor/build/handwritten
         lines = quick("sim_speed.py")
     assert [line.split(":")[0] for line in lines[:3]] == ["trace off", "trace on", "world on"]
+    assert any(line.startswith("trace writer:") and "target >= 3" in line for line in lines), lines
+    assert any(line.startswith("world trace writer:") and "target >= 2" in line for line in lines), lines
 
 
 def test_sweep_speed(runtime_build: Path) -> None:
