@@ -10,8 +10,14 @@ median of --repeat runs, side by side in one run:
 - the sweep's wall time (the whole `reactc sweep` command) and episodes/s, --jobs 1 and 2;
 - one process per episode: the controller binary run once per episode (trace off, no
   report), --single episodes drawn from the same rows, as the per-episode cost;
-- the bound: the world + controller's periods/s in the grasp phase (task grasp, reaction
-  B01 running, from a run of 10^6 periods) divided by the mean periods per episode;
+- the bound: whole episodes of the workload in one `--batch` of the controller binary, per
+  core (the sweep's own rows, 2,000 of them, in one process: no Python, no planning);
+- beside it, as it was printed before: the grasp phase's periods/s (task grasp, reaction
+  B01 running, 10^6 periods) over the mean periods per episode. It is not a bound: a grasp
+  period costs the world ~2.5x a measure period (the fingers' segments and the proximity
+  sensors against the cylinder, Eigen's transform of each point: perf puts 28% of it in
+  Transform * Vector3d and 16% in distance_to_segment), and an episode's periods are mostly
+  the measure phase's, so whole episodes run faster than the grasp phase says;
 - the machine's own parallel scaling: two batch processes at once against one.
 
 Targets (issue 7): per-episode cost of the sweep <= 0.2 x one process per episode; 10,000
@@ -102,6 +108,18 @@ def grasp_rate(exe: Path, periods: int = 1_000_000) -> float:
     return periods / elapsed
 
 
+def batch_rate(exe: Path, batch: str) -> tuple[float, float]:
+    """Episodes/s and periods/s of one --batch process running the rows of batch."""
+    start = time.perf_counter()
+    done = subprocess.run([str(exe), "--scenario", str(NOMINAL), "--batch", "-", "--results", "-"], input=batch,
+                          capture_output=True, text=True)
+    elapsed = time.perf_counter() - start
+    if done.returncode != 0:
+        sys.exit(f"unexpected batch run: {done.stderr}")
+    rows = list(csv.DictReader(done.stdout.splitlines()))
+    return len(rows) / elapsed, sum(int(r["cycles"]) for r in rows) / elapsed
+
+
 def parallel_scaling(exe: Path, batch: str) -> float:
     """Throughput of two batch processes at once over one alone (2.0 on two free cores)."""
     def run(k: int) -> float:
@@ -135,7 +153,7 @@ def main() -> int:
     walls: dict[int, list[float]] = {1: [], 2: []}
     inner: dict[int, list[float]] = {1: [], 2: []}
     episodes: list[dict] = []
-    singles, rates, scalings, runs = [], [], [], []
+    singles, rates, scalings, runs, bounds = [], [], [], [], []
     for i in range(a.repeat):  # interleaved, so that a noisy neighbour hits every figure alike
         for jobs in (1, 2):
             out = tmp / f"j{jobs}-{i}"
@@ -146,6 +164,7 @@ def main() -> int:
         runs.append(reactc_runs(episodes, side))
         rates.append(grasp_rate(exe, grasp_periods))
         rows = ["calib.dx,sim.seed"] + [f"{e['calib.dx']},{e['seed']}" for e in episodes[:2000]]
+        bounds.append(batch_rate(exe, "\n".join(rows) + "\n"))
         scalings.append(parallel_scaling(exe, "\n".join(rows) + "\n"))
     n = len(episodes)
     mean_periods = statistics.fmean(int(e["cycles"]) for e in episodes)
@@ -154,7 +173,9 @@ def main() -> int:
     single = statistics.median(singles)
     per_run = statistics.median(runs)
     rate = statistics.median(rates)
-    bound1 = rate / mean_periods
+    grasp_bound = rate / mean_periods
+    bound1 = statistics.median(b[0] for b in bounds)
+    batch_periods = statistics.median(b[1] for b in bounds)
     scaling = statistics.median(scalings)
     print(f"workload: {n} episodes (21 points x {a.runs} runs), mean {mean_periods:.0f} periods each; "
           f"medians of {a.repeat} runs")
@@ -164,8 +185,10 @@ def main() -> int:
     print(f"one process per episode: {single * 1e3:.3f} ms/episode ({1 / single:.0f} episodes/s), "
           f"{len(singles) and a.single} episodes")
     print(f"one `reactc run` per episode: {per_run * 1e3:.1f} ms/episode, {side} episodes")
-    print(f"grasp phase: {rate / 1e6:.2f} M periods/s -> bound {bound1:.0f} episodes/s on one core, "
-          f"{bound1 * scaling:.0f} on this machine's two ({scaling:.2f}x parallel scaling)")
+    print(f"bound: whole episodes in one --batch, {bound1:.0f} episodes/s ({batch_periods / 1e6:.2f} M periods/s) "
+          f"on one core, {bound1 * scaling:.0f} on this machine's two ({scaling:.2f}x parallel scaling)")
+    print(f"grasp phase alone: {rate / 1e6:.2f} M periods/s ({grasp_bound:.0f} episodes/s if every period were "
+          f"a grasp period: not a bound, see the docstring)")
     print("targets:")
     print(f"  per-episode cost, sweep --jobs 1 / one process each: {w1 / n / single:.3f} wall, "
           f"{b1 / n / single:.3f} batches only (<= 0.2); against one `reactc run` each: {w1 / n / per_run:.4f}")
