@@ -152,7 +152,7 @@ def test_empty_batch_writes_the_header(conveyor: Path, tmp_path: Path) -> None:
     ("calib.dx=1\n0\n", "b.csv:1: column 1 of the header is 'calib.dx=1'"),
     ("", "b.csv:1: empty: expected a header of --set names"),
     ("calib.dx,sim.seed\n0,1\n0,1\n0,1\n0.01,x\n",
-     "b.csv:5: bad sim.seed=x: 'sim.seed' is not a param of conveyor_grasp nor a setting of backend 'sim'"),
+     "b.csv:5: bad sim.seed=x: sim.seed needs a number, not 'x'"),
     ("calib.dxx\n0\n", "b.csv:2: bad calib.dxx=0: 'calib.dxx' is not a param of conveyor_grasp"),
     ("delta_fast\n1.5\n5\n", "b.csv:3: conveyor_grasp rejects delta_fast=5 (outside the param's declared range?)"),
     ("delta_fast\nfast\n", "b.csv:2: bad delta_fast=fast: param 'delta_fast' is real, 'fast' is not a finite number"),
