@@ -305,6 +305,9 @@ class Controller:
     index_ctype: str = "int8_t"  # holds task, reaction and subspace ids, -1 and -2
     item_ctype: str = "uint8_t"  # holds a reaction's step item index
     k_ctype: str = "uint16_t"  # holds a count within a steps group
+    cause_ctype: str = "uint8_t"  # holds a fault cause (RC_FAULT_*), 0 none
+    halt_ctype: str = "uint8_t"  # holds a halt message's number, 0 none
+    fault_receptor_c: str = ""  # <name>_fault_receptor's value: the receptor's index
 
     @property
     def effector_columns(self) -> list[str]:

@@ -377,14 +377,34 @@ def _fault_causes(c: ir.Controller, model: Model) -> list[ir.FaultCause]:
     return [ir.FaultCause(n + 1, kind, index, text, c_string(text)) for n, (kind, index, text) in enumerate(texts)]
 
 
+def _signed(largest: int) -> str:
+    """The narrowest signed C type that holds -2 .. largest."""
+    bits = next(b for b in (8, 16, 32) if largest <= 2 ** (b - 1) - 1)
+    return f"int{bits}_t"
+
+
+def _unsigned(largest: int) -> str:
+    """The narrowest unsigned C type that holds 0 .. largest."""
+    bits = next(b for b in (8, 16, 32) if largest <= 2 ** b - 1)
+    return f"uint{bits}_t"
+
+
 def _small_types(c: ir.Controller) -> None:
-    """The narrowest C types for the state's indices and counters (state size matters)."""
+    """The narrowest C types for the state's indices and counters (state size matters), each
+    sized from what it counts: ids of tasks, reactions and subspaces (with -1 none and -2
+    fault), step items, the fault causes and the halt messages that the switches of <name>.c
+    take as case labels. A spec is at most MAX_BYTES, so no count reaches 2^31 (the next()
+    would fail, a bug, not the user's)."""
     most_subspaces = max((len(t.partition.subspaces) for t in c.tasks if t.partition), default=0)
-    biggest = max(len(c.tasks), len(c.reactions), most_subspaces + 1)
-    c.index_ctype = "int8_t" if biggest < 127 else "int16_t"
-    c.item_ctype = "uint8_t" if max(len(r.steps) for r in c.reactions) < 255 else "uint16_t"
+    c.index_ctype = _signed(max(len(c.tasks), len(c.reactions), most_subspaces))
+    c.item_ctype = _unsigned(max(len(r.steps) for r in c.reactions))
     counts = [st.count_const for r in c.reactions for st in r.steps if st.kind == "steps"]
     c.k_ctype = "uint16_t" if all(n is not None and n <= 65535 for n in counts) else "uint32_t"
+    c.cause_ctype = _unsigned(len(c.fault_causes))
+    c.halt_ctype = _unsigned(len(c.messages))
+    # the receptor a fault reading names, as an int: a uint32_t cause does not promote to int
+    c.fault_receptor_c = ("s->fault_cause - RC_FAULT_READING_0" if c.cause_ctype != "uint32_t"
+                          else "(int)(s->fault_cause - RC_FAULT_READING_0)")
 
 
 def lower(model: Model, source_path: str | Path, source_text: str, line_directives: bool = True,
@@ -400,7 +420,6 @@ def lower(model: Model, source_path: str | Path, source_text: str, line_directiv
     lw = _Lowerer(model, str(source_path), source_text, line_directives, real)
     lw.declarations()
     lw.tasks()
-    _small_types(lw.out)
     c = lw.out
     if lw.helpers & {"rc_iadd", "rc_isub", "rc_imul", "rc_ineg", "rc_iabs", "rc_idiv", "rc_imod"}:
         lw.helpers.add("rc_ifault")
@@ -411,4 +430,5 @@ def lower(model: Model, source_path: str | Path, source_text: str, line_directiv
         lw.helpers.add("rc_reading_fault")
     lw.out.helpers = frozenset(lw.helpers)
     lw.out.fault_causes = _fault_causes(lw.out, model)
+    _small_types(lw.out)
     return lw.out

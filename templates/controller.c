@@ -27,7 +27,7 @@ enum { /* why a fault: {{ c.prefix }}_fault() names each one */
 static void rc_runtime_fault({{ c.prefix }}_state *s, int cause)
 {
     if (!s->fault)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = ({{ c.cause_ctype }})cause;
     s->fault = true;
 }
 {% endif %}
@@ -37,7 +37,7 @@ static void rc_runtime_fault({{ c.prefix }}_state *s, int cause)
 static void rc_reading_fault({{ c.prefix }}_state *s, int cause)
 {
     if (s->fault_cause == 0)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = ({{ c.cause_ctype }})cause;
 }
 {% endif %}
 {% for k in c.consts %}
@@ -319,7 +319,7 @@ static bool {{ r.func }}_atomic(const {{ c.prefix }}_position *pos)
 static void rc_halt({{ c.prefix }}_state *s, {{ c.prefix }}_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->halt = (uint8_t)message;
+    s->halt = ({{ c.halt_ctype }})message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
@@ -749,7 +749,7 @@ int {{ c.prefix }}_fault_receptor(const {{ c.prefix }}_state *s)
 {% if c.receptors %}
     if (s->status == {{ c.upper }}_FAULT && s->fault_cause >= RC_FAULT_READING_0
         && s->fault_cause < RC_FAULT_READING_0 + {{ c.receptors | length }})
-        return s->fault_cause - RC_FAULT_READING_0;
+        return {{ c.fault_receptor_c }};
 {% else %}
     (void)s; /* no receptors */
 {% endif %}

@@ -74,9 +74,9 @@ typedef struct {{ c.prefix }}_state {
     {{ c.index_ctype }} trace_subspace; /* subspace classified: -1 none, -2 fault */
     {{ c.index_ctype }} trace_reaction; /* reaction that executed a step, -1 none */
     uint8_t status;  /* a {{ c.prefix }}_status */
-    uint8_t halt;    /* which halt error message, 0 none */
+    {{ c.halt_ctype }} halt;    /* which halt error message, 0 none */
     bool fault;      /* a run-time fault this period (int overflow, division by zero, ...) */
-    uint8_t fault_cause; /* why this period faults ({{ c.prefix }}_fault names it), 0 none */
+    {{ c.cause_ctype }} fault_cause; /* why this period faults ({{ c.prefix }}_fault names it), 0 none */
     struct { /* receptor readings of this period */
 {{ m.struct_fields(c.receptors, "unused_") }}    } r;
     struct { /* readings of the previous period, for rise() and fall() */
