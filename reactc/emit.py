@@ -5,7 +5,6 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
-from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
@@ -13,16 +12,8 @@ import jinja2
 
 from . import ir
 from .facts import INT_VALUE_MAX_C, KIND_C
-from .cnames import c_string, make_value
+from .cnames import make_value
 from .resources import eigen_include, mujoco_paths, runtime_dir, templates_dir
-
-
-@dataclass(frozen=True)
-class Column:
-    """One effector output slot: its C access path in the outputs struct."""
-
-    name: str
-    c: str
 
 
 @cache  # compiling the templates costs ~0.4 s; they do not change while reactc runs
@@ -41,16 +32,6 @@ def _restore_lines(text: str, filename: str) -> str:
     return "\n".join(out)
 
 
-def output_columns(c: ir.Controller) -> list[Column]:
-    cols = []
-    for e in c.effectors:
-        if e.components:
-            cols += [Column(f"{e.name}.{x.name}", f"{e.field}.{x.field}") for x in e.components]
-        else:
-            cols.append(Column(e.name, e.field))
-    return cols
-
-
 def render(c: ir.Controller, runtime_build: str | None = None, standalone: bool = False) -> dict[str, str]:
     """Every file of the controller, by file name, as text. Pure and reproducible.
     standalone: the Makefile finds the runtime in a copy beside it (vendor_trees), so the
@@ -58,7 +39,7 @@ def render(c: ir.Controller, runtime_build: str | None = None, standalone: bool 
     env = _env()
     rt = runtime_dir()
     mujoco = mujoco_paths()
-    ctx = dict(c=c, kinds=KIND_C, int_value_max=INT_VALUE_MAX_C, outputs=output_columns(c), standalone=standalone,
+    ctx = dict(c=c, kinds=KIND_C, int_value_max=INT_VALUE_MAX_C, standalone=standalone,
                runtime_dir=make_value(str(rt)),
                runtime_build=make_value(runtime_build or str(rt / "build")),
                runtime_build_default=(runtime_build is None or Path(runtime_build) == rt / "build"),
@@ -77,9 +58,7 @@ def render_embedded(c: ir.Controller) -> tuple[str, str]:
     """The binding of the controller to the bare-metal harness (runtime/embedded/hx.h), which
     `reactc build --target` writes beside the controller's files: (file name, text)."""
     name = f"{c.prefix}_embedded.c"
-    outs = output_columns(c)
-    text = _env().get_template("embedded.c").render(file=name, c=c, outputs=outs, kinds=KIND_C,
-                                                    output_names=[c_string(col.name) for col in outs])
+    text = _env().get_template("embedded.c").render(file=name, c=c, kinds=KIND_C)
     return name, text
 
 

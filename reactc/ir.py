@@ -10,6 +10,31 @@ from dataclasses import dataclass, field
 
 
 @dataclass(frozen=True)
+class RealType:
+    """The language's real as the generated C declares, tests and converts it: double, or
+    float (--real float). The runtime's values are doubles; from_runtime and to_runtime
+    are the C that takes one to this type and back."""
+
+    name: str  # the C type
+    bits: str  # the unsigned integer type of its size, for tests on its bits
+    exponent: str  # every exponent bit as a C constant: all of them set is an infinity or a NaN
+    one: str  # the bits of 1.0
+    floor: str  # libm's floor of the type
+    huge: str  # its infinity
+    suffix: str  # of its literals
+    narrow: str  # the C function from the runtime's double to it; "" when it is double
+    c_headers: tuple[str, ...]  # what <name>.c includes for it, beyond math.h, stddef.h and string.h
+    glue_headers: tuple[str, ...]  # what main.c and <name>_embedded.c include for narrow
+    param_store: tuple[str, ...]  # set_param's statements storing a real `value` into `field`
+
+    def from_runtime(self, x: str) -> str:
+        return f"{self.narrow}({x})" if self.narrow else x
+
+    def to_runtime(self, x: str) -> str:
+        return x if self.name == "double" else f"(double){x}"
+
+
+@dataclass(frozen=True)
 class Expr:
     c: str  # C99 expression text, reading state through `s`
     py: str  # Python expression text over the interpreter's namespaces
@@ -44,6 +69,7 @@ class Receptor:
     channel_c: str  # the channel as a C string literal
     channel_comment: str  # the channel, safe inside a C comment
     name_c: str
+    from_runtime_c: str = ""  # its reading taken from the runtime's inputs[] (main.c, the harness)
 
 
 # Consecutive bool receptors from this many on are read in a loop: one reading inlined is
@@ -58,6 +84,20 @@ class ReadRun:
     first: int  # their rows in the bool_reads table, when loop
     end: int
     loop: bool
+    fields: str = ""  # the receptors' fields, for a comment
+
+
+@dataclass(frozen=True)
+class Output:
+    """One effector output slot, in declaration order: its name (`robot.x`), its C access
+    path in the outputs struct, and how main.c and the harness binding move it from the
+    runtime's initial[] and to its outputs[] (in the runtime's double)."""
+
+    name: str
+    c: str
+    name_c: str
+    from_runtime_c: str  # e.g. rc_single(initial[3])
+    to_runtime_c: str  # e.g. (double)out.robot.x
 
 
 @dataclass(frozen=True)
@@ -103,6 +143,8 @@ class Value:
     lo_value: float | None = None
     hi_value: float | None = None
     default_c: str = "0.0"  # params: the default as a C double
+    row_c: str = ""  # params: the initializer of its row in <name>.c's table of params
+    to_runtime_c: str = ""  # virtuals: its value as the runtime's double (main.c, the harness)
 
 
 @dataclass(frozen=True)
@@ -146,6 +188,8 @@ class Step:
     var_used: bool  # whether the body reads it
     line: int
     label: str  # e.g. "steps i_T - 2 as i", safe in a C comment
+    prologue: tuple[str, ...] = ()  # C lines before the body: a group's count and variable
+    advance: tuple[str, ...] = ()  # C lines after the body that move the position on (none: repeat stays)
 
 
 @dataclass(frozen=True)
@@ -174,6 +218,7 @@ class Reaction:
     line: int
     enum: str  # C enumerator, e.g. RC_R2_B00
     name_c: str
+    atomic_c: tuple[str, ...] = ()  # the C lines of "is the next step atomic?", from atomic_items
 
 
 @dataclass(frozen=True)
@@ -264,6 +309,7 @@ class FaultCause:
     index: int
     text: str
     text_c: str
+    enum: str = ""  # its C enumerator, RC_FAULT_<KIND>_<index>
 
 
 FAULT_KINDS = ("reading", "virtual", "overflow", "division", "steps", "effector")
@@ -294,6 +340,13 @@ class Controller:
     reactions: list[Reaction] = field(default_factory=list)
     line_directives: bool = True
     real: str = "double"  # the C type of the language's real: double, or float (--real float)
+    real_type: RealType | None = None  # its C names and conversions
+    c_headers: tuple[str, ...] = ()  # what <name>.c includes
+    main_headers: tuple[str, ...] = ()  # what main.c includes of the C library, beyond stdio.h
+    outputs: list[Output] = field(default_factory=list)  # effector output slots, in order
+    param_kinds: frozenset[str] = frozenset()  # the kinds of the params: which set_param stores
+    param_name_size: int = 0  # the longest param name, with its NUL: the table's name field
+    glue_helpers: frozenset[str] = frozenset()  # the helpers main.c and the harness binding call
     messages: list[str] = field(default_factory=list)  # halt error messages, C expressions
     # Texts too long for one C string literal, as (array name, initialiser): declared at the
     # top of <name>.c (halt messages) and of main() in main.c (channels).
@@ -329,7 +382,7 @@ class Controller:
             while j < len(rs) and rs[j].ty == "bool":
                 j += 1
             if j - i >= BOOL_LOOP_MIN:
-                runs.append(ReadRun(i, j, slot, slot + (j - i), True))
+                runs.append(ReadRun(i, j, slot, slot + (j - i), True, ", ".join(r.field for r in rs[i:j])))
                 slot += j - i
                 i = j
             else:
@@ -346,3 +399,17 @@ class Controller:
     @property
     def edge_receptors(self) -> list[Receptor]:
         return [r for r in self.receptors if r.edges]
+
+    @property
+    def until_tasks(self) -> list[Task]:
+        """The tasks that end when their until holds."""
+        return [t for t in self.tasks if t.until is not None]
+
+    @property
+    def partitioned_tasks(self) -> list[Task]:
+        return [t for t in self.tasks if t.partition is not None]
+
+    @property
+    def compound_effectors(self) -> list[Effector]:
+        """The effectors with components (main.c lists their names)."""
+        return [e for e in self.effectors if e.components]

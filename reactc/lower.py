@@ -37,9 +37,31 @@ def _bounds(lo, hi, kind: str, real: str = "double") -> tuple[str | None, str | 
     return c_literal(lo, kind, real), c_literal(hi, kind, real), float(lo), float(hi)
 
 
+# The language's real as C: the type, its bits and libm's names, and what main.c and the
+# harness binding need to take the runtime's doubles to it (rc_single, beside it in main.c).
+REAL_TYPES = {
+    "double": ir.RealType("double", "uint64_t", "UINT64_C(0x7ff0000000000000)", "UINT64_C(0x3ff0000000000000)",
+                          "floor", "HUGE_VAL", "", "", (), (), ("*(double *)field = value;",)),
+    "float": ir.RealType("float", "uint32_t", "UINT32_C(0x7f800000)", "UINT32_C(0x3f800000)", "floorf",
+                         "HUGE_VALF", "f", "rc_single", ("float.h",), ("math.h", "string.h"),
+                         ("if (!isinf(value) && (value > (double)FLT_MAX || value < -(double)FLT_MAX))",
+                          "    return -1; /* no float holds it */",
+                          "*(float *)field = (float)value;")),
+}
+
+
 def ctype(kind: str, real: str) -> str:
     """The C type of a value of the language's kind; a real is `real` (double or float)."""
     return real if kind == "real" else CTYPE[kind]
+
+
+# How a step item moves its reaction's position on once its body has run: a group counts
+# its steps and moves on after the last, a single step moves on, a repeat stays where it is.
+_ADVANCE = {
+    "steps": lambda i: ("if ((int64_t)++pos->k >= count) {", f"    pos->item = {i + 1};", "    pos->k = 0;", "}"),
+    "step": lambda i: (f"pos->item = {i + 1};",),
+    "repeat": lambda i: (),
+}
 
 
 class _Lowerer:
@@ -63,7 +85,11 @@ class _Lowerer:
             period=model.period_seconds, period_c=c_real(model.period_seconds),
             dt_c=c_real(model.period_seconds, real),
             version=__version__, name_c=c_string(spec.name), line_directives=line_directives,
-            real=real)
+            real=real, real_type=REAL_TYPES[real])
+        rt = REAL_TYPES[real]
+        self.out.c_headers = tuple(sorted(("math.h", "stddef.h", "string.h", *rt.c_headers)))
+        self.out.main_headers = tuple(sorted(("stddef.h", *rt.glue_headers)))
+        self.out.glue_helpers = frozenset({rt.narrow} - {""})
         self.reaction_ids: dict[tuple[str, str], int] = {}
         self._messages: list[str] = []  # halt error messages, as out.messages numbers them
 
@@ -147,10 +173,15 @@ class _Lowerer:
             assert ty is not None
             v = m.param_defaults[p.name]
             lo, hi, lo_v, hi_v = _bounds(ty.lo, ty.hi, "real")
-            out.params.append(ir.Value(p.name, mangle(p.name), ty.kind, ctype(ty.kind, self.real),
+            field = mangle(p.name)
+            row = (f"{{{c_string(p.name)}, offsetof({out.prefix}_state, p.{field}), RC_PARAM_{ty.kind.upper()}, "
+                   f"{'true' if lo is not None else 'false'}, {lo or '0.0'}, {hi or '0.0'}}}")
+            out.params.append(ir.Value(p.name, field, ty.kind, ctype(ty.kind, self.real),
                                        c_literal(v, ty.kind, self.real),
                                        v, p.span.line, c_string(p.name), lo=lo, hi=hi, lo_value=lo_v,
-                                       hi_value=hi_v, default_c=c_real(float(v))))
+                                       hi_value=hi_v, default_c=c_real(float(v)), row_c=row))
+        out.param_kinds = frozenset(p.ty for p in out.params)
+        out.param_name_size = max((len(p.name) for p in out.params), default=0) + 1
         edge_names = {x.args[0].name for x in self._all_exprs()  # type: ignore[attr-defined]
                       if isinstance(x, A.Call) and x.func in ("rise", "fall")}
         for r in spec.receptors:
@@ -162,24 +193,22 @@ class _Lowerer:
             if ty.kind == "bool":
                 read = self._helper(f"rc_read_bool(s, {index}, in->{field})", "rc_read_bool")
             else:
-                single = self.real == "float"
-                if ty.kind == "int":
-                    big = INT_VALUE_MAX_C + ("f" if single else "")
-                else:
-                    big = "HUGE_VALF" if single else "HUGE_VAL"
+                rt = REAL_TYPES[self.real]
+                big = INT_VALUE_MAX_C + rt.suffix if ty.kind == "int" else rt.huge
                 lo_c, hi_c = self.bound(lo_v, hi_v, "real", ">=", "<=") if lo_v is not None else ("-" + big, big)
                 read = self._helper(f"rc_read_{ty.kind}(s, {index}, in->{field}, {lo_c}, {hi_c})", f"rc_read_{ty.kind}")
             channel = r.channel or r.name
             out.receptors.append(ir.Receptor(
                 r.name, field, channel, ty.kind, ctype(ty.kind, self.real), lo, hi, lo_v, hi_v,
                 r.name in edge_names, r.span.line, read, self.c_text(channel, self.out.long_texts_main),
-                c_comment(channel), c_string(r.name)))
+                c_comment(channel), c_string(r.name), REAL_TYPES[self.real].from_runtime(f"inputs[{index}]")))
         for e in spec.effectors:
             comps = tuple(ir.Component(c.name, mangle(c.name), c_string(c.name)) for c in e.components)
             channel = e.channel or e.name
             out.effectors.append(ir.Effector(e.name, mangle(e.name), channel, comps, e.span.line,
                                              self.c_text(channel, self.out.long_texts_main), c_comment(channel),
                                              c_string(e.name)))
+        out.outputs = self.outputs()
         for mem in spec.memories:
             ty = m.symbols[mem.name].ty
             assert ty is not None
@@ -195,14 +224,25 @@ class _Lowerer:
             e = self.expr(v.expr)
             if ty.kind == "real" and m.kind(v.expr) == "int":
                 e = ir.Expr(f"({self.real}){e.c}", self._py_real(e.py), e.src, e.names)
+            place = f"s->v.{mangle(v.name)}"
+            to_runtime = REAL_TYPES[self.real].to_runtime(place) if ty.kind == "real" else f"(double){place}"
             val = ir.Value(v.name, mangle(v.name), ty.kind, ctype(ty.kind, self.real), "", None, v.span.line,
-                           c_string(v.name), e)
+                           c_string(v.name), e, to_runtime_c=to_runtime)
             out.virtuals.append(val)
             by_name[v.name] = val
         out.virtual_columns = [by_name[v.name] for v in spec.virtuals]
         for h in spec.handlers:
             out.handlers.append(ir.Handler(self.condition(h.event), tuple(self.assign(s) for s in h.body),
                                            h.span.line))
+
+    def outputs(self) -> list[ir.Output]:
+        """The effector output slots in declaration order, and their conversions."""
+        rt, slots = REAL_TYPES[self.real], []
+        for e in self.out.effectors:
+            parts = [(f"{e.name}.{x.name}", f"{e.field}.{x.field}") for x in e.components] or [(e.name, e.field)]
+            slots += parts
+        return [ir.Output(name, c, c_string(name), rt.from_runtime(f"initial[{i}]"), rt.to_runtime(f"out.{c}"))
+                for i, (name, c) in enumerate(slots)]
 
     def _helper(self, text: str, name: str) -> str:
         self.helpers.add(name)
@@ -267,10 +307,12 @@ class _Lowerer:
                 then = task_next if r.is_main else self.outcome(r.then, None)
                 ended = "rc_task_ended(s);" if r.is_main else (then.c if then else "s->reaction = RC_NONE;")
                 steps = tuple(self.step(i, item) for i, item in enumerate(r.items))
+                atomic = tuple(st.index for st in steps if st.atomic)
+                atomic_c = (f"return {' || '.join(f'pos->item == {i}' for i in atomic)};",) if atomic else \
+                    ("(void)pos;", "return false;")
                 self.out.reactions.append(ir.Reaction(
                     rid, r.name, f"rc_r{rid}_{mangle(r.name)}", ti, r.is_main, steps, then, ended,
-                    tuple(st.index for st in steps if st.atomic), r.span.line,
-                    f"RC_R{rid}_{mangle(r.name)}", c_string(r.name)))
+                    atomic, r.span.line, f"RC_R{rid}_{mangle(r.name)}", c_string(r.name), atomic_c))
             part = self.partition(ti, t, t.partition) if t.partition is not None else None
             self.out.tasks.append(ir.Task(
                 ti, t.name, self.task_enum(ti), self.condition(t.until) if t.until is not None else None, part,
@@ -294,8 +336,19 @@ class _Lowerer:
             head += f" as {item.var.name}"
         body = tuple(self.assign(s, local) for s in item.body)
         used = var is not None and any(var in a.expr.names for a in body)
+        prologue: tuple[str, ...] = ()
+        if item.kind == "steps":
+            if count_const is None:  # a count below 1 is a fault, found when the group starts
+                prologue = (f"const int64_t count = {count.c};",  # type: ignore[union-attr]
+                            "if (count < 1) { /* a steps count below 1 cannot run */",
+                            "    rc_runtime_fault(s, RC_FAULT_STEPS_0);", "    return false;", "}")
+            else:
+                prologue = (f"const int64_t count = {count_const};",)
+            if used:
+                prologue += (f"const int64_t {var_c} = (int64_t)pos->k + 1; /* {var} */",)
         return ir.Step(index, item.kind, item.atomic, body, count, count_const, var, var_c, used,
-                       item.span.line, c_comment(("atomic " if item.atomic else "") + head))
+                       item.span.line, c_comment(("atomic " if item.atomic else "") + head), prologue,
+                       _ADVANCE[item.kind](index))
 
     # ---- partitions ---------------------------------------------------------------
     def partition(self, ti: int, task: A.Task, part: A.Partition) -> ir.Partition:
@@ -374,7 +427,8 @@ def _fault_causes(c: ir.Controller, model: Model) -> list[ir.FaultCause]:
               ("steps", 0, "a steps count below 1")]
     texts += [("effector", i, f"effector {col} would be infinite or NaN")
               for i, col in enumerate(c.effector_columns)]
-    return [ir.FaultCause(n + 1, kind, index, text, c_string(text)) for n, (kind, index, text) in enumerate(texts)]
+    return [ir.FaultCause(n + 1, kind, index, text, c_string(text), f"RC_FAULT_{kind.upper()}_{index}")
+            for n, (kind, index, text) in enumerate(texts)]
 
 
 def _signed(largest: int) -> str:

@@ -3,12 +3,9 @@
 {% block body %}
 #include "{{ c.prefix }}.h"
 
-{% if c.real == "float" %}
-#include <float.h>
-{% endif %}
-#include <math.h>
-#include <stddef.h>
-#include <string.h>
+{% for h in c.c_headers %}
+#include <{{ h }}>
+{% endfor %}
 
 #define RC_DT {{ c.dt_c }} /* the control period dt, s */
 #define RC_NONE (-1)
@@ -16,7 +13,7 @@
 
 enum { /* why a fault: {{ c.prefix }}_fault() names each one */
 {% for f in c.fault_causes %}
-    RC_FAULT_{{ f.kind | upper }}_{{ f.index }} = {{ f.code }}{{ "," if not loop.last }}
+    {{ f.enum }} = {{ f.code }}{{ "," if not loop.last }}
 {% endfor %}
 };
 
@@ -60,11 +57,11 @@ enum { /* reactions */
 {% endfor %}
 };
 
-{% if outputs %}
+{% if c.outputs %}
 /* Where each effector component is in {{ c.prefix }}_outputs, in declaration order: the
  * step checks them in one loop, and RC_FAULT_EFFECTOR_0 + i is the fault of the ith. */
-static const size_t rc_output_at[{{ outputs | length }}] = {
-{% for col in outputs %}
+static const size_t rc_output_at[{{ c.outputs | length }}] = {
+{% for col in c.outputs %}
     offsetof({{ c.prefix }}_outputs, {{ col.c }}){{ "," if not loop.last }}
 {% endfor %}
 };
@@ -79,15 +76,9 @@ static {{ c.real }} *rc_output({{ c.prefix }}_outputs *e, size_t i)
  * isfinite two library calls. */
 static bool rc_finite({{ c.real }} x)
 {
-{% if c.real == "float" %}
-    uint32_t bits;
+    {{ c.real_type.bits }} bits;
     memcpy(&bits, &x, sizeof bits);
-    return (bits & UINT32_C(0x7f800000)) != UINT32_C(0x7f800000);
-{% else %}
-    uint64_t bits;
-    memcpy(&bits, &x, sizeof bits);
-    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
-{% endif %}
+    return (bits & {{ c.real_type.exponent }}) != {{ c.real_type.exponent }};
 }
 
 {% endif %}
@@ -196,17 +187,10 @@ static inline int64_t rc_imod({{ c.prefix }}_state *s, int64_t a, int64_t b)
  * a target without a double-precision FPU would make a library call. */
 static inline bool rc_read_bool({{ c.prefix }}_state *s, int receptor, {{ c.real }} x)
 {
-{% if c.real == "float" %}
-    uint32_t bits;
+    {{ c.real_type.bits }} bits;
     memcpy(&bits, &x, sizeof bits);
-    if (bits == UINT32_C(0x3f800000))
+    if (bits == {{ c.real_type.one }})
         return true;
-{% else %}
-    uint64_t bits;
-    memcpy(&bits, &x, sizeof bits);
-    if (bits == UINT64_C(0x3ff0000000000000))
-        return true;
-{% endif %}
     if ((bits << 1) != 0u)
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
@@ -239,7 +223,7 @@ static bool *rc_bool_at({{ c.prefix }}_state *s, size_t i)
 
 static inline int64_t rc_read_int({{ c.prefix }}_state *s, int receptor, {{ c.real }} x, {{ c.real }} lo, {{ c.real }} hi)
 {
-    if (!(x >= lo && x <= hi) || x != floor{{ "f" if c.real == "float" }}(x)) {
+    if (!(x >= lo && x <= hi) || x != {{ c.real_type.floor }}(x)) {
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
         return 0;
     }
@@ -266,29 +250,12 @@ static bool {{ r.func }}({{ c.prefix }}_state *s, {{ c.prefix }}_position *pos)
     switch (pos->item) {
 {% for st in r.steps %}
     case {{ st.index }}: { /* {{ st.label }} */
-{% if st.kind == "steps" %}
-{% if st.count_const is none %}
-        const int64_t count = {{ st.count.c }};
-        if (count < 1) { /* a steps count below 1 cannot run */
-            rc_runtime_fault(s, RC_FAULT_STEPS_0);
-            return false;
-        }
-{% else %}
-        const int64_t count = {{ st.count_const }};
-{% endif %}
-{% if st.var_used %}
-        const int64_t {{ st.var_c }} = (int64_t)pos->k + 1; /* {{ st.var }} */
-{% endif %}
-{% endif %}
-{{ m.statements(c, st.body, "        ") }}{{ m.restore(c) }}{% if st.kind == "steps" %}
-        if ((int64_t)++pos->k >= count) {
-            pos->item = {{ st.index + 1 }};
-            pos->k = 0;
-        }
-{% elif st.kind == "repeat" %}
-{% else %}
-        pos->item = {{ st.index + 1 }};
-{% endif %}
+{% for line in st.prologue %}
+        {{ line }}
+{% endfor %}
+{{ m.statements(c, st.body, "        ") }}{{ m.restore(c) }}{% for line in st.advance %}
+        {{ line }}
+{% endfor %}
         break;
     }
 {% endfor %}
@@ -303,12 +270,9 @@ static bool {{ r.func }}({{ c.prefix }}_state *s, {{ c.prefix }}_position *pos)
 /* Is the next step of {{ r.name }} atomic? */
 static bool {{ r.func }}_atomic(const {{ c.prefix }}_position *pos)
 {
-{% if r.atomic_items %}
-    return {% for i in r.atomic_items %}pos->item == {{ i }}{{ " || " if not loop.last }}{% endfor %};
-{% else %}
-    (void)pos;
-    return false;
-{% endif %}
+{% for line in r.atomic_c %}
+    {{ line }}
+{% endfor %}
 }
 {% endif %}
 {% endfor %}
@@ -541,12 +505,11 @@ void {{ c.prefix }}_reset({{ c.prefix }}_state *s, const {{ c.prefix }}_outputs 
 }
 
 {% if c.params %}
-{% set kinds = c.params | map(attribute="ty") | unique | list %}
 /* The params set_param may change: the name, where the value is in the state, its type,
  * and the declared range, if one is. The names are arrays, not
  * pointers, so that the table holds no address to relocate and stays read-only data. */
 typedef struct {
-    char name[{{ c.params | map(attribute="name") | map("length") | max + 1 }}];
+    char name[{{ c.param_name_size }}];
     size_t at;
     uint8_t type;
     bool ranged; /* a range is declared: lo .. hi */
@@ -557,7 +520,7 @@ enum { RC_PARAM_REAL, RC_PARAM_INT, RC_PARAM_BOOL };
 
 static const rc_param rc_params[{{ c.params | length }}] = {
 {% for v in c.params %}
-    {{ "{" }}{{ v.name_c }}, offsetof({{ c.prefix }}_state, p.{{ v.field }}), RC_PARAM_{{ v.ty | upper }}, {{ "true" if v.lo is not none else "false" }}, {{ v.lo if v.lo is not none else "0.0" }}, {{ v.hi if v.hi is not none else "0.0" }}{{ "}" }}{{ "," if not loop.last }}
+    {{ v.row_c }}{{ "," if not loop.last }}
 {% endfor %}
 };
 
@@ -571,7 +534,7 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
             continue;
         if (d->ranged && !(value >= d->lo && value <= d->hi))
             return -1; /* outside the declared range */
-{% if "bool" in kinds %}
+{% if "bool" in c.param_kinds %}
         if (d->type == RC_PARAM_BOOL) {
             if (value != 0.0 && value != 1.0)
                 return -1;
@@ -579,7 +542,7 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
             return 0;
         }
 {% endif %}
-{% if "int" in kinds %}
+{% if "int" in c.param_kinds %}
         if (d->type == RC_PARAM_INT) {
             if (!(value >= -{{ int_value_max }} && value <= {{ int_value_max }}) || value != floor(value))
                 return -1;
@@ -587,16 +550,12 @@ int {{ c.prefix }}_set_param({{ c.prefix }}_state *s, const char *name, double v
             return 0;
         }
 {% endif %}
-{% if "real" in kinds %}
+{% if "real" in c.param_kinds %}
         if (isnan(value))
             return -1;
-{% if c.real == "float" %}
-        if (!isinf(value) && (value > (double)FLT_MAX || value < -(double)FLT_MAX))
-            return -1; /* no float holds it */
-        *(float *)field = (float)value;
-{% else %}
-        *(double *)field = value;
-{% endif %}
+{% for line in c.real_type.param_store %}
+        {{ line }}
+{% endfor %}
         return 0;
 {% else %}
         return -1;
@@ -619,7 +578,7 @@ static void rc_period({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in)
 {
     bool fault;
     {{ c.prefix }}_outputs before;
-{% if outputs or c.bool_reads %}
+{% if c.outputs or c.bool_reads %}
     size_t i;
 {% endif %}
     before = s->e;
@@ -632,7 +591,7 @@ static void rc_period({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in)
     /* 1. read every receptor */
 {% for run in c.read_runs %}
 {% if run.loop %}
-    for (i = {{ run.first }}; i < {{ run.end }}u; i++) /* {{ c.receptors[run.start:run.stop] | map(attribute="field") | join(", ") }} */
+    for (i = {{ run.first }}; i < {{ run.end }}u; i++) /* {{ run.fields }} */
         *rc_bool_at(s, i) = rc_read_bool(s, rc_bool_reads[i].receptor, *rc_bool_input(in, i));
 {% else %}
 {% set r = c.receptors[run.start] %}
@@ -662,7 +621,7 @@ static void rc_period({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in)
 {{ m.restore(c) }}
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
-{% for t in c.tasks if t.until %}
+{% for t in c.until_tasks %}
     case {{ t.enum }}:
 {{ m.line(c, t.line) }}        if ({{ t.until.c }}) {
 {{ m.restore(c) }}            rc_task_ended(s);
@@ -672,7 +631,7 @@ static void rc_period({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in)
     default:
         break;
     }
-{% if c.tasks | selectattr("until") | list %}
+{% if c.until_tasks %}
     s->trace_task = s->task; /* the successor, if a task ended */
 {% endif %}
 
@@ -688,9 +647,9 @@ static void rc_period({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in)
             break;
         }
     }
-{% if outputs %}
+{% if c.outputs %}
     /* 8. an effector left infinite or NaN is a run-time fault: it keeps its last value */
-    for (i = 0; i < {{ outputs | length }}u; i++) {
+    for (i = 0; i < {{ c.outputs | length }}u; i++) {
         {{ c.real }} *now = rc_output(&s->e, i);
         if (!rc_finite(*now)) {
             *now = *rc_output(&before, i);
@@ -736,7 +695,7 @@ const char *{{ c.prefix }}_fault(const {{ c.prefix }}_state *s)
         return NULL;
     switch (s->fault_cause) {
 {% for f in c.fault_causes %}
-    case RC_FAULT_{{ f.kind | upper }}_{{ f.index }}:
+    case {{ f.enum }}:
         return {{ f.text_c }};
 {% endfor %}
     default:
@@ -773,7 +732,7 @@ const char *{{ c.prefix }}_subspace_name(int task, int subspace)
     if (subspace == RC_FAULT)
         return "fault";
     switch (task) {
-{% for t in c.tasks if t.partition %}
+{% for t in c.partitioned_tasks %}
     case {{ t.enum }}:
         switch (subspace) {
 {% for sub in t.partition.subspaces %}

@@ -7,20 +7,21 @@
 #include "{{ c.prefix }}.h"
 
 #include "hx.h"
-{% if c.real == "float" %}
+{% if c.real_type.glue_headers %}
 
-#include <math.h>
-#include <string.h>
+{% for h in c.real_type.glue_headers %}
+#include <{{ h }}>
+{% endfor %}
 {% endif %}
 {{ m.single_helper(c) }}
 
 static void rc_reset(void *state, const double *initial)
 {
     {{ c.prefix }}_outputs o;
-{% for col in outputs %}
-    o.{{ col.c }} = {{ m.narrow(c, "initial[" ~ loop.index0 ~ "]") }};
+{% for col in c.outputs %}
+    o.{{ col.c }} = {{ col.from_runtime_c }};
 {% endfor %}
-{% if not outputs %}
+{% if not c.outputs %}
     (void)initial;
     o.unused_ = 0;
 {% endif %}
@@ -38,7 +39,7 @@ static int rc_step(void *state, const double *inputs, double *outputs, double *v
     {{ c.prefix }}_inputs in;
     {{ c.prefix }}_outputs out;
     {{ c.prefix }}_status status;
-{{ m.step_flat(c, outputs) }}{# it ends its own last line #}
+{{ m.step_flat(c) }}{# it ends its own last line #}
     return (int)status;
 }
 
@@ -84,8 +85,8 @@ int main(void)
         0
     };
     static const char *const output_names[] = {
-{% for col in output_names %}
-        {{ col }},
+{% for col in c.outputs %}
+        {{ col.name_c }},
 {% endfor %}
         0
     };
@@ -97,7 +98,7 @@ int main(void)
     ctl.n_virtuals = {{ c.virtual_columns | length }};
     ctl.virtual_names = virtual_names;
     ctl.virtual_kinds = virtual_kinds;
-    ctl.n_outputs = {{ outputs | length }};
+    ctl.n_outputs = {{ c.outputs | length }};
     ctl.output_names = output_names;
     ctl.state = &state;
     ctl.reset = rc_reset;

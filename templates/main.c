@@ -12,13 +12,9 @@
 
 #include <stdio.h>
 
-{% if c.real == "float" %}
-#include <math.h>
-{% endif %}
-#include <stddef.h>
-{% if c.real == "float" %}
-#include <string.h>
-{% endif %}
+{% for h in c.main_headers %}
+#include <{{ h }}>
+{% endfor %}
 
 /* Backends beyond sim and replay: the generated Makefile writes backends.h from its
  * BACKENDS variable (make BACKENDS=rt_backend_mybot BACKEND_SRC=rt_mybot.c). */
@@ -41,10 +37,10 @@
 static void rc_ctl_reset(void *state, const double *initial)
 {
     {{ c.prefix }}_outputs o;
-{% for col in outputs %}
-    o.{{ col.c }} = {{ m.narrow(c, "initial[" ~ loop.index0 ~ "]") }};
+{% for col in c.outputs %}
+    o.{{ col.c }} = {{ col.from_runtime_c }};
 {% endfor %}
-{% if not outputs %}
+{% if not c.outputs %}
     (void)initial;
     o.unused_ = 0;
 {% endif %}
@@ -100,7 +96,7 @@ static rt_status_t rc_ctl_step(void *state, const double *inputs, double *output
     {{ c.prefix }}_inputs in;
     {{ c.prefix }}_outputs out;
     {{ c.prefix }}_status status;
-{{ m.step_flat(c, outputs) }}{# it ends its own last line #}
+{{ m.step_flat(c) }}{# it ends its own last line #}
     info->task = {{ c.prefix }}_task_name(s->trace_task);
     info->subspace = {{ c.prefix }}_subspace_name(s->trace_task, s->trace_subspace);
     info->reaction = {{ c.prefix }}_reaction_name(s->trace_reaction);
@@ -129,7 +125,7 @@ int main(int argc, char **argv)
 {% endfor %}
         {NULL, NULL, RT_REAL}
     };
-{% for e in c.effectors if e.components %}
+{% for e in c.compound_effectors %}
     static const char *const rc_components_{{ e.field }}[] = {
         {% for comp in e.components %}{{ comp.name_c }}, {% endfor %}NULL
     };
@@ -164,7 +160,7 @@ int main(int argc, char **argv)
     ctl.virtuals = virtuals;
     ctl.n_effectors = {{ c.effectors | length }};
     ctl.effectors = effectors;
-    ctl.n_outputs = {{ outputs | length }};
+    ctl.n_outputs = {{ c.outputs | length }};
     ctl.n_params = {{ c.params | length }};
     ctl.params = params;
     ctl.reset = rc_ctl_reset;
