@@ -64,8 +64,8 @@ def cache_key(path: str, text: str, options: Sequence[str] = ()) -> str:
     for part in parts:
         h.update(part.encode("utf-8", errors="surrogatepass"))
         h.update(b"\0")
-    for t in sorted(templates_dir().iterdir()):
-        h.update(t.name.encode())
+    for t in sorted(p for p in templates_dir().rglob("*") if p.is_file()):
+        h.update(str(t.relative_to(templates_dir())).encode())
         h.update(t.read_bytes())
     h.update(_runtime_digest().encode())
     h.update(_compiler_digest().encode())

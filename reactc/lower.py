@@ -196,7 +196,8 @@ class _Lowerer:
                 rt = REAL_TYPES[self.real]
                 big = INT_VALUE_MAX_C + rt.suffix if ty.kind == "int" else rt.huge
                 lo_c, hi_c = self.bound(lo_v, hi_v, "real", ">=", "<=") if lo_v is not None else ("-" + big, big)
-                read = self._helper(f"rc_read_{ty.kind}(s, {index}, in->{field}, {lo_c}, {hi_c})", f"rc_read_{ty.kind}")
+                reader = {"int": "rc_read_int", "real": "rc_read_real"}[ty.kind]
+                read = self._helper(f"{reader}(s, {index}, in->{field}, {lo_c}, {hi_c})", reader)
             channel = r.channel or r.name
             out.receptors.append(ir.Receptor(
                 r.name, field, channel, ty.kind, ctype(ty.kind, self.real), lo, hi, lo_v, hi_v,
@@ -482,6 +483,10 @@ def lower(model: Model, source_path: str | Path, source_text: str, line_directiv
         lw.helpers.add("rc_runtime_fault")
     if c.receptors or any(t.partition and t.partition.checks for t in c.tasks):
         lw.helpers.add("rc_reading_fault")
+    lw.helpers |= {"rc_halt", "rc_enter"}  # every controller halts and enters its first task
+    lw.helpers |= {"rc_output"} if c.outputs else set()
+    lw.helpers |= {"rc_bool_at"} if c.bool_reads else set()
+    lw.helpers |= {"rc_trigger"} if c.needs_trigger and c.has_partition else set()
     lw.out.helpers = frozenset(lw.helpers)
     lw.out.fault_causes = _fault_causes(lw.out, model)
     _small_types(lw.out)

@@ -17,27 +17,20 @@ enum { /* why a fault: {{ c.prefix }}_fault() names each one */
 {% endfor %}
 };
 
-{% if "rc_runtime_fault" in c.helpers %}
-
-/* A run-time fault: the period ends with status fault, and this is why (the first one
- * of the period; it outranks a fault reading that a fault rule took care of). */
-static void rc_runtime_fault({{ c.prefix }}_state *s, int cause)
-{
-    if (!s->fault)
-        s->fault_cause = ({{ c.cause_ctype }})cause;
-    s->fault = true;
-}
-{% endif %}
-{% if "rc_reading_fault" in c.helpers %}
-
-/* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
-static void rc_reading_fault({{ c.prefix }}_state *s, int cause)
-{
-    if (s->fault_cause == 0)
-        s->fault_cause = ({{ c.cause_ctype }})cause;
-}
-{% endif %}
-{% for k in c.consts %}
+/* The names the fixed helpers below are written over (reactc's templates/helpers/). */
+typedef {{ c.prefix }}_state rc_state;
+typedef {{ c.prefix }}_inputs rc_inputs;
+typedef {{ c.prefix }}_outputs rc_outputs;
+typedef {{ c.prefix }}_status rc_status;
+typedef {{ c.index_ctype }} rc_index; /* a task, reaction or subspace */
+typedef {{ c.cause_ctype }} rc_cause; /* a fault cause */
+typedef {{ c.halt_ctype }} rc_message; /* a halt error message */
+typedef {{ c.real }} rc_real; /* the language's real */
+typedef {{ c.real_type.bits }} rc_real_bits; /* its bits */
+#define RC_REAL_EXPONENT {{ c.real_type.exponent }} /* every exponent bit: all set is an infinity or a NaN */
+#define RC_REAL_ONE {{ c.real_type.one }} /* the bits of 1.0 */
+#define RC_REAL_FLOOR {{ c.real_type.floor }}
+{{ m.helper(c, "rc_runtime_fault") }}{{ m.helper(c, "rc_reading_fault") }}{% for k in c.consts %}
 #define {{ k.macro }} {{ k.c }} /* const {{ k.name }} */
 {% endfor %}
 {% for name, init in c.long_texts_c %}
@@ -65,138 +58,15 @@ static const size_t rc_output_at[{{ c.outputs | length }}] = {
     offsetof({{ c.prefix }}_outputs, {{ col.c }}){{ "," if not loop.last }}
 {% endfor %}
 };
-
-static {{ c.real }} *rc_output({{ c.prefix }}_outputs *e, size_t i)
-{
-    return ({{ c.real }} *)(void *)((char *)e + rc_output_at[i]);
-}
-
-/* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
- * tests every component, and a target without a double-precision FPU would make
- * isfinite two library calls. */
-static bool rc_finite({{ c.real }} x)
-{
-    {{ c.real_type.bits }} bits;
-    memcpy(&bits, &x, sizeof bits);
-    return (bits & {{ c.real_type.exponent }}) != {{ c.real_type.exponent }};
-}
-
+{{ m.helper(c, "rc_output") }}
 {% endif %}
 /* ---- arithmetic as the language defines it ---------------------------------------- */
-{% if "rc_now" in c.helpers %}
-
-/* time: seconds since the start, computed (never accumulated) from the period count. */
-static inline {{ c.real }} rc_now(const {{ c.prefix }}_state *s) { return ({{ c.real }})s->cycle * RC_DT; }
-{% endif %}
-{% if "rc_fmin" in c.helpers %}
-static inline {{ c.real }} rc_fmin({{ c.real }} a, {{ c.real }} b) { return b < a ? b : a; }
-{% endif %}
-{% if "rc_fmax" in c.helpers %}
-static inline {{ c.real }} rc_fmax({{ c.real }} a, {{ c.real }} b) { return b > a ? b : a; }
-{% endif %}
-{% if "rc_imin" in c.helpers %}
-static inline int64_t rc_imin(int64_t a, int64_t b) { return b < a ? b : a; }
-{% endif %}
-{% if "rc_imax" in c.helpers %}
-static inline int64_t rc_imax(int64_t a, int64_t b) { return b > a ? b : a; }
-{% endif %}
-{% if "rc_ifault" in c.helpers %}
-
-/* Int results outside int64, and int division by zero, are faults: the helper flags the
- * fault and gives 0, the step goes on, and the period ends with status fault. */
-static inline int64_t rc_ifault({{ c.prefix }}_state *s, int cause)
-{
-    rc_runtime_fault(s, cause);
-    return 0;
-}
-{% endif %}
-{% if "rc_iadd" in c.helpers %}
-
-static inline int64_t rc_iadd({{ c.prefix }}_state *s, int64_t a, int64_t b)
-{
-    if ((b > 0 && a > INT64_MAX - b) || (b < 0 && a < INT64_MIN - b))
-        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
-    return a + b;
-}
-{% endif %}
-{% if "rc_isub" in c.helpers %}
-
-static inline int64_t rc_isub({{ c.prefix }}_state *s, int64_t a, int64_t b)
-{
-    if ((b < 0 && a > INT64_MAX + b) || (b > 0 && a < INT64_MIN + b))
-        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
-    return a - b;
-}
-{% endif %}
-{% if "rc_imul" in c.helpers %}
-
-static inline int64_t rc_imul({{ c.prefix }}_state *s, int64_t a, int64_t b)
-{
-    if (a > 0 ? (b > 0 ? a > INT64_MAX / b : b < INT64_MIN / a)
-              : (b > 0 ? a < INT64_MIN / b : (a != 0 && b < INT64_MAX / a)))
-        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
-    return a * b;
-}
-{% endif %}
-{% if "rc_ineg" in c.helpers %}
-
-static inline int64_t rc_ineg({{ c.prefix }}_state *s, int64_t a)
-{
-    if (a == INT64_MIN)
-        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
-    return -a;
-}
-{% endif %}
-{% if "rc_iabs" in c.helpers %}
-
-static inline int64_t rc_iabs({{ c.prefix }}_state *s, int64_t a)
-{
-    if (a == INT64_MIN)
-        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
-    return a < 0 ? -a : a;
-}
-{% endif %}
-{% if "rc_idiv" in c.helpers %}
-
-static inline int64_t rc_idiv({{ c.prefix }}_state *s, int64_t a, int64_t b)
-{
-    if (b == 0)
-        return rc_ifault(s, RC_FAULT_DIVISION_0);
-    if (b == -1 && a == INT64_MIN)
-        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
-    return a / b;
-}
-{% endif %}
-{% if "rc_imod" in c.helpers %}
-
-static inline int64_t rc_imod({{ c.prefix }}_state *s, int64_t a, int64_t b)
-{
-    if (b == 0)
-        return rc_ifault(s, RC_FAULT_DIVISION_0);
-    if (b == -1 && a == INT64_MIN)
-        return rc_ifault(s, RC_FAULT_OVERFLOW_0);
-    return a % b;
-}
-{% endif %}
+{% for h in ("rc_now", "rc_fmin", "rc_fmax", "rc_imin", "rc_imax", "rc_ifault", "rc_iadd", "rc_isub", "rc_imul",
+              "rc_ineg", "rc_iabs", "rc_idiv", "rc_imod") %}
+{{ m.helper(c, h) }}{% endfor %}
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
-{% if "rc_read_bool" in c.helpers %}
-
-/* 1.0 reads true, 0.0 and -0.0 read false, anything else is a fault reading. The test is
- * on the bits, the same as x == 1.0 and x != 0.0 but with no floating-point compare, which
- * a target without a double-precision FPU would make a library call. */
-static inline bool rc_read_bool({{ c.prefix }}_state *s, int receptor, {{ c.real }} x)
-{
-    {{ c.real_type.bits }} bits;
-    memcpy(&bits, &x, sizeof bits);
-    if (bits == {{ c.real_type.one }})
-        return true;
-    if ((bits << 1) != 0u)
-        rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
-    return false;
-}
-{% endif %}
-{% if c.bool_reads %}
+{{ m.helper(c, "rc_read_bool") }}{% if c.bool_reads %}
 
 /* The bool receptors that the step reads in a loop (runs of them in declaration order):
  * where each is in {{ c.prefix }}_inputs and in the state's readings, and its index. */
@@ -208,38 +78,8 @@ static const struct {
     {{ "{" }}offsetof({{ c.prefix }}_inputs, {{ r.field }}), offsetof({{ c.prefix }}_state, r.{{ r.field }}), {{ k }}{{ "}" }}{{ "," if not loop.last }}
 {% endfor %}
 };
-
-static const {{ c.real }} *rc_bool_input(const {{ c.prefix }}_inputs *in, size_t i)
-{
-    return (const {{ c.real }} *)(const void *)((const char *)in + rc_bool_reads[i].in);
-}
-
-static bool *rc_bool_at({{ c.prefix }}_state *s, size_t i)
-{
-    return (bool *)(void *)((char *)s + rc_bool_reads[i].at);
-}
-{% endif %}
-{% if "rc_read_int" in c.helpers %}
-
-static inline int64_t rc_read_int({{ c.prefix }}_state *s, int receptor, {{ c.real }} x, {{ c.real }} lo, {{ c.real }} hi)
-{
-    if (!(x >= lo && x <= hi) || x != {{ c.real_type.floor }}(x)) {
-        rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
-        return 0;
-    }
-    return (int64_t)x;
-}
-{% endif %}
-{% if "rc_read_real" in c.helpers %}
-
-static inline {{ c.real }} rc_read_real({{ c.prefix }}_state *s, int receptor, {{ c.real }} x, {{ c.real }} lo, {{ c.real }} hi)
-{
-    if (!(x >= lo && x <= hi))
-        rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
-    return x;
-}
-{% endif %}
-
+{{ m.helper(c, "rc_bool_at") }}{% endif %}
+{{ m.helper(c, "rc_read_int") }}{{ m.helper(c, "rc_read_real") }}
 /* ---- reactions: one function per reaction, one case per step item ------------------ */
 {% for r in c.reactions %}
 
@@ -278,23 +118,7 @@ static bool {{ r.func }}_atomic(const {{ c.prefix }}_position *pos)
 {% endfor %}
 
 /* ---- what follows a task or a reaction ------------------------------------------------ */
-
-/* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
-static void rc_halt({{ c.prefix }}_state *s, {{ c.prefix }}_status status, int message)
-{
-    s->status = (uint8_t)status;
-    s->halt = ({{ c.halt_ctype }})message;
-}
-
-/* Task `task` starts: no reaction current, the main reaction at its first step. */
-static void rc_enter({{ c.prefix }}_state *s, int task)
-{
-    s->task = ({{ c.index_ctype }})task;
-    s->reaction = RC_NONE;
-    memset(&s->main, 0, sizeof s->main);
-    memset(&s->corr, 0, sizeof s->corr);
-}
-
+{{ m.helper(c, "rc_halt") }}{{ m.helper(c, "rc_enter") }}
 /* The current task has ended: start its successor, or halt. */
 static void rc_task_ended({{ c.prefix }}_state *s)
 {
@@ -310,20 +134,7 @@ static void rc_task_ended({{ c.prefix }}_state *s)
 }
 
 {% if c.has_partition %}
-{% if c.needs_trigger %}
-/* Subspace j names reaction r: it continues if it is already running, else the main
- * reaction is suspended (its position kept) or the corrective one aborted, and a new
- * instance of r starts at its first step. */
-static void rc_trigger({{ c.prefix }}_state *s, int r)
-{
-    if (s->reaction == r)
-        return;
-    s->reaction = ({{ c.index_ctype }})r;
-    memset(&s->corr, 0, sizeof s->corr);
-}
-
-{% endif %}
-static bool rc_next_atomic(const {{ c.prefix }}_state *s)
+{{ m.helper(c, "rc_trigger") }}static bool rc_next_atomic(const {{ c.prefix }}_state *s)
 {
     switch (s->reaction) {
 {% for r in c.reactions %}

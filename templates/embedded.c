@@ -13,7 +13,7 @@
 #include <{{ h }}>
 {% endfor %}
 {% endif %}
-{{ m.single_helper(c) }}
+{{ m.glue_helper(c, "rc_single") }}
 
 static void rc_reset(void *state, const double *initial)
 {

@@ -32,7 +32,7 @@
 #else
 #define RC_MUJOCO_BACKEND
 #endif
-{{ m.single_helper(c) }}
+{{ m.glue_helper(c, "rc_single") }}
 
 static void rc_ctl_reset(void *state, const double *initial)
 {

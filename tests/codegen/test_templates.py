@@ -36,3 +36,16 @@ def test_each_kind_of_decision_is_found() -> None:
     assert problems(bad) == ["the filter 'max'", "the filter 'unique'", "the filter 'list'",
                              'a test of the real type: if c.real == "float"', "a filtered loop: for a in b if a.c",
                              "a computed set: set k = b | unique | list", "a branch left empty"]
+
+
+HELPERS = sorted((Path(__file__).resolve().parents[2] / "templates" / "helpers").glob("*.c"))
+
+
+@pytest.mark.parametrize("helper", HELPERS, ids=lambda p: p.name)
+def test_a_fixed_helper_is_plain_c_that_a_template_includes(helper: Path) -> None:
+    """templates/helpers/NAME.c is included as it is, where lowering puts NAME among the
+    controller's helpers: no Jinja in it, it defines NAME, and a template names it."""
+    text = helper.read_text()
+    assert not any(tag in text for tag in ("{{", "{%", "{#")), "a fixed helper is plain C"
+    assert re.search(rf"^static .*\b{helper.stem}\(", text, flags=re.M), "the file defines the helper it is named for"
+    assert any(f'"{helper.stem}"' in t.read_text() for t in TEMPLATES), "no template includes it"

@@ -22,21 +22,34 @@ enum { /* why a fault: sorter_fault() names each one */
     RC_FAULT_EFFECTOR_1 = 9
 };
 
+/* The names the fixed helpers below are written over (reactc's templates/helpers/). */
+typedef sorter_state rc_state;
+typedef sorter_inputs rc_inputs;
+typedef sorter_outputs rc_outputs;
+typedef sorter_status rc_status;
+typedef int8_t rc_index; /* a task, reaction or subspace */
+typedef uint8_t rc_cause; /* a fault cause */
+typedef uint8_t rc_message; /* a halt error message */
+typedef double rc_real; /* the language's real */
+typedef uint64_t rc_real_bits; /* its bits */
+#define RC_REAL_EXPONENT UINT64_C(0x7ff0000000000000) /* every exponent bit: all set is an infinity or a NaN */
+#define RC_REAL_ONE UINT64_C(0x3ff0000000000000) /* the bits of 1.0 */
+#define RC_REAL_FLOOR floor
 
 /* A run-time fault: the period ends with status fault, and this is why (the first one
  * of the period; it outranks a fault reading that a fault rule took care of). */
-static void rc_runtime_fault(sorter_state *s, int cause)
+static void rc_runtime_fault(rc_state *s, int cause)
 {
     if (!s->fault)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = (rc_cause)cause;
     s->fault = true;
 }
 
 /* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
-static void rc_reading_fault(sorter_state *s, int cause)
+static void rc_reading_fault(rc_state *s, int cause)
 {
     if (s->fault_cause == 0)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = (rc_cause)cause;
 }
 
 enum { /* tasks */
@@ -57,19 +70,19 @@ static const size_t rc_output_at[2] = {
     offsetof(sorter_outputs, flap)
 };
 
-static double *rc_output(sorter_outputs *e, size_t i)
+static rc_real *rc_output(rc_outputs *e, size_t i)
 {
-    return (double *)(void *)((char *)e + rc_output_at[i]);
+    return (rc_real *)(void *)((char *)e + rc_output_at[i]);
 }
 
 /* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
  * tests every component, and a target without a double-precision FPU would make
  * isfinite two library calls. */
-static bool rc_finite(double x)
+static bool rc_finite(rc_real x)
 {
-    uint64_t bits;
+    rc_real_bits bits;
     memcpy(&bits, &x, sizeof bits);
-    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+    return (bits & RC_REAL_EXPONENT) != RC_REAL_EXPONENT;
 }
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
@@ -79,11 +92,11 @@ static bool rc_finite(double x)
 /* 1.0 reads true, 0.0 and -0.0 read false, anything else is a fault reading. The test is
  * on the bits, the same as x == 1.0 and x != 0.0 but with no floating-point compare, which
  * a target without a double-precision FPU would make a library call. */
-static inline bool rc_read_bool(sorter_state *s, int receptor, double x)
+static inline bool rc_read_bool(rc_state *s, int receptor, rc_real x)
 {
-    uint64_t bits;
+    rc_real_bits bits;
     memcpy(&bits, &x, sizeof bits);
-    if (bits == UINT64_C(0x3ff0000000000000))
+    if (bits == RC_REAL_ONE)
         return true;
     if ((bits << 1) != 0u)
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
@@ -101,12 +114,12 @@ static const struct {
     {offsetof(sorter_inputs, c), offsetof(sorter_state, r.c), 2}
 };
 
-static const double *rc_bool_input(const sorter_inputs *in, size_t i)
+static const rc_real *rc_bool_input(const rc_inputs *in, size_t i)
 {
-    return (const double *)(const void *)((const char *)in + rc_bool_reads[i].in);
+    return (const rc_real *)(const void *)((const char *)in + rc_bool_reads[i].in);
 }
 
-static bool *rc_bool_at(sorter_state *s, size_t i)
+static bool *rc_bool_at(rc_state *s, size_t i)
 {
     return (bool *)(void *)((char *)s + rc_bool_reads[i].at);
 }
@@ -122,7 +135,7 @@ static bool rc_r0_run(sorter_state *s, sorter_position *pos)
         const int64_t count = 500;
 #line 18 "spec.react"
         s->e.belt += s->p.speed * RC_DT;
-#line 126 "sorter.c"
+#line 139 "sorter.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -151,14 +164,14 @@ static bool rc_r1_push_left(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 19 "spec.react"
         s->e.flap = (double)(-1);
-#line 155 "sorter.c"
+#line 168 "sorter.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 19 "spec.react"
         s->e.flap = (double)0;
-#line 162 "sorter.c"
+#line 175 "sorter.c"
         pos->item = 2;
         break;
     }
@@ -184,14 +197,14 @@ static bool rc_r2_push_right(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 20 "spec.react"
         s->e.flap = (double)1;
-#line 188 "sorter.c"
+#line 201 "sorter.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 20 "spec.react"
         s->e.flap = (double)0;
-#line 195 "sorter.c"
+#line 208 "sorter.c"
         pos->item = 2;
         break;
     }
@@ -217,7 +230,7 @@ static bool rc_r3_stop(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 21 "spec.react"
         s->e.belt = s->e.belt;
-#line 221 "sorter.c"
+#line 234 "sorter.c"
         pos->item = 1;
         break;
     }
@@ -238,16 +251,16 @@ static bool rc_r3_stop_atomic(const sorter_position *pos)
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
 /* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
-static void rc_halt(sorter_state *s, sorter_status status, int message)
+static void rc_halt(rc_state *s, rc_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->halt = (uint8_t)message;
+    s->halt = (rc_message)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
-static void rc_enter(sorter_state *s, int task)
+static void rc_enter(rc_state *s, int task)
 {
-    s->task = (int8_t)task;
+    s->task = (rc_index)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -268,11 +281,11 @@ static void rc_task_ended(sorter_state *s)
 /* Subspace j names reaction r: it continues if it is already running, else the main
  * reaction is suspended (its position kept) or the corrective one aborted, and a new
  * instance of r starts at its first step. */
-static void rc_trigger(sorter_state *s, int r)
+static void rc_trigger(rc_state *s, int r)
 {
     if (s->reaction == r)
         return;
-    s->reaction = (int8_t)r;
+    s->reaction = (rc_index)r;
     memset(&s->corr, 0, sizeof s->corr);
 }
 
@@ -480,7 +493,7 @@ static void rc_period(sorter_state *s, const sorter_inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.v = (((int64_t)s->r.a << 2) | ((int64_t)s->r.b << 1) | (int64_t)s->r.c);
-#line 484 "sorter.c"
+#line 497 "sorter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

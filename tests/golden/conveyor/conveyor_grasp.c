@@ -30,21 +30,34 @@ enum { /* why a fault: conveyor_grasp_fault() names each one */
     RC_FAULT_EFFECTOR_7 = 17
 };
 
+/* The names the fixed helpers below are written over (reactc's templates/helpers/). */
+typedef conveyor_grasp_state rc_state;
+typedef conveyor_grasp_inputs rc_inputs;
+typedef conveyor_grasp_outputs rc_outputs;
+typedef conveyor_grasp_status rc_status;
+typedef int8_t rc_index; /* a task, reaction or subspace */
+typedef uint8_t rc_cause; /* a fault cause */
+typedef uint8_t rc_message; /* a halt error message */
+typedef double rc_real; /* the language's real */
+typedef uint64_t rc_real_bits; /* its bits */
+#define RC_REAL_EXPONENT UINT64_C(0x7ff0000000000000) /* every exponent bit: all set is an infinity or a NaN */
+#define RC_REAL_ONE UINT64_C(0x3ff0000000000000) /* the bits of 1.0 */
+#define RC_REAL_FLOOR floor
 
 /* A run-time fault: the period ends with status fault, and this is why (the first one
  * of the period; it outranks a fault reading that a fault rule took care of). */
-static void rc_runtime_fault(conveyor_grasp_state *s, int cause)
+static void rc_runtime_fault(rc_state *s, int cause)
 {
     if (!s->fault)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = (rc_cause)cause;
     s->fault = true;
 }
 
 /* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
-static void rc_reading_fault(conveyor_grasp_state *s, int cause)
+static void rc_reading_fault(rc_state *s, int cause)
 {
     if (s->fault_cause == 0)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = (rc_cause)cause;
 }
 #define RC_K_i_T 60 /* const i_T */
 #define RC_K_tol 1e-06 /* const tol */
@@ -77,38 +90,38 @@ static const size_t rc_output_at[8] = {
     offsetof(conveyor_grasp_outputs, gripper)
 };
 
-static double *rc_output(conveyor_grasp_outputs *e, size_t i)
+static rc_real *rc_output(rc_outputs *e, size_t i)
 {
-    return (double *)(void *)((char *)e + rc_output_at[i]);
+    return (rc_real *)(void *)((char *)e + rc_output_at[i]);
 }
 
 /* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
  * tests every component, and a target without a double-precision FPU would make
  * isfinite two library calls. */
-static bool rc_finite(double x)
+static bool rc_finite(rc_real x)
 {
-    uint64_t bits;
+    rc_real_bits bits;
     memcpy(&bits, &x, sizeof bits);
-    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+    return (bits & RC_REAL_EXPONENT) != RC_REAL_EXPONENT;
 }
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* time: seconds since the start, computed (never accumulated) from the period count. */
-static inline double rc_now(const conveyor_grasp_state *s) { return (double)s->cycle * RC_DT; }
-static inline double rc_fmin(double a, double b) { return b < a ? b : a; }
-static inline double rc_fmax(double a, double b) { return b > a ? b : a; }
+static inline rc_real rc_now(const rc_state *s) { return (rc_real)s->cycle * RC_DT; }
+static inline rc_real rc_fmin(rc_real a, rc_real b) { return b < a ? b : a; }
+static inline rc_real rc_fmax(rc_real a, rc_real b) { return b > a ? b : a; }
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
 /* 1.0 reads true, 0.0 and -0.0 read false, anything else is a fault reading. The test is
  * on the bits, the same as x == 1.0 and x != 0.0 but with no floating-point compare, which
  * a target without a double-precision FPU would make a library call. */
-static inline bool rc_read_bool(conveyor_grasp_state *s, int receptor, double x)
+static inline bool rc_read_bool(rc_state *s, int receptor, rc_real x)
 {
-    uint64_t bits;
+    rc_real_bits bits;
     memcpy(&bits, &x, sizeof bits);
-    if (bits == UINT64_C(0x3ff0000000000000))
+    if (bits == RC_REAL_ONE)
         return true;
     if ((bits << 1) != 0u)
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
@@ -127,12 +140,12 @@ static const struct {
     {offsetof(conveyor_grasp_inputs, G4), offsetof(conveyor_grasp_state, r.G4), 3}
 };
 
-static const double *rc_bool_input(const conveyor_grasp_inputs *in, size_t i)
+static const rc_real *rc_bool_input(const rc_inputs *in, size_t i)
 {
-    return (const double *)(const void *)((const char *)in + rc_bool_reads[i].in);
+    return (const rc_real *)(const void *)((const char *)in + rc_bool_reads[i].in);
 }
 
-static bool *rc_bool_at(conveyor_grasp_state *s, size_t i)
+static bool *rc_bool_at(rc_state *s, size_t i)
 {
     return (bool *)(void *)((char *)s + rc_bool_reads[i].at);
 }
@@ -147,7 +160,7 @@ static bool rc_r0_wait(conveyor_grasp_state *s, conveyor_grasp_position *pos)
     case 0: { /* repeat */
 #line 54 "spec.react"
         s->e.conveyor += s->p.w * RC_DT;
-#line 151 "conveyor_grasp.c"
+#line 164 "conveyor_grasp.c"
         break;
     }
     default:
@@ -180,7 +193,7 @@ static bool rc_r1_move(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.z += rc_fmin(rc_fmax(s->p.h_g - s->e.robot.z, (-s->p.v_a) * RC_DT), s->p.v_a * RC_DT);
 #line 69 "spec.react"
         s->e.gripper = s->m.d + s->p.eps;
-#line 184 "conveyor_grasp.c"
+#line 197 "conveyor_grasp.c"
         break;
     }
     default:
@@ -210,7 +223,7 @@ static bool rc_r2_B00(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.x += s->p.w * RC_DT;
 #line 88 "spec.react"
         s->e.robot.y += s->m.d / (double)(RC_K_i_T - 2);
-#line 214 "conveyor_grasp.c"
+#line 227 "conveyor_grasp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -224,14 +237,14 @@ static bool rc_r2_B00(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.x += s->p.w * RC_DT;
 #line 93 "spec.react"
         s->e.gripper = s->m.d;
-#line 228 "conveyor_grasp.c"
+#line 241 "conveyor_grasp.c"
         pos->item = 2;
         break;
     }
     case 2: { /* atomic step */
 #line 95 "spec.react"
         s->e.robot.z += s->p.h_l;
-#line 235 "conveyor_grasp.c"
+#line 248 "conveyor_grasp.c"
         pos->item = 3;
         break;
     }
@@ -258,7 +271,7 @@ static bool rc_r3_B01(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.conveyor += s->p.w * RC_DT;
 #line 99 "spec.react"
         s->e.robot.x += (s->p.delta_fast * s->p.w) * RC_DT;
-#line 262 "conveyor_grasp.c"
+#line 275 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -286,7 +299,7 @@ static bool rc_r4_B10(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.conveyor += s->p.w * RC_DT;
 #line 101 "spec.react"
         s->e.robot.x += (s->p.delta_slow * s->p.w) * RC_DT;
-#line 290 "conveyor_grasp.c"
+#line 303 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -312,7 +325,7 @@ static bool rc_r5_B11(conveyor_grasp_state *s, conveyor_grasp_position *pos)
     case 0: { /* step */
 #line 103 "spec.react"
         s->e.robot.z += s->p.h_l;
-#line 316 "conveyor_grasp.c"
+#line 329 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -333,16 +346,16 @@ static bool rc_r5_B11_atomic(const conveyor_grasp_position *pos)
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
 /* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
-static void rc_halt(conveyor_grasp_state *s, conveyor_grasp_status status, int message)
+static void rc_halt(rc_state *s, rc_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->halt = (uint8_t)message;
+    s->halt = (rc_message)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
-static void rc_enter(conveyor_grasp_state *s, int task)
+static void rc_enter(rc_state *s, int task)
 {
-    s->task = (int8_t)task;
+    s->task = (rc_index)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -369,11 +382,11 @@ static void rc_task_ended(conveyor_grasp_state *s)
 /* Subspace j names reaction r: it continues if it is already running, else the main
  * reaction is suspended (its position kept) or the corrective one aborted, and a new
  * instance of r starts at its first step. */
-static void rc_trigger(conveyor_grasp_state *s, int r)
+static void rc_trigger(rc_state *s, int r)
 {
     if (s->reaction == r)
         return;
-    s->reaction = (int8_t)r;
+    s->reaction = (rc_index)r;
     memset(&s->corr, 0, sizeof s->corr);
 }
 
@@ -682,21 +695,21 @@ static void rc_period(conveyor_grasp_state *s, const conveyor_grasp_inputs *in)
     s->v.x_t = ((s->p.x_G1 + (s->p.w * (rc_now(s) - s->m.t_p1))) - (s->m.d / 2.0));
 #line 49 "spec.react"
     s->v.v = (((int64_t)s->r.G3 << 1) | (int64_t)s->r.G4);
-#line 686 "conveyor_grasp.c"
+#line 699 "conveyor_grasp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_MEASURE_0:
 #line 52 "spec.react"
         if (s->m.t_k2 >= 0.0) {
-#line 693 "conveyor_grasp.c"
+#line 706 "conveyor_grasp.c"
             rc_task_ended(s);
         }
         break;
     case RC_TASK_APPROACH_1:
 #line 61 "spec.react"
         if (((fabs((s->e.robot.x + (s->p.w * RC_DT)) - s->v.x_t) < RC_K_tol) && (fabs(s->e.robot.y - (s->m.y - (s->m.d / 2.0))) < RC_K_tol)) && (fabs(s->e.robot.z - s->p.h_g) < RC_K_tol)) {
-#line 700 "conveyor_grasp.c"
+#line 713 "conveyor_grasp.c"
             rc_task_ended(s);
         }
         break;

@@ -20,21 +20,34 @@ enum { /* why a fault: press_fault() names each one */
     RC_FAULT_EFFECTOR_1 = 7
 };
 
+/* The names the fixed helpers below are written over (reactc's templates/helpers/). */
+typedef press_state rc_state;
+typedef press_inputs rc_inputs;
+typedef press_outputs rc_outputs;
+typedef press_status rc_status;
+typedef int8_t rc_index; /* a task, reaction or subspace */
+typedef uint8_t rc_cause; /* a fault cause */
+typedef uint8_t rc_message; /* a halt error message */
+typedef double rc_real; /* the language's real */
+typedef uint64_t rc_real_bits; /* its bits */
+#define RC_REAL_EXPONENT UINT64_C(0x7ff0000000000000) /* every exponent bit: all set is an infinity or a NaN */
+#define RC_REAL_ONE UINT64_C(0x3ff0000000000000) /* the bits of 1.0 */
+#define RC_REAL_FLOOR floor
 
 /* A run-time fault: the period ends with status fault, and this is why (the first one
  * of the period; it outranks a fault reading that a fault rule took care of). */
-static void rc_runtime_fault(press_state *s, int cause)
+static void rc_runtime_fault(rc_state *s, int cause)
 {
     if (!s->fault)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = (rc_cause)cause;
     s->fault = true;
 }
 
 /* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
-static void rc_reading_fault(press_state *s, int cause)
+static void rc_reading_fault(rc_state *s, int cause)
 {
     if (s->fault_cause == 0)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = (rc_cause)cause;
 }
 
 enum { /* tasks */
@@ -53,36 +66,36 @@ static const size_t rc_output_at[2] = {
     offsetof(press_outputs, clamp__)
 };
 
-static double *rc_output(press_outputs *e, size_t i)
+static rc_real *rc_output(rc_outputs *e, size_t i)
 {
-    return (double *)(void *)((char *)e + rc_output_at[i]);
+    return (rc_real *)(void *)((char *)e + rc_output_at[i]);
 }
 
 /* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
  * tests every component, and a target without a double-precision FPU would make
  * isfinite two library calls. */
-static bool rc_finite(double x)
+static bool rc_finite(rc_real x)
 {
-    uint64_t bits;
+    rc_real_bits bits;
     memcpy(&bits, &x, sizeof bits);
-    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+    return (bits & RC_REAL_EXPONENT) != RC_REAL_EXPONENT;
 }
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* time: seconds since the start, computed (never accumulated) from the period count. */
-static inline double rc_now(const press_state *s) { return (double)s->cycle * RC_DT; }
+static inline rc_real rc_now(const rc_state *s) { return (rc_real)s->cycle * RC_DT; }
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
 /* 1.0 reads true, 0.0 and -0.0 read false, anything else is a fault reading. The test is
  * on the bits, the same as x == 1.0 and x != 0.0 but with no floating-point compare, which
  * a target without a double-precision FPU would make a library call. */
-static inline bool rc_read_bool(press_state *s, int receptor, double x)
+static inline bool rc_read_bool(rc_state *s, int receptor, rc_real x)
 {
-    uint64_t bits;
+    rc_real_bits bits;
     memcpy(&bits, &x, sizeof bits);
-    if (bits == UINT64_C(0x3ff0000000000000))
+    if (bits == RC_REAL_ONE)
         return true;
     if ((bits << 1) != 0u)
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
@@ -100,7 +113,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         const int64_t count = 20;
 #line 21 "spec.react"
         s->e.ram += s->p.depth / 20.0;
-#line 104 "press.c"
+#line 117 "press.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -110,7 +123,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
     case 1: { /* atomic step */
 #line 22 "spec.react"
         s->e.clamp__ = (double)1;
-#line 114 "press.c"
+#line 127 "press.c"
         pos->item = 2;
         break;
     }
@@ -119,7 +132,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         const int64_t rc_l_i = (int64_t)pos->k + 1; /* i */
 #line 23 "spec.react"
         s->e.ram = s->p.depth + ((double)rc_l_i * 0.001);
-#line 123 "press.c"
+#line 136 "press.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 3;
             pos->k = 0;
@@ -131,7 +144,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         s->e.clamp__ = (double)0;
 #line 24 "spec.react"
         s->e.ram = (double)0;
-#line 135 "press.c"
+#line 148 "press.c"
         pos->item = 4;
         break;
     }
@@ -156,14 +169,14 @@ static bool rc_r1_retract(press_state *s, press_position *pos)
     case 0: { /* atomic step */
 #line 26 "spec.react"
         s->e.ram = (double)0;
-#line 160 "press.c"
+#line 173 "press.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 26 "spec.react"
         s->e.clamp__ = (double)0;
-#line 167 "press.c"
+#line 180 "press.c"
         pos->item = 2;
         break;
     }
@@ -183,16 +196,16 @@ static bool rc_r1_retract_atomic(const press_position *pos)
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
 /* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
-static void rc_halt(press_state *s, press_status status, int message)
+static void rc_halt(rc_state *s, rc_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->halt = (uint8_t)message;
+    s->halt = (rc_message)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
-static void rc_enter(press_state *s, int task)
+static void rc_enter(rc_state *s, int task)
 {
-    s->task = (int8_t)task;
+    s->task = (rc_index)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -213,11 +226,11 @@ static void rc_task_ended(press_state *s)
 /* Subspace j names reaction r: it continues if it is already running, else the main
  * reaction is suspended (its position kept) or the corrective one aborted, and a new
  * instance of r starts at its first step. */
-static void rc_trigger(press_state *s, int r)
+static void rc_trigger(rc_state *s, int r)
 {
     if (s->reaction == r)
         return;
-    s->reaction = (int8_t)r;
+    s->reaction = (rc_index)r;
     memset(&s->corr, 0, sizeof s->corr);
 }
 
@@ -290,7 +303,7 @@ static int rc_classify_0(press_state *s)
 #line 18 "spec.react"
     if (s->r.guard_open)
         return RC_S0_unsafe;
-#line 294 "press.c"
+#line 307 "press.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -420,7 +433,7 @@ static void rc_period(press_state *s, const press_inputs *in)
 #line 14 "spec.react"
         s->m.width = (double)0;
     }
-#line 424 "press.c"
+#line 437 "press.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

@@ -20,21 +20,34 @@ enum { /* why a fault: counter_fault() names each one */
     RC_FAULT_EFFECTOR_0 = 7
 };
 
+/* The names the fixed helpers below are written over (reactc's templates/helpers/). */
+typedef counter_state rc_state;
+typedef counter_inputs rc_inputs;
+typedef counter_outputs rc_outputs;
+typedef counter_status rc_status;
+typedef int8_t rc_index; /* a task, reaction or subspace */
+typedef uint8_t rc_cause; /* a fault cause */
+typedef uint8_t rc_message; /* a halt error message */
+typedef double rc_real; /* the language's real */
+typedef uint64_t rc_real_bits; /* its bits */
+#define RC_REAL_EXPONENT UINT64_C(0x7ff0000000000000) /* every exponent bit: all set is an infinity or a NaN */
+#define RC_REAL_ONE UINT64_C(0x3ff0000000000000) /* the bits of 1.0 */
+#define RC_REAL_FLOOR floor
 
 /* A run-time fault: the period ends with status fault, and this is why (the first one
  * of the period; it outranks a fault reading that a fault rule took care of). */
-static void rc_runtime_fault(counter_state *s, int cause)
+static void rc_runtime_fault(rc_state *s, int cause)
 {
     if (!s->fault)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = (rc_cause)cause;
     s->fault = true;
 }
 
 /* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
-static void rc_reading_fault(counter_state *s, int cause)
+static void rc_reading_fault(rc_state *s, int cause)
 {
     if (s->fault_cause == 0)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = (rc_cause)cause;
 }
 
 enum { /* tasks */
@@ -52,39 +65,39 @@ static const size_t rc_output_at[1] = {
     offsetof(counter_outputs, display)
 };
 
-static double *rc_output(counter_outputs *e, size_t i)
+static rc_real *rc_output(rc_outputs *e, size_t i)
 {
-    return (double *)(void *)((char *)e + rc_output_at[i]);
+    return (rc_real *)(void *)((char *)e + rc_output_at[i]);
 }
 
 /* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
  * tests every component, and a target without a double-precision FPU would make
  * isfinite two library calls. */
-static bool rc_finite(double x)
+static bool rc_finite(rc_real x)
 {
-    uint64_t bits;
+    rc_real_bits bits;
     memcpy(&bits, &x, sizeof bits);
-    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+    return (bits & RC_REAL_EXPONENT) != RC_REAL_EXPONENT;
 }
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* Int results outside int64, and int division by zero, are faults: the helper flags the
  * fault and gives 0, the step goes on, and the period ends with status fault. */
-static inline int64_t rc_ifault(counter_state *s, int cause)
+static inline int64_t rc_ifault(rc_state *s, int cause)
 {
     rc_runtime_fault(s, cause);
     return 0;
 }
 
-static inline int64_t rc_iadd(counter_state *s, int64_t a, int64_t b)
+static inline int64_t rc_iadd(rc_state *s, int64_t a, int64_t b)
 {
     if ((b > 0 && a > INT64_MAX - b) || (b < 0 && a < INT64_MIN - b))
         return rc_ifault(s, RC_FAULT_OVERFLOW_0);
     return a + b;
 }
 
-static inline int64_t rc_idiv(counter_state *s, int64_t a, int64_t b)
+static inline int64_t rc_idiv(rc_state *s, int64_t a, int64_t b)
 {
     if (b == 0)
         return rc_ifault(s, RC_FAULT_DIVISION_0);
@@ -93,7 +106,7 @@ static inline int64_t rc_idiv(counter_state *s, int64_t a, int64_t b)
     return a / b;
 }
 
-static inline int64_t rc_imod(counter_state *s, int64_t a, int64_t b)
+static inline int64_t rc_imod(rc_state *s, int64_t a, int64_t b)
 {
     if (b == 0)
         return rc_ifault(s, RC_FAULT_DIVISION_0);
@@ -104,9 +117,9 @@ static inline int64_t rc_imod(counter_state *s, int64_t a, int64_t b)
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
-static inline int64_t rc_read_int(counter_state *s, int receptor, double x, double lo, double hi)
+static inline int64_t rc_read_int(rc_state *s, int receptor, rc_real x, rc_real lo, rc_real hi)
 {
-    if (!(x >= lo && x <= hi) || x != floor(x)) {
+    if (!(x >= lo && x <= hi) || x != RC_REAL_FLOOR(x)) {
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
         return 0;
     }
@@ -128,7 +141,7 @@ static bool rc_r0_add(counter_state *s, counter_position *pos)
         s->m.last = rc_imod(s, s->m.total, s->p.groups);
 #line 20 "spec.react"
         s->e.display = (double)rc_iadd(s, rc_idiv(s, s->m.total, s->p.groups), s->m.last);
-#line 132 "counter.c"
+#line 145 "counter.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -159,7 +172,7 @@ static bool rc_r1_split(counter_state *s, counter_position *pos)
         s->m.last = rc_imod(s, s->r.count, rc_iadd(s, s->r.divisor, 1));
 #line 23 "spec.react"
         s->e.display = (double)(s->v.per / 2);
-#line 163 "counter.c"
+#line 176 "counter.c"
         pos->item = 1;
         break;
     }
@@ -180,16 +193,16 @@ static bool rc_r1_split_atomic(const counter_position *pos)
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
 /* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
-static void rc_halt(counter_state *s, counter_status status, int message)
+static void rc_halt(rc_state *s, rc_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->halt = (uint8_t)message;
+    s->halt = (rc_message)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
-static void rc_enter(counter_state *s, int task)
+static void rc_enter(rc_state *s, int task)
 {
-    s->task = (int8_t)task;
+    s->task = (rc_index)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -210,11 +223,11 @@ static void rc_task_ended(counter_state *s)
 /* Subspace j names reaction r: it continues if it is already running, else the main
  * reaction is suspended (its position kept) or the corrective one aborted, and a new
  * instance of r starts at its first step. */
-static void rc_trigger(counter_state *s, int r)
+static void rc_trigger(rc_state *s, int r)
 {
     if (s->reaction == r)
         return;
-    s->reaction = (int8_t)r;
+    s->reaction = (rc_index)r;
     memset(&s->corr, 0, sizeof s->corr);
 }
 
@@ -287,7 +300,7 @@ static int rc_classify_0(counter_state *s)
 #line 14 "spec.react"
     if (s->v.per >= 2)
         return RC_S0_many;
-#line 291 "counter.c"
+#line 304 "counter.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -400,7 +413,7 @@ static void rc_period(counter_state *s, const counter_inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.per = (s->r.count / 8);
-#line 404 "counter.c"
+#line 417 "counter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

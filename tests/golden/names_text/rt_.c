@@ -22,21 +22,34 @@ enum { /* why a fault: rt__fault() names each one */
     RC_FAULT_EFFECTOR_2 = 9
 };
 
+/* The names the fixed helpers below are written over (reactc's templates/helpers/). */
+typedef rt__state rc_state;
+typedef rt__inputs rc_inputs;
+typedef rt__outputs rc_outputs;
+typedef rt__status rc_status;
+typedef int8_t rc_index; /* a task, reaction or subspace */
+typedef uint8_t rc_cause; /* a fault cause */
+typedef uint8_t rc_message; /* a halt error message */
+typedef double rc_real; /* the language's real */
+typedef uint64_t rc_real_bits; /* its bits */
+#define RC_REAL_EXPONENT UINT64_C(0x7ff0000000000000) /* every exponent bit: all set is an infinity or a NaN */
+#define RC_REAL_ONE UINT64_C(0x3ff0000000000000) /* the bits of 1.0 */
+#define RC_REAL_FLOOR floor
 
 /* A run-time fault: the period ends with status fault, and this is why (the first one
  * of the period; it outranks a fault reading that a fault rule took care of). */
-static void rc_runtime_fault(rt__state *s, int cause)
+static void rc_runtime_fault(rc_state *s, int cause)
 {
     if (!s->fault)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = (rc_cause)cause;
     s->fault = true;
 }
 
 /* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
-static void rc_reading_fault(rt__state *s, int cause)
+static void rc_reading_fault(rc_state *s, int cause)
 {
     if (s->fault_cause == 0)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = (rc_cause)cause;
 }
 #define RC_K_tol 2 /* const tol */
 
@@ -59,35 +72,35 @@ static const size_t rc_output_at[3] = {
     offsetof(rt__outputs, rt_main.while_)
 };
 
-static double *rc_output(rt__outputs *e, size_t i)
+static rc_real *rc_output(rc_outputs *e, size_t i)
 {
-    return (double *)(void *)((char *)e + rc_output_at[i]);
+    return (rc_real *)(void *)((char *)e + rc_output_at[i]);
 }
 
 /* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
  * tests every component, and a target without a double-precision FPU would make
  * isfinite two library calls. */
-static bool rc_finite(double x)
+static bool rc_finite(rc_real x)
 {
-    uint64_t bits;
+    rc_real_bits bits;
     memcpy(&bits, &x, sizeof bits);
-    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+    return (bits & RC_REAL_EXPONENT) != RC_REAL_EXPONENT;
 }
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* time: seconds since the start, computed (never accumulated) from the period count. */
-static inline double rc_now(const rt__state *s) { return (double)s->cycle * RC_DT; }
+static inline rc_real rc_now(const rc_state *s) { return (rc_real)s->cycle * RC_DT; }
 
 /* Int results outside int64, and int division by zero, are faults: the helper flags the
  * fault and gives 0, the step goes on, and the period ends with status fault. */
-static inline int64_t rc_ifault(rt__state *s, int cause)
+static inline int64_t rc_ifault(rc_state *s, int cause)
 {
     rc_runtime_fault(s, cause);
     return 0;
 }
 
-static inline int64_t rc_iadd(rt__state *s, int64_t a, int64_t b)
+static inline int64_t rc_iadd(rc_state *s, int64_t a, int64_t b)
 {
     if ((b > 0 && a > INT64_MAX - b) || (b < 0 && a < INT64_MIN - b))
         return rc_ifault(s, RC_FAULT_OVERFLOW_0);
@@ -99,18 +112,18 @@ static inline int64_t rc_iadd(rt__state *s, int64_t a, int64_t b)
 /* 1.0 reads true, 0.0 and -0.0 read false, anything else is a fault reading. The test is
  * on the bits, the same as x == 1.0 and x != 0.0 but with no floating-point compare, which
  * a target without a double-precision FPU would make a library call. */
-static inline bool rc_read_bool(rt__state *s, int receptor, double x)
+static inline bool rc_read_bool(rc_state *s, int receptor, rc_real x)
 {
-    uint64_t bits;
+    rc_real_bits bits;
     memcpy(&bits, &x, sizeof bits);
-    if (bits == UINT64_C(0x3ff0000000000000))
+    if (bits == RC_REAL_ONE)
         return true;
     if ((bits << 1) != 0u)
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
 
-static inline double rc_read_real(rt__state *s, int receptor, double x, double lo, double hi)
+static inline rc_real rc_read_real(rc_state *s, int receptor, rc_real x, rc_real lo, rc_real hi)
 {
     if (!(x >= lo && x <= hi))
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
@@ -135,7 +148,7 @@ static bool rc_r0_b_c(rt__state *s, rt__position *pos)
         s->e.out_ = (double)rc_l_static_ * s->p.double_;
 #line 26 "spec.react"
         s->m.s_ = rc_iadd(s, s->m.s_, 1);
-#line 139 "rt_.c"
+#line 152 "rt_.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -147,7 +160,7 @@ static bool rc_r0_b_c(rt__state *s, rt__position *pos)
         s->e.rt_main.if__ = ((s->m.time__ + s->m.K_tol) + s->m.RC_DT_) + s->m.INT64_MIN_;
 #line 27 "spec.react"
         s->e.rt_main.while_ = (double)RC_K_tol;
-#line 151 "rt_.c"
+#line 164 "rt_.c"
         pos->item = 2;
         break;
     }
@@ -181,7 +194,7 @@ static bool rc_r1_c(rt__state *s, rt__position *pos)
         s->m.RC_DT_ = RC_DT;
 #line 29 "spec.react"
         s->m.INT64_MIN_ = (double)(-1);
-#line 185 "rt_.c"
+#line 198 "rt_.c"
         pos->item = 1;
         break;
     }
@@ -207,7 +220,7 @@ static bool rc_r2_b_c(rt__state *s, rt__position *pos)
     case 0: { /* step */
 #line 32 "spec.react"
         s->e.out_ = (double)0;
-#line 211 "rt_.c"
+#line 224 "rt_.c"
         pos->item = 1;
         break;
     }
@@ -228,16 +241,16 @@ static bool rc_r2_b_c_atomic(const rt__position *pos)
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
 /* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
-static void rc_halt(rt__state *s, rt__status status, int message)
+static void rc_halt(rc_state *s, rc_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->halt = (uint8_t)message;
+    s->halt = (rc_message)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
-static void rc_enter(rt__state *s, int task)
+static void rc_enter(rc_state *s, int task)
 {
-    s->task = (int8_t)task;
+    s->task = (rc_index)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -261,11 +274,11 @@ static void rc_task_ended(rt__state *s)
 /* Subspace j names reaction r: it continues if it is already running, else the main
  * reaction is suspended (its position kept) or the corrective one aborted, and a new
  * instance of r starts at its first step. */
-static void rc_trigger(rt__state *s, int r)
+static void rc_trigger(rc_state *s, int r)
 {
     if (s->reaction == r)
         return;
-    s->reaction = (int8_t)r;
+    s->reaction = (rc_index)r;
     memset(&s->corr, 0, sizeof s->corr);
 }
 
@@ -354,7 +367,7 @@ static int rc_classify_0(rt__state *s)
 #line 23 "spec.react"
     if ((s->v.char_ >= 1.0) && s->r.main__)
         return RC_S0_gone;
-#line 358 "rt_.c"
+#line 371 "rt_.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -494,7 +507,7 @@ static void rc_period(rt__state *s, const rt__inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 18 "spec.react"
     s->v.char_ = (s->r.in_ * s->p.double_);
-#line 498 "rt_.c"
+#line 511 "rt_.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

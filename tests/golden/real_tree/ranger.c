@@ -19,21 +19,34 @@ enum { /* why a fault: ranger_fault() names each one */
     RC_FAULT_EFFECTOR_1 = 6
 };
 
+/* The names the fixed helpers below are written over (reactc's templates/helpers/). */
+typedef ranger_state rc_state;
+typedef ranger_inputs rc_inputs;
+typedef ranger_outputs rc_outputs;
+typedef ranger_status rc_status;
+typedef int8_t rc_index; /* a task, reaction or subspace */
+typedef uint8_t rc_cause; /* a fault cause */
+typedef uint8_t rc_message; /* a halt error message */
+typedef double rc_real; /* the language's real */
+typedef uint64_t rc_real_bits; /* its bits */
+#define RC_REAL_EXPONENT UINT64_C(0x7ff0000000000000) /* every exponent bit: all set is an infinity or a NaN */
+#define RC_REAL_ONE UINT64_C(0x3ff0000000000000) /* the bits of 1.0 */
+#define RC_REAL_FLOOR floor
 
 /* A run-time fault: the period ends with status fault, and this is why (the first one
  * of the period; it outranks a fault reading that a fault rule took care of). */
-static void rc_runtime_fault(ranger_state *s, int cause)
+static void rc_runtime_fault(rc_state *s, int cause)
 {
     if (!s->fault)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = (rc_cause)cause;
     s->fault = true;
 }
 
 /* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
-static void rc_reading_fault(ranger_state *s, int cause)
+static void rc_reading_fault(rc_state *s, int cause)
 {
     if (s->fault_cause == 0)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = (rc_cause)cause;
 }
 
 enum { /* tasks */
@@ -54,26 +67,26 @@ static const size_t rc_output_at[2] = {
     offsetof(ranger_outputs, wheel.right)
 };
 
-static double *rc_output(ranger_outputs *e, size_t i)
+static rc_real *rc_output(rc_outputs *e, size_t i)
 {
-    return (double *)(void *)((char *)e + rc_output_at[i]);
+    return (rc_real *)(void *)((char *)e + rc_output_at[i]);
 }
 
 /* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
  * tests every component, and a target without a double-precision FPU would make
  * isfinite two library calls. */
-static bool rc_finite(double x)
+static bool rc_finite(rc_real x)
 {
-    uint64_t bits;
+    rc_real_bits bits;
     memcpy(&bits, &x, sizeof bits);
-    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+    return (bits & RC_REAL_EXPONENT) != RC_REAL_EXPONENT;
 }
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* ---- reading the receptors: anything but a value of the declared domain is a fault -- */
 
-static inline double rc_read_real(ranger_state *s, int receptor, double x, double lo, double hi)
+static inline rc_real rc_read_real(rc_state *s, int receptor, rc_real x, rc_real lo, rc_real hi)
 {
     if (!(x >= lo && x <= hi))
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
@@ -93,7 +106,7 @@ static bool rc_r0_cruise(ranger_state *s, ranger_position *pos)
         s->e.wheel.left += s->p.k * RC_DT;
 #line 14 "spec.react"
         s->e.wheel.right += s->p.k * RC_DT;
-#line 97 "ranger.c"
+#line 110 "ranger.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -124,7 +137,7 @@ static bool rc_r1_slow(ranger_state *s, ranger_position *pos)
         s->e.wheel.left += (s->p.k * RC_DT) / 2.0;
 #line 15 "spec.react"
         s->e.wheel.right += (s->p.k * RC_DT) / 2.0;
-#line 128 "ranger.c"
+#line 141 "ranger.c"
         pos->item = 1;
         break;
     }
@@ -151,7 +164,7 @@ static bool rc_r2_turn(ranger_state *s, ranger_position *pos)
         const int64_t count = 3;
 #line 16 "spec.react"
         s->e.wheel.left -= s->p.k * RC_DT;
-#line 155 "ranger.c"
+#line 168 "ranger.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -182,7 +195,7 @@ static bool rc_r3_back(ranger_state *s, ranger_position *pos)
         s->e.wheel.left -= (2.0 * s->p.k) * RC_DT;
 #line 17 "spec.react"
         s->e.wheel.right -= (2.0 * s->p.k) * RC_DT;
-#line 186 "ranger.c"
+#line 199 "ranger.c"
         pos->item = 1;
         break;
     }
@@ -203,16 +216,16 @@ static bool rc_r3_back_atomic(const ranger_position *pos)
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
 /* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
-static void rc_halt(ranger_state *s, ranger_status status, int message)
+static void rc_halt(rc_state *s, rc_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->halt = (uint8_t)message;
+    s->halt = (rc_message)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
-static void rc_enter(ranger_state *s, int task)
+static void rc_enter(rc_state *s, int task)
 {
-    s->task = (int8_t)task;
+    s->task = (rc_index)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -233,11 +246,11 @@ static void rc_task_ended(ranger_state *s)
 /* Subspace j names reaction r: it continues if it is already running, else the main
  * reaction is suspended (its position kept) or the corrective one aborted, and a new
  * instance of r starts at its first step. */
-static void rc_trigger(ranger_state *s, int r)
+static void rc_trigger(rc_state *s, int r)
 {
     if (s->reaction == r)
         return;
-    s->reaction = (int8_t)r;
+    s->reaction = (rc_index)r;
     memset(&s->corr, 0, sizeof s->corr);
 }
 
@@ -437,7 +450,7 @@ static void rc_period(ranger_state *s, const ranger_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 441 "ranger.c"
+#line 454 "ranger.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

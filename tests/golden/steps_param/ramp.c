@@ -18,13 +18,26 @@ enum { /* why a fault: ramp_fault() names each one */
     RC_FAULT_EFFECTOR_1 = 5
 };
 
+/* The names the fixed helpers below are written over (reactc's templates/helpers/). */
+typedef ramp_state rc_state;
+typedef ramp_inputs rc_inputs;
+typedef ramp_outputs rc_outputs;
+typedef ramp_status rc_status;
+typedef int8_t rc_index; /* a task, reaction or subspace */
+typedef uint8_t rc_cause; /* a fault cause */
+typedef uint8_t rc_message; /* a halt error message */
+typedef double rc_real; /* the language's real */
+typedef uint64_t rc_real_bits; /* its bits */
+#define RC_REAL_EXPONENT UINT64_C(0x7ff0000000000000) /* every exponent bit: all set is an infinity or a NaN */
+#define RC_REAL_ONE UINT64_C(0x3ff0000000000000) /* the bits of 1.0 */
+#define RC_REAL_FLOOR floor
 
 /* A run-time fault: the period ends with status fault, and this is why (the first one
  * of the period; it outranks a fault reading that a fault rule took care of). */
-static void rc_runtime_fault(ramp_state *s, int cause)
+static void rc_runtime_fault(rc_state *s, int cause)
 {
     if (!s->fault)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = (rc_cause)cause;
     s->fault = true;
 }
 #define RC_K_base 3 /* const base */
@@ -44,32 +57,32 @@ static const size_t rc_output_at[2] = {
     offsetof(ramp_outputs, out_.vel)
 };
 
-static double *rc_output(ramp_outputs *e, size_t i)
+static rc_real *rc_output(rc_outputs *e, size_t i)
 {
-    return (double *)(void *)((char *)e + rc_output_at[i]);
+    return (rc_real *)(void *)((char *)e + rc_output_at[i]);
 }
 
 /* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
  * tests every component, and a target without a double-precision FPU would make
  * isfinite two library calls. */
-static bool rc_finite(double x)
+static bool rc_finite(rc_real x)
 {
-    uint64_t bits;
+    rc_real_bits bits;
     memcpy(&bits, &x, sizeof bits);
-    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+    return (bits & RC_REAL_EXPONENT) != RC_REAL_EXPONENT;
 }
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
 
 /* Int results outside int64, and int division by zero, are faults: the helper flags the
  * fault and gives 0, the step goes on, and the period ends with status fault. */
-static inline int64_t rc_ifault(ramp_state *s, int cause)
+static inline int64_t rc_ifault(rc_state *s, int cause)
 {
     rc_runtime_fault(s, cause);
     return 0;
 }
 
-static inline int64_t rc_iadd(ramp_state *s, int64_t a, int64_t b)
+static inline int64_t rc_iadd(rc_state *s, int64_t a, int64_t b)
 {
     if ((b > 0 && a > INT64_MAX - b) || (b < 0 && a < INT64_MIN - b))
         return rc_ifault(s, RC_FAULT_OVERFLOW_0);
@@ -96,7 +109,7 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
         s->e.out_.pos = s->p.gain * (double)rc_l_i;
 #line 11 "spec.react"
         s->m.done = rc_iadd(s, s->m.done, 1);
-#line 100 "ramp.c"
+#line 113 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -108,7 +121,7 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
         const int64_t rc_l_j = (int64_t)pos->k + 1; /* j */
 #line 12 "spec.react"
         s->e.out_.vel = s->e.out_.vel + ((double)rc_l_j * s->p.gain);
-#line 112 "ramp.c"
+#line 125 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 2;
             pos->k = 0;
@@ -123,7 +136,7 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
         }
 #line 13 "spec.react"
         s->e.out_.pos -= s->p.gain;
-#line 127 "ramp.c"
+#line 140 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 3;
             pos->k = 0;
@@ -141,16 +154,16 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
 /* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
-static void rc_halt(ramp_state *s, ramp_status status, int message)
+static void rc_halt(rc_state *s, rc_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->halt = (uint8_t)message;
+    s->halt = (rc_message)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
-static void rc_enter(ramp_state *s, int task)
+static void rc_enter(rc_state *s, int task)
 {
-    s->task = (int8_t)task;
+    s->task = (rc_index)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -303,7 +316,7 @@ static void rc_period(ramp_state *s, const ramp_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 307 "ramp.c"
+#line 320 "ramp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

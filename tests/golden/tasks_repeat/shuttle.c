@@ -19,21 +19,34 @@ enum { /* why a fault: shuttle_fault() names each one */
     RC_FAULT_EFFECTOR_0 = 6
 };
 
+/* The names the fixed helpers below are written over (reactc's templates/helpers/). */
+typedef shuttle_state rc_state;
+typedef shuttle_inputs rc_inputs;
+typedef shuttle_outputs rc_outputs;
+typedef shuttle_status rc_status;
+typedef int8_t rc_index; /* a task, reaction or subspace */
+typedef uint8_t rc_cause; /* a fault cause */
+typedef uint8_t rc_message; /* a halt error message */
+typedef double rc_real; /* the language's real */
+typedef uint64_t rc_real_bits; /* its bits */
+#define RC_REAL_EXPONENT UINT64_C(0x7ff0000000000000) /* every exponent bit: all set is an infinity or a NaN */
+#define RC_REAL_ONE UINT64_C(0x3ff0000000000000) /* the bits of 1.0 */
+#define RC_REAL_FLOOR floor
 
 /* A run-time fault: the period ends with status fault, and this is why (the first one
  * of the period; it outranks a fault reading that a fault rule took care of). */
-static void rc_runtime_fault(shuttle_state *s, int cause)
+static void rc_runtime_fault(rc_state *s, int cause)
 {
     if (!s->fault)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = (rc_cause)cause;
     s->fault = true;
 }
 
 /* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
-static void rc_reading_fault(shuttle_state *s, int cause)
+static void rc_reading_fault(rc_state *s, int cause)
 {
     if (s->fault_cause == 0)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = (rc_cause)cause;
 }
 #define RC_K_speed 0.5 /* const speed */
 
@@ -57,19 +70,19 @@ static const size_t rc_output_at[1] = {
     offsetof(shuttle_outputs, cart)
 };
 
-static double *rc_output(shuttle_outputs *e, size_t i)
+static rc_real *rc_output(rc_outputs *e, size_t i)
 {
-    return (double *)(void *)((char *)e + rc_output_at[i]);
+    return (rc_real *)(void *)((char *)e + rc_output_at[i]);
 }
 
 /* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
  * tests every component, and a target without a double-precision FPU would make
  * isfinite two library calls. */
-static bool rc_finite(double x)
+static bool rc_finite(rc_real x)
 {
-    uint64_t bits;
+    rc_real_bits bits;
     memcpy(&bits, &x, sizeof bits);
-    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+    return (bits & RC_REAL_EXPONENT) != RC_REAL_EXPONENT;
 }
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
@@ -79,11 +92,11 @@ static bool rc_finite(double x)
 /* 1.0 reads true, 0.0 and -0.0 read false, anything else is a fault reading. The test is
  * on the bits, the same as x == 1.0 and x != 0.0 but with no floating-point compare, which
  * a target without a double-precision FPU would make a library call. */
-static inline bool rc_read_bool(shuttle_state *s, int receptor, double x)
+static inline bool rc_read_bool(rc_state *s, int receptor, rc_real x)
 {
-    uint64_t bits;
+    rc_real_bits bits;
     memcpy(&bits, &x, sizeof bits);
-    if (bits == UINT64_C(0x3ff0000000000000))
+    if (bits == RC_REAL_ONE)
         return true;
     if ((bits << 1) != 0u)
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
@@ -100,7 +113,7 @@ static bool rc_r0_forward(shuttle_state *s, shuttle_position *pos)
     case 0: { /* repeat */
 #line 10 "spec.react"
         s->e.cart += RC_K_speed * RC_DT;
-#line 104 "shuttle.c"
+#line 117 "shuttle.c"
         break;
     }
     default:
@@ -120,7 +133,7 @@ static bool rc_r1_pause(shuttle_state *s, shuttle_position *pos)
         const int64_t count = 50;
 #line 13 "spec.react"
         s->e.cart += (double)0;
-#line 124 "shuttle.c"
+#line 137 "shuttle.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -143,7 +156,7 @@ static bool rc_r2_backward(shuttle_state *s, shuttle_position *pos)
     case 0: { /* repeat */
 #line 16 "spec.react"
         s->e.cart -= RC_K_speed * RC_DT;
-#line 147 "shuttle.c"
+#line 160 "shuttle.c"
         break;
     }
     default:
@@ -162,7 +175,7 @@ static bool rc_r3_tally(shuttle_state *s, shuttle_position *pos)
     case 0: { /* step */
 #line 19 "spec.react"
         s->m.trips += (double)1;
-#line 166 "shuttle.c"
+#line 179 "shuttle.c"
         pos->item = 1;
         break;
     }
@@ -177,16 +190,16 @@ static bool rc_r3_tally(shuttle_state *s, shuttle_position *pos)
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
 /* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
-static void rc_halt(shuttle_state *s, shuttle_status status, int message)
+static void rc_halt(rc_state *s, rc_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->halt = (uint8_t)message;
+    s->halt = (rc_message)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
-static void rc_enter(shuttle_state *s, int task)
+static void rc_enter(rc_state *s, int task)
 {
-    s->task = (int8_t)task;
+    s->task = (rc_index)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -371,21 +384,21 @@ static void rc_period(shuttle_state *s, const shuttle_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 375 "shuttle.c"
+#line 388 "shuttle.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_OUT__0:
 #line 9 "spec.react"
         if (s->r.at_end) {
-#line 382 "shuttle.c"
+#line 395 "shuttle.c"
             rc_task_ended(s);
         }
         break;
     case RC_TASK_BACK_2:
 #line 15 "spec.react"
         if (s->r.at_home) {
-#line 389 "shuttle.c"
+#line 402 "shuttle.c"
             rc_task_ended(s);
         }
         break;

@@ -1,0 +1,1 @@
+static inline rc_real rc_fmax(rc_real a, rc_real b) { return b > a ? b : a; }

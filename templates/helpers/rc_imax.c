@@ -1,0 +1,1 @@
+static inline int64_t rc_imax(int64_t a, int64_t b) { return b > a ? b : a; }
