@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Callable, Iterator, Sequence
 
 from . import __version__
-from .driver import UsageError
+from .errors import UsageError
 from .resources import cache_root, eigen_include, grammar_path, mujoco_paths, runtime_dir, templates_dir
 
 

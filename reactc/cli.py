@@ -10,9 +10,9 @@ import os
 import sys
 
 from . import __version__
-from .driver import EXIT_OK, EXIT_USAGE, UsageError
+from .errors import EXIT_OK, EXIT_USAGE, UsageError
+from .facts import BACKENDS
 from .files import StdioError, quiet_stdio
-from .run import BACKENDS
 from .targets import TARGETS
 
 TARGET_HELP = "host (default), cortex-m4, cortex-m3 or cortex-m0: cross-compile the step (docs/embedded.md)"

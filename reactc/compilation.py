@@ -12,7 +12,8 @@ from pathlib import Path
 
 from .ir import Controller
 from .build import cache_key, cached_build, make, runtime_build_dir
-from .driver import FrontEnd, UsageError, front_end
+from .driver import FrontEnd, front_end
+from .errors import UsageError
 from .embedded import Sizes, build_target, measure, need_tools
 from .emit import render, render_embedded, vendor_trees, write_atomically
 from .lower import lower

@@ -1,6 +1,6 @@
-"""The front end (read, parse, check) run once per spec, and what every command shares:
-usage errors, exit codes, and how diagnostics reach the terminal. What comes after the
-front end is compilation.py's Compilation."""
+"""The front end (read, parse, check) run once per spec, and how its diagnostics reach the
+terminal. What comes after the front end is compilation.py's Compilation; the exit codes
+and UsageError that every command shares are errors.py's."""
 
 from __future__ import annotations
 
@@ -10,14 +10,9 @@ from dataclasses import dataclass
 from .checks import check
 from .checks.model import Model
 from .diagnostics import Diagnostics, render_all
+from .errors import UsageError
 from .parser import parse
 from .source import Source, TooLarge
-
-EXIT_OK, EXIT_SPEC, EXIT_USAGE = 0, 1, 2
-
-
-class UsageError(Exception):
-    """A problem with how reactc was called or with its environment (exit 2)."""
 
 
 @dataclass(frozen=True)

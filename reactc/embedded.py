@@ -13,7 +13,7 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .driver import UsageError
+from .errors import UsageError
 from .facts import RAN, strict_cflags
 from .resources import runtime_dir
 from .targets import Target

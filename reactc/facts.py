@@ -11,13 +11,12 @@ includes, and `strict_cflags()` reads it for the builds Python starts.
 from __future__ import annotations
 
 import math
-import os
 import re
 import sys
-import tempfile
-from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
+from .files import write_whole
 from .resources import runtime_dir
 
 # ---- the trace ---------------------------------------------------------------------------
@@ -30,11 +29,14 @@ TRACE_FIXED_COLUMNS = ("t", "task", "subspace", "reaction", "step")
 RESULT_COLUMNS = ("exit", "outcome", "halt", "impact", "impact_time", "cycles", "settle_periods",
                   "message")
 
+# The worlds a controller binary runs against, by the names its --backend takes (and
+# `reactc run --backend`); a binary built without MuJoCo refuses mujoco when it starts.
+BACKENDS = ("sim", "replay", "mujoco")
+
 
 # ---- how a run ends -------------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class Ending:
+class Ending(NamedTuple):  # not a dataclass: `reactc --version` would load dataclasses for it
     """One way a run of a controller binary ends: its exit code, and where it has them, the
     report's `outcome` and `halt` words and the words of the summary line on stderr
     ("NAME: <says> after N periods (T s)")."""
@@ -208,10 +210,7 @@ def main(argv: list[str]) -> int:
         if not same:
             print(f"{path} differs from reactc/facts.py: run python -m reactc.facts", file=sys.stderr)
         return 0 if same else 1
-    fd, tmp = tempfile.mkstemp(prefix=".rt_facts.", dir=path.parent)
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
+    write_whole(path, text)
     return 0
 
 

@@ -11,10 +11,9 @@ import io
 import os
 import stat
 import sys
-import tempfile
 from pathlib import Path
 
-from .driver import UsageError
+from .errors import UsageError
 
 STDIO = "-"  # as a file name: stdout (or stdin, where a file is read)
 
@@ -86,6 +85,8 @@ def write_whole(path: str | Path, data: bytes | str, mode: int | None = None) ->
         return
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
+        import tempfile  # here, not at the top: with shutil and random, a cost only writers pay (start-up)
+
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     except OSError as e:
         raise UsageError(f"cannot write {path}: {e.strerror or e}") from None
@@ -138,6 +139,8 @@ def rewrite(path: str, old: bytes | str, new: bytes | str) -> None:
         return
     where = Path(target)
     try:
+        import tempfile  # (start-up: as in write_whole)
+
         fd, backup = tempfile.mkstemp(prefix=f".{where.name}.", suffix=".backup", dir=where.parent)
         try:
             _write_all(fd, old)

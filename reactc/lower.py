@@ -15,6 +15,7 @@ from .checks.model import Model
 from .checks.walk import names_in, subexprs
 from .classify import classifier
 from .cexpr import CExpr, const_macro, strip_parens
+from .errors import UsageError
 from .cnames import (CTYPE, Places, c_char_array, c_comment, c_string, fits_one_literal, make_comment, mangle,
                      prefix_of)
 from .expr.consteval import evaluate
@@ -408,7 +409,6 @@ def lower(model: Model, source_path: str | Path, source_text: str, line_directiv
     by default the arithmetic the model's partitions were proven in."""
     real = real or model.real
     if model.requirements:
-        from .driver import UsageError  # the monitors are not compiled yet: say so, once
         raise UsageError(f"{source_path}: this reactc checks requirements but does not compile them yet "
                          "(the monitors come next); remove the 'require' lines to compile")
     lw = _Lowerer(model, str(source_path), source_text, line_directives, real)

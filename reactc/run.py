@@ -13,10 +13,9 @@ import tempfile
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from .driver import EXIT_USAGE, UsageError
+from .errors import EXIT_USAGE, UsageError
 from .facts import EXIT, RESULT_COLUMNS
 
-BACKENDS = ("sim", "replay", "mujoco")
 # After the world's flags: the episodes come as CSV rows on stdin, one result row each on stdout.
 BATCH_FLAGS = ("--batch", "-", "--results", "-")
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from .driver import UsageError
+from .errors import UsageError
 
 
 class Target(NamedTuple):

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..driver import EXIT_OK, EXIT_SPEC, UsageError
+from ..errors import EXIT_OK, EXIT_SPEC, UsageError
 from .common import compilation
 
 

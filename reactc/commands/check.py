@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from ..driver import EXIT_OK, EXIT_SPEC, checked
+from ..driver import checked
+from ..errors import EXIT_OK, EXIT_SPEC
 
 
 def main(args: argparse.Namespace) -> int:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..driver import EXIT_OK, EXIT_SPEC
+from ..errors import EXIT_OK, EXIT_SPEC
 from .common import compilation
 
 

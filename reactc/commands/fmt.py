@@ -7,7 +7,8 @@ import difflib
 import sys
 
 from ..diagnostics import DiagnosticError, Diagnostics, render_all
-from ..driver import EXIT_OK, EXIT_SPEC, UsageError, read_source
+from ..driver import read_source
+from ..errors import EXIT_OK, EXIT_SPEC, UsageError
 from ..files import STDIO, rewritable, rewrite
 from ..fmt import format_source
 from ..source import MAX_BYTES, Source, Span

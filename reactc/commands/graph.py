@@ -6,7 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..driver import EXIT_OK, EXIT_SPEC, checked
+from ..driver import checked
+from ..errors import EXIT_OK, EXIT_SPEC
 from ..pictures.render import graph_files
 
 

@@ -7,7 +7,7 @@ import argparse
 import io
 import sys
 from .. import interp
-from ..driver import EXIT_SPEC, UsageError
+from ..errors import EXIT_SPEC, UsageError
 from ..files import write_whole
 from ..run import outcome_line
 from .common import compilation

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..driver import UsageError
+from ..errors import UsageError
 
 
 def main(args: argparse.Namespace) -> int:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from .. import plot
-from ..driver import EXIT_OK
+from ..errors import EXIT_OK
 
 
 def main(args: argparse.Namespace) -> int:

@@ -8,7 +8,8 @@ import sys
 from ..checks.refine import mapping_text, refine
 from ..compilation import Compilation, Options
 from ..diagnostics import Diagnostics, render_all
-from ..driver import EXIT_OK, EXIT_SPEC, UsageError, checked
+from ..driver import checked
+from ..errors import EXIT_OK, EXIT_SPEC, UsageError
 from ..refinement import c_changes, structure_changes
 
 

@@ -8,7 +8,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from ..driver import EXIT_SPEC, UsageError
+from ..errors import EXIT_SPEC, UsageError
 from ..embedded import run_qemu, target_sets
 from ..facts import BY_EXIT, RAN
 from ..run import Invocation, outcome_line, run_and_say

@@ -8,7 +8,7 @@ import tempfile
 from dataclasses import asdict
 from pathlib import Path
 
-from ..driver import EXIT_OK, EXIT_SPEC
+from ..errors import EXIT_OK, EXIT_SPEC
 from ..embedded import size_table
 from .common import compilation
 

@@ -8,7 +8,7 @@ import os
 
 from .. import sweep
 from ..compilation import Compilation, Options
-from ..driver import EXIT_OK, EXIT_SPEC, UsageError
+from ..errors import EXIT_OK, EXIT_SPEC, UsageError
 from ..run import Invocation
 
 

@@ -8,7 +8,8 @@ import subprocess
 from pathlib import Path
 
 from ..diagnostics import Diagnostics
-from ..driver import FrontEnd, UsageError
+from ..driver import FrontEnd
+from ..errors import UsageError
 from ..files import write_whole
 from ..parser import parse
 from .graph import task_graph

@@ -19,7 +19,8 @@ from pathlib import Path
 from .. import __version__, plot
 from ..compilation import Compilation
 from ..diagnostics import Diagnostics, render_all
-from ..driver import FrontEnd, UsageError
+from ..driver import FrontEnd
+from ..errors import UsageError
 from ..facts import EXIT
 from ..files import write_whole
 from ..parser import parse

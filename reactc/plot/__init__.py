@@ -18,7 +18,7 @@ import io
 import re
 from pathlib import Path
 
-from ..driver import UsageError
+from ..errors import UsageError
 from ..files import write_whole
 from .panels import DPI, build, make_run, parse_window
 from .tables import classify, load_controller, read_report, read_trace, read_world

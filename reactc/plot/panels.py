@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
 
-from ..driver import UsageError
+from ..errors import UsageError
 from ..facts import ENDING, GENERIC_OUTCOMES
 from ..run import outcome_line
 from .tables import CATEGORIES, WORLD_TOP, WORLD_X, WORLD_Y, Signal, Table

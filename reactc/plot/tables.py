@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Sequence
 
 from ..compilation import Compilation, Options
-from ..driver import UsageError
+from ..errors import UsageError
 from ..facts import TRACE_FIXED_COLUMNS
 from ..replay import InputError, is_replay_number, read_lines, show_field
 

@@ -22,7 +22,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..compilation import Compilation, Options as CompileOptions
-from ..driver import EXIT_OK, EXIT_SPEC, UsageError
+from ..errors import EXIT_OK, EXIT_SPEC, UsageError
 from ..emit import write_atomically
 from ..facts import EXIT, RESULT_COLUMNS
 from ..files import write_whole

@@ -17,7 +17,7 @@ import re
 from dataclasses import dataclass, field
 from statistics import NormalDist
 
-from ..driver import UsageError
+from ..errors import UsageError
 
 SEED_KEY = "sim.seed"
 SEED_LIMIT = 2 ** 53  # sim.seed takes integers up to 2^53: every one is exact as a double

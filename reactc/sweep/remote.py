@@ -12,7 +12,7 @@ import threading
 from pathlib import Path
 
 from ..compilation import Compilation, Options
-from ..driver import UsageError
+from ..errors import UsageError
 from ..resources import cache_root
 from ..run import BATCH_FLAGS, Invocation, batch_results
 

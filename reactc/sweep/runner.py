@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
 
-from ..driver import UsageError
+from ..errors import UsageError
 from ..run import BATCH_FLAGS, Invocation, batch_results
 from .remote import run_batch
 

@@ -124,3 +124,10 @@ def test_mujoco_cross(tmp_path: Path, runtime_build: Path) -> None:
     lines = quick("mujoco_cross.py", "--out", str(tmp_path))
     assert [line.split(" (")[0] for line in lines if line.startswith("## ")] == ["## calib_dx", "## noisy"]
     assert (tmp_path / "mujoco_calib_dx.png").stat().st_size > 0
+
+
+def test_startup() -> None:
+    lines = quick("startup.py")
+    assert lines[1].split()[:4] == ["what", "wall", "s", "cpu"]
+    assert [line.split()[0] for line in lines[2:7]] == ["python", "reactc", "reactc", "the", "start-up"]
+    assert has(lines, "heaviest imports of `reactc check`")

@@ -6,7 +6,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from reactc import driver, interp
+from reactc import errors, interp
 from reactc.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -36,8 +36,8 @@ def test_every_binary_exit_code_is_in_the_table() -> None:
 
 def test_the_cli_and_interpreter_codes_are_the_table_s() -> None:
     rows = _rows()
-    assert (driver.EXIT_OK, driver.EXIT_SPEC, driver.EXIT_USAGE) == (0, 1, 2)
-    assert "spec has errors" in rows[driver.EXIT_SPEC][0] and "usage" in rows[driver.EXIT_USAGE][0]
+    assert (errors.EXIT_OK, errors.EXIT_SPEC, errors.EXIT_USAGE) == (0, 1, 2)
+    assert "spec has errors" in rows[errors.EXIT_SPEC][0] and "usage" in rows[errors.EXIT_USAGE][0]
     assert "halt error" in rows[interp.EXIT[interp.HALT_ERROR]][3]
     assert "fault" in rows[interp.EXIT[interp.FAULT]][3]
     assert "end of input" in rows[interp.EXIT_END][3]

@@ -117,7 +117,8 @@ def test_a_runtime_path_the_shell_would_read_is_refused(build_dir: str, tmp_path
     """The Makefile's recipes pass RC_BUILD to the shell unquoted: such a path is refused
     (a usage error, exit 2, from `reactc build`) rather than written."""
     import reactc.compilation as compilation
-    from reactc.driver import UsageError, front_end
+    from reactc.driver import front_end
+    from reactc.errors import UsageError
 
     spec = tmp_path / "plain.react"
     spec.write_text(PLAIN)

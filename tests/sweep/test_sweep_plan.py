@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from reactc.driver import UsageError
+from reactc.errors import UsageError
 from reactc.sweep.plan import Key, episode_seed, episode_values, make_plan, parse_jitter, parse_vary
 from reactc.sweep.stats import summarize_point, wilson
 
