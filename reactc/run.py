@@ -117,14 +117,29 @@ def run_and_say(binary: Path, inv: Invocation) -> int:
     return code
 
 
+def load_report(path: str | Path) -> dict:
+    """The report a run wrote (--report, docs/exit-codes.md), read whole: the one reader of
+    reports. UsageError saying where and what when it cannot be read or is not a report."""
+    try:
+        report = json.loads(Path(path).read_bytes())
+    except OSError as e:
+        raise UsageError(f"cannot read {path}: {e.strerror or e}") from None
+    except json.JSONDecodeError as e:
+        raise UsageError(f"{path}:{e.lineno}: not a JSON report: {e.msg}") from None
+    except UnicodeDecodeError:
+        raise UsageError(f"{path}: not a JSON report: not UTF-8 text") from None
+    if not isinstance(report, dict):
+        raise UsageError(f"{path}: not a JSON report: expected an object of fields")
+    return report
+
+
 def read_report(path: str | Path) -> dict | None:
     """The report a run wrote, or None when there is none to read (the run failed before
     writing it)."""
     try:
-        data = json.loads(Path(path).read_text())
-    except (OSError, ValueError):
+        return load_report(path)
+    except UsageError:
         return None
-    return data if isinstance(data, dict) else None
 
 
 def batch_results(text: str, rows: int, stderr: str, code: int, what: str) -> str:

@@ -9,7 +9,6 @@ from __future__ import annotations
 import base64
 import html
 import io
-import json
 import re
 import subprocess
 import tempfile
@@ -24,7 +23,7 @@ from ..errors import UsageError
 from ..facts import EXIT
 from ..files import write_whole
 from ..parser import parse
-from ..run import Invocation, outcome_line
+from ..run import Invocation, load_report, outcome_line
 from .graph import task_graph
 from .maps import draw_partition, drawable_model
 from .render import render_dot
@@ -173,7 +172,7 @@ def run_sections(page: Page, fe: FrontEnd, scenario: str | None, sets: list[str]
         files = run_in_sim(fe, scenario, sets, Path(tmp), world=True)
         if files.code == EXIT["USAGE"] or not files.report.exists():
             raise UsageError(f"the run failed:\n{files.stderr.strip()}")
-        report = json.loads(files.report.read_text())
+        report = load_report(files.report)
         rows = [("outcome", outcome_line(report).removeprefix("outcome: ")),
                 ("scenario", scenario or "(the sim's defaults)"),
                 ("--set", " ".join(sets) or "(none)"),

@@ -21,7 +21,7 @@ from pathlib import Path
 from ..errors import UsageError
 from ..files import write_whole
 from .panels import DPI, build, make_run, parse_window
-from .tables import classify, load_controller, read_report, read_trace, read_world
+from .tables import classify, load_controller, read_trace, read_world, report_of
 
 __all__ = ["classify", "figure", "image_format", "plot", "read_trace", "render"]
 
@@ -35,7 +35,7 @@ def figure(trace: str, report: str | None = None, world: str | None = None, spec
     table = read_trace(trace)
     controller = load_controller(spec, real) if spec is not None else None
     signals = classify(table, controller)
-    run = make_run(table, signals, read_report(report, table) if report is not None else None,
+    run = make_run(table, signals, report_of(report, table) if report is not None else None,
                    read_world(world, table) if world is not None else None, span)
     try:
         import matplotlib  # noqa: F401

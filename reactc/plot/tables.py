@@ -3,16 +3,15 @@ against the others (the same run), and what each column of the trace is."""
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Sequence
 
 from ..compilation import Compilation, Options
 from ..errors import UsageError
 from ..facts import TRACE_FIXED_COLUMNS
 from ..replay import InputError, is_replay_number, read_lines, show_field
+from ..run import load_report
 
 FIXED = TRACE_FIXED_COLUMNS
 CATEGORIES = ("task", "subspace", "reaction")
@@ -112,17 +111,9 @@ def read_world(path: str, trace: Table) -> Table:
     return world
 
 
-def read_report(path: str, trace: Table) -> dict:
-    try:
-        report = json.loads(Path(path).read_bytes())
-    except OSError as e:
-        raise UsageError(f"cannot read {path}: {e.strerror or e}") from None
-    except json.JSONDecodeError as e:
-        raise UsageError(f"{path}:{e.lineno}: not a JSON report: {e.msg}") from None
-    except UnicodeDecodeError:
-        raise UsageError(f"{path}: not a JSON report: not UTF-8 text") from None
-    if not isinstance(report, dict):
-        raise UsageError(f"{path}: not a JSON report: expected an object of fields")
+def report_of(path: str, trace: Table) -> dict:
+    """The run's report (run.load_report), which must count the trace's periods."""
+    report = load_report(path)
     cycles = report.get("cycles")
     if type(cycles) is int and cycles != trace.n_rows:
         raise UsageError(f"{path}: the report counts {cycles} periods, but {trace.path} has "
