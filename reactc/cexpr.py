@@ -9,12 +9,10 @@ import math
 
 from . import ast as A
 from .checks.model import Model
-from .checks.walk import names_in
 from .cnames import Places, mangle
 from .expr.arith import operand_kind
 from .expr.builtins import ARITHMETIC, FUNCTIONS, OPERATORS, CText, strip_parens, unary_name
-from .expr.consteval import ConstError, NotConstant, evaluate
-from .expr.literals import c_literal, c_real, single_cut
+from .expr.literals import c_literal, c_real, int_to_float32, single_cut
 
 _MIRROR = {"<": ">", "<=": ">=", ">": "<", ">=": "<="}  # v op x is x _MIRROR[op] v
 
@@ -43,21 +41,16 @@ class CExpr:
 
     def constant(self, e: A.Expr):
         """e's value when it is known at compile time (names only consts), else None."""
-        if any(isinstance(n, A.Field) or self.m.symbols.get(n.name) is None
-               or self.m.symbols[n.name].kind != "const" for n in names_in(e)):
-            return None
-        try:
-            return evaluate(e, self.m.constant)
-        except (NotConstant, ConstError):
-            return None
+        return self.m.fold(e)
 
     def call(self, helper: str, *args: str) -> str:
         self.helpers.add(helper)
         return f"{helper}({', '.join(args)})"
 
     def as_real(self, e: A.Expr) -> str:
-        if isinstance(e, A.Number) and self.kind(e) == "int":
-            return c_real(float(e.value), self.real)  # 2 -> 2.0 rather than (double)2
+        if isinstance(e, A.Number) and self.kind(e) == "int":  # 2 -> 2.0 rather than (double)2
+            v = int_to_float32(e.value) if self.real == "float" else float(e.value)  # one rounding, as a cast
+            return c_real(v, self.real)
         s = self.expr(e)
         return f"({self.real}){s}" if self.kind(e) == "int" else s
 

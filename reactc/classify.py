@@ -8,7 +8,8 @@ from __future__ import annotations
 from . import ast as A
 from . import ir
 from .checks.intervals import Piece
-from .checks.model import Classification, Model
+from .checks.model import Model
+from .checks.proof import TaskProof
 from .checks.walk import names_in
 from .cnames import Places
 from .expr.literals import c_real, single_cut
@@ -16,22 +17,22 @@ from .expr.literals import c_real, single_cut
 SWITCH_LIMIT = 4096  # largest finite domain classified by a switch on its values
 
 
-def classifier(model: Model, proof: Classification, places: Places, real: str = "double") -> ir.Classifier:
+def classifier(model: Model, proof: TaskProof, places: Places, real: str = "double") -> ir.Classifier:
     rules = proof.subspaces
     otherwise = next((i for i, r in enumerate(rules) if r.is_otherwise), None)
     reads = any(model.symbols.get(n.name) is not None and model.symbols[n.name].kind != "const"
                 for r in rules if r.pred is not None for n in names_in(r.pred) if isinstance(n, A.Name))
     chain = ir.Classifier("chain", reads_state=reads, otherwise=otherwise,
                           chain=tuple(i for i, r in enumerate(rules) if not r.is_otherwise))
-    key = proof.reading
+    key = proof.reading if proof.classified else None
     if key is None or model.symbols[key].kind == "param":
         return chain
     ty = model.symbols[key].ty
     assert ty is not None
     if proof.table is not None and ty.kind == "int" and len(proof.table) <= SWITCH_LIMIT:
         return _switch(places.place(key).c, proof.table)
-    if proof.intervals is not None:
-        return _tree(places.place(key).c, proof.intervals, real) or chain
+    if proof.sets is not None:
+        return _tree(places.place(key).c, proof.sets, real) or chain
     return chain
 
 

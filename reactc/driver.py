@@ -7,8 +7,9 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass
 
-from .checks import check
+from .checks import run_passes
 from .checks.model import Model
+from .checks.proof import Proof
 from .diagnostics import Diagnostics, render_all
 from .errors import UsageError
 from .parser import parse
@@ -17,12 +18,20 @@ from .source import Source, TooLarge
 
 @dataclass(frozen=True)
 class FrontEnd:
-    """One spec read, parsed and checked: its model is None when it has errors."""
+    """One spec read, parsed and checked: its model is None when it has errors; `checked`
+    is what the checker's passes learnt all the same (None when it does not parse)."""
 
     path: str
     source: Source
     diags: Diagnostics
     model: Model | None
+    checked: Model | None = None
+
+    @property
+    def proof(self) -> Proof | None:
+        """The partitions' proof, broken or not; None when an earlier phase had errors."""
+        proof = self.checked.proof if self.checked is not None else None
+        return proof if isinstance(proof, Proof) else None
 
     def report(self) -> None:
         """Print the diagnostics, if any, to stderr."""
@@ -52,5 +61,5 @@ def front_end(path: str, real: str = "double") -> FrontEnd:
     source = read_source(path)
     diags = Diagnostics()
     spec = parse(source, diags)
-    model = check(spec, diags, real) if spec is not None else None
-    return FrontEnd(path, source, diags, model)
+    checked = run_passes(spec, diags, real) if spec is not None else None
+    return FrontEnd(path, source, diags, None if diags.has_errors else checked, checked)

@@ -12,6 +12,8 @@ from . import __version__
 from . import ast as A
 from . import ir
 from .checks.model import Model
+from .checks.evaluate import as_real_text, fault_rule, named_virtuals, python_text
+from .checks.proof import proof_of
 from .checks.walk import names_in, subexprs
 from .classify import classifier
 from .cexpr import CExpr, const_macro, strip_parens
@@ -20,7 +22,6 @@ from .cnames import (CTYPE, Places, c_char_array, c_comment, c_string, fits_one_
                      prefix_of)
 from .expr.consteval import evaluate
 from .expr.literals import c_literal, c_real, single_cut
-from .expr.pyexpr import PyExpr
 from .layout import REAL_TYPES, fault_causes, helpers_needed, size_types
 from .facts import INT_VALUE_MAX_C
 from .source import Span
@@ -59,7 +60,6 @@ class _Lowerer:
         self.m = model
         self.real = real
         self.places = Places(model)
-        self._constants = CExpr(model, self.places, {}, set())  # folds constants for the Python text
         self.text = source_text
         self.helpers: set[str] = set()
         spec = model.spec
@@ -84,7 +84,7 @@ class _Lowerer:
 
     def _py_real(self, py: str) -> str:
         """An int's Python value as a real: a float, and under --real float the nearest single."""
-        return f"f32i({py})" if self.real == "float" else f"float({py})"
+        return as_real_text(py, self.real)
 
     def bound(self, lo, hi, kind: str, lo_op: str, hi_op: str) -> tuple[str, str]:
         """A declared range's bounds as C literals, for the test `x lo_op lo` and `x hi_op hi`:
@@ -110,8 +110,7 @@ class _Lowerer:
         """e as C and as Python; `local` maps step variables to their C names."""
         local = local or {}
         c = CExpr(self.m, self.places, local, self.helpers, self.real).expr(e)
-        py = PyExpr(self.m.kind, lambda x: self._py_name(x, local), lambda n: f"PREV[{n!r}]",
-                    single=self.real == "float", constant=self._constants.constant).expr(e)
+        py = python_text(self.m, e, self.real, local)  # the text the proof evaluates, too
         names = frozenset(n.name if isinstance(n, A.Name) else n.base for n in names_in(e))
         return ir.Expr(c, py, self.src(e), names)
 
@@ -120,20 +119,6 @@ class _Lowerer:
         -Wparentheses-equality refuses `if ((a == b))`)."""
         x = self.expr(e)
         return ir.Expr(strip_parens(x.c), x.py, x.src, x.names)
-
-    def _py_name(self, x: A.Expr, local: dict[str, str]) -> str:
-        if isinstance(x, A.Field):
-            return f"E[{x.base + '.' + x.component!r}]"
-        assert isinstance(x, A.Name)
-        if x.name in local:
-            return "L"
-        if x.name == "time":
-            return "T"
-        if x.name == "dt":
-            return "DT"
-        if self.m.symbols[x.name].kind == "const":
-            return repr(self.m.const_values[x.name])
-        return Places.py_key(self.places.place(x.name))
 
     def assign(self, st: A.Assign, local: dict[str, str] | None = None) -> ir.Assign:
         place = self.places.place(st.target.name, st.component.name if st.component else None)
@@ -342,7 +327,7 @@ class _Lowerer:
 
     # ---- partitions ---------------------------------------------------------------
     def partition(self, ti: int, task: A.Task, part: A.Partition) -> ir.Partition:
-        proof = self.m.classifications[task.name]
+        proof = proof_of(self.m).tasks[task.name]
         subs = []
         for i, rule in enumerate(part.subspaces):
             name = rule.ident.name  # type: ignore[union-attr]
@@ -372,33 +357,27 @@ class _Lowerer:
         return ir.Subspace(target="halt", act_c=halt.c, halts=True, halt=halt, **kw)
 
     def fault_checks(self, part: A.Partition) -> tuple[ir.FaultCheck, ...]:
-        """Virtuals named by the partition: a NaN or out-of-range value is a fault."""
-        named: list[str] = []
-        for rule in part.subspaces:
-            for n in (names_in(rule.pred) if rule.pred is not None else ()):
-                sym = self.m.symbols.get(n.name) if isinstance(n, A.Name) else None
-                if sym is not None and sym.kind == "virtual" and n.name not in named:
-                    named.append(n.name)
+        """Virtuals named by the partition: a NaN or out-of-range value is a fault (the
+        rule is the proof's, checks/evaluate.fault_rule)."""
+        preds = [rule.pred for rule in part.subspaces if rule.pred is not None]
         checks = []
-        for name in named:
-            sym = self.m.symbols[name]
-            ty = sym.ty
-            assert ty is not None
+        for name in named_virtuals(self.m, preds):
+            rule = fault_rule(self.m, name)
+            if rule is None:
+                continue
             place = self.places.place(name)
             key = Places.py_key(place)
             c_parts, py_parts = [], []
-            if ty.kind == "real":
+            if rule.nan:
                 c_parts.append(f"isnan({place.c})")
                 py_parts.append(f"isnan({key})")
-            natural_bits = self.m.bits_definition(name) is not None and sym.decl.type is None  # type: ignore[attr-defined]
-            if ty.lo is not None and not natural_bits:  # bits() never leaves its own range
-                lo, hi = self.bound(ty.lo, ty.hi, ty.kind, "<", ">")
+            if rule.lo is not None:  # bits() never leaves its own range: no rule has one
+                lo, hi = self.bound(rule.lo, rule.hi, self.m.symbols[name].ty.kind, "<", ">")  # type: ignore[union-attr]
                 c_parts.append(f"{place.c} < {lo} || {place.c} > {hi}")
-                py_parts.append(f"{key} < {ty.lo!r} or {key} > {ty.hi!r}")
-            if c_parts:
-                index = next(i for i, v in enumerate(self.out.virtuals) if v.name == name)
-                checks.append(ir.FaultCheck(ir.Expr(" || ".join(c_parts), " or ".join(py_parts),
-                                                    c_comment(name), frozenset([name])), index))
+                py_parts.append(f"{key} < {rule.lo!r} or {key} > {rule.hi!r}")
+            index = next(i for i, v in enumerate(self.out.virtuals) if v.name == name)
+            checks.append(ir.FaultCheck(ir.Expr(" || ".join(c_parts), " or ".join(py_parts),
+                                                c_comment(name), frozenset([name])), index))
         return tuple(checks)
 
 

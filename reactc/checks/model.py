@@ -1,5 +1,5 @@
-"""What the checks learn about a spec: symbols, types, constant values, orders, and how
-each partition was proven (which lowering reuses to classify)."""
+"""What the checks learn about a spec: symbols, types, constant values, orders, and the
+partitions' proof (checks/proof.py, which lowering reuses to classify)."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ from functools import cached_property
 from .. import ast as A
 from ..expr.arith import Value
 from ..expr.builtins import FUNCTIONS, VALUES
-from ..expr.consteval import NotConstant
+from ..expr.consteval import ConstError, NotConstant, evaluate
 from ..scope import Scope
-from .intervals import Set
+from .walk import names_in
 
 
 @dataclass(frozen=True)
@@ -50,24 +50,6 @@ class Symbol:
     ty: Ty | None = None  # filled by the type pass (effectors are real)
 
 
-@dataclass(frozen=True)
-class Classification:
-    """How a partition's proof saw it, so that lowering classifies with the same facts.
-
-    `subspaces` are the partition's subspaces in source order (an `otherwise` included);
-    `empty` the indices of those that can never hold. Where every predicate depends on one
-    reading `reading` (a receptor or virtual): `intervals`, each subspace's exact set on
-    the real line within the reading's domain (an otherwise's is what the others leave);
-    or `table`, the subspace holding for each value of a finite int reading (None where
-    some predicate would fault for some value)."""
-
-    subspaces: tuple[A.Subspace, ...]
-    empty: frozenset[int] = frozenset()
-    reading: str | None = None
-    intervals: tuple[Set, ...] | None = None
-    table: dict[int, int] | None = None
-
-
 @dataclass
 class Model:
     """The checked spec: the AST plus everything the passes derived from it."""
@@ -80,7 +62,7 @@ class Model:
     param_defaults: dict[str, Value] = field(default_factory=dict)
     virtual_order: list[A.Virtual] = field(default_factory=list)  # dependency order
     period_seconds: float = 0.0
-    classifications: dict[str, Classification] = field(default_factory=dict)  # by task name
+    proof: object = None  # the partitions' Proof (checks/proof.py), once that pass has run
     requirements: list = field(default_factory=list)  # checks.requirements.Requirement, in source order
 
     @cached_property
@@ -102,6 +84,18 @@ class Model:
             return None
         e = sym.decl.expr  # type: ignore[attr-defined]
         return e if isinstance(e, A.Call) and e.func == "bits" else None
+
+    def fold(self, e: A.Expr) -> Value | None:
+        """e's value when it names only consts (the C prints such an expression's value,
+        or compares with it exactly), else None."""
+        for n in names_in(e):
+            sym = self.symbols.get(n.name) if isinstance(n, A.Name) else None
+            if sym is None or sym.kind != "const":
+                return None
+        try:
+            return evaluate(e, self.constant)
+        except (NotConstant, ConstError):
+            return None
 
     def constant(self, name: str) -> Value:
         """The value of a name known at compile time once the spec is checked: a const,

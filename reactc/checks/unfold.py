@@ -46,6 +46,19 @@ def mentions(model: Model, preds: list[A.Expr], defs: dict[str, A.Expr]) -> list
     return seen
 
 
+def closure(model: Model, names: list[str], defs: dict[str, A.Expr]) -> list[str]:
+    """The virtuals `names` and every unfoldable virtual their definitions read, in
+    dependency order: what a proof through them computes from the readings."""
+    need, todo = set(), list(names)
+    while todo:
+        n = todo.pop()
+        if n in need or n not in defs:
+            continue
+        need.add(n)
+        todo.extend(x.name for x in names_in(defs[n]) if isinstance(x, A.Name))
+    return [v.name for v in model.virtual_order if v.name in need]
+
+
 def _bijective_bits(model: Model, name: str, named: set[str]) -> bool:
     e = model.bits_definition(name)
     if e is None or model.symbols[name].decl.type is not None:  # type: ignore[attr-defined]

@@ -1,42 +1,17 @@
 """Witness readings in the spec's own terms: a bits() virtual spelled out bit by bit, a
-previous reading named as such, numbers as a person would type them; and the subspaces
+previous reading named as such, each number the shortest decimal that reads back as the
+same machine number (a double, or a single under --real float); and the subspaces
 nearest to a reading that lies in none."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from fractions import Fraction
-from typing import Iterable
+import math
 
 from .. import ast as A
 from ..expr.literals import shortest
-from .model import Model, Ty
+from .model import Model
+from .readings import Reading
 from .walk import subexprs
-
-
-@dataclass
-class Reading:
-    """One variable of a proof: a receptor, virtual or param, or a receptor's previous value."""
-
-    key: str  # the spec name, or "prev G1"
-    name: str  # the declared name
-    ty: Ty
-    previous: bool = False
-
-    @property
-    def finite(self) -> bool:
-        return self.ty.kind == "bool" or (self.ty.kind == "int" and self.ty.lo is not None)
-
-    @property
-    def size(self) -> int:
-        if self.ty.kind == "bool":
-            return 2
-        return int(self.ty.hi) - int(self.ty.lo) + 1  # type: ignore[arg-type]
-
-    def values(self) -> Iterable[int | bool]:
-        if self.ty.kind == "bool":
-            return (False, True)
-        return range(int(self.ty.lo), int(self.ty.hi) + 1)  # type: ignore[arg-type]
 
 
 def bits_parts(model: Model, name: str) -> list[str] | None:
@@ -48,21 +23,20 @@ def bits_parts(model: Model, name: str) -> list[str] | None:
     return None
 
 
-def number(v: object) -> str:
-    if isinstance(v, Fraction):
-        f = float(v)
-        return shortest(f) if Fraction(f) == v else f"{shortest(f)} (exactly {v})"
+def number(v: object, real: str = "double") -> str:
+    """A value as a person types it (for a real under float: the shortest decimal that a
+    reading of it, converted to a single, gives back)."""
     if isinstance(v, (bool, int, float)):
-        return shortest(v)
+        return shortest(v, real)
     return str(v)
 
 
-def describe(model: Model, readings: dict[str, Reading], values: dict[str, object]) -> str:
+def describe(model: Model, readings: dict[str, Reading], values: dict[str, object], real: str = "double") -> str:
     parts = []
     for key, r in readings.items():
         v = values[key]
         if r.previous:
-            parts.append(f"previous {r.name} = {number(v)}")
+            parts.append(f"previous {r.name} = {number(v, real)}")
             continue
         bits = bits_parts(model, r.name)
         if bits is not None and isinstance(v, int) and not isinstance(v, bool):
@@ -70,7 +44,7 @@ def describe(model: Model, readings: dict[str, Reading], values: dict[str, objec
             inner = ", ".join(f"{b} = {c}" for b, c in zip(bits, pattern))
             parts.append(f"{r.name} = 0b{pattern} ({inner})")
         else:
-            parts.append(f"{r.name} = {number(v)}")
+            parts.append(f"{r.name} = {number(v, real)}")
     return ", ".join(parts) if parts else "(any reading)"
 
 
@@ -84,7 +58,8 @@ def _distance(pred: A.Expr, value_of) -> float:
                 continue
             holds = {"<": a < b, "<=": a <= b, ">": a > b, ">=": a >= b, "==": a == b, "!=": a != b}[x.op]
             if not holds:
-                total += abs(a - b) if a != b else 1e-12
+                gap = abs(a - b) if a != b else 1e-12
+                total += gap if math.isfinite(gap) else 1e308
     return total
 
 

@@ -294,8 +294,8 @@ def _libm(name: str, n: int, smt=None, refusal: str | None = None, rounds: bool 
 
 
 def _not_rounded_correctly(name: str) -> str:
-    return (f"{name}() is not correctly rounded by the C libraries, so no proof can say what the C "
-            "computes; compute it in a virtual and classify on that")
+    return (f"the partition checker cannot reason about {name}() of a reading: C libraries do not round "
+            "it correctly, so no proof can say what the C computes; compute it in a virtual and classify on that")
 
 
 FUNCTIONS: dict[str, Function] = {f.name: f for f in [

@@ -45,6 +45,39 @@ def _next_single(f: float, up: bool) -> float:
     return struct.unpack("<f", struct.pack("<I", bits))[0]
 
 
+FLT_MAX = 3.4028234663852886e38
+
+
+def to_real(v: float, real: str) -> float:
+    """v as a value of the C's real type: itself for double, the nearest single for float."""
+    return to_float32(v) if real == "float" else v
+
+
+def next_real(v: float, real: str, up: bool) -> float:
+    """The machine number next to the machine number v, towards +inf (up) or -inf; an
+    infinity stays where it is in its own direction."""
+    if real == "float":
+        return _next_single(v, up)
+    return math.nextafter(v, math.inf if up else -math.inf)
+
+
+def least_above(v: float, real: str, strict: bool) -> float:
+    """The least machine number x with x > v (strict) or x >= v, for v any double or an
+    infinity (+inf when none is finite: the infinities are machine numbers too)."""
+    x = to_real(v, real)
+    if x < v or (strict and x == v):
+        x = next_real(x, real, True)
+    return x
+
+
+def greatest_below(v: float, real: str, strict: bool) -> float:
+    """The greatest machine number x with x < v (strict) or x <= v."""
+    x = to_real(v, real)
+    if x > v or (strict and x == v):
+        x = next_real(x, real, False)
+    return x
+
+
 def single_cut(op: str, v: float) -> float:
     """The single c such that, for every single x, `x op c` is exactly `x op v` on the real
     line, for op one of < <= > >= with v a double: x < v is x < (the least single >= v),
@@ -115,12 +148,20 @@ def trace_value(x: Value, kind: str) -> str:
     return trace_real(float(x))
 
 
-def shortest(v: Value) -> str:
+def shortest(v: Value, real: str = "double") -> str:
     """A number as a person types it: the shortest text that reads back as the same
-    double (0.34, not 0.33999999999999997); ints and bools as themselves."""
+    double (0.34, not 0.33999999999999997), or under float as the same single (0.1 for the
+    single nearest 0.1); ints and bools as themselves."""
     if isinstance(v, bool):
         return "1" if v else "0"
     if isinstance(v, int):
         return str(v)
-    text = repr(float(v))
-    return text.removesuffix(".0") if text.endswith(".0") else text
+    v = float(v)
+    if math.isnan(v):
+        return "nan"
+    if math.isinf(v):
+        return "inf" if v > 0 else "-inf"
+    text = repr(v) if real == "double" else _float_text(v)
+    if "e" not in text and "." in text:
+        text = text.rstrip("0").removesuffix(".")
+    return text or "0"

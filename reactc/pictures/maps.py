@@ -7,8 +7,10 @@
   compiled as the checker compiles them, over the declared ranges.
 
 Where the partition is broken, readings in no subspace or in several are red, and the
-checker's witness is marked: the picture of its diagnostic. matplotlib is imported here
-only, by `reactc graph` and `reactc report`."""
+checker's witness is marked: the picture of its diagnostic. Everything is read from the
+checker's Proof (checks/proof.py): its sets, its witnesses, and its classification of a
+reading in the interpreter's arithmetic. matplotlib is imported here only, by
+`reactc graph` and `reactc report`."""
 
 from __future__ import annotations
 
@@ -17,12 +19,11 @@ from dataclasses import dataclass, field
 
 from .. import ast as A
 from ..checks import intervals as iv
-from ..checks import partition as P
 from ..checks.model import Model
-from ..checks.solver import Unprovable
-from ..expr.arith import Fault
-from ..expr.consteval import ConstError, NotConstant, evaluate
+from ..checks.proof import Proof, TaskProof
+from ..checks.readings import Reading
 from ..checks.walk import subexprs
+from ..expr.consteval import ConstError, NotConstant, evaluate
 
 TABLE_LIMIT = 64  # rows of a truth table
 GRID = 160        # cells per axis of a 2-D map
@@ -62,7 +63,7 @@ def _constants(model: Model, preds: list[A.Expr]) -> list[float]:
     return out
 
 
-def _axis(model: Model, reading: P.Reading, preds: list[A.Expr]) -> tuple[float, float]:
+def _axis(model: Model, reading: Reading, preds: list[A.Expr]) -> tuple[float, float]:
     """The declared range, else the constants the predicates compare with, widened."""
     if reading.ty.lo is not None and reading.ty.hi is not None:
         return float(reading.ty.lo), float(reading.ty.hi)
@@ -85,43 +86,48 @@ def _name(s: A.Subspace) -> str:
     return s.ident.name if s.ident is not None else "fault"
 
 
-def draw_partition(model: Model, task: A.Task) -> Drawing:
-    part = task.partitions[0]
-    rules, subs, otherwise = _rules(part)
-    preds = [s.pred for s in subs]
-    try:
-        readings = P._readings(model, preds)
-        P._finite_constants(model, preds)
-    except Unprovable as e:
-        return Drawing(task.name, "none", e.message)
-    if not readings:
+def draw_partition(model: Model, proof: Proof, task: A.Task) -> Drawing:
+    """The picture of the task's partition, from its proof."""
+    tp = proof.tasks.get(task.name)
+    if tp is None:
+        return Drawing(task.name, "none", "it has no partition")
+    if tp.refusal is not None:
+        return Drawing(task.name, "none", tp.refusal)
+    rules, subs, otherwise = _rules(task.partitions[0])
+    if not tp.readings:
         return Drawing(task.name, "none", "its predicates read nothing")
-    swept = P._by_intervals(model, readings, preds)
-    if swept is not None:
-        return _interval_bar(model, task, rules, subs, otherwise, readings, swept)
-    finite = all(r.finite for r in readings.values())
-    if finite and math.prod(r.size for r in readings.values()) <= TABLE_LIMIT:
-        return _truth_table(model, task, rules, subs, otherwise, readings)
-    if len(readings) == 2 and not any(r.previous for r in readings.values()):
-        return _grid(model, task, rules, subs, otherwise, readings, preds)
-    return Drawing(task.name, "none", f"it reads {len(readings)} readings ({', '.join(readings)}); "
+    if tp.method == "intervals" and tp.sets is not None:
+        return _interval_bar(model, tp, task, rules, subs, otherwise)
+    finite = all(r.finite for r in tp.readings.values())
+    if finite and math.prod(r.size for r in tp.readings.values()) <= TABLE_LIMIT:
+        return _truth_table(model, tp, task, rules, otherwise)
+    if len(tp.readings) == 2 and not any(r.previous for r in tp.readings.values()):
+        return _grid(model, tp, task, rules, subs, otherwise)
+    return Drawing(task.name, "none", f"it reads {len(tp.readings)} readings ({', '.join(tp.readings)}); "
                    "a map is drawn for one real reading, two readings, or a small finite domain")
 
 
-def _interval_bar(model, task, rules, subs, otherwise, readings, swept) -> Drawing:
+def _marks(tp: TaskProof, otherwise) -> list[dict]:
+    """The proof's witnesses: its overlaps, and its gap where no otherwise takes it."""
+    return [w.values for w in tp.overlaps.values()] + (
+        [tp.gap.values] if tp.gap is not None and otherwise is None else [])
+
+
+def _interval_bar(model, tp: TaskProof, task, rules, subs, otherwise) -> Drawing:
     import matplotlib.pyplot as plt
 
-    overlaps, gap, _, (key, sets, gaps) = swept
-    reading = readings[key]
+    key = tp.reading
+    reading = tp.readings[key]
+    sets = tp.sets
     lo, hi = _axis(model, reading, [s.pred for s in subs])
     ends = [p.lo for s in sets for p in s] + [p.hi for s in sets for p in s]
     finite_ends = [x for x in ends if math.isfinite(x)]
     if reading.ty.lo is None and finite_ends:
         span = max(finite_ends) - min(finite_ends) or 1.0
         lo, hi = min(finite_ends) - 0.25 * span, max(finite_ends) + 0.25 * span
-    rows = [(s, sets[i]) for i, s in enumerate(subs)]
+    rows = [(s, sets[rules.index(s)]) for s in subs]
     if otherwise is not None:
-        rows.append((otherwise, gaps))
+        rows.append((otherwise, sets[rules.index(otherwise)]))
     colors = _colors(len(rows))
     fig, ax = plt.subplots(figsize=(8, 0.6 + 0.45 * (len(rows) + 1)), constrained_layout=True)
 
@@ -137,21 +143,21 @@ def _interval_bar(model, task, rules, subs, otherwise, readings, swept) -> Drawi
                 if not inf and lo <= x <= hi:
                     ax.plot([x], [y], "o", markersize=7, markeredgecolor=colors[k], markeredgewidth=1.5,
                             markerfacecolor="white" if is_open else colors[k], zorder=3)
-    # readings in no subspace (without otherwise) and in several: the row below, in red
-    bad: list[iv.Piece] = [] if otherwise is not None else list(gaps)
-    for i in range(len(sets)):
-        for j in range(i + 1, len(sets)):
-            bad += iv.intersect(sets[i], sets[j])
+    # readings in no subspace (without otherwise) and in several: the row below, in red;
+    # only where a machine number lies (the proof's uncovered pieces, the sets' overlaps)
+    bad: list[iv.Piece] = [] if otherwise is not None else list(tp.uncovered or [])
+    bad += iv.overlaps([sets[rules.index(s)] for s in subs], tp.real)
     witnesses = []
     for p in bad:
         a, b = clip(p.lo), clip(p.hi)
         ax.plot([a, b], [0, 0], color=RED, linewidth=6, solid_capstyle="butt")
         if a == b:
             ax.plot([a], [0], "o", color=RED, markersize=7)
-    for w in [*overlaps.values(), *([gap] if gap is not None and otherwise is None else [])]:
-        x = float(w[key])
-        ax.plot([x], [0], "x", color="black", markersize=10, markeredgewidth=2, zorder=4)
-        ax.annotate(f"witness {key} = {x:g}", (x, 0), textcoords="offset points", xytext=(6, -14),
+    marks = [{key: float(w[key])} for w in _marks(tp, otherwise)]
+    for w in marks:
+        x = w[key]
+        ax.plot([clip(x)], [0], "x", color="black", markersize=10, markeredgewidth=2, zorder=4)
+        ax.annotate(f"witness {key} = {x:g}", (clip(x), 0), textcoords="offset points", xytext=(6, -14),
                     fontsize=8)
         witnesses.append(f"{key} = {x:g}")
     labels = [f"{_name(s)} ({'otherwise' if s.is_otherwise else _target(s)})" for s, _ in rows]
@@ -162,7 +168,6 @@ def _interval_bar(model, task, rules, subs, otherwise, readings, swept) -> Drawi
     ax.set_xlabel(key + (f"  (declared [{reading.ty.lo:g}, {reading.ty.hi:g}])" if reading.ty.lo is not None else ""))
     ax.set_title(f"task {task.name}: partition over {key} (filled end: closed, hollow: open)", fontsize=9)
     ax.grid(True, axis="x", alpha=0.3)
-    marks = [{key: float(w[key])} for w in [*overlaps.values(), *([gap] if gap is not None and otherwise is None else [])]]
     return Drawing(task.name, "intervals", figure=fig, broken=bool(bad), witnesses=witnesses, bad=bad, marks=marks)
 
 
@@ -175,18 +180,7 @@ def _target(s: A.Subspace) -> str:
     return f"halt {t.halt.kind}" if t.halt is not None else "?"
 
 
-def _holding(fns, args) -> list[int] | None:
-    out = []
-    for i, f in enumerate(fns):
-        try:
-            if f(*args):
-                out.append(i)
-        except Fault:
-            return None
-    return out
-
-
-def _show(model: Model, r: P.Reading, v) -> str:
+def _show(model: Model, r: Reading, v) -> str:
     if r.ty.kind == "bool":
         return "1" if v else "0"
     bits = model.bits_definition(r.name)
@@ -195,31 +189,28 @@ def _show(model: Model, r: P.Reading, v) -> str:
     return str(v)
 
 
-def _truth_table(model, task, rules, subs, otherwise, readings) -> Drawing:
+def _truth_table(model, tp: TaskProof, task, rules, otherwise) -> Drawing:
     import itertools
 
     import matplotlib.pyplot as plt
 
-    en = P._Enumerator(model, readings)
-    fns = [en.compile(s.pred) for s in subs]
-    keys = list(readings)
-    names = [_name(s) for s in subs]
+    keys = list(tp.readings)
     cells, colors, broken, witnesses, bad = [], [], False, [], []
     palette = dict(zip([_name(s) for s in rules], _colors(len(rules))))
-    for combo in itertools.product(*(r.values() for r in readings.values())):
-        held = _holding(fns, combo)
+    for combo in itertools.product(*(r.values(tp.real) for r in tp.readings.values())):
+        values = dict(zip(keys, combo))
+        held = tp.holding(values)
+        names = [_name(rules[i]) for i in held] if held is not None else []
         if held is None:
             text, color = "(fault)", "#eeeeee"
         elif len(held) == 1:
-            text, color = names[held[0]], palette[names[held[0]]]
-        elif not held and otherwise is not None:
-            text, color = _name(otherwise), palette[_name(otherwise)]
+            text, color = names[0], palette[names[0]]
         else:
-            text = "none: a gap" if not held else "overlap: " + ", ".join(names[i] for i in held)
+            text = "none: a gap" if not held else "overlap: " + ", ".join(names)
             color, broken = RED, True
-            bad.append(dict(zip(keys, combo)))
-            witnesses.append(", ".join(f"{k} = {_show(model, readings[k], v)}" for k, v in zip(keys, combo)))
-        cells.append([_show(model, readings[k], v) for k, v in zip(keys, combo)] + [text])
+            bad.append(values)
+            witnesses.append(", ".join(f"{k} = {_show(model, tp.readings[k], v)}" for k, v in zip(keys, combo)))
+        cells.append([_show(model, tp.readings[k], v) for k, v in zip(keys, combo)] + [text])
         colors.append(["white"] * len(keys) + [color])
     fig, ax = plt.subplots(figsize=(1.4 * (len(keys) + 2), 0.35 * (len(cells) + 2)), constrained_layout=True)
     ax.axis("off")
@@ -230,54 +221,45 @@ def _truth_table(model, task, rules, subs, otherwise, readings) -> Drawing:
     return Drawing(task.name, "table", figure=fig, broken=broken, witnesses=witnesses, bad=bad)
 
 
-def _grid(model, task, rules, subs, otherwise, readings, preds) -> Drawing:
+def _grid(model, tp: TaskProof, task, rules, subs, otherwise) -> Drawing:
     import matplotlib.pyplot as plt
     import numpy as np
     from matplotlib.colors import ListedColormap
 
-    (kx, rx), (ky, ry) = readings.items()
-    en = P._Enumerator(model, readings)
-    fns = [en.compile(s.pred) for s in subs]
+    (kx, rx), (ky, ry) = tp.readings.items()
+    preds = [s.pred for s in subs]
     axes = []
     for r in (rx, ry):
         if r.ty.kind == "bool":
             axes.append(np.array([0.0, 1.0]))
         elif r.finite and r.size <= GRID:
-            axes.append(np.array([float(v) for v in r.values()]))
+            axes.append(np.array([float(v) for v in r.values(tp.real)]))
         else:
             lo, hi = _axis(model, r, preds)
             axes.append(np.linspace(lo, hi, GRID))
     witnesses, witness_marks = [], []
-    try:
-        d = P._decide(model, task.partitions[0], preds, [])
-        marks = list(d.overlaps.values()) + ([d.gap] if d.gap is not None and otherwise is None else [])
-    except Unprovable:
-        marks = []
+    marks = _marks(tp, otherwise)
     for w in marks:  # the witness is a cell of the map, exactly
         for k, (key, r) in enumerate(((kx, rx), (ky, ry))):
-            if r.ty.kind == "real":
+            if r.ty.kind == "real" and math.isfinite(float(w[key])):
                 axes[k] = np.unique(np.append(axes[k], float(w[key])))
     xs, ys = axes
     n = len(rules)
     index = np.zeros((len(ys), len(xs)), dtype=int)
-    sub_index = {id(s): rules.index(s) for s in subs}
-    other = rules.index(otherwise) if otherwise is not None else None
     broken = False
 
-    def value(r: P.Reading, x: float):
+    def value(r: Reading, x: float):
         if r.ty.kind == "bool":
             return bool(x)
-        return int(x) if r.ty.kind == "int" else x
+        return int(x) if r.ty.kind == "int" else float(x)
 
     for a, y in enumerate(ys):
         for b, x in enumerate(xs):
-            held = _holding(fns, (value(rx, x), value(ry, y)))
+            held = tp.holding({kx: value(rx, x), ky: value(ry, y)})
             if held is None:
                 index[a, b] = n + 1  # a fault reading
             elif len(held) == 1:
-                index[a, b] = sub_index[id(subs[held[0]])]
-            elif not held and other is not None:
-                index[a, b] = other
+                index[a, b] = held[0]
             else:
                 index[a, b] = n
                 broken = True
@@ -305,21 +287,3 @@ def _grid(model, task, rules, subs, otherwise, readings, preds) -> Drawing:
     ax.set_title(f"task {task.name}: which subspace holds", fontsize=9)
     return Drawing(task.name, "grid", figure=fig, broken=broken, witnesses=witnesses,
                    cells=(xs, ys, index, n), marks=witness_marks)
-
-
-def drawable_model(spec: A.Spec) -> Model | None:
-    """The spec's model checked up to (not including) the partition proofs, so that a
-    broken partition can still be drawn; None when an earlier phase finds errors."""
-    from ..checks.names import check_names
-    from ..checks.reactions import check_reactions
-    from ..checks.types import check_types
-    from ..diagnostics import Diagnostics
-
-    diags = Diagnostics()
-    model = Model(spec)
-    for phase in (check_names, check_types, check_reactions):
-        phase(model, diags)
-        if diags.has_errors:
-            return None
-    return model
-

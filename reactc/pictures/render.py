@@ -13,7 +13,7 @@ from ..errors import UsageError
 from ..files import write_whole
 from ..parser import parse
 from .graph import task_graph
-from .maps import draw_partition, drawable_model
+from .maps import draw_partition
 
 FORMATS = (".dot", ".svg", ".png")
 
@@ -42,11 +42,10 @@ def graph_files(fe: FrontEnd, out: Path, maps: bool = True) -> tuple[list[Path],
     written, notes = [], []
     drawings = []
     if maps:
-        model = fe.model if fe.model is not None else drawable_model(spec)
-        if model is None:
+        if fe.proof is None:
             notes.append(f"{fe.path}: the partitions are not drawn until the errors above are fixed")
         else:
-            drawings = [draw_partition(model, t) for t in spec.tasks if t.partitions]
+            drawings = [draw_partition(fe.checked, fe.proof, t) for t in spec.tasks if t.partitions]
     write_whole(out, data)
     written.append(out)
     ext = ".png" if suffix == ".png" else ".svg"

@@ -25,7 +25,7 @@ from ..files import write_whole
 from ..parser import parse
 from ..run import Invocation, load_report, outcome_line
 from .graph import task_graph
-from .maps import draw_partition, drawable_model
+from .maps import draw_partition
 from .render import render_dot
 
 CSP = "default-src 'none'; img-src data:; style-src 'unsafe-inline'"
@@ -131,12 +131,11 @@ def spec_sections(page: Page, fe: FrontEnd) -> None:
         except Exception as e:  # no Graphviz: the DOT text, and why  # noqa: BLE001
             graph = f"<p>{html.escape(str(e))}</p><pre>{html.escape(dot)}</pre>"
         page.add("Task graph", graph)
-        model = fe.model if fe.model is not None else drawable_model(spec)
         maps = []
-        for task in spec.tasks if model is not None else ():
+        for task in spec.tasks if fe.proof is not None else ():
             if not task.partitions:
                 continue
-            d = draw_partition(model, task)
+            d = draw_partition(fe.checked, fe.proof, task)
             if d.figure is None:
                 maps.append(f"<p>task {html.escape(task.name)}: no map ({html.escape(d.reason)})</p>")
             else:

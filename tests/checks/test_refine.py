@@ -78,14 +78,57 @@ def test_a_straddling_subspace_has_a_witness_on_each_side(tmp_path: Path, refine
 
 
 def test_a_subspace_outside_every_old_one(tmp_path: Path, refine) -> None:
-    old = spec(tmp_path, "old", "receptor d : real [0 .. 4]",
-               ["a: d < 2 -> A", "b: d >= 2 and d <= 4 -> continue"], ["A"])
-    new = spec(tmp_path, "new", "receptor d : real [0 .. 8]",
-               ["x: d < 2 -> A", "y: d >= 2 -> continue"], ["A"])
+    """A reading OLD calls a fault (its virtual leaves its declared range) but NEW
+    classifies lies in no OLD subspace."""
+    old = tmp_path / "old.react"
+    old.write_text(spec(tmp_path, "old", "receptor d : real [0 .. 8]",
+                        ["a: v < 2 -> A", "b: v >= 2 -> continue"], ["A"]).read_text().replace(
+        "receptor d : real [0 .. 8]", "receptor d : real [0 .. 8]\nvirtual v : real [0 .. 4] = d"))
+    new = spec(tmp_path, "new", "receptor d : real [0 .. 8]", ["x: d < 2 -> A", "y: d >= 2 -> continue"], ["A"])
     done = refine(old, new)
     assert done.returncode == 1
     assert f"{new}:8:5: error: subspace y of task 'go' is not inside a subspace of the old" in done.stderr
     assert "lies in y and in no subspace of OLD" in done.stderr
+
+
+@pytest.mark.parametrize("old_type, new_type", [
+    ("real [0 .. 4]", "real [0 .. 8]"), ("bool", "int [0 .. 3]"), ("bool", "real"), ("int [0 .. 3]", "real")])
+def test_a_changed_type_or_domain_does_not_refine_and_says_what_changed(
+        tmp_path: Path, refine, old_type: str, new_type: str) -> None:
+    rules = {"bool": ["a: d -> A", "b: not d -> continue"],
+             "int [0 .. 3]": ["a: d < 2 -> A", "b: d >= 2 -> continue"],
+             "real": ["a: d < 2 -> A", "b: d >= 2 -> continue"]}
+    old = spec(tmp_path, "old", f"receptor d : {old_type}", rules[old_type.split(" [")[0] if "real" in old_type
+                                                                  else old_type], ["A"])
+    new = spec(tmp_path, "new", f"receptor d : {new_type}", rules[new_type.split(" [")[0] if "real" in new_type
+                                                                  else new_type], ["A"])
+    done = refine(old, new)
+    assert done.returncode == 1, done.stderr
+    assert "internal error" not in done.stderr
+    first = done.stderr.splitlines()[0]
+    assert first.startswith(f"{new}:4:10: error: task 'go' cannot refine OLD's: receptor d is "), first
+    assert new_type in first and old_type in first
+    assert f"note: OLD declares it at {old}:4:1" in done.stderr
+    assert done.stdout.splitlines()[0] == "go: does not refine"
+
+
+@pytest.mark.parametrize("ty", ["real", "int [-3 .. 3]", "int"])
+def test_division_by_a_reading_that_can_be_zero_has_one_verdict_by_every_method(
+        tmp_path: Path, refine, ty: str) -> None:
+    """1 / x at x = 0 is +inf in machine arithmetic (1 / -0 is -inf), and an int division by
+    zero is a fault reading: the enumerated int range and the solver's unbounded int agree
+    (1 / x > 0 only at x = 1, so A1 can never hold), and so does the real's proof."""
+    old = spec(tmp_path, "old", f"receptor x : {ty}", ["A: 1 / x > 0 -> continue", "B: otherwise -> R"], ["R"])
+    new = spec(tmp_path, "new", f"receptor x : {ty}",
+               ["A1: 1 / x > 0 and x > 1 -> continue", "A2: 1 / x > 0 and x <= 1 -> R",
+                "B: otherwise -> R"], ["R"])
+    done = refine(old, new)
+    assert done.returncode == 0, done.stderr
+    mapping = "A1, A2 refine A" if ty == "real" else "A2 refines A"
+    assert done.stdout.splitlines()[0] == f"go: {mapping}; B refines B"
+    split = spec(tmp_path, "split", f"receptor x : {ty}",
+                 ["A: 1 / x > 0 -> continue", "B: 1 / x < 0 -> R", "Z: otherwise -> R"], ["R"])
+    assert refine(split, old).returncode == 1  # OLD's B holds where split's A does not reach
 
 
 def test_the_c_comparison_names_what_else_changed(tmp_path: Path, refine) -> None:

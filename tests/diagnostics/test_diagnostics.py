@@ -15,6 +15,7 @@ must report, and several may follow each other on one line:
   // error@+2: TEXT   any of the above, about the line 2 below (or @-1 above) this comment;
                       for places where a comment cannot go (an unterminated string or comment)
   // allow-warnings   warnings the file does not list are tolerated
+  // real: float      the file is checked as `reactc check --real float` checks it
 
 Every expectation must be met, and every error (and every warning, unless the file says
 allow-warnings) must be expected: a file with no expectations must check clean. All
@@ -52,6 +53,11 @@ class Expect:
     line: int  # the line it is about
     text: str
     written_at: int  # the line the comment is on
+
+
+def real_of(text: str) -> str:
+    """The arithmetic a case is checked in: `// real: float`, else double."""
+    return "float" if re.search(r"//\s*real:\s*float", text) else "double"
 
 
 def expectations(text: str) -> tuple[list[Expect], bool]:
@@ -99,7 +105,7 @@ def assert_words_not_tokens(diags: Diagnostics) -> None:
 
 @pytest.mark.parametrize("path", SPEC_FILES, ids=[p.stem for p in SPEC_FILES])
 def test_spec_file(path: Path) -> None:
-    fe = front_end(str(path))
+    fe = front_end(str(path), real_of(path.read_text()))
     source, diags, model = fe.source, fe.diags, fe.model
     rendered = render_all(source, diags)
     expected, allow_warnings = expectations(source.text)

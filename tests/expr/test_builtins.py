@@ -36,7 +36,7 @@ def test_every_function_has_every_part() -> None:
         assert f.value is not None or f.takes == "bool receptor", f"{name} has no value function"
         assert (f.smt is None) != (f.refusal is None), f"{name}: an SMT encoding or a refusal, one of them"
         if f.refusal is not None:
-            assert f.refusal.startswith(f"{name}()"), f.refusal
+            assert f"{name}()" in f.refusal, f.refusal
 
 
 def test_every_operator_has_every_part_for_every_kind_it_takes() -> None:

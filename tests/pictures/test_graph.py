@@ -14,7 +14,7 @@ import pytest
 
 from reactc.driver import front_end
 from reactc.pictures.graph import html, task_graph
-from reactc.pictures.maps import draw_partition, drawable_model
+from reactc.pictures.maps import draw_partition
 
 ROOT = Path(__file__).resolve().parents[2]
 DIAG = ROOT / "tests" / "diagnostics"
@@ -118,14 +118,9 @@ def test_hostile_message_stays_a_label(tmp_path: Path, graph) -> None:
 
 def drawing(name: str):
     fe = front_end(str(DIAG / f"{name}.react"))
-    assert fe.model is None  # these specs are broken on purpose
-    from reactc.diagnostics import Diagnostics
-    from reactc.parser import parse
-
-    spec = parse(fe.source, Diagnostics())
-    model = drawable_model(spec)
-    (task,) = [t for t in spec.tasks if t.partitions]
-    return draw_partition(model, task)
+    assert fe.model is None and fe.proof is not None  # broken on purpose, and proven all the same
+    (task,) = [t for t in fe.checked.spec.tasks if t.partitions]
+    return draw_partition(fe.checked, fe.proof, task)
 
 
 @pytest.mark.parametrize("name,witness", [("partition_gap_boundary", 0.3), ("partition_overlap_boundary", 0.3)])
@@ -162,9 +157,9 @@ def test_two_readings_map_is_red_at_the_witness() -> None:
 
 
 def test_a_sound_partition_has_no_red() -> None:
-    spec = front_end(str(ROOT / "examples/distance/distance.react")).model
-    (task,) = [t for t in spec.spec.tasks if t.partitions]
-    d = draw_partition(spec, task)
+    fe = front_end(str(ROOT / "examples/distance/distance.react"))
+    (task,) = [t for t in fe.model.spec.tasks if t.partitions]
+    d = draw_partition(fe.model, fe.proof, task)
     assert d.kind == "intervals" and not d.broken and d.bad == []
 
 
