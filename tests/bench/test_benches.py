@@ -46,7 +46,7 @@ def test_every_bench_has_a_quick_test() -> None:
 def test_check_scale() -> None:
     lines = quick("check_scale.py")
     assert lines[1].split() == ["spec", "n", "lines", "wall", "s", "in-proc", "s", "target"]
-    assert [line.split()[0] for line in lines[2:]] == ["conveyor", "bits", "real"]
+    assert [line.split()[0] for line in lines[2:]] == ["conveyor", "bits", "real", "sum"]
 
 
 def test_compile_scale() -> None:
