@@ -61,5 +61,5 @@ def front_end(path: str, real: str = "double") -> FrontEnd:
     source = read_source(path)
     diags = Diagnostics()
     spec = parse(source, diags)
-    checked = run_passes(spec, diags, real) if spec is not None else None
-    return FrontEnd(path, source, diags, None if diags.has_errors else checked, checked)
+    model = run_passes(spec, diags, real) if spec is not None else None
+    return FrontEnd(path, source, diags, None if diags.has_errors else model, model)

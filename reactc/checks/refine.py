@@ -22,7 +22,8 @@ from ..diagnostics import Diagnostics, Note
 from . import unfold
 from .evaluate import Evaluator
 from .model import BOOL, Model
-from .partition import ENUMERATION_LIMIT, constants_in, finite_constants, refuse_unprovable, samples
+from .candidates import constants_in, samples
+from .decide import ENUMERATION_LIMIT, finite_constants, refuse_unprovable
 from .readings import Reading, readings_of
 from .solver import Encoder, Query, Undecided, Unprovable, undecided_message
 from .walk import names_in

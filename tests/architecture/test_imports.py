@@ -15,17 +15,7 @@ DYNAMIC = {"reactc.cli": "reactc.commands."}
 
 # Private names still reached across a module boundary, each with why and who removes it. The
 # list may only shrink: an entry that no longer occurs fails too, so it is taken out.
-KNOWN_PRIVATE = {
-    ("reactc.checks.refine", "reactc.checks.partition._Enumerator"):
-        "checks/ is being given a public Proof (issue 23 item 1, the fp work) that refine reads instead",
-    ("reactc.checks.refine", "reactc.checks.partition._readings"):
-        "as above: the Proof carries the readings",
-    ("reactc.pictures.maps", "reactc.checks.partition._by_intervals"): "as above: maps reads the Proof",
-    ("reactc.pictures.maps", "reactc.checks.partition._Enumerator"): "as above",
-    ("reactc.pictures.maps", "reactc.checks.partition._readings"): "as above",
-    ("reactc.pictures.maps", "reactc.checks.partition._finite_constants"): "as above",
-    ("reactc.pictures.maps", "reactc.checks.partition._decide"): "as above",
-}
+KNOWN_PRIVATE: dict[tuple[str, str], str] = {}
 
 
 def _graph(root: Path) -> tuple[dict[str, set[str]], list[I.Import]]:
