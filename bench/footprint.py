@@ -5,10 +5,11 @@ step link), rodata, state and stack bytes, and on the targets (QEMU, -icount) th
 step over a whole replay; examples/conveyor/handwritten.c, bound to the same harness by
 bench/handwritten_hx.c, is the denominator of the ratios.
 
-    .venv/bin/python bench/footprint.py [--no-qemu] [--quick]
+    .venv/bin/python bench/footprint.py [--no-qemu] [--quick] [--targets host,cortex-m4,...]
 
---quick: the conveyor (double and float) and the handwritten controller on the host only,
-no QEMU, to show that the bench still works (the suite runs it; it needs no cross compiler).
+--quick: the conveyor (double and float) and the handwritten controller only, by default on
+the host only (no cross compiler, no QEMU), to show that the bench still works (the suite
+runs it; with --targets cortex-m4 too, where QEMU is, as the qemu tests do).
 """
 
 from __future__ import annotations
@@ -68,9 +69,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--no-qemu", action="store_true", help="sizes only: no instruction counts")
     ap.add_argument("--quick", action="store_true", help="the conveyor on the host, no QEMU: the bench still works")
+    ap.add_argument("--targets", help=f"comma-separated, of {', '.join(TARGETS)} (default all; --quick: host)")
     args = ap.parse_args()
-    qemu = not args.no_qemu and not args.quick and shutil.which("qemu-system-arm") is not None
-    run_targets = ["host"] if args.quick else TARGETS
+    qemu = not args.no_qemu and shutil.which("qemu-system-arm") is not None
+    run_targets = args.targets.split(",") if args.targets else ["host"] if args.quick else TARGETS
+    if not set(run_targets) <= set(TARGETS):
+        ap.error(f"--targets {args.targets}: each of {', '.join(TARGETS)}")
     specs = [("conveyor", CONVEYOR, "double"), ("conveyor-float", CONVEYOR, "float")]
     rows: list[dict] = []
     notes: list[str] = []

@@ -58,7 +58,7 @@ int main(void)
 {
     static const char *const receptor_names[] = {"G1", "G2", "G3", "G4", 0};
     static const char *const virtual_names[] = {"x_t", "v", 0};
-    static const unsigned char virtual_kinds[] = {HX_REAL, HX_INT, 0};
+    static const unsigned char virtual_kinds[] = {RT_REAL, RT_INT, 0};
     static const char *const output_names[] = {"conveyor", "robot.x", "robot.y", "robot.z", "robot.a",
                                                "robot.b", "robot.c", "gripper", 0};
     static bound_t state;

@@ -4,6 +4,7 @@ busy machine). One test per bench; a new bench without one fails the first test 
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -66,6 +67,17 @@ def test_footprint() -> None:
     lines = quick("footprint.py")
     assert "| conveyor | host |" in "\n".join(lines) and "| handwritten | host |" in "\n".join(lines)
     assert has(lines, "host: generated/handwritten text") and has(lines, "host: --real float/double text")
+
+
+@pytest.mark.qemu
+def test_footprint_on_cortex_m4() -> None:
+    """The instruction counts too: both controllers through the bare-metal harness on QEMU."""
+    if not (shutil.which("arm-none-eabi-gcc") and shutil.which("qemu-system-arm")):
+        pytest.skip("needs arm-none-eabi-gcc and qemu-system-arm (make tools installs them)")
+    lines = quick("footprint.py", "--targets", "cortex-m4")
+    assert has(lines, "| conveyor | cortex-m4 |") and has(lines, "| handwritten | cortex-m4 |")
+    assert "instructions per step median" in next(line for line in lines if line.startswith("cortex-m4: generated"))
+    assert "handwritten on cortex-m4: trace equals the generated controller's" in lines
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="--realtime needs Linux")
