@@ -49,7 +49,10 @@ override MUJOCO_INC := $(firstword $(shell cd $(HERE)/.. && $(PYTHON) -m reactc.
 endif
 
 CFLAGS_RT := $(RC_STRICT_CFLAGS) -O2 $(SANFLAGS) -I$(HERE)/include
-CXXFLAGS_SIM := $(RC_STRICT_CXXFLAGS) -O2 $(SANFLAGS) \
+# The sim at -O3: gcc then inlines Eigen's Transform * Vector3d and the plane geometry, which
+# -O2 leaves as calls (a quarter of a grasp period). No fast-math, contraction off: the same
+# IEEE operations in the same order, so traces and outcomes are bit for bit those of -O2.
+CXXFLAGS_SIM := $(RC_STRICT_CXXFLAGS) -O3 $(SANFLAGS) \
                 $(if $(EIGEN_INC),-isystem $(EIGEN_INC)) -I$(HERE)/include
 CXXFLAGS_MUJOCO := $(RC_STRICT_CXXFLAGS) -O2 $(SANFLAGS) -isystem $(MUJOCO_INC) -I$(HERE)/include
 DEPFLAGS = -MMD -MP -MF $(@:.o=.d)

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace reactc_sim {
 
@@ -59,6 +60,7 @@ World::World(const Scenario& s, double period)
     rotation_.setIdentity();
     rotation_abc_[0] = rotation_abc_[1] = rotation_abc_[2] = 0;
     pose_.setIdentity();
+    pose_known_ = fingers_known_ = inverse_known_ = false;
     update_pose();
 
     g1_ = Beam{Eigen::Vector2d(s.x_g1, 0), Eigen::Vector2d(0, 1)};
@@ -103,6 +105,10 @@ World::World(const Scenario& s, double period)
         belt_order_[k] = static_cast<int>(k);
     std::stable_sort(belt_order_.begin(), belt_order_.end(),
                      [this](int a, int b) { return cylinders_[a].x0 > cylinders_[b].x0; });
+    belt_x0_.resize(belt_order_.size());
+    for (std::size_t k = 0; k < belt_order_.size(); k++)
+        belt_x0_[k] = cylinders_[static_cast<std::size_t>(belt_order_[k])].x0;
+    place_barrier_windows();
     find_active();
     sense();
 }
@@ -114,6 +120,7 @@ void World::advance(const Command& c, long cycle, double t)
     previous_opening_ = opening_;
     opening_ = std::clamp(c.gripper, 0.0, scenario_.max_opening);
     update_pose();
+    fingers_known_ = inverse_known_ = false;  // the pose or the opening may have moved
     find_active();
     for (int k : active_)
         update_cylinder(cylinders_[static_cast<std::size_t>(k)], cycle, t);
@@ -156,46 +163,59 @@ Cylinder World::cylinder(int k) const
     return c;
 }
 
-// The cylinders that can matter this period: on the belt within reach of G1, of G2 (at any
-// y a belt cylinder has had) or of the gripper, and the held ones; every other one is
-// provably out of every test of update_cylinder and sense. By index, as the loops always ran.
+// Where a belt cylinder's center can be for G1 or G2 to see it (at any y a belt cylinder
+// has had): fixed by the beams and by max_radius_, min_y_ and max_y_, so computed again
+// only when one of those grows.
+void World::place_barrier_windows()
+{
+    const double dx = g2_.direction.x(), dy = g2_.direction.y();  // dy = sin(theta) > 0
+    const double a = g2_.origin.x() + min_y_ * dx / dy, b = g2_.origin.x() + max_y_ * dx / dy;
+    barrier_windows_[0][0] = scenario_.x_g1 - max_radius_;
+    barrier_windows_[0][1] = scenario_.x_g1 + max_radius_;
+    barrier_windows_[1][0] = std::min(a, b) - max_radius_ / dy;
+    barrier_windows_[1][1] = std::max(a, b) + max_radius_ / dy;
+    barrier_windows_finite_ = true;
+    for (const auto& w : barrier_windows_)
+        barrier_windows_finite_ = barrier_windows_finite_ && std::isfinite(w[0]) && std::isfinite(w[1]);
+}
+
+// The cylinders that can matter this period: on the belt within reach of G1, of G2 or of
+// the gripper, and the held ones; every other one is provably out of every test of
+// update_cylinder and sense. By index, as the loops always ran.
 void World::find_active()
 {
     active_.clear();
     const Eigen::Vector3d tip = pose_.translation();
-    const double dx = g2_.direction.x(), dy = g2_.direction.y();  // dy = sin(theta) > 0
-    const double a = g2_.origin.x() + min_y_ * dx / dy, b = g2_.origin.x() + max_y_ * dx / dy;
     const double reach = max_radius_ + opening_ / 2 +
                          std::max(scenario_.finger_length, scenario_.sensor_range) + 1e-3;
-    const double windows[3][2] = {{scenario_.x_g1 - max_radius_, scenario_.x_g1 + max_radius_},
-                                  {std::min(a, b) - max_radius_ / dy,
-                                   std::max(a, b) + max_radius_ / dy},
-                                  {tip.x() - reach, tip.x() + reach}};
-    bool finite = std::isfinite(belt_);
-    for (const auto& w : windows)
-        finite = finite && std::isfinite(w[0]) && std::isfinite(w[1]);
-    if (!finite) {  // an infinite or NaN belt, pose or beam: test them all, as ever
+    const double gripper[2] = {tip.x() - reach, tip.x() + reach};
+    if (!(barrier_windows_finite_ && std::isfinite(belt_) && std::isfinite(gripper[0]) &&
+          std::isfinite(gripper[1]))) {  // an infinite or NaN belt, pose or beam: test them all, as ever
         for (std::size_t k = 0; k < cylinders_.size(); k++)
             if (!cylinders_[k].placed)
                 active_.push_back(static_cast<int>(k));
         return;
     }
-    for (const auto& w : windows)
+    for (const auto& w : barrier_windows_)
         add_window(w[0], w[1]);
+    add_window(gripper[0], gripper[1]);
     active_.insert(active_.end(), held_.begin(), held_.end());
-    std::sort(active_.begin(), active_.end());
-    active_.erase(std::unique(active_.begin(), active_.end()), active_.end());
+    if (active_.size() > 1) {
+        std::sort(active_.begin(), active_.end());
+        active_.erase(std::unique(active_.begin(), active_.end()), active_.end());
+    }
 }
 
-// The belt cylinders whose center x lies in [lo, hi] (widened by a micrometre).
+// The belt cylinders whose center x lies in [lo, hi] (widened by a micrometre), found by
+// bisection over their x0, largest first.
 void World::add_window(double lo, double hi)
 {
     const double margin = 1e-6;
     const double top = hi - belt_ + margin, bottom = lo - belt_ - margin;
-    auto it = std::lower_bound(belt_order_.begin(), belt_order_.end(), top,
-                               [this](int k, double v) { return cylinders_[k].x0 > v; });
-    for (; it != belt_order_.end() && cylinders_[*it].x0 >= bottom; ++it)
-        active_.push_back(*it);
+    auto it = std::lower_bound(belt_x0_.begin(), belt_x0_.end(), top,
+                               [](double x0, double v) { return x0 > v; });
+    for (; it != belt_x0_.end() && *it >= bottom; ++it)
+        active_.push_back(belt_order_[static_cast<std::size_t>(it - belt_x0_.begin())]);
 }
 
 // After update_cylinder: a cylinder the jaws closed on leaves the belt, one released off
@@ -208,7 +228,9 @@ void World::update_belt_order()
         if (c.held)
             held_.push_back(k);
         if (c.held && c.on_belt) {
-            belt_order_.erase(std::find(belt_order_.begin(), belt_order_.end(), k));
+            const auto at = std::find(belt_order_.begin(), belt_order_.end(), k);
+            belt_x0_.erase(belt_x0_.begin() + (at - belt_order_.begin()));
+            belt_order_.erase(at);
             c.on_belt = false;
         } else if (!c.held && !c.on_belt && !c.placed) {
             const auto at = std::lower_bound(
@@ -216,11 +238,13 @@ void World::update_belt_order()
                     const double xi = cylinders_[i].x0, xj = cylinders_[j].x0;
                     return xi > xj || (xi == xj && i < j);
                 });
+            belt_x0_.insert(belt_x0_.begin() + (at - belt_order_.begin()), c.x0);
             belt_order_.insert(at, k);
             c.on_belt = true;
             max_radius_ = std::max(max_radius_, c.radius);
             min_y_ = std::min(min_y_, c.y);
             max_y_ = std::max(max_y_, c.y);
+            place_barrier_windows();
         }
     }
 }
@@ -244,10 +268,12 @@ void World::move_robot(const Command& c)
 }
 
 // True pose = calibration error * commanded pose (Z-Y-X Euler angles a b c).
+// Each part is recomputed only when what it is computed from has changed (bit for bit, so
+// that a signed zero or a NaN recomputes too): an axis at rest costs nothing.
 void World::update_pose()
 {
     const double a = axes_[3].position, b = axes_[4].position, c = axes_[5].position;
-    if (a != rotation_abc_[0] || b != rotation_abc_[1] || c != rotation_abc_[2]) {
+    if (a != rotation_abc_[0] || b != rotation_abc_[1] || c != rotation_abc_[2] || !pose_known_) {
         rotation_ = (Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()) *
                      Eigen::AngleAxisd(b, Eigen::Vector3d::UnitY()) *
                      Eigen::AngleAxisd(c, Eigen::Vector3d::UnitX()))
@@ -255,10 +281,32 @@ void World::update_pose()
         rotation_abc_[0] = a;
         rotation_abc_[1] = b;
         rotation_abc_[2] = c;
+        pose_.linear() = calib_.linear() * rotation_;
     }
-    const Eigen::Vector3d believed(axes_[0].position, axes_[1].position, axes_[2].position);
-    pose_.linear() = calib_.linear() * rotation_;
-    pose_.translation() = calib_ * believed;
+    const double believed[3] = {axes_[0].position, axes_[1].position, axes_[2].position};
+    if (!pose_known_ || std::memcmp(believed, believed_, sizeof believed) != 0) {
+        pose_.translation() = calib_ * Eigen::Vector3d(believed[0], believed[1], believed[2]);
+        std::memcpy(believed_, believed, sizeof believed);
+    }
+    pose_known_ = true;
+}
+
+const Fingers& World::current_fingers()
+{
+    if (!fingers_known_) {
+        fingers_ = fingers();
+        fingers_known_ = true;
+    }
+    return fingers_;
+}
+
+const Eigen::Isometry3d& World::pose_inverse()
+{
+    if (!inverse_known_) {
+        inverse_ = pose_.inverse();
+        inverse_known_ = true;
+    }
+    return inverse_;
 }
 
 // Fingers are bars parallel to the gripper's Y axis at x = -+opening/2 (rear, front);
@@ -293,14 +341,14 @@ bool World::near_gripper(const Cylinder& cyl) const
 
 // Jaws commanded to at most diameter + tolerance, the center between the fingers
 // (as they stood before closing) and within their length, the tips below the top.
-bool World::embraces(const Cylinder& cyl, const Fingers& f) const
+bool World::embraces(const Cylinder& cyl, const Fingers& f)
 {
     if (opening_ > 2 * cyl.radius + scenario_.grasp_tolerance)
         return false;
     if (!(f.tip_z < cyl.base.z() + cyl.height && f.tip_z >= cyl.base.z() - 1e-9))
         return false;
     const Eigen::Vector3d at_tips(cyl.base.x(), cyl.base.y(), pose_.translation().z());
-    const Eigen::Vector3d local = pose_.inverse() * at_tips;
+    const Eigen::Vector3d local = pose_inverse() * at_tips;
     return std::abs(local.x()) < previous_opening_ / 2 && local.y() <= 0 &&
            local.y() >= -scenario_.finger_length;
 }
@@ -342,10 +390,10 @@ void World::update_cylinder(Cylinder& cyl, long cycle, double t)
     }
     if (!near_gripper(cyl))
         return;
-    const Fingers f = fingers();
+    const Fingers& f = current_fingers();
     if (embraces(cyl, f)) {
         cyl.held = true;
-        cyl.base_in_gripper = pose_.inverse() * cyl.base;
+        cyl.base_in_gripper = pose_inverse() * cyl.base;
         cyl.held_at_z = pose_.translation().z();
         cyl.axis_in_gripper = pose_.linear().transpose() * Eigen::Vector3d::UnitZ();
         return;
@@ -390,8 +438,6 @@ void World::distances(double range, double& rear, double& front) const
 void World::sense()
 {
     truth_ = SensorTruth{false, false, false, false};
-    bool fingers_known = false;
-    Fingers f{};
     for (int k : active_) {
         const Cylinder& cyl = cylinders_[static_cast<std::size_t>(k)];
         if (cyl.placed)
@@ -403,10 +449,7 @@ void World::sense()
         }
         if (!near_gripper(cyl))
             continue;
-        if (!fingers_known) {
-            f = fingers();
-            fingers_known = true;
-        }
+        const Fingers& f = current_fingers();
         if (!(f.tip_z < cyl.base.z() + cyl.height && f.tip_z >= cyl.base.z()))
             continue;
         truth_.g3 = truth_.g3 || segment_cuts_disk(f.rear_sight, disk);

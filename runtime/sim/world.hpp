@@ -96,10 +96,14 @@ private:
     void move_robot(const Command& c);
     void update_pose();
     bool near_gripper(const Cylinder& cyl) const;
-    bool embraces(const Cylinder& cyl, const Fingers& f) const;
+    bool embraces(const Cylinder& cyl, const Fingers& f);
+    // This period's fingers and the pose's inverse, computed once when first needed.
+    const Fingers& current_fingers();
+    const Eigen::Isometry3d& pose_inverse();
     bool at_place(const Cylinder& cyl) const;
     void update_cylinder(Cylinder& cyl, long cycle, double t);
     void find_active();
+    void place_barrier_windows();
     void add_window(double lo, double hi);
     void update_belt_order();
     void sense();
@@ -114,11 +118,19 @@ private:
     Eigen::Matrix3d rotation_;  // of the commanded a b c, cached
     double rotation_abc_[3];
     Eigen::Isometry3d pose_;  // true gripper pose in the conveyor frame
+    double believed_[3];      // the x y z its translation was computed from
+    bool pose_known_;         // pose_ has been computed once
+    Fingers fingers_;         // of pose_ and opening_, when fingers_known_
+    Eigen::Isometry3d inverse_;  // pose_.inverse(), when inverse_known_
+    bool fingers_known_, inverse_known_;
     Beam g1_, g2_;
     std::vector<Cylinder> cylinders_;
     // The cylinders on the belt by x0, largest first (ties by index): those near a barrier
     // or the gripper are found by bisection, so a long stream costs no more per period.
     std::vector<int> belt_order_;
+    std::vector<double> belt_x0_;  // their x0, in the same order (the bisection's keys)
+    double barrier_windows_[2][2];  // the x range of a belt cylinder's center G1, G2 can see
+    bool barrier_windows_finite_;
     std::vector<int> held_;    // indices of the held cylinders
     std::vector<int> active_;  // this period's cylinders that can matter, by index
     double max_radius_, min_y_, max_y_;  // over every cylinder that rode the belt

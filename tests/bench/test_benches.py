@@ -101,6 +101,8 @@ def test_sim_speed(runtime_build: Path, build_lock) -> None:
     assert [line.split(":")[0] for line in lines[:3]] == ["trace off", "trace on", "world on"]
     assert any(line.startswith("trace writer:") and "target >= 3" in line for line in lines), lines
     assert any(line.startswith("world trace writer:") and "target >= 2" in line for line in lines), lines
+    phases = [line.split()[1] for line in lines if line.startswith("  phase ")]
+    assert phases == ["measure", "approach", "grasp", "halt+settle"], lines
 
 
 def test_sweep_speed(runtime_build: Path) -> None:
