@@ -66,10 +66,13 @@ def write_stdout(data: bytes | str) -> None:
     sys.stdout.buffer.flush()
 
 
-def write_whole(path: str | Path, data: bytes | str, mode: int | None = None) -> None:
+def write_whole(path: str | Path, data: bytes | str, mode: int | None = None, sync: bool = True) -> None:
     """Write data to path atomically, synced before the rename, with the permissions open()
     would give it (the umask's, not mkstemp's 0600) or else `mode`; UsageError with the OS's
-    reason when it cannot. `-` is stdout; a device or a pipe is written straight to."""
+    reason when it cannot. `-` is stdout; a device or a pipe is written straight to.
+    sync=False renames without syncing: still whole or absent to any reader while the
+    system runs (a killed reactc included), but after a crash of the system it may be short;
+    for scratch files that are checked when read again (a sweep's finished batches)."""
     if isinstance(data, str):
         data = data.encode()
     if str(path) == STDIO:
@@ -96,11 +99,13 @@ def write_whole(path: str | Path, data: bytes | str, mode: int | None = None) ->
         os.fchmod(fd, 0o666 & ~umask if mode is None else mode)
         try:
             _write_all(fd, data)
-            os.fsync(fd)
+            if sync:
+                os.fsync(fd)
         finally:
             os.close(fd)
         os.replace(tmp, target)
-        _sync_dir(target.parent)
+        if sync:
+            _sync_dir(target.parent)
     except OSError as e:
         raise UsageError(f"cannot write {path}: {e.strerror or e}") from None
     finally:

@@ -277,8 +277,10 @@ def run(o: Options) -> int:
     for job, chunk in jobs:  # batches a previous run finished
         f = work / "done" / f"s{job.spec}-b{job.index}.csv"
         if f.exists():
-            rows = _parse_results(f.read_text())
-            if len(rows) == len(chunk):
+            text = f.read_text()
+            rows = _parse_results(text)
+            whole = text.endswith("\n") and all(None not in r and None not in r.values() for r in rows)
+            if whole and len(rows) == len(chunk):
                 results[(job.spec, job.index)] = rows
     total = sum(len(chunk) for _, chunk in jobs)
     initial = sum(len(rows) for rows in results.values())
@@ -289,7 +291,10 @@ def run(o: Options) -> int:
     started = time.perf_counter()
 
     def done(job: Job, text: str) -> None:
-        write_whole(work / "done" / f"s{job.spec}-b{job.index}.csv", text)
+        # Not synced: a sync per batch cost more than the rest of the sweep's Python side
+        # (0.64 s of 4,200 episodes' on a busy disk); a killed sweep keeps every renamed
+        # batch, and one a system crash left short is run again on --resume (see above).
+        write_whole(work / "done" / f"s{job.spec}-b{job.index}.csv", text, sync=False)
         results[(job.spec, job.index)] = _parse_results(text)
         if bar is not None:
             bar.update(job.n_rows)

@@ -156,9 +156,14 @@ def test_interrupted_sweep_resumes_losing_and_duplicating_nothing(reference: Pat
     assert other.returncode == 2 and "was started with other runs" in other.stderr
     again = sweep(str(SPEC), *BASE, "--runs", "40", "-o", str(out))
     assert again.returncode == 2 and "holds an unfinished sweep" in again.stderr and "--resume" in again.stderr
+    # finished batches are renamed into place unsynced: one a system crash left short (cut
+    # mid-row, or empty) is run again, not read as done
+    text = kept[0].read_text()
+    kept[0].write_text(text[: len(text) - 5])
+    kept[1].write_text("")
     resumed = sweep(str(SPEC), *BASE, "--runs", "40", "--jobs", "2", "--resume", "-o", str(out))
     assert resumed.returncode == 0, resumed.stderr
-    assert f"({200 - 4 * len(kept)} run now" in resumed.stdout
+    assert f"({200 - 4 * (len(kept) - 2)} run now" in resumed.stdout
     assert (out / "episodes.csv").read_bytes() == (reference / "episodes.csv").read_bytes()
     assert not (out / ".sweep").exists()
     nothing = sweep(str(SPEC), *BASE, "--runs", "40", "--resume", "-o", str(out))
