@@ -96,9 +96,20 @@ fuzz-corpus:
 	for f in examples/*/*.react examples/*/*/*.react tests/diagnostics/*.react tests/golden/*/spec.react; do \
 	  [ -L "$$f" ] || cp "$$f" tests/fuzz/corpus/"$$(echo "$$f" | tr / _)"; done
 
+# Every speed bench, whose figures docs/performance.md quotes (about half an hour on two
+# idle cores; bench/curves.py redraws docs/images/performance/). The studies of
+# docs/results.md and docs/refinement.md are `make results` and `make refinement`.
 bench: runtime
 	$(PY) bench/check_scale.py
+	$(PY) bench/compile_scale.py
+	$(PY) bench/fmt_scale.py
+	$(PY) bench/step_time.py
+	$(PY) bench/sim_speed.py
+	$(PY) bench/sweep_speed.py
+	$(PY) bench/realtime_jitter.py
 	$(PY) bench/mujoco_speed.py
+	$(PY) bench/footprint.py
+	$(PY) bench/curves.py
 
 # docs/embedded.md's table: text, rodata, state, stack, instructions per step (host, cortex-m4).
 footprint: runtime

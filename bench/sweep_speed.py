@@ -18,7 +18,13 @@ median of --repeat runs, side by side in one run:
   sensors against the cylinder, Eigen's transform of each point: perf puts 28% of it in
   Transform * Vector3d and 16% in distance_to_segment), and an episode's periods are mostly
   the measure phase's, so whole episodes run faster than the grasp phase says;
-- the machine's own parallel scaling: two batch processes at once against one.
+- the machine's own parallel scaling: two batch processes at once against one;
+- the Dask path's overhead per batch: the same small sweep (21 points x --dask-runs, in
+  batches of --dask-batch) through `--scheduler` on a local Dask cluster of two worker
+  processes, against `--jobs 2`, (wall difference) / batches, after a first sweep that
+  lets the workers build the spec into their cache. Without Dask distributed (the
+  reactc[cluster] extra) it says so; --quick leaves it out unless --dask is given (the
+  suite runs that under its `cluster` marker).
 
 Targets (issue 7): per-episode cost of the sweep <= 0.2 x one process per episode; 10,000
 episodes in < 10 s wall with --jobs 2; within 2 x of the bound. --quick: 5 runs per point,
@@ -137,15 +143,46 @@ def parallel_scaling(exe: Path, batch: str) -> float:
     return 2 * one / two
 
 
+def dask_overhead(runs: int, batch: int, repeat: int, tmp: Path) -> tuple[float, float, int] | None:
+    """Median wall seconds of the sweep with --jobs 2 and through a local Dask cluster of two
+    workers, and its batch count; None without Dask distributed."""
+    try:
+        import distributed
+    except ImportError:
+        return None
+    import os
+
+    episodes = 21 * runs
+    batches = -(-episodes // batch)  # the sweep cuts its episodes, in order, into batches
+    cmd = [*REACTC, "sweep", str(SPEC), "--scenario", str(NOMINAL), "--vary", "calib.dx=-0.02:0.02:21",
+           "--runs", str(runs), "--seed", "1", "--batch-size", str(batch), "--no-plot"]
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", processes=True,
+                                  dashboard_address=":0") as cluster:
+        env = dict(os.environ, REACTC_CACHE=str(tmp / "worker-cache"))
+        remote = [*cmd, "--scheduler", cluster.scheduler_address]
+        timed([*remote, "-o", str(tmp / "dask-warm")], cwd=ROOT, env=env)  # the workers build the spec
+        local_t, dask_t = [], []
+        for i in range(repeat):
+            local_t.append(timed([*cmd, "--jobs", "2", "-o", str(tmp / f"local-{i}")], cwd=ROOT)[0])
+            dask_t.append(timed([*remote, "-o", str(tmp / f"dask-{i}")], cwd=ROOT, env=env)[0])
+    return statistics.median(local_t), statistics.median(dask_t), batches
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--runs", type=int, default=500, help="episodes per point (21 points)")
     ap.add_argument("--single", type=int, default=300, help="episodes run one process each")
     ap.add_argument("--quick", action="store_true", help="a small sweep, once: the bench still works")
+    ap.add_argument("--dask-runs", type=int, default=50, help="episodes per point of the Dask sweep")
+    ap.add_argument("--dask-batch", type=int, default=25, help="its --batch-size")
+    ap.add_argument("--dask", action=argparse.BooleanOptionalAction, default=None,
+                    help="measure the Dask path (default: yes, but not with --quick)")
     a = ap.parse_args()
+    if a.dask is None:
+        a.dask = not a.quick
     if a.quick:
-        a.repeat, a.runs, a.single = 1, 5, 5
+        a.repeat, a.runs, a.single, a.dask_runs, a.dask_batch = 1, 5, 5, 2, 1
     side = 2 if a.quick else 20  # `reactc run`s per repeat
     grasp_periods = 100_000 if a.quick else 1_000_000
     exe = binary()
@@ -195,6 +232,15 @@ def main() -> int:
     print(f"  {n} episodes with --jobs 2: {w2:.2f} s wall ({10000 / n * w2:.2f} s per 10,000; < 10 s)")
     print(f"  bound / sweep wall, --jobs 1: {bound1 / (n / w1):.2f} (<= 2); --jobs 2 against the machine's "
           f"two-process bound: {bound1 * scaling / (n / w2):.2f} (<= 2)")
+    dask = dask_overhead(a.dask_runs, a.dask_batch, a.repeat, tmp) if a.dask else None
+    if not a.dask:
+        print("dask: not measured (--no-dask, or --quick without --dask)")
+    elif dask is None:
+        print("dask: not measured: Dask distributed is not installed (pip install 'reactc[cluster]')")
+    else:
+        local_s, dask_s, batches = dask
+        print(f"dask: {21 * a.dask_runs} episodes in {batches} batches: --jobs 2 {local_s:.2f} s, a local cluster "
+              f"of 2 workers {dask_s:.2f} s wall; overhead {(dask_s - local_s) / batches * 1e3:.1f} ms per batch")
     return 0
 
 

@@ -105,10 +105,27 @@ def test_sim_speed(runtime_build: Path, build_lock) -> None:
     assert phases == ["measure", "approach", "grasp", "halt+settle"], lines
 
 
+def test_curves(runtime_build: Path, build_lock) -> None:
+    with build_lock(runtime_build, CONVEYOR_BUILD):  # it makes examples/conveyor/build/handwritten
+        lines = quick("curves.py")
+    assert [line.split(":")[0] for line in lines if not line.startswith("  ")] == ["line", "spec size", "sweep",
+                                                                                   "figures"]
+    assert [line.split()[0] for line in lines if "cylinders" in line and line.startswith("  ")] == ["1", "10"]
+    assert lines[-1].count(".png") == 3
+
+
 def test_sweep_speed(runtime_build: Path) -> None:
     lines = quick("sweep_speed.py")
     assert lines[0].startswith("workload: 105 episodes")
     assert has(lines, "sweep --jobs 1:") and has(lines, "sweep --jobs 2:") and has(lines, "targets:")
+    assert has(lines, "dask: not measured")
+
+
+@pytest.mark.cluster
+def test_sweep_speed_dask(runtime_build: Path) -> None:
+    pytest.importorskip("distributed")
+    lines = quick("sweep_speed.py", "--dask")
+    assert any(line.startswith("dask: 42 episodes in 42 batches:") and "ms per batch" in line for line in lines)
 
 
 def test_results(tmp_path: Path, runtime_build: Path) -> None:
