@@ -195,7 +195,8 @@ def main() -> int:
           f"median of {args.runs}" + (f"; beside it {args.against}" if args.against else "") + "):")
     for k, (name, first, end) in enumerate(spans):
         figures = "  ".join(f"{r[k] / 1e6:6.2f}" for r in rates)
-        verdict = "too short to time" if rates[0][k] != rates[0][k] else "met" if rates[0][k] >= PHASE_TARGET else "MISSED"
+        rate = rates[0][k]
+        verdict = "too short to time" if rate != rate else "met" if rate >= PHASE_TARGET else "MISSED"
         print(f"  phase {name:<12} {end - first:5d} periods  {figures}  target >= {PHASE_TARGET / 1e6:g}: {verdict}")
     return 0
 

@@ -26,8 +26,11 @@ median of --repeat runs, side by side in one run:
   reactc[cluster] extra) it says so; --quick leaves it out unless --dask is given (the
   suite runs that under its `cluster` marker).
 
-Targets (issue 7): per-episode cost of the sweep <= 0.2 x one process per episode; 10,000
-episodes in < 10 s wall with --jobs 2; within 2 x of the bound. --quick: 5 runs per point,
+Targets: per-episode cost of the sweep <= 0.1 x one process per episode; 10,000 episodes
+in < 2 s wall with --jobs 2 on an idle machine; within 1.3 x of the bound measured in the
+same run. The ratio to one process per episode cannot fall below the batches' own ratio
+(printed beside it): that one is the episode's cost against the episode plus a process's
+start-up, whatever the Python side does. --quick: 5 runs per point,
 once, and short side runs, to show that the bench still works (the suite runs it).
 """
 
@@ -228,10 +231,11 @@ def main() -> int:
           f"a grasp period: not a bound, see the docstring)")
     print("targets:")
     print(f"  per-episode cost, sweep --jobs 1 / one process each: {w1 / n / single:.3f} wall, "
-          f"{b1 / n / single:.3f} batches only (<= 0.2); against one `reactc run` each: {w1 / n / per_run:.4f}")
-    print(f"  {n} episodes with --jobs 2: {w2:.2f} s wall ({10000 / n * w2:.2f} s per 10,000; < 10 s)")
-    print(f"  bound / sweep wall, --jobs 1: {bound1 / (n / w1):.2f} (<= 2); --jobs 2 against the machine's "
-          f"two-process bound: {bound1 * scaling / (n / w2):.2f} (<= 2)")
+          f"{b1 / n / single:.3f} batches only (<= 0.1); against one `reactc run` each: {w1 / n / per_run:.4f}")
+    print(f"  {n} episodes with --jobs 2: {w2:.2f} s wall ({10000 / n * w2:.2f} s per 10,000; "
+          f"< 2 s on an idle machine)")
+    print(f"  sweep wall / the bound's time, --jobs 1: {w1 / (n / bound1):.2f} (<= 1.3); --jobs 2 against "
+          f"the machine's two-process bound: {w2 / (n / (bound1 * scaling)):.2f} (<= 1.3)")
     dask = dask_overhead(a.dask_runs, a.dask_batch, a.repeat, tmp) if a.dask else None
     if not a.dask:
         print("dask: not measured (--no-dask, or --quick without --dask)")
