@@ -96,8 +96,8 @@ fuzz-corpus:
 	for f in examples/*/*.react examples/*/*/*.react tests/diagnostics/*.react tests/golden/*/spec.react; do \
 	  [ -L "$$f" ] || cp "$$f" tests/fuzz/corpus/"$$(echo "$$f" | tr / _)"; done
 
-# Every speed bench, whose figures docs/performance.md quotes (about half an hour on two
-# idle cores; bench/curves.py redraws docs/images/performance/). The studies of
+# Every speed bench, whose figures docs/performance.md quotes (long: sweep_speed.py alone
+# runs 10,500 episodes several times; bench/curves.py redraws docs/images/performance/). The studies of
 # docs/results.md and docs/refinement.md are `make results` and `make refinement`.
 bench: runtime
 	$(PY) bench/check_scale.py
