@@ -34,6 +34,17 @@ RESULT_COLUMNS = ("exit", "outcome", "halt", "impact", "impact_time", "cycles", 
 BACKENDS = ("sim", "replay", "mujoco")
 
 
+# ---- requirements --------------------------------------------------------------------------
+
+# A requirement's verdict on a run, numbered as the generated C's <NAME>_SATISFIED ... and
+# the runtime's RT_VERDICT_*: the words of the report, --results and episodes.csv.
+VERDICTS = ("satisfied", "violated", "fault")
+# The trace column of a requirement's robustness (one per period), and the --results /
+# episodes.csv columns of its verdict and its run's robustness: PREFIX + the name.
+ROBUSTNESS_PREFIX = "rob."
+VERDICT_PREFIX = "req."
+
+
 # ---- how a run ends -------------------------------------------------------------------------
 
 class Ending(NamedTuple):  # not a dataclass: `reactc --version` would load dataclasses for it
@@ -172,6 +183,13 @@ def c_header() -> str:
               "",
               "/* An int value is an integer double within +-RT_INT_VALUE_MAX (exact as int64_t). */",
               f"#define RT_INT_VALUE_MAX {INT_VALUE_MAX_C}",
+              "",
+              "/* A requirement's verdict, and its words (an initializer list, by verdict). */",
+              *[f"#define RT_VERDICT_{v.upper()} {i}" for i, v in enumerate(VERDICTS)],
+              f"#define RT_VERDICT_WORDS {', '.join(_c_string(v) for v in VERDICTS)}",
+              "/* The prefixes of a requirement's columns: its robustness (trace, --results), its verdict. */",
+              f"#define RT_ROBUSTNESS_PREFIX {_c_string(ROBUSTNESS_PREFIX)}",
+              f"#define RT_VERDICT_PREFIX {_c_string(VERDICT_PREFIX)}",
               "",
               "#endif",
               ""]

@@ -17,6 +17,7 @@ from typing import IO
 from . import facts, ir
 from .expr.arith import runtime
 from .expr.literals import int_to_float32, to_float32, trace_real, trace_value
+from .monitors.reference import Reference, holds
 from .replay import InputError, read_replay  # noqa: F401  (interp.InputError: the old name)
 
 FLT_MAX = 3.4028234663852886e38
@@ -59,6 +60,11 @@ class Interpreter:
         self.real = to_float32 if self.single else float
         self.ns["f32"], self.ns["f32i"] = to_float32, int_to_float32
         self.ns["DT"] = self.real(c.period)
+        # The requirements' atoms are evaluated in a namespace of their own, whose int faults
+        # are the requirement's (NaN), never the controller's.
+        self.mns: dict[str, object] = runtime(on_fault=self._atom_fault)
+        self.mns.update(f32=to_float32, f32i=int_to_float32, DT=self.ns["DT"])
+        self.atom_faulted = False
         self.reset(initial or {})
 
     # ---- set-up ----------------------------------------------------------------------
@@ -71,6 +77,11 @@ class Interpreter:
         self.R: dict[str, object] = {}
         self.PREV: dict[str, object] = {}
         self.ns.update(P=self.P, M=self.M, E=self.E, V=self.V, R=self.R, PREV=self.PREV, T=0.0, L=0)
+        self.PV: list[object] = [None] * len(c.monitors.prevs)
+        self.mns.update(P=self.P, M=self.M, E=self.E, V=self.V, R=self.R, PREV=self.PREV, T=0.0, L=0, PV=self.PV)
+        self.monitor = Reference(c.monitors, self.eval_atom, self.real)
+        self.req_trigger: int | None = None  # the reaction a requirement violated last period starts
+        self.trace_sub_id: int | None = None
         self.cycle = 0
         self.first = True
         self.status = RUNNING
@@ -141,6 +152,21 @@ class Interpreter:
         what = (end if ran_out else ENDING.get(self.status, end)).says
         lines.append(f"{name}: {what} after {n} period{'' if n == 1 else 's'} ({n * self.c.period:g} s)")
         return "\n".join(lines) + "\n"
+
+    def _atom_fault(self, reason: str) -> None:
+        self.atom_faulted = True
+
+    def eval_atom(self, text: str):
+        """A requirement's atom (or a prev's operand) in its own namespace."""
+        code = self.code.get(text)
+        if code is None:
+            code = self.code[text] = compile(text, "<requirement atom>", "eval")
+        return eval(code, self.mns)  # noqa: S307 - text printed from the checked AST
+
+    def atom_fault(self) -> bool:
+        """Whether an int fault was met since the last ask."""
+        faulted, self.atom_faulted = self.atom_faulted, False
+        return faulted
 
     def eval(self, e: ir.Expr):
         code = self.code.get(e.py)
@@ -257,6 +283,8 @@ class Interpreter:
                 fault = True
         j = -2 if fault else self.classify(p)
         self.trace_sub = _FAULT_SUB if j == -2 else p.subspaces[j].name
+        self.trace_sub_id = j
+        pending = self.req_trigger if self.req_trigger in self.c.monitors.triggers.get(self.task_id, ()) else None
         if j == -2:
             rule = p.fault
             if rule.target == "reaction":
@@ -266,7 +294,9 @@ class Interpreter:
                 return
         elif self.current is None or not self.next_is_atomic():
             sub = p.subspaces[j]
-            if sub.target == "reaction":
+            if pending is not None and sub.target != "halt":  # as a subspace naming it would
+                self.trigger(pending)
+            elif sub.target == "reaction":
                 self.trigger(sub.reaction)
             elif sub.target == "halt":
                 self.follow(sub.halt)  # type: ignore[arg-type]
@@ -309,6 +339,7 @@ class Interpreter:
         before = dict(self.E)
         self.fault_cause = None
         self.trace_task, self.trace_sub, self.trace_reaction, self.trace_step = self.task_id, None, None, 0
+        self.trace_sub_id = None
         fault = self.read(raw)
         if self.first:
             for r in self.c.edge_receptors:
@@ -332,16 +363,41 @@ class Interpreter:
                 self.runtime_fault("effector", i)
         if self.arith_fault:
             self.halt(FAULT)
+        if self.c.monitors:
+            self.requirements()
         for r in self.c.edge_receptors:
             self.PREV[r.name] = self.R[r.name]
         self.cycle = min(self.cycle + 1, CYCLE_MAX)  # saturates, as the C's int64_t counter
         return self.status
 
+    def requirements(self) -> None:
+        """After step 6: the requirements judged, and what a violation does (docs/semantics.md)."""
+        mon = self.c.monitors
+        self.mns.update(T=self.ns["T"], TT=self.trace_task, TS=self.trace_sub_id, TR=self.trace_reaction)
+        if self.cycle == 0:  # prev, in the first period: the period's own value
+            for p in mon.prevs:
+                self.PV[p.index] = self.eval_atom(p.py)
+        self.atom_faulted = False
+        self.monitor.period(self.cycle, self.trace_task, self.atom_fault)
+        self.req_trigger = None
+        for r, j in zip(mon.requirements, self.monitor.judgements):
+            if not j.judged or holds(j.value):
+                continue
+            if r.halt_code and self.status in (RUNNING, HALT_OK):
+                self.halt(HALT_ERROR, r.halt_message)
+            if r.trigger >= 0 and self.req_trigger is None:
+                self.req_trigger = r.trigger
+        for p in reversed(mon.prevs):
+            self.PV[p.index] = self.eval_atom(p.py)
+        if self.status != RUNNING:
+            self.monitor.finish()
+
     # ---- traces -----------------------------------------------------------------------
     def header(self) -> list[str]:
         c = self.c
         return (list(facts.TRACE_FIXED_COLUMNS) + [r.channel for r in c.receptors]
-                + [v.name for v in c.virtual_columns] + c.effector_columns)
+                + [v.name for v in c.virtual_columns] + c.effector_columns
+                + [facts.ROBUSTNESS_PREFIX + r.name for r in c.monitors.requirements])
 
     def row(self, t: float, raw: dict[str, float]) -> list[str]:
         c = self.c
@@ -351,6 +407,7 @@ class Interpreter:
         out += [trace_real(raw[r.channel]) for r in c.receptors]
         out += [trace_value(self.V[v.name], v.ty) for v in c.virtual_columns]
         out += [trace_real(self.E[col]) for col in c.effector_columns]
+        out += [trace_real(j.value) if j.judged else "" for j in self.monitor.judgements]
         return out
 
 
@@ -372,7 +429,23 @@ def run(c: ir.Controller, input_path: str | Path, trace: IO[str] | None,
         report["outcome"], report["halt"] = ending.outcome, ending.halt
         report["cycles"] = interp.cycle
         report["message"] = (interp.message if interp.status == HALT_ERROR else interp.fault_text) if ended else None
+        if c.monitors:
+            report["requirements"] = requirements_report(c, interp.monitor.judgements)
     return code
+
+
+def requirements_report(c: ir.Controller, judgements) -> dict:
+    """The report's "requirements" member, as the runtime writes it (rt_report_requirements)."""
+    def when(k: int):
+        return None if k < 0 else k
+    out = {}
+    for r, j in zip(c.monitors.requirements, judgements):
+        out[r.name] = {"verdict": j.verdict, "robustness": j.robustness,
+                       "first_violation_period": when(j.first_violation),
+                       "first_violation_time": None if j.first_violation < 0 else j.first_violation * c.period,
+                       "first_fault_period": when(j.first_fault), "periods": j.periods, "horizon": r.horizon,
+                       "formula": r.text}
+    return out
 
 
 def _run(interp: "Interpreter", c: ir.Controller, input_path: str | Path, trace: IO[str] | None,
@@ -394,4 +467,5 @@ def _run(interp: "Interpreter", c: ir.Controller, input_path: str | Path, trace:
             trace.write(",".join(interp.row(t, raw)) + "\n")
         if status != RUNNING:
             return EXIT[status]
+    interp.monitor.finish()
     return EXIT_END

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .monitors.ir import Monitors
+
 
 @dataclass(frozen=True)
 class RealType:
@@ -354,7 +356,8 @@ class Controller:
     long_texts_main: list[tuple[str, str]] = field(default_factory=list)
     helpers: frozenset[str] = frozenset()  # the rc_ helper functions the C text calls
     fault_causes: list[FaultCause] = field(default_factory=list)
-    needs_trigger: bool = False  # some subspace or fault rule starts a reaction
+    needs_trigger: bool = False  # some subspace or fault rule (or a requirement's else) starts a reaction
+    monitors: Monitors = field(default_factory=Monitors)  # the requirements' (false when none)
     index_ctype: str = "int8_t"  # holds task, reaction and subspace ids, -1 and -2
     item_ctype: str = "uint8_t"  # holds a reaction's step item index
     k_ctype: str = "uint16_t"  # holds a count within a steps group

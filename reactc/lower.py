@@ -15,14 +15,16 @@ from .checks.model import Model
 from .checks.evaluate import as_real_text, fault_rule, named_virtuals, python_text
 from .checks.proof import proof_of
 from .checks.walk import names_in, subexprs
+from .checks.requirements import requirement_atoms
 from .classify import classifier
 from .cexpr import CExpr, const_macro, strip_parens
-from .errors import UsageError
 from .cnames import (CTYPE, Places, c_char_array, c_comment, c_string, fits_one_literal, make_comment, mangle,
                      prefix_of)
 from .expr.consteval import evaluate
 from .expr.literals import c_literal, c_real, single_cut
+from .expr.pyexpr import PyExpr
 from .layout import REAL_TYPES, fault_causes, helpers_needed, size_types
+from .monitors.lower import lower_monitors
 from .facts import INT_VALUE_MAX_C
 from .source import Span
 
@@ -106,11 +108,12 @@ class _Lowerer:
     def src(self, node: A.Node) -> str:
         return c_comment(_span_text(self.text, node.span))
 
-    def expr(self, e: A.Expr, local: dict[str, str] | None = None) -> ir.Expr:
-        """e as C and as Python; `local` maps step variables to their C names."""
+    def expr(self, e: A.Expr, local: dict[str, str] | None = None, c_gen=CExpr, py_gen=PyExpr) -> ir.Expr:
+        """e as C and as Python; `local` maps step variables to their C names. c_gen and
+        py_gen are the printers (a requirement's atoms print `prev x` their own way)."""
         local = local or {}
-        c = CExpr(self.m, self.places, local, self.helpers, self.real).expr(e)
-        py = python_text(self.m, e, self.real, local)  # the text the proof evaluates, too
+        c = c_gen(self.m, self.places, local, self.helpers, self.real).expr(e)
+        py = python_text(self.m, e, self.real, local, py_gen)  # the text the proof evaluates, too
         names = frozenset(n.name if isinstance(n, A.Name) else n.base for n in names_in(e))
         return ir.Expr(c, py, self.src(e), names)
 
@@ -235,6 +238,7 @@ class _Lowerer:
             for r in t.reactions:
                 for item in r.items:
                     roots += [s.expr for s in item.body]
+        roots += requirement_atoms(spec)  # rise() in a requirement reads the previous reading too
         for root in roots:
             yield from subexprs(root)
 
@@ -387,12 +391,12 @@ def lower(model: Model, source_path: str | Path, source_text: str, line_directiv
     the C type of the language's real: double, or float (--real float, docs/embedded.md);
     by default the arithmetic the model's partitions were proven in."""
     real = real or model.real
-    if model.requirements:
-        raise UsageError(f"{source_path}: this reactc checks requirements but does not compile them yet "
-                         "(the monitors come next); remove the 'require' lines to compile")
     lw = _Lowerer(model, str(source_path), source_text, line_directives, real)
     lw.declarations()
     lw.tasks()
+    if model.requirements:
+        lw.out.monitors = lower_monitors(lw, model.requirements, source_text)
+        lw.out.needs_trigger = lw.out.needs_trigger or bool(lw.out.monitors.triggers)
     c = lw.out
     c.helpers = helpers_needed(c, lw.helpers)
     c.fault_causes = fault_causes(c, model)

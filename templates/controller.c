@@ -1,5 +1,6 @@
 {% extends "banner.j2" %}
 {% import "macros.j2" as m %}
+{% import "monitors.j2" as mon %}
 {% block body %}
 #include "{{ c.prefix }}.h"
 
@@ -10,6 +11,9 @@
 #define RC_DT {{ c.dt_c }} /* the control period dt, s */
 #define RC_NONE (-1)
 #define RC_FAULT (-2)
+{% if c.monitors.triggers %}
+#define RC_REQUIREMENT (-3) /* a requirement violated last period starts its reaction */
+{% endif %}
 
 enum { /* why a fault: {{ c.prefix }}_fault() names each one */
 {% for f in c.fault_causes %}
@@ -255,7 +259,16 @@ static void rc_task_{{ t.id }}({{ c.prefix }}_state *s, bool fault)
         return;
 {% endif %}
     } else if (s->reaction == RC_NONE || !rc_next_atomic(s)) {
+{% if t.id in c.monitors.trigger_c %}
+        if ({{ c.monitors.trigger_c[t.id] }})
+            j = RC_REQUIREMENT; /* as a subspace naming its reaction would (a fault or a halt outranks it) */
+{% endif %}
         switch (j) {
+{% if t.id in c.monitors.trigger_c %}
+        case RC_REQUIREMENT:
+            rc_trigger(s, s->q.trigger);
+            break;
+{% endif %}
 {% for sub in p.subspaces %}
         case {{ sub.enum }}: /* {{ sub.src }} */
 {% if sub.act_c %}
@@ -278,6 +291,10 @@ static void rc_task_{{ t.id }}({{ c.prefix }}_state *s, bool fault)
 }
 {% endfor %}
 
+{% if c.monitors %}
+{{ mon.code(c) }}
+
+{% endif %}
 /* ---- the public API ------------------------------------------------------------------- */
 
 {% if c.params %}
@@ -312,6 +329,9 @@ void {{ c.prefix }}_reset({{ c.prefix }}_state *s, const {{ c.prefix }}_outputs 
     s->trace_task = 0;
     s->trace_subspace = RC_NONE;
     s->trace_reaction = RC_NONE;
+{% if c.monitors %}
+{{ mon.reset(c) }}
+{% endif %}
     rc_enter(s, 0);
 }
 
@@ -472,6 +492,14 @@ static void rc_period({{ c.prefix }}_state *s, const {{ c.prefix }}_inputs *in)
 {% endif %}
     if (s->fault)
         rc_halt(s, {{ c.upper }}_FAULT, 0);
+{% if c.monitors %}
+{% if c.monitors.triggers %}
+    s->q.trigger = RC_NONE;
+{% endif %}
+    rc_monitor(s, s->cycle, 0); /* the requirements, on this period's readings and effectors */
+    if (s->status != {{ c.upper }}_RUNNING)
+        {{ c.prefix }}_finish(s);
+{% endif %}
 {% for r in c.edge_receptors %}
     s->prev.{{ r.field }} = s->r.{{ r.field }};
 {% endfor %}
@@ -571,4 +599,7 @@ const char *{{ c.prefix }}_reaction_name(int reaction)
         return "";
     }
 }
+{% if c.monitors %}
+{{ mon.api(c) }}
+{% endif %}
 {% endblock %}

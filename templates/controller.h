@@ -1,5 +1,6 @@
 {% extends "banner.j2" %}
 {% import "macros.j2" as m %}
+{% import "monitors.j2" as mon %}
 {% block body %}
 #ifndef {{ c.upper }}_H
 #define {{ c.upper }}_H
@@ -81,6 +82,9 @@ typedef struct {{ c.prefix }}_state {
 {{ m.struct_fields(c.receptors, "unused_") }}    } r;
     struct { /* readings of the previous period, for rise() and fall() */
 {{ m.struct_fields(c.edge_receptors, "unused_") }}    } prev;
+{% if c.monitors %}
+{{ mon.state(c) }}
+{% endif %}
 } {{ c.prefix }}_state;
 
 /* Start over: params at their defaults, memory at its initial values, the first task. */
@@ -107,6 +111,9 @@ const char *{{ c.prefix }}_message(const {{ c.prefix }}_state *s);
 const char *{{ c.prefix }}_task_name(int task);
 const char *{{ c.prefix }}_subspace_name(int task, int subspace);
 const char *{{ c.prefix }}_reaction_name(int reaction);
+{% if c.monitors %}
+{{ mon.header(c) }}
+{% endif %}
 
 #ifdef __cplusplus
 }

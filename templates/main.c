@@ -114,6 +114,32 @@ static rt_status_t rc_ctl_step(void *state, const double *inputs, double *output
     }
 }
 
+{% if c.monitors %}
+/* Every requirement's judgement so far, for the trace and the report. */
+static void rc_ctl_judge(const void *state, rt_judgement_t *out)
+{
+    const {{ c.prefix }}_state *s = (const {{ c.prefix }}_state *)state;
+    {{ c.prefix }}_judgement j;
+    int i;
+    for (i = 0; i < {{ c.upper }}_REQUIREMENTS; i++) {
+        {{ c.prefix }}_judge(s, i, &j);
+        out[i].judged = j.judged;
+        out[i].period = (long)j.period;
+        out[i].value = {{ m.widen(c) }}j.value;
+        out[i].verdict = j.verdict;
+        out[i].robustness = {{ m.widen(c) }}j.robustness;
+        out[i].first_violation = (long)j.first_violation;
+        out[i].first_fault = (long)j.first_fault;
+        out[i].periods = (long)j.periods;
+    }
+}
+
+static void rc_ctl_finish(void *state)
+{
+    {{ c.prefix }}_finish(({{ c.prefix }}_state *)state);
+}
+
+{% endif %}
 int main(int argc, char **argv)
 {
 {% for name, init in c.long_texts_main %}
@@ -148,6 +174,13 @@ int main(int argc, char **argv)
 {% endfor %}
         {NULL, RT_REAL, 0.0}
     };
+{% if c.monitors %}
+    static const rt_requirement_desc_t requirements[] = {
+{% for r in c.monitors.requirements %}
+        { {{ r.name_c }}, {{ r.text_c }}, {{ r.horizon }} },
+{% endfor %}
+    };
+{% endif %}
     static const rt_backend_ops_t *const backends[] = {&rt_backend_sim, &rt_backend_replay RC_MUJOCO_BACKEND RC_EXTRA_BACKENDS};
     rt_controller_t ctl;
     rc_instance state;
@@ -166,6 +199,17 @@ int main(int argc, char **argv)
     ctl.reset = rc_ctl_reset;
     ctl.set_param = rc_ctl_set_param;
     ctl.step = rc_ctl_step;
+{% if c.monitors %}
+    ctl.n_requirements = {{ c.monitors.requirements | length }};
+    ctl.requirements = requirements;
+    ctl.judge = rc_ctl_judge;
+    ctl.finish = rc_ctl_finish;
+{% else %}
+    ctl.n_requirements = 0;
+    ctl.requirements = NULL;
+    ctl.judge = NULL;
+    ctl.finish = NULL;
+{% endif %}
     return rt_main(&ctl, &state, backends, sizeof backends / sizeof backends[0], argc, argv);
 }
 {% endblock %}

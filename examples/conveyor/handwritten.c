@@ -308,7 +308,8 @@ static rt_status_t conveyor_step(void *state, const double *inputs, double *outp
 #ifndef HANDWRITTEN_NO_MAIN /* bench/handwritten_hx.c binds it to the bare-metal harness instead */
 static const rt_controller_t controller = {
     "conveyor_grasp", DT,  N_INPUTS, receptors, 2, virtuals, 3, effectors, N_OUTPUTS,
-    N_PARAMS,         params, conveyor_reset, conveyor_set_param, conveyor_step};
+    N_PARAMS,         params, conveyor_reset, conveyor_set_param, conveyor_step,
+    0,                NULL,   NULL,           NULL}; /* no requirements */
 
 int main(int argc, char **argv)
 {

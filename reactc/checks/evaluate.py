@@ -41,9 +41,11 @@ def interp_name(model: Model, x: A.Expr, local: dict[str, str] | None = None) ->
     return f"{SPACES[sym.kind]}[{x.name!r}]"
 
 
-def python_text(model: Model, e: A.Expr, real: str, local: dict[str, str] | None = None) -> str:
-    """e as the interpreter's Python: the text lowering gives the IR."""
-    return PyExpr(model.kind, lambda x: interp_name(model, x, local), lambda n: f"PREV[{n!r}]",
+def python_text(model: Model, e: A.Expr, real: str, local: dict[str, str] | None = None,
+                printer: type[PyExpr] = PyExpr) -> str:
+    """e as the interpreter's Python: the text lowering gives the IR (`printer`: PyExpr, or
+    one of its kind that prints some nodes its own way, as a requirement's atoms do)."""
+    return printer(model.kind, lambda x: interp_name(model, x, local), lambda n: f"PREV[{n!r}]",
                   single=real == "float", constant=model.fold).expr(e)
 
 

@@ -82,7 +82,7 @@ def _check_task(model: Model, task: A.Task, diags: Diagnostics) -> None:
             diags.warning(r.ident.span, f"reaction '{r.name}' is never triggered: no subspace names it")
     if task.partition is None:
         for r in task.reactions:
-            if not r.is_main and r.name not in by_requirement:
+            if not r.is_main:
                 diags.error(r.ident.span, f"task '{task.name}' has no partition to trigger "
                             f"reaction '{r.name}'")
     for part in task.partitions[:1]:

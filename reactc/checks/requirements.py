@@ -396,6 +396,7 @@ def read_requirement(model: Model, diags: Diagnostics, decl: A.Require, task: A.
             elif own.is_main:
                 reader.error(decl.reaction.span, f"'{reaction}' is the main reaction; a violated requirement "
                              "starts a corrective one, as a subspace does")
+
     if judged == "run" and (decl.halt is not None or decl.reaction is not None):
         diags.warning(decl.span, f"requirement '{decl.name}' is judged at the end of the run (an unbounded "
                       "'eventually'), when its else can no longer act; it is only recorded")

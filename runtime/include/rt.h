@@ -59,6 +59,26 @@ typedef struct rt_param_desc {
     double default_value;
 } rt_param_desc_t;
 
+/* A requirement the controller monitors (docs/requirements.md): its name (the trace column
+ * rob.NAME), its formula as written, and its horizon: period k is judged at k + horizon. */
+typedef struct rt_requirement_desc {
+    const char *name;
+    const char *text;
+    long horizon;
+} rt_requirement_desc_t;
+
+/* How a requirement has gone: the period the last step judged, and the run so far. */
+typedef struct rt_judgement {
+    int judged;           /* the last step judged a period of it: `period`, robustness `value` */
+    long period;
+    double value;
+    int verdict;          /* RT_VERDICT_SATISFIED, _VIOLATED, _FAULT (rt_facts.h) */
+    double robustness;    /* the run's: the least judged (the best, for one judged over the run) */
+    long first_violation; /* the first period violated, -1 none */
+    long first_fault;     /* the first period whose robustness was NaN, -1 none */
+    long periods;         /* the periods judged */
+} rt_judgement_t;
+
 /* Longest message (halt error or fault) a controller reports, with its NUL. */
 #define RT_MESSAGE_MAX 512
 
@@ -69,6 +89,7 @@ typedef struct rt_step_info {
     const char *reaction;  /* reaction that executed a step, or "" */
     long step;             /* 1-based step index executed, 0 if none */
     const char *message;   /* halt error message, or NULL */
+    const rt_judgement_t *judgements; /* the requirements' (n_requirements), or NULL: set by the runtime */
 } rt_step_info_t;
 
 /* A controller as the runtime sees it. Slots: receptors in declaration order;
@@ -92,6 +113,13 @@ typedef struct rt_controller {
     /* Run one period: inputs[n_receptors] -> outputs[n_outputs], virtuals[n_virtuals]. */
     rt_status_t (*step)(void *state, const double *inputs, double *outputs,
                         double *virtuals, rt_step_info_t *info);
+    /* The requirements it monitors (may be 0), and their judgements so far into
+     * out[n_requirements]; finish judges the periods still pending at the end of a run that
+     * did not halt (a step that halts has done it). Both NULL when there are none. */
+    size_t n_requirements;
+    const rt_requirement_desc_t *requirements;
+    void (*judge)(const void *state, rt_judgement_t *out);
+    void (*finish)(void *state);
 } rt_controller_t;
 
 /* Options the runtime hands a backend when opening it. */

@@ -61,4 +61,13 @@ typedef enum rt_kind { RT_BOOL = 0, RT_INT = 1, RT_REAL = 2 } rt_kind_t;
 /* An int value is an integer double within +-RT_INT_VALUE_MAX (exact as int64_t). */
 #define RT_INT_VALUE_MAX 9.0e18
 
+/* A requirement's verdict, and its words (an initializer list, by verdict). */
+#define RT_VERDICT_SATISFIED 0
+#define RT_VERDICT_VIOLATED 1
+#define RT_VERDICT_FAULT 2
+#define RT_VERDICT_WORDS "satisfied", "violated", "fault"
+/* The prefixes of a requirement's columns: its robustness (trace, --results), its verdict. */
+#define RT_ROBUSTNESS_PREFIX "rob."
+#define RT_VERDICT_PREFIX "req."
+
 #endif

@@ -31,6 +31,11 @@ void rt_report_write_generic(FILE *f, rt_status_t status, int ran_out, long cycl
 void rt_report_write_generic_fields(FILE *f, const char *outcome, const char *halt,
                                     long cycles, const char *message);
 
+/* Write `, "requirements": {NAME: {"verdict", "robustness", "first_violation_period",
+ * "first_violation_time", "first_fault_period", "periods", "horizon", "formula"}, ...}`: the
+ * controller's requirements as the run left them (j[n_requirements]), to end a report's object. */
+void rt_report_requirements(FILE *f, const rt_controller_t *ctl, const rt_judgement_t *j);
+
 #ifdef __cplusplus
 }
 #endif

@@ -23,6 +23,8 @@ typedef struct rt_trace_layout {
     size_t n_outputs;
     const char *const *outputs;         /* "conveyor", "robot.x", ... one per output slot */
     rt_value_cell_t *cells;             /* n_receptors + n_virtuals + n_outputs, zeroed; or NULL */
+    size_t n_requirements;
+    const char *const *requirements;    /* names: the columns rob.NAME */
 } rt_trace_layout_t;
 
 /* Longest text one value takes in a row: its comma, then the number. */
@@ -32,7 +34,8 @@ typedef struct rt_trace_layout {
 void rt_trace_put_header(rt_out_t *o, const rt_trace_layout_t *layout);
 
 /* Write the row of one period: time, step info, receptors (as the raw doubles read, whatever
- * their kind, so that replay is exact), virtuals by kind, effector components. */
+ * their kind, so that replay is exact), virtuals by kind, effector components, and each
+ * requirement's robustness in the period it judged (info->judgements; empty where none). */
 void rt_trace_put_row(rt_out_t *o, const rt_trace_layout_t *layout, double t, const rt_step_info_t *info,
                       const double *inputs, const double *virtuals, const double *outputs);
 

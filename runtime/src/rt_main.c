@@ -68,6 +68,7 @@ typedef struct run {
     int opened;
     rt_args_t args;
     double *inputs, *outputs, *virtuals, *initial;
+    rt_judgement_t *judgements; /* the requirements', when the trace or the end of a run asks */
     double *param_values;
     unsigned char *param_given;
     rt_trace_t trace;
@@ -153,6 +154,8 @@ static int check_controller(run_t *r)
         return fail(r, RT_ERR_USAGE, "controller period must be positive");
     if (r->ctl->n_params > 0 && r->ctl->set_param == NULL)
         return fail(r, RT_ERR_USAGE, "controller has params but no set_param");
+    if (r->ctl->n_requirements > 0 && (r->ctl->judge == NULL || r->ctl->finish == NULL))
+        return fail(r, RT_ERR_USAGE, "controller has requirements but no judge or finish");
     return RT_OK;
 }
 
@@ -170,8 +173,9 @@ static int allocate(run_t *r)
     r->virtuals = new_array(c->n_virtuals);
     r->param_values = new_array(c->n_params);
     r->param_given = calloc(c->n_params > 0 ? c->n_params : 1, 1);
+    r->judgements = calloc(c->n_requirements > 0 ? c->n_requirements : 1, sizeof(rt_judgement_t));
     if (!r->inputs || !r->outputs || !r->initial || !r->virtuals || !r->param_values ||
-        !r->param_given)
+        !r->param_given || !r->judgements)
         return fail(r, RT_ERR_USAGE, "out of memory");
     return RT_OK;
 }
@@ -501,7 +505,7 @@ static int prepare(run_t *r, int argc, char **argv)
 }
 
 /* The step info a controller that fills in nothing reports. */
-static const rt_step_info_t no_step = {"", "", "", 0, NULL};
+static const rt_step_info_t no_step = {"", "", "", 0, NULL, NULL};
 
 /* The backend's world cannot go on: the run is over, as a backend fault, why kept for the
  * report and the summary. */
@@ -535,6 +539,10 @@ static int period(run_t *r, long cycle)
     rc = r->be->write(r->impl, cycle, t, r->outputs, r->err, sizeof r->err);
     if (rc < 0 && rc != RT_END && rc != RT_ERR_WORLD)
         return fail(r, rc, "%s", r->err);
+    if (r->tracing && c->n_requirements > 0) { /* the trace's rob.NAME columns */
+        c->judge(r->state, r->judgements);
+        r->last.judgements = r->judgements;
+    }
     if (r->tracing)
         rt_trace_row(&r->trace, t, &r->last, r->inputs, r->virtuals, r->outputs);
     if (rc == RT_ERR_WORLD) /* the period ran, and its row says what the controller did */
@@ -580,14 +588,46 @@ static int exit_code(const run_t *r, int rc)
     }
 }
 
+/* A backend's report, its object closed with the requirements' member: written to memory
+ * first, then copied up to its last '}'. */
+static int write_backend_report_with_requirements(run_t *r, FILE *f)
+{
+    char *text = NULL, *end;
+    size_t len = 0;
+    FILE *m = open_memstream(&text, &len);
+    int rc = m == NULL ? -1 : r->be->report(r->impl, m, r->status, r->ran_out, r->cycles);
+    if (m != NULL)
+        fclose(m);
+    end = text != NULL ? strrchr(text, '}') : NULL;
+    if (rc < 0 || end == NULL) {
+        free(text);
+        return -1;
+    }
+    fwrite(text, 1, (size_t)(end - text), f);
+    free(text);
+    rt_report_requirements(f, r->ctl, r->judgements);
+    fputs("}\n", f);
+    return 0;
+}
+
 static int write_report(run_t *r)
 {
     FILE *f = r->report.f;
+    int requirements = r->ctl->n_requirements > 0;
     if (r->be->report != NULL) {
-        if (r->be->report(r->impl, f, r->status, r->ran_out, r->cycles) < 0)
+        if ((requirements ? write_backend_report_with_requirements(r, f)
+                          : r->be->report(r->impl, f, r->status, r->ran_out, r->cycles)) < 0)
             return fail(r, RT_ERR_USAGE, "report: backend '%s' could not write it", r->be->name);
     } else if (r->backend_fault) {
         rt_report_write_generic_fields(f, RT_OUTCOME_BACKEND_FAULT, RT_HALT_WORD_NONE, r->cycles, r->fault_text);
+        if (requirements)
+            rt_report_requirements(f, r->ctl, r->judgements);
+        fputs("}\n", f);
+    } else if (!r->realtime && requirements) {
+        rt_report_write_generic_fields(f, rt_report_outcome(r->status, r->ran_out),
+                                       rt_report_halt(r->ran_out ? RT_RUNNING : r->status), r->cycles,
+                                       r->last.message);
+        rt_report_requirements(f, r->ctl, r->judgements);
         fputs("}\n", f);
     } else if (!r->realtime) {
         rt_report_write_generic(f, r->status, r->ran_out, r->cycles, r->last.message);
@@ -612,7 +652,10 @@ static int write_report(run_t *r)
             fprintf(f, "%ld", r->args.max_overruns);
         else
             fputs("null", f);
-        fputs("}}\n", f);
+        fputc('}', f);
+        if (requirements)
+            rt_report_requirements(f, r->ctl, r->judgements);
+        fputs("}\n", f);
     }
     r->reporting = 0;
     if (rt_afile_commit(&r->report, r->err, sizeof r->err) < 0)
@@ -648,6 +691,17 @@ static void summarize(const run_t *r)
     }
 }
 
+/* The run has ended (a halt, or no more input or time): the requirements' pending periods
+ * are judged (a halt has judged them already), and their judgements kept for the report. */
+static void judge_run(run_t *r)
+{
+    const rt_controller_t *c = r->ctl;
+    if (c->n_requirements == 0)
+        return;
+    c->finish(r->state);
+    c->judge(r->state, r->judgements);
+}
+
 /* Periods until the run ends; RT_OK or a negative RT_ERR_*. A stop signal lets the period in
  * hand finish, then ends the run, unfinished (r->stopped). */
 static int run_periods(run_t *r)
@@ -666,7 +720,10 @@ static int run_periods(run_t *r)
         }
         more = period(r, cycle);
     }
-    return more < 0 ? more : RT_OK;
+    if (more < 0)
+        return more;
+    judge_run(r);
+    return RT_OK;
 }
 
 static void say_stopped(const run_t *r, const char *what)
@@ -814,6 +871,7 @@ static void teardown(run_t *r)
     free(r->virtuals);
     free(r->param_values);
     free(r->param_given);
+    free(r->judgements);
     rt_realtime_free(&r->rt);
     rt_args_free(&r->args);
 }

@@ -114,3 +114,47 @@ void rt_report_write_generic(FILE *f, rt_status_t status, int ran_out, long cycl
                                    message);
     fputs("}\n", f);
 }
+
+/* A period as JSON: the number, or null for -1 (none). */
+static void json_period(FILE *f, long period)
+{
+    if (period < 0)
+        fputs("null", f);
+    else
+        fprintf(f, "%ld", period);
+}
+
+static void json_time(FILE *f, long period, double dt)
+{
+    if (period < 0)
+        fputs("null", f);
+    else
+        rt_report_json_number(f, (double)period * dt);
+}
+
+void rt_report_requirements(FILE *f, const rt_controller_t *ctl, const rt_judgement_t *j)
+{
+    static const char *const verdicts[] = {RT_VERDICT_WORDS};
+    size_t i;
+    fputs(", \"requirements\": {", f);
+    for (i = 0; i < ctl->n_requirements; i++) {
+        const rt_requirement_desc_t *d = &ctl->requirements[i];
+        int v = j[i].verdict >= 0 && j[i].verdict <= RT_VERDICT_FAULT ? j[i].verdict : RT_VERDICT_FAULT;
+        fputs(i > 0 ? ", " : "", f);
+        rt_report_json_string(f, d->name);
+        fputs(": {\"verdict\": ", f);
+        rt_report_json_string(f, verdicts[v]);
+        fputs(", \"robustness\": ", f);
+        rt_report_json_number(f, j[i].robustness);
+        fputs(", \"first_violation_period\": ", f);
+        json_period(f, j[i].first_violation);
+        fputs(", \"first_violation_time\": ", f);
+        json_time(f, j[i].first_violation, ctl->period);
+        fputs(", \"first_fault_period\": ", f);
+        json_period(f, j[i].first_fault);
+        fprintf(f, ", \"periods\": %ld, \"horizon\": %ld, \"formula\": ", j[i].periods, d->horizon);
+        rt_report_json_string(f, d->text);
+        fputc('}', f);
+    }
+    fputc('}', f);
+}

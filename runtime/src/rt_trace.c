@@ -31,15 +31,15 @@ static int make_layout(rt_trace_t *tr, const rt_controller_t *ctl)
             text_len += strlen(e->name) + strlen(e->components[k]) + 2;
     }
     tr->layout.cells = calloc(ctl->n_receptors + ctl->n_virtuals + n_out + 1, sizeof *tr->layout.cells);
-    names = malloc((ctl->n_receptors + ctl->n_virtuals + n_out + 1) * sizeof *names + ctl->n_virtuals + 1
-                   + text_len + TRACE_BUFFER_SIZE);
+    names = malloc((ctl->n_receptors + ctl->n_virtuals + n_out + ctl->n_requirements + 1) * sizeof *names
+                   + ctl->n_virtuals + 1 + text_len + TRACE_BUFFER_SIZE);
     if (names == NULL || tr->layout.cells == NULL) {
         free(names);
         free(tr->layout.cells);
         tr->layout.cells = NULL;
         return RT_ERR_USAGE;
     }
-    kinds = (unsigned char *)(names + ctl->n_receptors + ctl->n_virtuals + n_out + 1);
+    kinds = (unsigned char *)(names + ctl->n_receptors + ctl->n_virtuals + n_out + ctl->n_requirements + 1);
     text = (char *)(kinds + ctl->n_virtuals + 1);
     buffer = text + text_len;
     tr->storage = names;
@@ -71,6 +71,10 @@ static int make_layout(rt_trace_t *tr, const rt_controller_t *ctl)
         }
         slot += effector_slots(e);
     }
+    tr->layout.n_requirements = ctl->n_requirements;
+    tr->layout.requirements = names + ctl->n_receptors + ctl->n_virtuals + n_out;
+    for (i = 0; i < ctl->n_requirements; i++)
+        names[ctl->n_receptors + ctl->n_virtuals + n_out + i] = ctl->requirements[i].name;
     rt_out_init(&tr->out, buffer, TRACE_BUFFER_SIZE, write_file, NULL);
     return RT_OK;
 }

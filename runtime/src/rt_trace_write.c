@@ -24,6 +24,10 @@ void rt_trace_put_header(rt_out_t *o, const rt_trace_layout_t *layout)
         put_field(o, layout->virtuals[i]);
     for (i = 0; i < layout->n_outputs; i++)
         put_field(o, layout->outputs[i]);
+    for (i = 0; i < layout->n_requirements; i++) {
+        rt_out_puts(o, "," RT_ROBUSTNESS_PREFIX);
+        rt_out_puts(o, layout->requirements[i]);
+    }
     rt_out_write(o, "\n", 1);
 }
 
@@ -81,5 +85,11 @@ void rt_trace_put_row(rt_out_t *o, const rt_trace_layout_t *layout, double t, co
         put_value(o, cells != NULL ? &cells[at] : NULL, (rt_kind_t)layout->virtual_kinds[i], virtuals[i]);
     for (i = 0; i < layout->n_outputs; i++, at++)
         put_value(o, cells != NULL ? &cells[at] : NULL, RT_REAL, outputs[i]);
+    for (i = 0; i < layout->n_requirements; i++) { /* robustness moves every period: no cell */
+        if (info->judgements != NULL && info->judgements[i].judged)
+            put_value(o, NULL, RT_REAL, info->judgements[i].value);
+        else
+            rt_out_write(o, ",", 1);
+    }
     rt_out_write(o, "\n", 1);
 }

@@ -140,6 +140,7 @@ static rt_status_t echo_step(void *state, const double *in, double *out, double 
 static const rt_controller_t echo = {
     "echo",       ECHO_PERIOD,     2, receptors,      3,        virtuals, 2, effectors, 4,
     3,            params,   echo_reset,        echo_set_param,     echo_step,
+    0,            NULL,     NULL,              NULL, /* no requirements */
 };
 
 int main(int argc, char **argv)
