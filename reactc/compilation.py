@@ -6,6 +6,8 @@ Compilation, so no stage is run twice for one spec and one set of options."""
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -125,8 +127,22 @@ class Compilation:
         return build_target(t, out_dir, self.prefix)
 
     def sizes(self, work: Path) -> Sizes:
-        """Text, rodata, RAM and stack of the controller compiled for the target, in work."""
+        """Text, rodata, RAM and stack of the controller compiled for the target, in work;
+        with requirements, what their monitors cost: the difference from the same spec
+        compiled without them."""
         t = target(self.options.target)
         need_tools(t)
         self.write(work)
-        return measure(t, work, self.prefix)
+        sizes = measure(t, work, self.prefix)
+        model = self.front.model
+        if model is not None and model.requirements:
+            bare = copy.copy(model)
+            bare.requirements = []
+            plain = Compilation(dataclasses.replace(self.front, model=bare), self.options)
+            plain.write(work.with_name(work.name + "-bare"))
+            without = measure(t, work.with_name(work.name + "-bare"), self.prefix)
+            sizes.requirements = len(model.requirements)
+            sizes.monitor_state = sizes.state - without.state
+            sizes.monitor_text = sizes.text - without.text
+            sizes.monitor_step_text = sizes.step_text - without.step_text
+        return sizes

@@ -114,6 +114,11 @@ class Sizes:
     stack_calls: list[str] = field(default_factory=list)  # callees without a frame size (libm, libgcc)
     linked_text: int | None = None  # with what it pulls from libm, libc and libgcc
     linked_rodata: int | None = None
+    # what the requirements' monitors cost: the differences from the same spec without them
+    requirements: int = 0
+    monitor_state: int = 0
+    monitor_text: int = 0
+    monitor_step_text: int = 0
 
 
 def _sections(t: Target, obj: Path) -> list[tuple[str, int]]:
@@ -262,6 +267,9 @@ def size_table(s: Sizes) -> str:
         parts = [f"{k} {v}" for k, v in named] + ([f"strings and other unnamed {unnamed}"] if unnamed > 0 else [])
         lines.append("rodata by object: " + ", ".join(parts))
     lines.append(f"RAM: state {s.state} B, inputs {s.inputs} B, outputs {s.outputs} B")
+    if s.requirements:
+        lines.append(f"requirements ({s.requirements}): state {s.monitor_state} B, text {s.monitor_text} B "
+                     f"({s.monitor_step_text} B of it in the step and what it calls)")
     calls = f" (plus {', '.join(s.stack_calls)})" if s.stack_calls else ""
     lines.append(f"stack: {s.stack} B on the worst path from the step{calls}")
     if s.linked_text is not None:

@@ -64,6 +64,21 @@ static int rc_fault_receptor(const void *state)
     return {{ c.prefix }}_fault_receptor((const {{ c.prefix }}_state *)state);
 }
 
+{% if c.monitors %}
+static int rc_judged(const void *state, size_t i, double *value)
+{
+    {{ c.prefix }}_judgement j;
+    {{ c.prefix }}_judge((const {{ c.prefix }}_state *)state, (int)i, &j);
+    *value = {{ m.widen(c) }}j.value;
+    return j.judged;
+}
+
+static void rc_finish(void *state)
+{
+    {{ c.prefix }}_finish(({{ c.prefix }}_state *)state);
+}
+
+{% endif %}
 int main(void)
 {
     static const char *const receptors[] = {
@@ -90,6 +105,14 @@ int main(void)
 {% endfor %}
         0
     };
+{% if c.monitors %}
+    static const char *const requirement_names[] = {
+{% for r in c.monitors.requirements %}
+        {{ r.name_c }},
+{% endfor %}
+        0
+    };
+{% endif %}
     static {{ c.prefix }}_state state;
     hx_controller ctl;
     ctl.period = {{ c.period_c }};
@@ -108,6 +131,17 @@ int main(void)
     ctl.message = rc_message;
     ctl.fault_receptor = rc_fault_receptor;
     ctl.name = {{ c.name_c }};
+{% if c.monitors %}
+    ctl.n_requirements = {{ c.monitors.requirements | length }};
+    ctl.requirement_names = requirement_names;
+    ctl.judged = rc_judged;
+    ctl.finish = rc_finish;
+{% else %}
+    ctl.n_requirements = 0;
+    ctl.requirement_names = 0;
+    ctl.judged = 0;
+    ctl.finish = 0;
+{% endif %}
     return hx_main(&ctl);
 }
 {% endblock %}

@@ -193,6 +193,7 @@ int hx_main(const hx_controller *c)
 {
     static double inputs[HX_MAX_SLOTS], outputs[HX_MAX_SLOTS], virtuals[HX_MAX_SLOTS];
     static size_t column_of[HX_MAX_SLOTS];
+    static rt_judgement_t judgements[HX_MAX_SLOTS]; /* the requirements' robustness of each row */
     static init_t inits[HX_MAX_INIT];
     const char *in_path = NULL, *trace_path = NULL, *steps_path = NULL;
     size_t n_init = 0, i, k;
@@ -202,7 +203,8 @@ int hx_main(const hx_controller *c)
     rt_lines_t lines;
     rt_trace_layout_t layout;
 
-    if (c->n_receptors > HX_MAX_SLOTS || c->n_outputs > HX_MAX_SLOTS || c->n_virtuals > HX_MAX_SLOTS) {
+    if (c->n_receptors > HX_MAX_SLOTS || c->n_outputs > HX_MAX_SLOTS || c->n_virtuals > HX_MAX_SLOTS
+        || c->n_requirements > HX_MAX_SLOTS) {
         say_error("%s%s: too many channels for this harness", "", "");
         return RT_EXIT_USAGE;
     }
@@ -294,6 +296,8 @@ int hx_main(const hx_controller *c)
     layout.n_outputs = c->n_outputs;
     layout.outputs = c->output_names;
     layout.cells = NULL; /* no cells: a board has the RAM for the row alone */
+    layout.n_requirements = c->n_requirements;
+    layout.requirements = c->requirement_names;
     if (trace_handle >= 0)
         rt_trace_put_header(&trace_out, &layout);
     counter_start();
@@ -331,6 +335,9 @@ int hx_main(const hx_controller *c)
         info.reaction = hx.reaction;
         info.step = hx.step;
         info.message = NULL;
+        info.judgements = c->n_requirements > 0 ? judgements : NULL;
+        for (i = 0; i < c->n_requirements; i++)
+            judgements[i].judged = c->judged(c->state, i, &judgements[i].value);
         snprintf(text, sizeof text, "%lu\n", (unsigned long)ticks_between(t0, t1));
         rt_out_puts(&steps_out, text);
         if (trace_handle >= 0)
@@ -341,6 +348,8 @@ int hx_main(const hx_controller *c)
             break;
         }
     }
+    if (c->n_requirements > 0)
+        c->finish(c->state); /* the pending periods; a step that halted did it already */
     if (rt_out_flush(&trace_out) < 0 || rt_out_flush(&steps_out) < 0) {
         say_error("writing the trace failed%s%s", "", "");
         return RT_EXIT_USAGE;

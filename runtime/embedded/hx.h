@@ -45,6 +45,13 @@ typedef struct hx_controller {
     /* After a fault reading, the input slot of the receptor that read it; else -1. */
     int (*fault_receptor)(const void *state);
     const char *name; /* the controller's, for the summary on stderr */
+    /* The requirements it monitors (0: none, and the rest NULL): their names (the trace's
+     * rob.NAME columns), requirement i's robustness in the period just run (1, with *value;
+     * 0 when it judged none), and the pending periods judged when the replay runs out. */
+    size_t n_requirements;
+    const char *const *requirement_names;
+    int (*judged)(const void *state, size_t i, double *value);
+    void (*finish)(void *state);
 } hx_controller;
 
 /* Run the replay the semihosting command line asks for, say on stderr how it ended as the

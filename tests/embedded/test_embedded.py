@@ -163,7 +163,8 @@ def test_conveyor_on_qemu_traces_as_the_host(images: dict[str, Path], tmp_path_f
 
 SEMANTICS = ["halt_main_ok", "halt_task_error", "fault_halts", "int_overflow_add", "int_div_zero", "edges",
              "corrective_abort", "effector_nan", "input_runs_out", "atomic_steps", "until_time",
-             "repeat_resume", "virtual_range"]
+             "repeat_resume", "virtual_range", "require_tie", "require_future", "require_reaction",
+             "require_since", "require_nan", "require_int_fault"]
 
 
 # The M0 (micro:bit) runs a few of them: soft-float, no hardware divide, 16 KB of RAM.
