@@ -17,7 +17,7 @@ from typing import IO
 from . import facts, ir
 from .expr.arith import runtime
 from .expr.literals import int_to_float32, to_float32, trace_real, trace_value
-from .monitors.reference import Reference, holds
+from .monitors.reference import Reference, holds, requirements_report
 from .replay import InputError, read_replay  # noqa: F401  (interp.InputError: the old name)
 
 FLT_MAX = 3.4028234663852886e38
@@ -60,11 +60,6 @@ class Interpreter:
         self.real = to_float32 if self.single else float
         self.ns["f32"], self.ns["f32i"] = to_float32, int_to_float32
         self.ns["DT"] = self.real(c.period)
-        # The requirements' atoms are evaluated in a namespace of their own, whose int faults
-        # are the requirement's (NaN), never the controller's.
-        self.mns: dict[str, object] = runtime(on_fault=self._atom_fault)
-        self.mns.update(f32=to_float32, f32i=int_to_float32, DT=self.ns["DT"])
-        self.atom_faulted = False
         self.reset(initial or {})
 
     # ---- set-up ----------------------------------------------------------------------
@@ -77,9 +72,8 @@ class Interpreter:
         self.R: dict[str, object] = {}
         self.PREV: dict[str, object] = {}
         self.ns.update(P=self.P, M=self.M, E=self.E, V=self.V, R=self.R, PREV=self.PREV, T=0.0, L=0)
-        self.PV: list[object] = [None] * len(c.monitors.prevs)
-        self.mns.update(P=self.P, M=self.M, E=self.E, V=self.V, R=self.R, PREV=self.PREV, T=0.0, L=0, PV=self.PV)
-        self.monitor = Reference(c.monitors, self.eval_atom, self.real)
+        self.monitor = Reference(c.monitors, dict(P=self.P, M=self.M, E=self.E, V=self.V, R=self.R,
+                                                  PREV=self.PREV, DT=self.ns["DT"]), self.real)
         self.req_trigger: int | None = None  # the reaction a requirement violated last period starts
         self.trace_sub_id: int | None = None
         self.cycle = 0
@@ -152,21 +146,6 @@ class Interpreter:
         what = (end if ran_out else ENDING.get(self.status, end)).says
         lines.append(f"{name}: {what} after {n} period{'' if n == 1 else 's'} ({n * self.c.period:g} s)")
         return "\n".join(lines) + "\n"
-
-    def _atom_fault(self, reason: str) -> None:
-        self.atom_faulted = True
-
-    def eval_atom(self, text: str):
-        """A requirement's atom (or a prev's operand) in its own namespace."""
-        code = self.code.get(text)
-        if code is None:
-            code = self.code[text] = compile(text, "<requirement atom>", "eval")
-        return eval(code, self.mns)  # noqa: S307 - text printed from the checked AST
-
-    def atom_fault(self) -> bool:
-        """Whether an int fault was met since the last ask."""
-        faulted, self.atom_faulted = self.atom_faulted, False
-        return faulted
 
     def eval(self, e: ir.Expr):
         code = self.code.get(e.py)
@@ -373,12 +352,8 @@ class Interpreter:
     def requirements(self) -> None:
         """After step 6: the requirements judged, and what a violation does (docs/semantics.md)."""
         mon = self.c.monitors
-        self.mns.update(T=self.ns["T"], TT=self.trace_task, TS=self.trace_sub_id, TR=self.trace_reaction)
-        if self.cycle == 0:  # prev, in the first period: the period's own value
-            for p in mon.prevs:
-                self.PV[p.index] = self.eval_atom(p.py)
-        self.atom_faulted = False
-        self.monitor.period(self.cycle, self.trace_task, self.atom_fault)
+        self.monitor.period(self.cycle, self.trace_task, T=self.ns["T"], TT=self.trace_task, TS=self.trace_sub_id,
+                            TR=self.trace_reaction)
         self.req_trigger = None
         for r, j in zip(mon.requirements, self.monitor.judgements):
             if not j.judged or holds(j.value):
@@ -387,8 +362,6 @@ class Interpreter:
                 self.halt(HALT_ERROR, r.halt_message)
             if r.trigger >= 0 and self.req_trigger is None:
                 self.req_trigger = r.trigger
-        for p in reversed(mon.prevs):
-            self.PV[p.index] = self.eval_atom(p.py)
         if self.status != RUNNING:
             self.monitor.finish()
 
@@ -430,22 +403,8 @@ def run(c: ir.Controller, input_path: str | Path, trace: IO[str] | None,
         report["cycles"] = interp.cycle
         report["message"] = (interp.message if interp.status == HALT_ERROR else interp.fault_text) if ended else None
         if c.monitors:
-            report["requirements"] = requirements_report(c, interp.monitor.judgements)
+            report["requirements"] = requirements_report(c.monitors, interp.monitor.judgements, c.period)
     return code
-
-
-def requirements_report(c: ir.Controller, judgements) -> dict:
-    """The report's "requirements" member, as the runtime writes it (rt_report_requirements)."""
-    def when(k: int):
-        return None if k < 0 else k
-    out = {}
-    for r, j in zip(c.monitors.requirements, judgements):
-        out[r.name] = {"verdict": j.verdict, "robustness": j.robustness,
-                       "first_violation_period": when(j.first_violation),
-                       "first_violation_time": None if j.first_violation < 0 else j.first_violation * c.period,
-                       "first_fault_period": when(j.first_fault), "periods": j.periods, "horizon": r.horizon,
-                       "formula": r.text}
-    return out
 
 
 def _run(interp: "Interpreter", c: ir.Controller, input_path: str | Path, trace: IO[str] | None,

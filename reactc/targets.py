@@ -30,6 +30,7 @@ TARGETS = {
     "cortex-m0": Target("cortex-m0", "arm-none-eabi-gcc", ("-mthumb", "-mcpu=cortex-m0", "-mfloat-abi=soft"),
                         "microbit", "arm-none-eabi-", "microbit.ld",
                         ("-DHX_LINE_MAX=2048", "-DHX_MAX_COLUMNS=64", "-DHX_MAX_SLOTS=32", "-DHX_MAX_INIT=16",
+                         "-DHX_MAX_REQUIREMENTS=4",
                          "-DHX_IO_BUF=256")),
 }
 

@@ -12,48 +12,14 @@ from dataclasses import dataclass
 from functools import partial
 
 from .. import ast as A
-from ..cexpr import CExpr
 from ..checks.requirements import Formula, Requirement as Checked
 from ..cnames import c_comment, c_string
-from ..expr.pyexpr import PyExpr
 from ..expr.literals import c_real
 from ..facts import VERDICTS
 from . import ir as M
+from .atoms import AtomC, AtomPy, PrevSlot, faults, prevs_in, state_texts
 
-# The C helpers (templates/monitors.j2) a kind of node calls.
-_CHECKED_INT = {"rc_iadd", "rc_isub", "rc_imul", "rc_ineg", "rc_iabs", "rc_idiv", "rc_imod"}
 _TIES = {"<": "strict", ">": "strict", "<=": "weak", ">=": "weak", "==": "eq", "!=": "ne"}
-
-
-class _AtomC(CExpr):
-    """An atom's C: as any expression's, but `prev x` reads x's value kept from the last period."""
-
-    def __init__(self, *args, prevs: dict, **kw):
-        super().__init__(*args, **kw)
-        self.prevs = prevs
-
-    def expr(self, e: A.Expr) -> str:
-        if isinstance(e, A.Prev):
-            return self.prevs[e].c_place
-        return super().expr(e)
-
-
-class _AtomPy(PyExpr):
-    def __init__(self, *args, prevs: dict, **kw):
-        super().__init__(*args, **kw)
-        self.prevs = prevs
-
-    def expr(self, e: A.Expr) -> str:
-        if isinstance(e, A.Prev):
-            return f"PV[{self.prevs[e].index}]"
-        return super().expr(e)
-
-
-@dataclass
-class _Prev:
-    index: int
-    c_place: str
-    value: M.PrevValue | None = None
 
 
 @dataclass(frozen=True)
@@ -259,7 +225,7 @@ class _Builder:
         minuend, subtrahend = (right, left) if f.cmp in ("<", "<=") else (left, right)
         self.mon.term_texts[id(f)] = (minuend.py, subtrahend.py, tie)
         return self.add("ratom", "key", (), 0, 0,
-                        self.atom_statement(c, "RC_KEY_PINF", _faults(c), "RC_KEY_NAN"))
+                        self.atom_statement(c, "RC_KEY_PINF", faults(c), "RC_KEY_NAN"))
 
     def atom_statement(self, c: str, flush_value: str, faults: bool, fault_value: str) -> str:
         if not faults:
@@ -285,13 +251,13 @@ class _Builder:
         if f.op == "const":
             return self.add("const", "bool", (), 0, 0, f"@ = {'true' if f.value else 'false'};")
         if f.op == "state":
-            c, py = self.mon.state_texts(self.lw, f)
+            c, py = state_texts(self.lw, f)
             self.mon.term_texts[id(f)] = (py, "", "")
             return self.add("state", "bool", (), 0, 0, f"@ = flush || {c};")
         assert f.atom is not None
         x = self.mon.expr(self.lw, f.atom)
         self.mon.term_texts[id(f)] = (x.py, "", "")
-        if _faults(x.c):  # an int fault makes it NaN: it needs a key
+        if faults(x.c):  # an int fault makes it NaN: it needs a key
             self.mon.helpers.add("rc_kbool")
             return self.add("batom", "key", (), 0, 0,
                             self.atom_statement(f"rc_kbool({x.c})", "RC_KEY_PINF", True, "RC_KEY_NAN"))
@@ -308,7 +274,7 @@ class _Monitors:
         self.key_bytes = 4 if self.real == "float" else 8
         self.helpers: set[str] = set()
         self.ids = 0
-        self.prevs: dict[A.Prev, _Prev] = {}
+        self.prevs: dict[A.Prev, PrevSlot] = {}
         self.prev_values: list[M.PrevValue] = []
         self.inits: list[tuple[str, str]] = []
         self._pending_init: list[int] = []
@@ -332,64 +298,16 @@ class _Monitors:
 
     def expr(self, lw, e: A.Expr):
         """An atom's expression as C and Python, its `prev x` read from the state."""
-        for p in _prevs_in(e):
+        for p in prevs_in(e):
             if p not in self.prevs:
-                inner = lw.expr(p.operand, c_gen=partial(_AtomC, prevs=self.prevs),
-                                py_gen=partial(_AtomPy, prevs=self.prevs))
+                inner = lw.expr(p.operand, c_gen=partial(AtomC, prevs=self.prevs),
+                                py_gen=partial(AtomPy, prevs=self.prevs))
                 k = len(self.prev_values)
                 ty = lw.m.kind(p.operand)
                 ctype = self.real if ty == "real" else {"int": "int64_t", "bool": "bool"}[ty]
-                self.prevs[p] = _Prev(k, f"s->q.pv{k}")
+                self.prevs[p] = PrevSlot(k, f"s->q.pv{k}")
                 self.prev_values.append(M.PrevValue(k, inner.c, inner.py, ctype, ty))
-        return lw.expr(e, c_gen=partial(_AtomC, prevs=self.prevs), py_gen=partial(_AtomPy, prevs=self.prevs))
-
-    def state_texts(self, lw, f: Formula) -> tuple[str, str]:
-        """`task == T` and its kin as C (over the trace fields) and Python (over TT TS TR)."""
-        parts_c, parts_py = [], []
-        for task, idx in f.states:
-            if f.word == "task":
-                parts_c.append(f"s->trace_task == {lw.task_enum(task)}")
-                parts_py.append(f"TT == {task}")
-            elif f.word == "reaction":
-                r = lw.out.reactions[idx] if idx < len(lw.out.reactions) else None
-                enum = r.enum if r is not None else f"RC_R{idx}"
-                parts_c.append(f"s->trace_reaction == {enum}")
-                parts_py.append(f"TR == {idx}")
-            else:
-                sub = "RC_FAULT" if idx == -2 else lw.out.tasks[task].partition.subspaces[idx].enum
-                parts_c.append(f"(s->trace_task == {lw.task_enum(task)} && s->trace_subspace == {sub})")
-                parts_py.append(f"(TT == {task} and TS == {idx})")
-        c, py = "(" + " || ".join(parts_c) + ")", "(" + " or ".join(parts_py) + ")"
-        return (f"!{c}", f"(not {py})") if f.negate else (c, py)
-
-
-def _faults(c: str) -> bool:
-    """Whether C text calls a helper that flags an int fault (overflow, division by zero)."""
-    return any(f"{h}(" in c for h in _CHECKED_INT)
-
-
-def _prevs_in(e: A.Expr):
-    """The `prev x` nodes of an expression, innermost first."""
-    out: list[A.Prev] = []
-    stack: list[tuple[A.Expr, bool]] = [(e, False)]
-    while stack:
-        x, done = stack.pop()
-        if done:
-            if isinstance(x, A.Prev):
-                out.append(x)
-            continue
-        stack.append((x, True))
-        if isinstance(x, A.Prev):
-            stack.append((x.operand, False))
-        elif isinstance(x, A.Call):
-            stack.extend((a, False) for a in x.args)
-        elif isinstance(x, A.Unary):
-            stack.append((x.operand, False))
-        elif isinstance(x, A.Binary):
-            stack += [(x.left, False), (x.right, False)]
-        elif isinstance(x, A.IfExpr):
-            stack += [(x.cond, False), (x.then, False), (x.other, False)]
-    return out
+        return lw.expr(e, c_gen=partial(AtomC, prevs=self.prevs), py_gen=partial(AtomPy, prevs=self.prevs))
 
 
 def _term(f: Formula, texts: dict[int, tuple[str, str, str]]) -> M.Term:

@@ -13,6 +13,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Callable
 
+from ..expr.arith import runtime
+from ..expr.literals import int_to_float32, to_float32
 from ..facts import VERDICTS
 from .ir import Monitors, Requirement, Term
 
@@ -116,14 +118,20 @@ def _reach(t: Term) -> int:
 
 
 class Reference:
-    """The requirements of one run, judged period by period from their definitions.
-    `evaluate(text)` gives the value of an atom's Python text in the interpreter's state
-    of the period; `single`: reals are IEEE singles (--real float)."""
+    """The requirements of one run, judged period by period from their definitions. The
+    atoms read `state` (the interpreter's namespaces P M E V R PREV, and DT) in a namespace
+    of their own, whose int faults are the requirement's (NaN), never the controller's;
+    `round_real` rounds a real as the controller's arithmetic does."""
 
-    def __init__(self, monitors: Monitors, evaluate: Callable[[str], object], round_real: Callable[[float], float]):
+    def __init__(self, monitors: Monitors, state: dict[str, object], round_real: Callable[[float], float]):
         self.mon = monitors
-        self.evaluate = evaluate
         self.round = round_real
+        self.ns: dict[str, object] = runtime(on_fault=self._fault)
+        self.ns.update(state, f32=to_float32, f32i=int_to_float32, L=0)
+        self.pv: list[object] = [None] * len(monitors.prevs)
+        self.ns["PV"] = self.pv
+        self.faulted = False
+        self.code: dict[str, object] = {}
         self.reqs = [_Req(r, Judgement(robustness=INF if r.judged == "each" else -INF), reach=_reach(r.term))
                      for r in monitors.requirements]
         self.last = -1
@@ -133,18 +141,39 @@ class Reference:
     def judgements(self) -> list[Judgement]:
         return [q.judge for q in self.reqs]
 
+    def _fault(self, reason: str) -> None:
+        self.faulted = True
+
+    def evaluate(self, text: str):
+        code = self.code.get(text)
+        if code is None:
+            code = self.code[text] = compile(text, "<requirement atom>", "eval")
+        return eval(code, self.ns)  # noqa: S307 - text printed from the checked AST
+
+    def atom_fault(self) -> bool:
+        """Whether an int fault was met since the last ask."""
+        faulted, self.faulted = self.faulted, False
+        return faulted
+
     # ---- one period ---------------------------------------------------------------------
-    def period(self, n: int, task: int, atom_fault: Callable[[], bool]) -> None:
-        """After step 6 of period n (the interpreter's state is that period's): every atom's
-        value, then each requirement judged at n - its horizon. `atom_fault()` says whether
-        the last evaluation met an int fault (a fault of the requirement: NaN)."""
+    def period(self, n: int, task: int, **now: object) -> None:
+        """After step 6 of period n (the interpreter's state is that period's; `now` its
+        time T and trace ids TT TS TR): every atom's value, then each requirement judged at
+        n - its horizon; then each `prev x` keeps x for the next period."""
+        self.ns.update(now)
+        if n == 0:  # prev, in the first period: the period's own value
+            for p in self.mon.prevs:
+                self.pv[p.index] = self.evaluate(p.py)
+        self.faulted = False
         self.last = n
         for q in self.reqs:
             q.active[n] = q.ir.task < 0 or q.ir.task == task
             for t in _atoms(q.ir.term):
-                q.atoms.setdefault(id(t), {})[n] = self.atom(t, atom_fault)
+                q.atoms.setdefault(id(t), {})[n] = self.atom(t, self.atom_fault)
             self.judge(q, n - q.ir.horizon, n, live=True)
             self.prune(q, n)
+        for p in reversed(self.mon.prevs):
+            self.pv[p.index] = self.evaluate(p.py)
 
     def atom(self, t: Term, atom_fault: Callable[[], bool]) -> float:
         if t.op == "const":
@@ -261,3 +290,16 @@ class Reference:
             out = hi(out, lo(val(psi, j), held))
             held = lo(held, val(phi, j))
         return out
+
+
+def requirements_report(monitors: Monitors, judgements: list[Judgement], period: float) -> dict:
+    """The report's "requirements" member, as the runtime writes it (rt_report_requirements)."""
+    out = {}
+    for r, j in zip(monitors.requirements, judgements):
+        bad = j.first_violation
+        out[r.name] = {"verdict": j.verdict, "robustness": j.robustness,
+                       "first_violation_period": bad if bad >= 0 else None,
+                       "first_violation_time": bad * period if bad >= 0 else None,
+                       "first_fault_period": j.first_fault if j.first_fault >= 0 else None,
+                       "periods": j.periods, "horizon": r.horizon, "formula": r.text}
+    return out

@@ -32,6 +32,9 @@
 #ifndef HX_MAX_SLOTS
 #define HX_MAX_SLOTS 256
 #endif
+#ifndef HX_MAX_REQUIREMENTS /* the requirements a controller may monitor */
+#define HX_MAX_REQUIREMENTS 64
+#endif
 #ifndef HX_MAX_INIT
 #define HX_MAX_INIT 64
 #endif
@@ -193,7 +196,7 @@ int hx_main(const hx_controller *c)
 {
     static double inputs[HX_MAX_SLOTS], outputs[HX_MAX_SLOTS], virtuals[HX_MAX_SLOTS];
     static size_t column_of[HX_MAX_SLOTS];
-    static rt_judgement_t judgements[HX_MAX_SLOTS]; /* the requirements' robustness of each row */
+    static rt_judgement_t judgements[HX_MAX_REQUIREMENTS]; /* the requirements' robustness of each row */
     static init_t inits[HX_MAX_INIT];
     const char *in_path = NULL, *trace_path = NULL, *steps_path = NULL;
     size_t n_init = 0, i, k;
@@ -204,7 +207,7 @@ int hx_main(const hx_controller *c)
     rt_trace_layout_t layout;
 
     if (c->n_receptors > HX_MAX_SLOTS || c->n_outputs > HX_MAX_SLOTS || c->n_virtuals > HX_MAX_SLOTS
-        || c->n_requirements > HX_MAX_SLOTS) {
+        || c->n_requirements > HX_MAX_REQUIREMENTS) {
         say_error("%s%s: too many channels for this harness", "", "");
         return RT_EXIT_USAGE;
     }

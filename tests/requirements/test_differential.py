@@ -24,7 +24,8 @@ from pathlib import Path
 import pytest
 
 from reactc import interp
-from reactc.build import compile_to, make
+from reactc.build import make
+from reactc.compilation import Compilation, Options
 from reactc.driver import front_end
 from reactc.lower import lower
 
@@ -80,7 +81,7 @@ def _build(root: Path, seed: int, kind: str) -> Batch:
     fe = front_end(str(spec))
     assert fe.model is not None, f"batch {kind}{seed} does not check: {[str(x) for x in fe.diags.items]}"
     real = "float" if kind == "float" else "double"
-    compile_to(fe, d / "out", real=real)
+    Compilation(fe, Options(real=real)).write(d / "out")
     binary = make(d / "out", "d", (f"CFLAGS={CFLAGS}",))
     inputs = []
     traces = [FM.trace(rng, PERIODS, nan=nan), FM.trace(rng, PERIODS // 3, nan=nan)]
