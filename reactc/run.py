@@ -14,7 +14,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from .errors import EXIT_USAGE, UsageError
-from .facts import EXIT, RESULT_COLUMNS
+from .facts import EXIT, RESULT_COLUMNS, ROBUSTNESS_PREFIX, VERDICT_PREFIX
 
 # After the world's flags: the episodes come as CSV rows on stdin, one result row each on stdout.
 BATCH_FLAGS = ("--batch", "-", "--results", "-")
@@ -142,6 +142,16 @@ def read_report(path: str | Path) -> dict | None:
         return None
 
 
+def results_header(line: str) -> bool:
+    """A --results header: the fixed columns, then each requirement's req.NAME and rob.NAME."""
+    fixed = ("row", *RESULT_COLUMNS)
+    names = line.split(",")
+    extra = names[len(fixed):]
+    return (tuple(names[:len(fixed)]) == fixed and len(extra) % 2 == 0
+            and all(a.startswith(VERDICT_PREFIX) and b == ROBUSTNESS_PREFIX + a[len(VERDICT_PREFIX):]
+                    for a, b in zip(extra[::2], extra[1::2])))
+
+
 def batch_results(text: str, rows: int, stderr: str, code: int, what: str) -> str:
     """The --results CSV of a batch of `rows` episodes, checked whole: a batch that exited
     with an error or wrote fewer rows raises UsageError naming `what` and the binary's
@@ -149,7 +159,7 @@ def batch_results(text: str, rows: int, stderr: str, code: int, what: str) -> st
     if code != EXIT["HALT_OK"]:  # a --batch run exits 0 whatever its episodes did
         raise UsageError(f"{what}: the controller exited {code}:\n{stderr.strip()}")
     lines = text.splitlines()
-    if not lines or lines[0] != ",".join(("row", *RESULT_COLUMNS)) or len(lines) - 1 < rows:
+    if not lines or not results_header(lines[0]) or len(lines) - 1 < rows:
         raise UsageError(f"{what}: the controller wrote {max(len(lines) - 1, 0)} result rows "
                          f"for {rows} episodes:\n{stderr.strip()}")
     return text

@@ -11,6 +11,7 @@ from ..source import Source
 _MAIN_COLOR = "#1f6feb"
 _HALT_OK = "#2da44e"
 _HALT_ERROR = "#cf222e"
+_REQUIRE = "#8250df"  # a requirement's else: the reaction it starts
 
 
 def html(text: str) -> str:
@@ -92,11 +93,31 @@ def _task_label(source: Source, task: A.Task, index: int) -> str:
                 _text(source, rule.pred) if rule.pred is not None else ""
             rows.append(f'<tr><td align="left">{html(name)}</td><td align="left">{html(pred)}</td>'
                         f'<td align="left" port="s{j}">{html(_target(rule.target))}</td></tr>')
+    for k, q in enumerate(task.requirements):
+        rows.append(f'<tr><td colspan="3" align="left" port="q{k}">{_require_text(source, q)}</td></tr>')
     for k, r in enumerate(task.reactions):
         items = ", ".join(_item(source, it) for it in r.items)
         head = f'<font color="{_MAIN_COLOR}"><b>main reaction {html(r.name)}</b></font>' if r.is_main \
             else f"reaction {html(r.name)}"
         rows.append(f'<tr><td colspan="3" align="left" port="r{k}">{head}: {html(items)}</td></tr>')
+    return '<<table border="0" cellborder="1" cellspacing="0" cellpadding="4">' + "".join(rows) + "</table>>"
+
+
+def _require_text(source: Source, q: A.Require) -> str:
+    """A requirement's row: its name and formula (and its else, which an edge draws too)."""
+    words = f"<i>require</i> {html(q.name)}: {html(_text(source, q.formula, 160))}"
+    if q.reaction is not None:
+        words += f" <i>else</i> {html(q.reaction.name)}"
+    elif q.halt is not None:
+        words += f" <i>else</i> {html(_halt_text(q.halt))}"
+    return words
+
+
+def _requirements_label(source: Source, spec: A.Spec) -> str:
+    """The top-level requirements: they apply in every task."""
+    rows = ['<tr><td bgcolor="#eaeef2"><b>requirements</b> (in every task)</td></tr>']
+    rows += [f'<tr><td align="left" port="q{k}">{_require_text(source, q)}</td></tr>'
+             for k, q in enumerate(spec.requirements)]
     return '<<table border="0" cellborder="1" cellspacing="0" cellpadding="4">' + "".join(rows) + "</table>>"
 
 
@@ -139,6 +160,12 @@ def task_graph(spec: A.Spec, source: Source) -> str:
 
     for i, task in enumerate(spec.tasks):
         lines.append(f"  task{i} [label={_task_label(source, task, i)}];")
+    if spec.requirements:
+        lines.append(f"  requirements [label={_requirements_label(source, spec)}];")
+        for k, q in enumerate(spec.requirements):
+            if q.halt is not None:
+                lines.append(f'  requirements:q{k} -> {halt_node(q.halt)} [label=<violated>, style=dotted, '
+                             f'color="{_HALT_ERROR}"];')
     if spec.tasks:
         lines.append("  start -> task0;")
     for i, task in enumerate(spec.tasks):
@@ -160,5 +187,14 @@ def task_graph(spec: A.Spec, source: Source) -> str:
         for j, rule in enumerate(part.rules if part is not None else ()):
             if rule.target.halt is not None:
                 lines.append(f'  task{i}:s{j} -> {halt_node(rule.target.halt)} [style=dashed];')
+        for k, q in enumerate(task.requirements):  # a violated requirement: its reaction, or a halt
+            if q.reaction is not None:
+                m = next((m for m, r in enumerate(task.reactions) if r.name == q.reaction.name), None)
+                if m is not None:
+                    lines.append(f'  task{i}:q{k}:w -> task{i}:r{m}:w [label=<violated>, style=dotted, '
+                                 f'color="{_REQUIRE}"];')
+            elif q.halt is not None:
+                lines.append(f'  task{i}:q{k} -> {halt_node(q.halt)} [label=<violated>, style=dotted, '
+                             f'color="{_HALT_ERROR}"];')
     lines.append("}")
     return "\n".join(lines) + "\n"

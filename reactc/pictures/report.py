@@ -183,10 +183,25 @@ def run_sections(page: Page, fe: FrontEnd, scenario: str | None, sets: list[str]
         summary = [ln for ln in files.stderr.splitlines() if ln.strip()]
         page.add("Run in the simulator", facts_table(rows) +
                  (f"<pre>{html.escape(chr(10).join(summary))}</pre>" if summary else ""))
+        if report.get("requirements"):
+            page.add("Requirements", requirements_table(report["requirements"]))
         plots = _plots(fe, files)
         if plots:
             page.add("What happened", "\n".join(plots))
     return files.code
+
+
+def requirements_table(requirements: dict) -> str:
+    """Each requirement as the run judged it: its verdict, its robustness (by how much it
+    held or failed), where it first failed, and its formula."""
+    head = "<tr><th>requirement</th><th>verdict</th><th>robustness</th><th>first violated</th><th>formula</th></tr>"
+    rows = []
+    for name, r in requirements.items():
+        bad = r.get("first_violation_time")
+        when = f"{bad:g} s (period {r.get('first_violation_period')})" if isinstance(bad, (int, float)) else ""
+        cells = [name, str(r.get("verdict")), str(r.get("robustness")), when, str(r.get("formula"))]
+        rows.append("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>")
+    return f"<table>{head}{''.join(rows)}</table>"
 
 
 def _last_task_window(trace: Path) -> str | None:
@@ -228,7 +243,8 @@ def write_report(fe: FrontEnd, out: Path, scenario: str | None, sets: list[str])
         run_sections(page, fe, scenario, sets)
         code = 0
     # the run first, then the spec: what happened matters most to a reader
-    order = {"Run in the simulator": 0, "What happened": 1, "Check": 2, "Task graph": 3, "Partitions": 4, "Spec": 5}
+    order = {"Run in the simulator": 0, "Requirements": 1, "What happened": 2, "Check": 3, "Task graph": 4,
+             "Partitions": 5, "Spec": 6}
     page.sections.sort(key=lambda s: order.get(s.title, 9))
     write_whole(out, page.html())
     return code

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from ..errors import UsageError
-from ..facts import ENDING, GENERIC_OUTCOMES
+from ..facts import ENDING, GENERIC_OUTCOMES, ROBUSTNESS_PREFIX
 from ..run import outcome_line
 from .tables import CATEGORIES, WORLD_TOP, WORLD_X, WORLD_Y, Signal, Table
 
@@ -22,7 +22,9 @@ BAND_HEIGHT = 0.45    # inches: a band row (task, subspace, reaction, a bool col
 CURVE_HEIGHT = 1.1    # inches: a curve panel
 MARGIN = 1.1          # inches: the title and the time axis
 FAULT_COLOR = "#d62728"
-ROLE_COLORS = {"receptor": "#1f77b4", "virtual": "#9467bd", "effector": "#2ca02c", "value": "#1f77b4"}
+HELD_COLOR, VIOLATED_COLOR, NAN_COLOR = "#d8f0d2", "#f7c9c9", "#c9a0dc"  # a requirement's verdict bands
+ROLE_COLORS = {"receptor": "#1f77b4", "virtual": "#9467bd", "effector": "#2ca02c", "value": "#1f77b4",
+               "requirement": "#000000"}
 HALT_STYLE = {ENDING["HALT_OK"].halt: ("#2ca02c", "halt ok"), ENDING["HALT_ERROR"].halt: ("#ff7f0e", "halt error"),
               ENDING["FAULT"].halt: (FAULT_COLOR, "fault"), ENDING["END"].halt: ("#7f7f7f", "ran out")}
 
@@ -174,6 +176,41 @@ def _draw_bool(signal: Signal) -> Callable:
     return draw
 
 
+def _held(v: float) -> bool:
+    return v == v and (v > 0 or (v == 0 and math.copysign(1.0, v) > 0))
+
+
+def _draw_robustness(signal: Signal) -> Callable:
+    """A requirement's robustness at the periods judged: the row of period n judges period n
+    less the requirement's horizon (the report says it), so each value is drawn at the time
+    of the period it judges. Behind it the verdict: held, violated (a tie: -0), a fault (NaN);
+    an infinite robustness (a bool formula) sits at the top or bottom edge; the first
+    violation the report names is marked."""
+    def draw(ax, run: Run) -> None:
+        name = signal.name[len(ROBUSTNESS_PREFIX):]
+        info = ((run.report or {}).get("requirements") or {}).get(name) or {}
+        period = (run.edges[-1] - run.edges[0]) / max(1, len(run.t))
+        late = float(info.get("horizon") or 0) * period
+        rows = [(t - late, v) for t, v in zip(run.t, run.trace.numbers[signal.index]) if v is not None]
+        finite = [v for _, v in rows if math.isfinite(v)]
+        top = max([abs(v) for v in finite] + [0.0]) or 1.0
+        for t, v in rows:
+            color = NAN_COLOR if v != v else HELD_COLOR if _held(v) else VIOLATED_COLOR
+            ax.axvspan(t, t + period, color=color, linewidth=0)
+        shown = [(t, max(-1.2 * top, min(1.2 * top, v))) for t, v in rows if v == v]
+        if shown:
+            ax.plot([t for t, _ in shown], [v for _, v in shown], color=ROLE_COLORS["requirement"],
+                    linewidth=1, drawstyle="steps-post")
+        ax.axhline(0.0, color="#7f7f7f", linewidth=0.6)
+        ax.set_ylim(-1.3 * top, 1.3 * top)
+        bad = info.get("first_violation_time")
+        if isinstance(bad, (int, float)) and not isinstance(bad, bool):
+            ax.axvline(bad, color=FAULT_COLOR, linestyle=":", linewidth=1.2)
+            ax.text(bad, 1.25 * top, f" violated at {bad:g} s", color=FAULT_COLOR, fontsize="x-small",
+                    va="top", gid="violation")
+    return draw
+
+
 def _draw_curve(signal: Signal) -> Callable:
     def draw(ax, run: Run) -> None:
         style = "steps-post" if signal.ty == "int" else "default"
@@ -275,7 +312,9 @@ def panels(run: Run) -> list[Panel]:
     """Every panel the run can draw, top to bottom."""
     out = [Panel(name, name, BAND_HEIGHT, _draw_categories(name), band=True) for name in CATEGORIES]
     for s in run.signals:
-        if s.ty == "bool":
+        if s.ty == "robustness":
+            out.append(Panel(s.name, s.name, CURVE_HEIGHT, _draw_robustness(s)))
+        elif s.ty == "bool":
             out.append(Panel(s.name, s.name, BAND_HEIGHT, _draw_bool(s), band=True))
         else:
             out.append(Panel(s.name, s.name, CURVE_HEIGHT, _draw_curve(s)))

@@ -9,7 +9,7 @@ from typing import Sequence
 
 from ..compilation import Compilation, Options
 from ..errors import UsageError
-from ..facts import TRACE_FIXED_COLUMNS
+from ..facts import ROBUSTNESS_PREFIX, TRACE_FIXED_COLUMNS
 from ..replay import InputError, is_replay_number, read_lines, show_field
 from ..run import load_report
 
@@ -82,6 +82,8 @@ def _read_table(f, path: str, what: str, required: Sequence[str], text_columns: 
                 texts[text_at[i]].append(_utf8(text))
             elif is_replay_number(text):
                 numbers[i].append(float(text))
+            elif text == "" and header[i].startswith(ROBUSTNESS_PREFIX):
+                numbers[i].append(None)  # a requirement that judged no period in this row
             else:
                 raise UsageError(f"{path}:{number}: column '{header[i]}': '{show_field(text)}' is not a number")
         n_rows += 1
@@ -129,8 +131,8 @@ class Signal:
 
     name: str
     index: int  # position in the header
-    role: str  # receptor, virtual, effector; value when only the trace was read
-    ty: str  # bool (a 0/1 band), int (a step curve), real (a curve)
+    role: str  # receptor, virtual, effector, requirement; value when only the trace was read
+    ty: str  # bool (a 0/1 band), int (a step curve), real (a curve), robustness (rob.NAME)
 
 
 def classify(trace: Table, controller=None) -> list[Signal]:
@@ -139,9 +141,14 @@ def classify(trace: Table, controller=None) -> list[Signal]:
     an effector (real); before it, a column whose values are all 0 or 1 is taken as a bool,
     one of whole numbers as an int, any other as a real."""
     names = trace.header[len(FIXED):]
+    judged = [n for n in names if n.startswith(ROBUSTNESS_PREFIX)]  # the requirements, last
+    names = names[:len(names) - len(judged)] if names[len(names) - len(judged):] == judged else names
     if controller is not None:
         expected = ([r.channel for r in controller.receptors] + [v.name for v in controller.virtual_columns]
                     + controller.effector_columns)
+        judged_expected = [ROBUSTNESS_PREFIX + r.name for r in controller.monitors.requirements]
+        if judged[:len(judged_expected)] != judged_expected:
+            expected += judged_expected  # said in the error below
         if trace.header[:len(FIXED)] != list(FIXED) or names != expected:
             raise UsageError(f"{trace.path}:1: not a trace of controller '{controller.name}': its columns "
                              f"should be {','.join([*FIXED, *expected])}")
@@ -167,6 +174,8 @@ def classify(trace: Table, controller=None) -> list[Signal]:
         if ty == "bool" and not all(v in (0.0, 1.0) for v in trace.numbers[index]):
             ty = "int"  # a reading outside the domain (a fault) is drawn as it was read
         signals.append(Signal(name, index, role, ty))
+    start = len(FIXED) + len(names)
+    signals += [Signal(name, start + k, "requirement", "robustness") for k, name in enumerate(judged)]
     return signals
 
 

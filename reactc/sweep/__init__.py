@@ -30,7 +30,7 @@ from ..run import Invocation
 from .plan import SEED_KEY, Key, Plan, episode_values, make_plan
 from .plot import sweep_png
 from .runner import DaskPool, Job, LocalPool, SpecBuild, run_jobs
-from .stats import summarize_point
+from .stats import requirement_columns, summarize_point
 
 WORK = ".sweep"
 
@@ -170,13 +170,14 @@ def _episodes_csv(plan: Plan, labels: list[str], results: dict[tuple[int, int], 
     """episodes.csv in (spec, point, run) order, and the rows of each (spec, point)."""
     out = io.StringIO()
     w = csv.writer(out, lineterminator="\n")
-    w.writerow(["spec", "point", "run", "seed", *plan.columns, *RESULT_COLUMNS])
+    judged = requirement_columns([row for rows in results.values() for row in rows[:1]])
+    w.writerow(["spec", "point", "run", "seed", *plan.columns, *RESULT_COLUMNS, *judged])
     per_point: dict[tuple[int, int], list[dict]] = {}
     for job, chunk in jobs:
         rows = results[(job.spec, job.index)]
         for (p, r, values), row in zip(chunk, rows):
             w.writerow([labels[job.spec], p, r, values[SEED_KEY], *(values[c] for c in plan.columns),
-                        *(row[c] for c in RESULT_COLUMNS)])
+                        *(row[c] for c in RESULT_COLUMNS), *(row.get(c, "") for c in judged)])
             per_point.setdefault((job.spec, p), []).append(row)
     return out.getvalue(), per_point
 
@@ -221,6 +222,10 @@ def _resume_command() -> str:
     return "reactc " + " ".join(shlex.quote(a) for a in argv) + " --resume"
 
 
+def _short(v) -> str:
+    return v if isinstance(v, str) else f"{v:.4g}" if v is not None else "-"
+
+
 def _table(summary: dict, columns: list[str]) -> str:
     lines = []
     for pt in summary["points"]:
@@ -228,6 +233,11 @@ def _table(summary: dict, columns: list[str]) -> str:
         s, i = pt["success"], pt["impact"]
         lines.append(f"{pt['spec']:<12} {where:<28} success {s['rate']:.3f} [{s['low']:.3f}, {s['high']:.3f}]"
                      f"  impact {i['rate']:.3f}  ({pt['episodes']} episodes)")
+        for name, req in pt.get("requirements", {}).items():
+            sat, rob = req["satisfied"], req["robustness"]
+            lines.append(f"{'':<12} {'require ' + name:<28} satisfied {sat['rate']:.3f} [{sat['low']:.3f}, "
+                         f"{sat['high']:.3f}]  robustness median {_short(rob['median'])}, "
+                         f"least {_short(rob['min'])}")
     return "\n".join(lines)
 
 

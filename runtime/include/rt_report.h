@@ -36,6 +36,12 @@ void rt_report_write_generic_fields(FILE *f, const char *outcome, const char *ha
  * controller's requirements as the run left them (j[n_requirements]), to end a report's object. */
 void rt_report_requirements(FILE *f, const rt_controller_t *ctl, const rt_judgement_t *j);
 
+/* A --results file's columns of the requirements: `,req.NAME,rob.NAME` for each (the header),
+ * and a row's `,VERDICT,ROBUSTNESS` (satisfied, violated or fault; the run's robustness as
+ * the report writes a number, inf, -inf or nan), no line end. */
+void rt_results_requirements_header(FILE *f, const rt_controller_t *ctl);
+void rt_results_requirements(FILE *f, const rt_controller_t *ctl, const rt_judgement_t *j);
+
 #ifdef __cplusplus
 }
 #endif

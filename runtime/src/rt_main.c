@@ -391,7 +391,7 @@ static int check_rows(run_t *r)
     return rc;
 }
 
-static const char results_header[] = RT_RESULTS_HEADER "\n";
+static const char results_header[] = RT_RESULTS_HEADER;
 
 static int open_results(run_t *r)
 {
@@ -399,6 +399,8 @@ static int open_results(run_t *r)
         return fail(r, RT_ERR_USAGE, "results: %s", r->err);
     r->writing_results = 1;
     fputs(results_header, r->results.f);
+    rt_results_requirements_header(r->results.f, r->ctl);
+    fputc('\n', r->results.f);
     return RT_OK;
 }
 
@@ -802,6 +804,7 @@ static int write_result(run_t *r, size_t row)
         csv_field(f, r->fault_text);
     else if (status != RT_RUNNING && r->last.message != NULL)
         csv_field(f, r->last.message);
+    rt_results_requirements(f, r->ctl, r->judgements);
     fputc('\n', f);
     return RT_OK;
 }

@@ -3,6 +3,7 @@
 
 #include "rt_value.h"
 
+#include <float.h>
 #include <math.h>
 
 const char *rt_report_outcome(rt_status_t status, int ran_out)
@@ -157,4 +158,29 @@ void rt_report_requirements(FILE *f, const rt_controller_t *ctl, const rt_judgem
         fputc('}', f);
     }
     fputc('}', f);
+}
+
+void rt_results_requirements_header(FILE *f, const rt_controller_t *ctl)
+{
+    size_t i;
+    for (i = 0; i < ctl->n_requirements; i++)
+        fprintf(f, "," RT_VERDICT_PREFIX "%s," RT_ROBUSTNESS_PREFIX "%s", ctl->requirements[i].name,
+                ctl->requirements[i].name);
+}
+
+void rt_results_requirements(FILE *f, const rt_controller_t *ctl, const rt_judgement_t *j)
+{
+    static const char *const verdicts[] = {RT_VERDICT_WORDS};
+    size_t i;
+    for (i = 0; i < ctl->n_requirements; i++) {
+        int v = j[i].verdict >= 0 && j[i].verdict <= RT_VERDICT_FAULT ? j[i].verdict : RT_VERDICT_FAULT;
+        double x = j[i].robustness;
+        fprintf(f, ",%s,", verdicts[v]);
+        if (x != x)
+            fputs("nan", f);
+        else if (x > DBL_MAX || x < -DBL_MAX)
+            fputs(x > 0 ? "inf" : "-inf", f);
+        else
+            rt_report_json_number(f, x); /* as the report writes it */
+    }
 }
