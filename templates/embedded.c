@@ -69,7 +69,7 @@ static int rc_judged(const void *state, size_t i, double *value)
 {
     {{ c.prefix }}_judgement j;
     {{ c.prefix }}_judge((const {{ c.prefix }}_state *)state, (int)i, &j);
-    *value = {{ m.widen(c) }}j.value;
+    *value = {{ c.monitors.to_double }}j.value;
     return j.judged;
 }
 

@@ -125,9 +125,9 @@ static void rc_ctl_judge(const void *state, rt_judgement_t *out)
         {{ c.prefix }}_judge(s, i, &j);
         out[i].judged = j.judged;
         out[i].period = (long)j.period;
-        out[i].value = {{ m.widen(c) }}j.value;
+        out[i].value = {{ c.monitors.to_double }}j.value;
         out[i].verdict = j.verdict;
-        out[i].robustness = {{ m.widen(c) }}j.robustness;
+        out[i].robustness = {{ c.monitors.to_double }}j.robustness;
         out[i].first_violation = (long)j.first_violation;
         out[i].first_fault = (long)j.first_fault;
         out[i].periods = (long)j.periods;

@@ -119,6 +119,17 @@ class Monitors:
     # task id -> the C condition, over the task's classification j, on which the reaction a
     # requirement violated last period starts (not where the partition halts)
     trigger_c: dict[int, str] = field(default_factory=dict)
+    # What the templates loop over, chosen here: the nodes that keep state (in order), the
+    # requirements that halt, that start a reaction, that are judged over the run, the prev
+    # values last to first (each is stored after the atoms that read it), the verdicts'
+    # enumerators as a comment, and the cast of a robustness to the runtime's double.
+    state_nodes: list[Node] = field(default_factory=list)
+    halting: list[Requirement] = field(default_factory=list)
+    triggering: list[Requirement] = field(default_factory=list)
+    over_run: list[Requirement] = field(default_factory=list)
+    prevs_last_first: list[PrevValue] = field(default_factory=list)
+    verdict_names: str = ""
+    to_double: str = ""
 
     def __bool__(self) -> bool:
         return bool(self.requirements)

@@ -374,6 +374,13 @@ def lower_monitors(lw, checked: list[Checked], source_text: str) -> M.Monitors:
     out.uses_now = mon.uses_now
     out.verdicts = [(f"{lw.out.upper}_VERDICT_{v.upper()}", k) for k, v in enumerate(VERDICTS)]
     out.verdict = {v: name for v, (name, _) in zip(VERDICTS, out.verdicts)}
+    out.state_nodes = [n for r in out.requirements for n in r.nodes if n.state]
+    out.halting = [r for r in out.requirements if r.halt_code]
+    out.triggering = [r for r in out.requirements if r.trigger >= 0]
+    out.over_run = [r for r in out.requirements if r.judged == "run"]
+    out.prevs_last_first = out.prevs[::-1]
+    out.verdict_names = ", ".join(name for name, _ in out.verdicts)
+    out.to_double = "(double)" if mon.real == "float" else ""
     if mon.real == "float":
         out.key_c, out.key_one, out.key_inf, out.nan, out.fabs = ("uint32_t", "UINT32_C(1)", "UINT32_C(0x7f800000)",
                                                                  "NAN", "fabsf")
