@@ -23,21 +23,34 @@ enum { /* why a fault: monitors_fault() names each one */
     RC_FAULT_EFFECTOR_2 = 9
 };
 
+/* The names the fixed helpers below are written over (reactc's templates/helpers/). */
+typedef monitors_state rc_state;
+typedef monitors_inputs rc_inputs;
+typedef monitors_outputs rc_outputs;
+typedef monitors_status rc_status;
+typedef int8_t rc_index; /* a task, reaction or subspace */
+typedef uint8_t rc_cause; /* a fault cause */
+typedef uint8_t rc_message; /* a halt error message */
+typedef double rc_real; /* the language's real */
+typedef uint64_t rc_real_bits; /* its bits */
+#define RC_REAL_EXPONENT UINT64_C(0x7ff0000000000000) /* every exponent bit: all set is an infinity or a NaN */
+#define RC_REAL_ONE UINT64_C(0x3ff0000000000000) /* the bits of 1.0 */
+#define RC_REAL_FLOOR floor
 
 /* A run-time fault: the period ends with status fault, and this is why (the first one
  * of the period; it outranks a fault reading that a fault rule took care of). */
-static void rc_runtime_fault(monitors_state *s, int cause)
+static void rc_runtime_fault(rc_state *s, int cause)
 {
     if (!s->fault)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = (rc_cause)cause;
     s->fault = true;
 }
 
 /* A fault reading or virtual: the partition's fault rule handles it, or it halts. */
-static void rc_reading_fault(monitors_state *s, int cause)
+static void rc_reading_fault(rc_state *s, int cause)
 {
     if (s->fault_cause == 0)
-        s->fault_cause = (uint8_t)cause;
+        s->fault_cause = (rc_cause)cause;
 }
 
 enum { /* tasks */
@@ -57,19 +70,19 @@ static const size_t rc_output_at[3] = {
     offsetof(monitors_outputs, arm.z)
 };
 
-static double *rc_output(monitors_outputs *e, size_t i)
+static rc_real *rc_output(rc_outputs *e, size_t i)
 {
-    return (double *)(void *)((char *)e + rc_output_at[i]);
+    return (rc_real *)(void *)((char *)e + rc_output_at[i]);
 }
 
 /* isfinite(x), on the bits (an exponent of all ones is an infinity or a NaN): every period
  * tests every component, and a target without a double-precision FPU would make
  * isfinite two library calls. */
-static bool rc_finite(double x)
+static bool rc_finite(rc_real x)
 {
-    uint64_t bits;
+    rc_real_bits bits;
     memcpy(&bits, &x, sizeof bits);
-    return (bits & UINT64_C(0x7ff0000000000000)) != UINT64_C(0x7ff0000000000000);
+    return (bits & RC_REAL_EXPONENT) != RC_REAL_EXPONENT;
 }
 
 /* ---- arithmetic as the language defines it ---------------------------------------- */
@@ -79,27 +92,27 @@ static bool rc_finite(double x)
 /* 1.0 reads true, 0.0 and -0.0 read false, anything else is a fault reading. The test is
  * on the bits, the same as x == 1.0 and x != 0.0 but with no floating-point compare, which
  * a target without a double-precision FPU would make a library call. */
-static inline bool rc_read_bool(monitors_state *s, int receptor, double x)
+static inline bool rc_read_bool(rc_state *s, int receptor, rc_real x)
 {
-    uint64_t bits;
+    rc_real_bits bits;
     memcpy(&bits, &x, sizeof bits);
-    if (bits == UINT64_C(0x3ff0000000000000))
+    if (bits == RC_REAL_ONE)
         return true;
     if ((bits << 1) != 0u)
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
     return false;
 }
 
-static inline int64_t rc_read_int(monitors_state *s, int receptor, double x, double lo, double hi)
+static inline int64_t rc_read_int(rc_state *s, int receptor, rc_real x, rc_real lo, rc_real hi)
 {
-    if (!(x >= lo && x <= hi) || x != floor(x)) {
+    if (!(x >= lo && x <= hi) || x != RC_REAL_FLOOR(x)) {
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
         return 0;
     }
     return (int64_t)x;
 }
 
-static inline double rc_read_real(monitors_state *s, int receptor, double x, double lo, double hi)
+static inline rc_real rc_read_real(rc_state *s, int receptor, rc_real x, rc_real lo, rc_real hi)
 {
     if (!(x >= lo && x <= hi))
         rc_reading_fault(s, RC_FAULT_READING_0 + receptor);
@@ -118,7 +131,7 @@ static bool rc_r0_go(monitors_state *s, monitors_position *pos)
         s->e.belt += s->p.lim * RC_DT;
 #line 19 "spec.react"
         s->e.arm.x = s->r.dist;
-#line 122 "monitors.c"
+#line 135 "monitors.c"
         break;
     }
     default:
@@ -143,7 +156,7 @@ static bool rc_r1_Back(monitors_state *s, monitors_position *pos)
     case 0: { /* step */
 #line 20 "spec.react"
         s->e.belt -= s->p.lim * RC_DT;
-#line 147 "monitors.c"
+#line 160 "monitors.c"
         pos->item = 1;
         break;
     }
@@ -164,16 +177,16 @@ static bool rc_r1_Back_atomic(const monitors_position *pos)
 /* ---- what follows a task or a reaction ------------------------------------------------ */
 
 /* Halt at the end of this period; `message` indexes the halt error messages (0 none). */
-static void rc_halt(monitors_state *s, monitors_status status, int message)
+static void rc_halt(rc_state *s, rc_status status, int message)
 {
     s->status = (uint8_t)status;
-    s->halt = (uint8_t)message;
+    s->halt = (rc_message)message;
 }
 
 /* Task `task` starts: no reaction current, the main reaction at its first step. */
-static void rc_enter(monitors_state *s, int task)
+static void rc_enter(rc_state *s, int task)
 {
-    s->task = (int8_t)task;
+    s->task = (rc_index)task;
     s->reaction = RC_NONE;
     memset(&s->main, 0, sizeof s->main);
     memset(&s->corr, 0, sizeof s->corr);
@@ -194,11 +207,11 @@ static void rc_task_ended(monitors_state *s)
 /* Subspace j names reaction r: it continues if it is already running, else the main
  * reaction is suspended (its position kept) or the corrective one aborted, and a new
  * instance of r starts at its first step. */
-static void rc_trigger(monitors_state *s, int r)
+static void rc_trigger(rc_state *s, int r)
 {
     if (s->reaction == r)
         return;
-    s->reaction = (int8_t)r;
+    s->reaction = (rc_index)r;
     memset(&s->corr, 0, sizeof s->corr);
 }
 
@@ -786,14 +799,14 @@ static void rc_period(monitors_state *s, const monitors_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 790 "monitors.c"
+#line 803 "monitors.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_APPROACH_0:
 #line 12 "spec.react"
         if (s->r.dist < 0.1) {
-#line 797 "monitors.c"
+#line 810 "monitors.c"
             rc_task_ended(s);
         }
         break;
