@@ -208,7 +208,8 @@ def _summary(o: Options, plan: Plan, labels: list[str], per_point: dict, elapsed
     }
 
 
-def _progress(total: int, initial: int):
+def progress(total: int, initial: int):
+    """A progress bar in episodes on stderr, drawn only on a terminal (None without tqdm)."""
     try:
         from tqdm import tqdm
     except ImportError:
@@ -217,7 +218,8 @@ def _progress(total: int, initial: int):
                 dynamic_ncols=True, smoothing=0.1)
 
 
-def _resume_command() -> str:
+def resume_command() -> str:
+    """This command line again, with --resume."""
     argv = [a for a in sys.argv[1:] if a != "--resume"]
     return "reactc " + " ".join(shlex.quote(a) for a in argv) + " --resume"
 
@@ -297,7 +299,7 @@ def run(o: Options) -> int:
     todo = [job for job, _ in jobs if (job.spec, job.index) not in results]
 
     pool = DaskPool(builds, world_of, o.scheduler) if o.scheduler else LocalPool(builds, world_of, o.jobs)
-    bar = _progress(total, initial)
+    bar = progress(total, initial)
     started = time.perf_counter()
 
     def done(job: Job, text: str) -> None:
@@ -321,7 +323,7 @@ def run(o: Options) -> int:
             bar.close()
         finished = sum(len(rows) for rows in results.values())
         print(f"reactc: sweep interrupted: {finished} of {total} episodes done, kept in {work}\n"
-              f"resume with: {_resume_command()}", file=sys.stderr)
+              f"resume with: {resume_command()}", file=sys.stderr)
         return 130
     except BaseException:
         pool.stop()

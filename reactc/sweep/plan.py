@@ -151,11 +151,15 @@ def gaussian_in(key: Key, mean: float, sigma: float, *parts: object) -> float:
     return min(max(mean, key.low), key.high)
 
 
-def _check_key(name: str, keys: dict[str, Key], option: str, world: str = "the sim") -> Key:
+def check_key(name: str, keys: dict[str, Key], option: str, world: str = "the sim",
+              command: str = "the sweep") -> Key:
+    """The key --vary or --jitter names, checked: one the binary's --settings lists (else a
+    did-you-mean and where the list is), and of a kind that can be varied. `command` names
+    what sets the seed (the sweep, the falsification) in the error about sim.seed."""
     import difflib
 
     if name == SEED_KEY:
-        raise UsageError(f"{option} {name}: the sweep sets {SEED_KEY} of every episode from --seed")
+        raise UsageError(f"{option} {name}: {command} sets {SEED_KEY} of every episode from --seed")
     if name not in keys:
         near = difflib.get_close_matches(name, list(keys), n=3)
         hint = f" (did you mean {', '.join(near)}?)" if near else ""
@@ -167,7 +171,7 @@ def _check_key(name: str, keys: dict[str, Key], option: str, world: str = "the s
     return key
 
 
-def _check_range(key: Key, value: float, where: str) -> None:
+def check_range(key: Key, value: float, where: str) -> None:
     if not key.low <= value <= key.high:
         raise UsageError(f"{where}: {value:g} is outside {key.name}'s range [{key.low:g}, {key.high:g}]")
     if key.kind in ("int", "bool") and value != int(value):
@@ -186,18 +190,18 @@ def make_plan(keys: dict[str, Key], vary: list[str], jitter: list[str], sample: 
     jitters = [parse_jitter(j) for j in jitter]
     seen: set[str] = set()
     for v in varies:
-        key = _check_key(v.key, keys, "--vary", world)
+        key = check_key(v.key, keys, "--vary", world)
         if v.key in seen:
             raise UsageError(f"--vary {v.key}: given twice")
         seen.add(v.key)
         for end in (v.low, v.high):
-            _check_range(key, end, f"--vary {v.key}")
+            check_range(key, end, f"--vary {v.key}")
         if v.n is not None and key.kind in ("int", "bool"):
             for x in v.grid():
-                _check_range(key, x, f"--vary {v.key} (grid point)")
+                check_range(key, x, f"--vary {v.key} (grid point)")
     jittered: set[str] = set()
     for j in jitters:
-        _check_key(j.key, keys, "--jitter", world)
+        check_key(j.key, keys, "--jitter", world)
         if j.key in jittered:
             raise UsageError(f"--jitter {j.key}: given twice")
         jittered.add(j.key)
