@@ -18,6 +18,8 @@ $(STAMP): pyproject.toml
 	  "(Dask distributed); reactc sweep --scheduler and its test are unavailable"
 	@$(PY) -m pip install -q -e ".[mujoco]" || echo "warning: could not install the mujoco extra" \
 	  "(MuJoCo's headers and library); --backend mujoco and its tests are unavailable"
+	@$(PY) -m pip install -q -e ".[falsify]" || echo "warning: could not install the falsify extra" \
+	  "(cma, optuna); reactc falsify --method cmaes/tpe and its tests are unavailable"
 	@$(PY) -m pip install -q -e ".[lsp]" || echo "warning: could not install the lsp extra" \
 	  "(pygls); reactc lsp and its tests are unavailable"
 	touch $@

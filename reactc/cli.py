@@ -159,6 +159,47 @@ def parser() -> argparse.ArgumentParser:
     _real_flag(w)
     w.set_defaults(command="sweep")
 
+    z = sub.add_parser("falsify", help="search the --vary box for the world that breaks a requirement",
+                       description="Minimise a requirement's robustness over the box of --vary KEY=LO:HI keys "
+                       "with an optimiser (CMA-ES, TPE or uniform random), each population run as batches "
+                       "like a sweep's. Writes DIR/history.csv, summary.json, falsified.toml (the worst world, "
+                       "a complete scenario), replay.sh, its trace and picture, and convergence.png "
+                       "(docs/falsify.md).")
+    z.add_argument("spec", metavar="SPEC")
+    z.add_argument("--scenario", metavar="F", help="the base world (sim scenario file)")
+    z.add_argument("--backend", default="sim", choices=["sim", "mujoco"],
+                   help="the world every episode runs in (default sim; mujoco needs --model)")
+    z.add_argument("--model", metavar="F.xml", help="the mujoco backend's MJCF model (docs/mujoco.md)")
+    z.add_argument("--set", action="append", metavar="KEY=VALUE", help="a param or scenario key for every episode")
+    z.add_argument("--vary", action="append", metavar="KEY=LO:HI", help="a side of the box to search")
+    z.add_argument("--require", required=True, metavar="NAME",
+                   help="the requirement to break: a world rule (no_impact, success)")
+    z.add_argument("--method", default="cmaes", metavar="M[,M...]",
+                   help="cmaes (default), tpe or random; several run in turn, each with the whole budget")
+    z.add_argument("--budget", type=int, default=1000, metavar="N",
+                   help="episodes per method, every run of every point counted (default 1000)")
+    z.add_argument("--runs-per-point", type=int, default=1, metavar="R",
+                   help="episodes of each point, each on its own fixed world seed (default 1)")
+    z.add_argument("--aggregate", default="min", metavar="min|mean|quantile:Q",
+                   help="a point's robustness from its runs' (default min)")
+    z.add_argument("--restarts", type=int, default=9, metavar="N",
+                   help="CMA-ES restarts at most, each with twice the population (IPOP; default 9)")
+    z.add_argument("--population", type=int, metavar="N",
+                   help="points asked for at a time (default CMA-ES's, 4 + 3 ln d)")
+    z.add_argument("--minimise-distance", "--minimize-distance", action="store_true",
+                   help="once falsified, search for the counterexample closest to the nominal world")
+    z.add_argument("--success", default="grasped", metavar="OUTCOME[,...]",
+                   help="outcomes the success rule counts (default grasped)")
+    z.add_argument("--seed", type=int, default=1, metavar="S", help="fixes every world seed and draw (default 1)")
+    z.add_argument("--jobs", type=int, metavar="N", help="controller processes at once (default: the cores)")
+    z.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run the batches on a Dask cluster")
+    z.add_argument("--batch-size", type=int, default=250, metavar="N", help="episodes per controller process")
+    z.add_argument("-o", "--output", required=True, metavar="DIR")
+    z.add_argument("--resume", action="store_true", help="finish an interrupted falsification in DIR")
+    z.add_argument("--no-plot", action="store_true", help="draw neither falsified.png nor convergence.png")
+    _real_flag(z)
+    z.set_defaults(command="falsify")
+
     i = sub.add_parser("interp", help="run the reference interpreter on a replay input")
     i.add_argument("spec", metavar="SPEC")
     i.add_argument("--input", required=True, metavar="F")
