@@ -20,6 +20,8 @@ $(STAMP): pyproject.toml
 	  "(MuJoCo's headers and library); --backend mujoco and its tests are unavailable"
 	@$(PY) -m pip install -q -e ".[falsify]" || echo "warning: could not install the falsify extra" \
 	  "(cma, optuna); reactc falsify --method cmaes/tpe and its tests are unavailable"
+	@$(PY) -m pip install -q -e ".[bench]" || echo "warning: could not install the bench extra" \
+	  "(psy-taliro); bench/falsify.py skips psy-taliro's rows"
 	@$(PY) -m pip install -q -e ".[lsp]" || echo "warning: could not install the lsp extra" \
 	  "(pygls); reactc lsp and its tests are unavailable"
 	touch $@

@@ -122,7 +122,31 @@ def _prepare(o: Options, out: Path, signature: dict) -> Path:
     return work
 
 
-def run(o: Options) -> int:
+@dataclass
+class Problem:
+    """A falsification ready to search: the spec built, the world, the box, the objective."""
+    comp: Compilation
+    binary: Path
+    world: Invocation
+    box: object
+    requirement: object
+    aggregate: object
+    population: int
+    methods: list[str]
+
+    def pool(self, o: Options):
+        """The sweep's pool for the batches: --jobs processes here, or a Dask --scheduler."""
+        build = SpecBuild(o.spec, self.comp.front.source.text, self.binary, o.real)
+        return DaskPool([build], self.world, o.scheduler) if o.scheduler else LocalPool([build], self.world, o.jobs)
+
+    def search(self, o: Options, pool, kept: dict | None = None) -> Search:
+        settings = Settings(o.seed, o.budget, o.runs, self.population, o.restarts, o.batch_size,
+                            2 * o.jobs if not o.scheduler else 64)
+        return Search(self.box, self.requirement, self.aggregate, settings, pool, kept or {})
+
+
+def problem(o: Options) -> Problem | None:
+    """The options checked and the spec built (None when the spec has errors, printed)."""
     _check(o)
     names = methods.parse_methods(o.method)
     aggregate = parse_aggregate(o.aggregate)
@@ -130,9 +154,8 @@ def run(o: Options) -> int:
     world.check_model()
     comp = Compilation.of(o.spec, CompileOptions(real=o.real))
     if not comp.ok:
-        return EXIT_SPEC
+        return None
     requirement = parse_requirement(o.require, [], frozenset(o.success))
-    scenario_text, model_text = _read(o.scenario), _read(o.model)
     binary, built = comp.binary
     if built:
         print(f"reactc: compiled {o.spec} and built {binary}", file=sys.stderr)
@@ -140,19 +163,26 @@ def run(o: Options) -> int:
     where = "the sim" if o.backend == "sim" else f"the {o.backend} backend with {o.model}"
     box = make_box(keys, o.vary, where)
     population = o.population or methods.default_population(box.dim)
+    return Problem(comp, binary, world, box, requirement, aggregate, population, names)
+
+
+def run(o: Options) -> int:
+    p = problem(o)
+    if p is None:
+        return EXIT_SPEC
+    comp, binary, world, box, requirement, names = p.comp, p.binary, p.world, p.box, p.requirement, p.methods
+    population = p.population
+    scenario_text, model_text = _read(o.scenario), _read(o.model)
 
     out = Path(o.output)
     signature = _signature(o, comp.front.source.text, scenario_text, model_text)
     work = _prepare(o, out, signature)
     kept = outputs.read_history(out / "history.csv", box) if o.resume else {}
 
-    build = SpecBuild(o.spec, comp.front.source.text, binary, o.real)
-    pool = DaskPool([build], world, o.scheduler) if o.scheduler else LocalPool([build], world, o.jobs)
+    pool = p.pool(o)
     total = o.budget * (len(names) + (1 if o.minimise_distance else 0))
     bar = progress(total, sum(o.runs for p in kept.values()))
-    settings = Settings(o.seed, o.budget, o.runs, population, o.restarts, o.batch_size,
-                        2 * o.jobs if not o.scheduler else 64)
-    search = Search(box, requirement, aggregate, settings, pool, kept)
+    search = p.search(o, pool, kept)
 
     # history.csv grows by each population's rows (a resumed one first rewritten from what it kept)
     write_whole(out / "history.csv", outputs.history_csv(list(kept.values()), box, search.seeds))

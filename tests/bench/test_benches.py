@@ -162,3 +162,13 @@ def test_startup() -> None:
     assert lines[1].split()[:4] == ["what", "wall", "s", "cpu"]
     assert [line.split()[0] for line in lines[2:7]] == ["python", "reactc", "reactc", "the", "start-up"]
     assert has(lines, "heaviest imports of `reactc check`")
+
+
+def test_falsify(runtime_build: Path) -> None:
+    pytest.importorskip("cma", reason="the falsify extra (cma, optuna) is not installed")
+    pytest.importorskip("optuna", reason="the falsify extra (cma, optuna) is not installed")
+    lines = quick("falsify.py")
+    assert lines[0] == "falsify: episodes to the first counterexample, over 2 seeds, budget 40 episodes"
+    rows = [line.split()[:2] for line in lines[2:] if line.split()[:1] in (["corner"], ["a"])]
+    assert [r[1] for r in rows if r[0] == "corner"][:3] == ["cmaes", "tpe", "random"]
+    assert has(lines, "target (a): reactc's best method") and has(lines, "(c) the MuJoCo cell")
