@@ -152,6 +152,19 @@ def results_header(line: str) -> bool:
                     for a, b in zip(extra[::2], extra[1::2])))
 
 
+def settings(binary: Path | str, inv: Invocation, what: str) -> dict:
+    """What the binary's --settings lists for inv's world: its params and the world's keys,
+    each with its value once the scenario and --set are applied. UsageError naming `what`
+    (with the binary's stderr) when it refuses them."""
+    done = subprocess.run(inv.argv(binary, "--settings"), capture_output=True, text=True)
+    if done.returncode not in (EXIT["HALT_OK"], EXIT["END"]):
+        raise UsageError(f"{what}:\n{done.stderr.strip()}")
+    try:
+        return json.loads(done.stdout)
+    except ValueError:
+        raise UsageError(f"{what}: the controller wrote no JSON:\n{done.stderr.strip()}") from None
+
+
 def batch_results(text: str, rows: int, stderr: str, code: int, what: str) -> str:
     """The --results CSV of a batch of `rows` episodes, checked whole: a batch that exited
     with an error or wrote fewer rows raises UsageError naming `what` and the binary's

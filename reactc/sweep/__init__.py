@@ -14,7 +14,6 @@ import math
 import shlex
 import shutil
 import signal
-import subprocess
 import sys
 import time
 from dataclasses import dataclass
@@ -24,9 +23,9 @@ from .. import __version__
 from ..compilation import Compilation, Options as CompileOptions
 from ..errors import EXIT_OK, EXIT_SPEC, UsageError
 from ..emit import write_atomically
-from ..facts import EXIT, RESULT_COLUMNS
+from ..facts import RESULT_COLUMNS
 from ..files import write_whole
-from ..run import Invocation
+from ..run import Invocation, settings as run_settings
 from .plan import SEED_KEY, Key, Plan, episode_values, make_plan
 from .plot import sweep_png
 from .runner import DaskPool, Job, LocalPool, SpecBuild, run_jobs
@@ -67,16 +66,6 @@ def _labels(paths: list[str]) -> list[str]:
     return labels
 
 
-def _binary_json(cmd: list[str], what: str) -> dict:
-    done = subprocess.run(cmd, capture_output=True, text=True)
-    if done.returncode not in (EXIT["HALT_OK"], EXIT["END"]):
-        raise UsageError(f"{what}:\n{done.stderr.strip()}")
-    try:
-        return json.loads(done.stdout)
-    except ValueError:
-        raise UsageError(f"{what}: the controller wrote no JSON:\n{done.stderr.strip()}") from None
-
-
 def _number(v: object) -> float:
     if isinstance(v, str):
         return float(v)  # "inf", "-inf", as the binary spells them in JSON
@@ -88,7 +77,7 @@ def collect_keys(comp: Compilation, inv: Invocation) -> dict[str, Key]:
     scenario keys (kind, range), each with the value the scenario and --set give it, as the
     binary's --settings lists them for inv's backend (and the mujoco backend's model)."""
     binary, _ = comp.binary
-    listed = _binary_json(inv.argv(binary, "--settings"), "the scenario or a --set value is refused")
+    listed = run_settings(binary, inv, "the scenario or a --set value is refused")
     keys: dict[str, Key] = {}
     for s in listed["settings"]:
         if s["kind"] == "string":

@@ -17,14 +17,13 @@ BINARY_FLAGS = {"--backend", "--model", "--scenario", "--input", "--trace", "--r
                 "--batch", "--results", "--settings"}
 FLAGS_ELSEWHERE = {
     ("reactc.pictures.report", "--set"): "a row label of the page's table of the run, not a command line",
-    ("reactc.sweep", "--settings"): "the one flag that asks the binary for its settings, passed to Invocation.argv "
-                                    "as its extra argument",
 }
 
 # json.load/json.loads by (module, function). A report is read in run.load_report only.
 JSON_READERS = {
     ("reactc.run", "load_report"): "the one reader of a run's report",
-    ("reactc.sweep", "_binary_json"): "the binary's --settings listing (not a report)",
+    ("reactc.run", "settings"): "the binary's --settings listing (not a report)",
+    ("reactc.falsify", "_prepare"): "a falsification's own search.json, read to resume it",
     ("reactc.sweep", "_prepare_work"): "a sweep's own plan.json, read to resume it",
     ("reactc.sweep", "run"): "a sweep's own plan.json, its batch size",
 }
