@@ -38,7 +38,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from reactc import falsify  # noqa: E402
-from reactc.driver import UsageError  # noqa: E402
+from reactc.errors import UsageError  # noqa: E402
 
 EX = ROOT / "examples" / "conveyor"
 NOMINAL, NOISY = EX / "scenarios" / "nominal.toml", EX / "scenarios" / "noisy.toml"

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..compilation import Compilation, Options as CompileOptions
-from ..driver import EXIT_OK, EXIT_SPEC, UsageError
+from ..errors import EXIT_OK, EXIT_SPEC, UsageError
 from ..files import write_whole
 from ..run import Invocation
 from ..sweep import collect_keys, progress, resume_command

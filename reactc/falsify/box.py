@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..driver import UsageError
+from ..errors import UsageError
 from ..sweep.plan import Key, check_key, check_range, parse_vary
 
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import warnings
 
-from ..driver import UsageError
+from ..errors import UsageError
 from ..sweep.plan import uniform
 
 METHODS = ("cmaes", "tpe", "random")

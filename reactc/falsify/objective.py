@@ -15,7 +15,7 @@ import re
 from dataclasses import dataclass
 from typing import Callable
 
-from ..driver import UsageError
+from ..errors import UsageError
 
 
 def _impact(row: dict) -> bool:

@@ -16,9 +16,9 @@ from dataclasses import replace
 from pathlib import Path
 
 from .. import __version__
-from ..driver import UsageError
+from ..errors import UsageError
 from ..files import write_whole
-from ..run import read_report
+from ..run import Invocation, read_report, settings as run_settings
 from ..sweep.plan import SEED_KEY
 from .box import Box
 from .search import Point
@@ -105,14 +105,6 @@ def scenario_toml(scenario: dict, listed: dict, header: list[str]) -> tuple[str,
     return "\n".join(lines) + "\n", params
 
 
-def _settings(binary: Path, world, sets: list[str]) -> dict:
-    inv = replace(world, sets=(*world.sets, *sets))
-    done = subprocess.run(inv.argv(binary, "--settings"), capture_output=True, text=True)
-    if done.returncode != 0:
-        raise UsageError(f"the worst world's settings are refused:\n{done.stderr.strip()}")
-    return json.loads(done.stdout)
-
-
 def _world_run(binary: Path, world, sets: list[str], report: Path) -> dict:
     """The report of one episode of the world with these --set values."""
     inv = replace(world, sets=(*world.sets, *sets), report=str(report))
@@ -165,19 +157,14 @@ def _where(box: Box, point: Point) -> str:
     return ", ".join(f"{k}={float(t):.4g}" for k, t in zip(box.names, point.texts))
 
 
-def replay_command(o, toml: Path, params: list[str], trace: Path | None = None) -> str:
+def replay_command(o, toml: Path, params: list[str]) -> str:
     """The `reactc run` line that replays a world of this search: its scenario file, and the
-    varied params (a scenario holds the world's keys only) as --set."""
-    cmd = ["reactc", "run", o.spec, "--backend", o.backend]
-    if o.model is not None:
-        cmd += ["--model", o.model]
-    cmd += ["--scenario", str(toml)]
-    for kv in params:
-        cmd += ["--set", kv]
+    varied params (a scenario holds the world's keys only) as --set; `reactc run` takes the
+    binary's own flags."""
+    inv = Invocation(backend=o.backend, model=o.model, scenario=str(toml), sets=tuple(params))
+    cmd = ["reactc", "run", *inv.argv(o.spec)]
     if o.real != "double":
         cmd += ["--real", o.real]
-    if trace is not None:
-        cmd += ["--trace", str(trace)]
     return " ".join(shlex.quote(c) for c in cmd)
 
 
@@ -191,7 +178,7 @@ def finish(o, out: Path, comp, binary: Path, world, box: Box, requirement, searc
     run = answer.worst_run
     seed = search.seeds(answer.index)[run]
     sets = [f"{k}={t}" for k, t in zip(box.names, answer.texts)] + [f"{SEED_KEY}={seed}"]
-    listed = _settings(binary, world, sets)
+    listed = run_settings(binary, replace(world, sets=(*world.sets, *sets)), "the worst world's settings are refused")
     verdict = "falsified" if answer.robustness < 0 else "not falsified"
     header = [f"{verdict} {requirement.name}: the worst world reactc falsify found for {o.spec}",
               f"point {answer.index} ({answer.method}), run {run}: robustness {_num(answer.runs[run])}, "

@@ -17,7 +17,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Callable
 
-from ..driver import UsageError
+from ..errors import UsageError
 from ..sweep.plan import SEED_KEY, episode_seed
 from ..sweep.runner import Job, run_jobs
 from . import methods
