@@ -78,7 +78,8 @@ class _Lowerer:
             version=__version__, name_c=c_string(spec.name), line_directives=line_directives,
             real=real, real_type=REAL_TYPES[real])
         rt = REAL_TYPES[real]
-        self.out.c_headers = tuple(sorted(("math.h", "stddef.h", "string.h", *rt.c_headers)))
+        # float.h for FLT_EVAL_METHOD, which the controller checks (docs/generated-code.md)
+        self.out.c_headers = tuple(sorted({"float.h", "math.h", "stddef.h", "string.h", *rt.c_headers}))
         self.out.main_headers = tuple(sorted(("stddef.h", *rt.glue_headers)))
         self.out.glue_helpers = frozenset({rt.narrow} - {""})
         self.reaction_ids: dict[tuple[str, str], int] = {}

@@ -2,9 +2,20 @@
  * change the spec and compile again. */
 #include "sorter.h"
 
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
+
+/* The partitions were proven in IEEE arithmetic with every operation rounded on its own,
+ * in the type of its operands (docs/generated-code.md, "Floating point"). gcc ignores the
+ * pragma (and warns); -ffp-contract=off (runtime/strict.mk) says the same to it. */
+#if !defined(__GNUC__) || defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
+#if !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
+#error "reactc's partition proofs assume FLT_EVAL_METHOD == 0: no evaluation wider than the type (x87)"
+#endif
 
 #define RC_DT 0.01 /* the control period dt, s */
 #define RC_NONE (-1)
@@ -135,7 +146,7 @@ static bool rc_r0_run(sorter_state *s, sorter_position *pos)
         const int64_t count = 500;
 #line 18 "spec.react"
         s->e.belt += s->p.speed * RC_DT;
-#line 139 "sorter.c"
+#line 150 "sorter.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -164,14 +175,14 @@ static bool rc_r1_push_left(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 19 "spec.react"
         s->e.flap = (double)(-1);
-#line 168 "sorter.c"
+#line 179 "sorter.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 19 "spec.react"
         s->e.flap = (double)0;
-#line 175 "sorter.c"
+#line 186 "sorter.c"
         pos->item = 2;
         break;
     }
@@ -197,14 +208,14 @@ static bool rc_r2_push_right(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 20 "spec.react"
         s->e.flap = (double)1;
-#line 201 "sorter.c"
+#line 212 "sorter.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 20 "spec.react"
         s->e.flap = (double)0;
-#line 208 "sorter.c"
+#line 219 "sorter.c"
         pos->item = 2;
         break;
     }
@@ -230,7 +241,7 @@ static bool rc_r3_stop(sorter_state *s, sorter_position *pos)
     case 0: { /* step */
 #line 21 "spec.react"
         s->e.belt = s->e.belt;
-#line 234 "sorter.c"
+#line 245 "sorter.c"
         pos->item = 1;
         break;
     }
@@ -493,7 +504,7 @@ static void rc_period(sorter_state *s, const sorter_inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.v = (((int64_t)s->r.a << 2) | ((int64_t)s->r.b << 1) | (int64_t)s->r.c);
-#line 497 "sorter.c"
+#line 508 "sorter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

@@ -2,9 +2,20 @@
  * change the spec and compile again. */
 #include "conveyor_grasp.h"
 
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
+
+/* The partitions were proven in IEEE arithmetic with every operation rounded on its own,
+ * in the type of its operands (docs/generated-code.md, "Floating point"). gcc ignores the
+ * pragma (and warns); -ffp-contract=off (runtime/strict.mk) says the same to it. */
+#if !defined(__GNUC__) || defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
+#if !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
+#error "reactc's partition proofs assume FLT_EVAL_METHOD == 0: no evaluation wider than the type (x87)"
+#endif
 
 #define RC_DT 0.002 /* the control period dt, s */
 #define RC_NONE (-1)
@@ -160,7 +171,7 @@ static bool rc_r0_wait(conveyor_grasp_state *s, conveyor_grasp_position *pos)
     case 0: { /* repeat */
 #line 54 "spec.react"
         s->e.conveyor += s->p.w * RC_DT;
-#line 164 "conveyor_grasp.c"
+#line 175 "conveyor_grasp.c"
         break;
     }
     default:
@@ -193,7 +204,7 @@ static bool rc_r1_move(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.z += rc_fmin(rc_fmax(s->p.h_g - s->e.robot.z, (-s->p.v_a) * RC_DT), s->p.v_a * RC_DT);
 #line 69 "spec.react"
         s->e.gripper = s->m.d + s->p.eps;
-#line 197 "conveyor_grasp.c"
+#line 208 "conveyor_grasp.c"
         break;
     }
     default:
@@ -223,7 +234,7 @@ static bool rc_r2_B00(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.x += s->p.w * RC_DT;
 #line 88 "spec.react"
         s->e.robot.y += s->m.d / (double)(RC_K_i_T - 2);
-#line 227 "conveyor_grasp.c"
+#line 238 "conveyor_grasp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -237,14 +248,14 @@ static bool rc_r2_B00(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.robot.x += s->p.w * RC_DT;
 #line 93 "spec.react"
         s->e.gripper = s->m.d;
-#line 241 "conveyor_grasp.c"
+#line 252 "conveyor_grasp.c"
         pos->item = 2;
         break;
     }
     case 2: { /* atomic step */
 #line 95 "spec.react"
         s->e.robot.z += s->p.h_l;
-#line 248 "conveyor_grasp.c"
+#line 259 "conveyor_grasp.c"
         pos->item = 3;
         break;
     }
@@ -271,7 +282,7 @@ static bool rc_r3_B01(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.conveyor += s->p.w * RC_DT;
 #line 99 "spec.react"
         s->e.robot.x += (s->p.delta_fast * s->p.w) * RC_DT;
-#line 275 "conveyor_grasp.c"
+#line 286 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -299,7 +310,7 @@ static bool rc_r4_B10(conveyor_grasp_state *s, conveyor_grasp_position *pos)
         s->e.conveyor += s->p.w * RC_DT;
 #line 101 "spec.react"
         s->e.robot.x += (s->p.delta_slow * s->p.w) * RC_DT;
-#line 303 "conveyor_grasp.c"
+#line 314 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -325,7 +336,7 @@ static bool rc_r5_B11(conveyor_grasp_state *s, conveyor_grasp_position *pos)
     case 0: { /* step */
 #line 103 "spec.react"
         s->e.robot.z += s->p.h_l;
-#line 329 "conveyor_grasp.c"
+#line 340 "conveyor_grasp.c"
         pos->item = 1;
         break;
     }
@@ -695,21 +706,21 @@ static void rc_period(conveyor_grasp_state *s, const conveyor_grasp_inputs *in)
     s->v.x_t = ((s->p.x_G1 + (s->p.w * (rc_now(s) - s->m.t_p1))) - (s->m.d / 2.0));
 #line 49 "spec.react"
     s->v.v = (((int64_t)s->r.G3 << 1) | (int64_t)s->r.G4);
-#line 699 "conveyor_grasp.c"
+#line 710 "conveyor_grasp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_MEASURE_0:
 #line 52 "spec.react"
         if (s->m.t_k2 >= 0.0) {
-#line 706 "conveyor_grasp.c"
+#line 717 "conveyor_grasp.c"
             rc_task_ended(s);
         }
         break;
     case RC_TASK_APPROACH_1:
 #line 61 "spec.react"
         if (((fabs((s->e.robot.x + (s->p.w * RC_DT)) - s->v.x_t) < RC_K_tol) && (fabs(s->e.robot.y - (s->m.y - (s->m.d / 2.0))) < RC_K_tol)) && (fabs(s->e.robot.z - s->p.h_g) < RC_K_tol)) {
-#line 713 "conveyor_grasp.c"
+#line 724 "conveyor_grasp.c"
             rc_task_ended(s);
         }
         break;

@@ -2,9 +2,20 @@
  * change the spec and compile again. */
 #include "press.h"
 
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
+
+/* The partitions were proven in IEEE arithmetic with every operation rounded on its own,
+ * in the type of its operands (docs/generated-code.md, "Floating point"). gcc ignores the
+ * pragma (and warns); -ffp-contract=off (runtime/strict.mk) says the same to it. */
+#if !defined(__GNUC__) || defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
+#if !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
+#error "reactc's partition proofs assume FLT_EVAL_METHOD == 0: no evaluation wider than the type (x87)"
+#endif
 
 #define RC_DT 0.001 /* the control period dt, s */
 #define RC_NONE (-1)
@@ -113,7 +124,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         const int64_t count = 20;
 #line 21 "spec.react"
         s->e.ram += s->p.depth / 20.0;
-#line 117 "press.c"
+#line 128 "press.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -123,7 +134,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
     case 1: { /* atomic step */
 #line 22 "spec.react"
         s->e.clamp__ = (double)1;
-#line 127 "press.c"
+#line 138 "press.c"
         pos->item = 2;
         break;
     }
@@ -132,7 +143,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         const int64_t rc_l_i = (int64_t)pos->k + 1; /* i */
 #line 23 "spec.react"
         s->e.ram = s->p.depth + ((double)rc_l_i * 0.001);
-#line 136 "press.c"
+#line 147 "press.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 3;
             pos->k = 0;
@@ -144,7 +155,7 @@ static bool rc_r0_stamp(press_state *s, press_position *pos)
         s->e.clamp__ = (double)0;
 #line 24 "spec.react"
         s->e.ram = (double)0;
-#line 148 "press.c"
+#line 159 "press.c"
         pos->item = 4;
         break;
     }
@@ -169,14 +180,14 @@ static bool rc_r1_retract(press_state *s, press_position *pos)
     case 0: { /* atomic step */
 #line 26 "spec.react"
         s->e.ram = (double)0;
-#line 173 "press.c"
+#line 184 "press.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 26 "spec.react"
         s->e.clamp__ = (double)0;
-#line 180 "press.c"
+#line 191 "press.c"
         pos->item = 2;
         break;
     }
@@ -303,7 +314,7 @@ static int rc_classify_0(press_state *s)
 #line 18 "spec.react"
     if (s->r.guard_open)
         return RC_S0_unsafe;
-#line 307 "press.c"
+#line 318 "press.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -433,7 +444,7 @@ static void rc_period(press_state *s, const press_inputs *in)
 #line 14 "spec.react"
         s->m.width = (double)0;
     }
-#line 437 "press.c"
+#line 448 "press.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

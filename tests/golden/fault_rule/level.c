@@ -2,9 +2,20 @@
  * change the spec and compile again. */
 #include "level.h"
 
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
+
+/* The partitions were proven in IEEE arithmetic with every operation rounded on its own,
+ * in the type of its operands (docs/generated-code.md, "Floating point"). gcc ignores the
+ * pragma (and warns); -ffp-contract=off (runtime/strict.mk) says the same to it. */
+#if !defined(__GNUC__) || defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
+#if !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
+#error "reactc's partition proofs assume FLT_EVAL_METHOD == 0: no evaluation wider than the type (x87)"
+#endif
 
 #define RC_DT 0.02 /* the control period dt, s */
 #define RC_NONE (-1)
@@ -116,7 +127,7 @@ static bool rc_r0_open(level_state *s, level_position *pos)
         const int64_t count = 100;
 #line 15 "spec.react"
         s->e.valve += s->p.rate;
-#line 120 "level.c"
+#line 131 "level.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -145,7 +156,7 @@ static bool rc_r1_shut(level_state *s, level_position *pos)
     case 0: { /* step */
 #line 16 "spec.react"
         s->e.valve = (double)0;
-#line 149 "level.c"
+#line 160 "level.c"
         pos->item = 1;
         break;
     }
@@ -171,14 +182,14 @@ static bool rc_r2_safe(level_state *s, level_position *pos)
     case 0: { /* step */
 #line 17 "spec.react"
         s->e.valve = (double)0;
-#line 175 "level.c"
+#line 186 "level.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 17 "spec.react"
         s->e.valve = (double)0;
-#line 182 "level.c"
+#line 193 "level.c"
         pos->item = 2;
         break;
     }
@@ -318,7 +329,7 @@ static int rc_classify_0(level_state *s)
 #line 12 "spec.react"
     if (!s->r.float_ok)
         return RC_S0_stuck;
-#line 322 "level.c"
+#line 333 "level.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -421,7 +432,7 @@ static void rc_period(level_state *s, const level_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 425 "level.c"
+#line 436 "level.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

@@ -2,9 +2,20 @@
  * change the spec and compile again. */
 #include "doser.h"
 
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
+
+/* The partitions were proven in IEEE arithmetic with every operation rounded on its own,
+ * in the type of its operands (docs/generated-code.md, "Floating point"). gcc ignores the
+ * pragma (and warns); -ffp-contract=off (runtime/strict.mk) says the same to it. */
+#if !defined(__GNUC__) || defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
+#if !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
+#error "reactc's partition proofs assume FLT_EVAL_METHOD == 0: no evaluation wider than the type (x87)"
+#endif
 
 #define RC_DT 0.1 /* the control period dt, s */
 #define RC_NONE (-1)
@@ -109,7 +120,7 @@ static bool rc_r0_deliver(doser_state *s, doser_position *pos)
         const int64_t count = 10;
 #line 15 "spec.react"
         s->e.pump += (double)(s->p.dose / 10);
-#line 113 "doser.c"
+#line 124 "doser.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -138,14 +149,14 @@ static bool rc_r1_purge(doser_state *s, doser_position *pos)
     case 0: { /* step */
 #line 16 "spec.react"
         s->e.pump = s->e.pump;
-#line 142 "doser.c"
+#line 153 "doser.c"
         pos->item = 1;
         break;
     }
     case 1: { /* step */
 #line 16 "spec.react"
         s->e.pump = s->e.pump;
-#line 149 "doser.c"
+#line 160 "doser.c"
         pos->item = 2;
         break;
     }
@@ -386,7 +397,7 @@ static void rc_period(doser_state *s, const doser_inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 8 "spec.react"
     s->v.state = (((int64_t)s->r.empty << 1) | (int64_t)s->r.bubble);
-#line 390 "doser.c"
+#line 401 "doser.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

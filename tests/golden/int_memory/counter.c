@@ -2,9 +2,20 @@
  * change the spec and compile again. */
 #include "counter.h"
 
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
+
+/* The partitions were proven in IEEE arithmetic with every operation rounded on its own,
+ * in the type of its operands (docs/generated-code.md, "Floating point"). gcc ignores the
+ * pragma (and warns); -ffp-contract=off (runtime/strict.mk) says the same to it. */
+#if !defined(__GNUC__) || defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
+#if !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
+#error "reactc's partition proofs assume FLT_EVAL_METHOD == 0: no evaluation wider than the type (x87)"
+#endif
 
 #define RC_DT 0.001 /* the control period dt, s */
 #define RC_NONE (-1)
@@ -141,7 +152,7 @@ static bool rc_r0_add(counter_state *s, counter_position *pos)
         s->m.last = rc_imod(s, s->m.total, s->p.groups);
 #line 20 "spec.react"
         s->e.display = (double)rc_iadd(s, rc_idiv(s, s->m.total, s->p.groups), s->m.last);
-#line 145 "counter.c"
+#line 156 "counter.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -172,7 +183,7 @@ static bool rc_r1_split(counter_state *s, counter_position *pos)
         s->m.last = rc_imod(s, s->r.count, rc_iadd(s, s->r.divisor, 1));
 #line 23 "spec.react"
         s->e.display = (double)(s->v.per / 2);
-#line 176 "counter.c"
+#line 187 "counter.c"
         pos->item = 1;
         break;
     }
@@ -300,7 +311,7 @@ static int rc_classify_0(counter_state *s)
 #line 14 "spec.react"
     if (s->v.per >= 2)
         return RC_S0_many;
-#line 304 "counter.c"
+#line 315 "counter.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -413,7 +424,7 @@ static void rc_period(counter_state *s, const counter_inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 10 "spec.react"
     s->v.per = (s->r.count / 8);
-#line 417 "counter.c"
+#line 428 "counter.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

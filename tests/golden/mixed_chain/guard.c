@@ -2,9 +2,20 @@
  * change the spec and compile again. */
 #include "guard.h"
 
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
+
+/* The partitions were proven in IEEE arithmetic with every operation rounded on its own,
+ * in the type of its operands (docs/generated-code.md, "Floating point"). gcc ignores the
+ * pragma (and warns); -ffp-contract=off (runtime/strict.mk) says the same to it. */
+#if !defined(__GNUC__) || defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
+#if !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
+#error "reactc's partition proofs assume FLT_EVAL_METHOD == 0: no evaluation wider than the type (x87)"
+#endif
 
 #define RC_DT 0.001 /* the control period dt, s */
 #define RC_NONE (-1)
@@ -118,7 +129,7 @@ static bool rc_r0_regulate(guard_state *s, guard_position *pos)
     case 0: { /* repeat */
 #line 17 "spec.react"
         s->e.heater = (double)(s->v.warm ? 0 : 1);
-#line 122 "guard.c"
+#line 133 "guard.c"
         break;
     }
     default:
@@ -143,7 +154,7 @@ static bool rc_r1_close_up(guard_state *s, guard_position *pos)
     case 0: { /* step */
 #line 18 "spec.react"
         s->e.heater = (double)0;
-#line 147 "guard.c"
+#line 158 "guard.c"
         pos->item = 1;
         break;
     }
@@ -172,7 +183,7 @@ static bool rc_r2_cool(guard_state *s, guard_position *pos)
         s->e.heater = (double)0;
 #line 19 "spec.react"
         s->e.fan = (double)1;
-#line 176 "guard.c"
+#line 187 "guard.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -182,7 +193,7 @@ static bool rc_r2_cool(guard_state *s, guard_position *pos)
     case 1: { /* step */
 #line 19 "spec.react"
         s->e.fan = (double)0;
-#line 186 "guard.c"
+#line 197 "guard.c"
         pos->item = 2;
         break;
     }
@@ -319,7 +330,7 @@ static int rc_classify_0(guard_state *s)
 #line 13 "spec.react"
     if (s->r.door && (s->r.temp <= 40.0))
         return RC_S0_open;
-#line 323 "guard.c"
+#line 334 "guard.c"
     return RC_S0_burn; /* otherwise */
 }
 
@@ -428,14 +439,14 @@ static void rc_period(guard_state *s, const guard_inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 9 "spec.react"
     s->v.warm = (s->r.temp > (double)s->p.limit);
-#line 432 "guard.c"
+#line 443 "guard.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_HOLD_0:
 #line 10 "spec.react"
         if (s->r.temp < (double)(-40)) {
-#line 439 "guard.c"
+#line 450 "guard.c"
             rc_task_ended(s);
         }
         break;

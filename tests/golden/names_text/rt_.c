@@ -2,9 +2,20 @@
  * change the spec and compile again. */
 #include "rt_.h"
 
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
+
+/* The partitions were proven in IEEE arithmetic with every operation rounded on its own,
+ * in the type of its operands (docs/generated-code.md, "Floating point"). gcc ignores the
+ * pragma (and warns); -ffp-contract=off (runtime/strict.mk) says the same to it. */
+#if !defined(__GNUC__) || defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
+#if !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
+#error "reactc's partition proofs assume FLT_EVAL_METHOD == 0: no evaluation wider than the type (x87)"
+#endif
 
 #define RC_DT 0.001 /* the control period dt, s */
 #define RC_NONE (-1)
@@ -148,7 +159,7 @@ static bool rc_r0_b_c(rt__state *s, rt__position *pos)
         s->e.out_ = (double)rc_l_static_ * s->p.double_;
 #line 26 "spec.react"
         s->m.s_ = rc_iadd(s, s->m.s_, 1);
-#line 152 "rt_.c"
+#line 163 "rt_.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -160,7 +171,7 @@ static bool rc_r0_b_c(rt__state *s, rt__position *pos)
         s->e.rt_main.if__ = ((s->m.time__ + s->m.K_tol) + s->m.RC_DT_) + s->m.INT64_MIN_;
 #line 27 "spec.react"
         s->e.rt_main.while_ = (double)RC_K_tol;
-#line 164 "rt_.c"
+#line 175 "rt_.c"
         pos->item = 2;
         break;
     }
@@ -194,7 +205,7 @@ static bool rc_r1_c(rt__state *s, rt__position *pos)
         s->m.RC_DT_ = RC_DT;
 #line 29 "spec.react"
         s->m.INT64_MIN_ = (double)(-1);
-#line 198 "rt_.c"
+#line 209 "rt_.c"
         pos->item = 1;
         break;
     }
@@ -220,7 +231,7 @@ static bool rc_r2_b_c(rt__state *s, rt__position *pos)
     case 0: { /* step */
 #line 32 "spec.react"
         s->e.out_ = (double)0;
-#line 224 "rt_.c"
+#line 235 "rt_.c"
         pos->item = 1;
         break;
     }
@@ -367,7 +378,7 @@ static int rc_classify_0(rt__state *s)
 #line 23 "spec.react"
     if ((s->v.char_ >= 1.0) && s->r.main__)
         return RC_S0_gone;
-#line 371 "rt_.c"
+#line 382 "rt_.c"
     return RC_FAULT; /* unreachable: the partition is proven complete */
 }
 
@@ -507,7 +518,7 @@ static void rc_period(rt__state *s, const rt__inputs *in)
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
 #line 18 "spec.react"
     s->v.char_ = (s->r.in_ * s->p.double_);
-#line 511 "rt_.c"
+#line 522 "rt_.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

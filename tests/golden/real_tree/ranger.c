@@ -2,9 +2,20 @@
  * change the spec and compile again. */
 #include "ranger.h"
 
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
+
+/* The partitions were proven in IEEE arithmetic with every operation rounded on its own,
+ * in the type of its operands (docs/generated-code.md, "Floating point"). gcc ignores the
+ * pragma (and warns); -ffp-contract=off (runtime/strict.mk) says the same to it. */
+#if !defined(__GNUC__) || defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
+#if !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
+#error "reactc's partition proofs assume FLT_EVAL_METHOD == 0: no evaluation wider than the type (x87)"
+#endif
 
 #define RC_DT 0.005 /* the control period dt, s */
 #define RC_NONE (-1)
@@ -106,7 +117,7 @@ static bool rc_r0_cruise(ranger_state *s, ranger_position *pos)
         s->e.wheel.left += s->p.k * RC_DT;
 #line 14 "spec.react"
         s->e.wheel.right += s->p.k * RC_DT;
-#line 110 "ranger.c"
+#line 121 "ranger.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -137,7 +148,7 @@ static bool rc_r1_slow(ranger_state *s, ranger_position *pos)
         s->e.wheel.left += (s->p.k * RC_DT) / 2.0;
 #line 15 "spec.react"
         s->e.wheel.right += (s->p.k * RC_DT) / 2.0;
-#line 141 "ranger.c"
+#line 152 "ranger.c"
         pos->item = 1;
         break;
     }
@@ -164,7 +175,7 @@ static bool rc_r2_turn(ranger_state *s, ranger_position *pos)
         const int64_t count = 3;
 #line 16 "spec.react"
         s->e.wheel.left -= s->p.k * RC_DT;
-#line 168 "ranger.c"
+#line 179 "ranger.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -195,7 +206,7 @@ static bool rc_r3_back(ranger_state *s, ranger_position *pos)
         s->e.wheel.left -= (2.0 * s->p.k) * RC_DT;
 #line 17 "spec.react"
         s->e.wheel.right -= (2.0 * s->p.k) * RC_DT;
-#line 199 "ranger.c"
+#line 210 "ranger.c"
         pos->item = 1;
         break;
     }
@@ -450,7 +461,7 @@ static void rc_period(ranger_state *s, const ranger_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 454 "ranger.c"
+#line 465 "ranger.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

@@ -2,9 +2,20 @@
  * change the spec and compile again. */
 #include "ramp.h"
 
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
+
+/* The partitions were proven in IEEE arithmetic with every operation rounded on its own,
+ * in the type of its operands (docs/generated-code.md, "Floating point"). gcc ignores the
+ * pragma (and warns); -ffp-contract=off (runtime/strict.mk) says the same to it. */
+#if !defined(__GNUC__) || defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
+#if !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
+#error "reactc's partition proofs assume FLT_EVAL_METHOD == 0: no evaluation wider than the type (x87)"
+#endif
 
 #define RC_DT 0.001 /* the control period dt, s */
 #define RC_NONE (-1)
@@ -109,7 +120,7 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
         s->e.out_.pos = s->p.gain * (double)rc_l_i;
 #line 11 "spec.react"
         s->m.done = rc_iadd(s, s->m.done, 1);
-#line 113 "ramp.c"
+#line 124 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -121,7 +132,7 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
         const int64_t rc_l_j = (int64_t)pos->k + 1; /* j */
 #line 12 "spec.react"
         s->e.out_.vel = s->e.out_.vel + ((double)rc_l_j * s->p.gain);
-#line 125 "ramp.c"
+#line 136 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 2;
             pos->k = 0;
@@ -136,7 +147,7 @@ static bool rc_r0_go(ramp_state *s, ramp_position *pos)
         }
 #line 13 "spec.react"
         s->e.out_.pos -= s->p.gain;
-#line 140 "ramp.c"
+#line 151 "ramp.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 3;
             pos->k = 0;
@@ -316,7 +327,7 @@ static void rc_period(ramp_state *s, const ramp_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 320 "ramp.c"
+#line 331 "ramp.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {

@@ -2,9 +2,20 @@
  * change the spec and compile again. */
 #include "shuttle.h"
 
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
+
+/* The partitions were proven in IEEE arithmetic with every operation rounded on its own,
+ * in the type of its operands (docs/generated-code.md, "Floating point"). gcc ignores the
+ * pragma (and warns); -ffp-contract=off (runtime/strict.mk) says the same to it. */
+#if !defined(__GNUC__) || defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
+#if !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
+#error "reactc's partition proofs assume FLT_EVAL_METHOD == 0: no evaluation wider than the type (x87)"
+#endif
 
 #define RC_DT 0.002 /* the control period dt, s */
 #define RC_NONE (-1)
@@ -113,7 +124,7 @@ static bool rc_r0_forward(shuttle_state *s, shuttle_position *pos)
     case 0: { /* repeat */
 #line 10 "spec.react"
         s->e.cart += RC_K_speed * RC_DT;
-#line 117 "shuttle.c"
+#line 128 "shuttle.c"
         break;
     }
     default:
@@ -133,7 +144,7 @@ static bool rc_r1_pause(shuttle_state *s, shuttle_position *pos)
         const int64_t count = 50;
 #line 13 "spec.react"
         s->e.cart += (double)0;
-#line 137 "shuttle.c"
+#line 148 "shuttle.c"
         if ((int64_t)++pos->k >= count) {
             pos->item = 1;
             pos->k = 0;
@@ -156,7 +167,7 @@ static bool rc_r2_backward(shuttle_state *s, shuttle_position *pos)
     case 0: { /* repeat */
 #line 16 "spec.react"
         s->e.cart -= RC_K_speed * RC_DT;
-#line 160 "shuttle.c"
+#line 171 "shuttle.c"
         break;
     }
     default:
@@ -175,7 +186,7 @@ static bool rc_r3_tally(shuttle_state *s, shuttle_position *pos)
     case 0: { /* step */
 #line 19 "spec.react"
         s->m.trips += (double)1;
-#line 179 "shuttle.c"
+#line 190 "shuttle.c"
         pos->item = 1;
         break;
     }
@@ -384,21 +395,21 @@ static void rc_period(shuttle_state *s, const shuttle_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 388 "shuttle.c"
+#line 399 "shuttle.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_OUT__0:
 #line 9 "spec.react"
         if (s->r.at_end) {
-#line 395 "shuttle.c"
+#line 406 "shuttle.c"
             rc_task_ended(s);
         }
         break;
     case RC_TASK_BACK_2:
 #line 15 "spec.react"
         if (s->r.at_home) {
-#line 402 "shuttle.c"
+#line 413 "shuttle.c"
             rc_task_ended(s);
         }
         break;
