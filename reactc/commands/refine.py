@@ -10,11 +10,7 @@ from ..compilation import Compilation, Options
 from ..diagnostics import Diagnostics, render_all
 from ..driver import checked
 from ..errors import EXIT_OK, EXIT_SPEC, UsageError
-from ..refinement import c_changes, structure_changes
-
-
-def _controller_c(comp: Compilation) -> str:
-    return comp.files[f"{comp.prefix}.c"]
+from ..refinement import ir_changes, structure_changes
 
 
 def main(args: argparse.Namespace) -> int:
@@ -33,8 +29,8 @@ def main(args: argparse.Namespace) -> int:
     for line in structure_changes(old.model, new.model, old.source.text, new.source.text):
         print(f"changed: {line}")
     if args.c:
-        plain = Options(real=args.real, line_directives=False)
-        other = c_changes(_controller_c(Compilation(old, plain)), _controller_c(Compilation(new, plain)))
+        options = Options(real=args.real)
+        other = ir_changes(Compilation(old, options).ir, Compilation(new, options).ir)
         if not other:
             print("C: the new controller differs from the old only by new case labels, new reaction "
                   "functions and their enum entries")

@@ -1,7 +1,7 @@
 """`reactc refine OLD NEW`: the paper's incremental design method, proven. NEW refines
 OLD when every NEW subspace lies inside exactly one OLD subspace over the readings they
 share; `--c` checks the paper's claim that the C then only gains case labels, reaction
-functions and their enum entries."""
+functions and their enum entries, on the two controllers' IRs (what the templates print)."""
 
 from __future__ import annotations
 
@@ -142,7 +142,34 @@ def test_the_c_comparison_names_what_else_changed(tmp_path: Path, refine) -> Non
     out = done.stdout.splitlines()
     assert "changed: task grasp: reaction B00 changed" in out
     assert "C: the new controller also changes:" in out
-    assert any("rc_r#_B00" in line and "2.0 * s->p.w" in line for line in out)
+    assert "  reaction B00 of task grasp, item 1: steps i_T - 2 { conveyor += w * dt; robot.x += w * dt; " \
+        "robot.y += d / (i_T - 2) } became steps i_T - 2 { conveyor += w * dt; robot.x += 2 * w * dt; " \
+        "robot.y += d / (i_T - 2) }" in out
+    assert len([line for line in out if line.startswith("  ")]) == 1  # nothing else changed
+
+
+def test_the_c_comparison_names_a_changed_virtual_memory_and_handler(tmp_path: Path, refine) -> None:
+    v2 = (REFINE / "v2.react").read_text()
+    edits = [("virtual x_t : real = x_G1 + w * (time - t_p1) - d / 2",
+              "virtual x_t : real = x_G1 + w * (time - t_p1) - d / 3"),
+             ("memory y : real = 0 ", "memory y : real = 1 ")]
+    for old, new in edits:
+        assert v2.count(old) == 1, old
+        v2 = v2.replace(old, new)
+    changed = tmp_path / "v2c.react"
+    changed.write_text(v2)
+    done = refine(REFINE / "v2.react", changed, "--c")
+    assert done.returncode == 0, done.stderr
+    out = done.stdout.splitlines()
+    assert "  virtual x_t: x_G1 + w * (time - t_p1) - d / 2 became x_G1 + w * (time - t_p1) - d / 3" in out
+    assert "  memory y: its declaration changed" in out
+    assert not any("reaction" in line for line in out if line.startswith("  "))
+
+
+def test_a_spec_against_itself_changes_nothing_in_the_c(refine) -> None:
+    done = refine(REFINE / "v2.react", REFINE / "v2.react", "--c")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[-1].startswith("C: the new controller differs from the old only by")
 
 
 def test_usage_errors_exit_2(tmp_path: Path, refine) -> None:
