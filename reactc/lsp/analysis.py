@@ -16,6 +16,7 @@ import lark
 from .. import ast as A
 from ..checks import run_passes
 from ..checks.model import BUILTIN_FUNCS, BUILTIN_VALUES, Model
+from ..checks.proof import Proof
 from ..checks.witness import number
 from ..diagnostics import Diagnostic, Diagnostics
 from ..grammar import FORMULA_WORDS, lark_parser
@@ -142,6 +143,41 @@ def _then(an: Analysis, then: A.Then | None) -> str | None:
     return f"then task `{then.task.name}`" if then.task is not None else f"then `{an.text_of(then.halt.span)}`"  # type: ignore[union-attr]
 
 
+_METHODS = {"intervals": "an interval sweep", "enumeration": "enumerating every reading",
+            "solver": "z3's floating-point theory"}
+
+
+def _proven(an: Analysis, task: str | None, sub: A.Subspace) -> list[str]:
+    """What the partition's proof (checks.proof, as `reactc check` made it) says of a
+    subspace: whether the partition holds, in which arithmetic and by which method, the
+    machine numbers it holds where they were swept, its overlaps and whether it can hold."""
+    proof = an.model.proof if an.model is not None else None
+    tp = proof.tasks.get(task or "") if isinstance(proof, Proof) else None
+    if tp is None or sub.ident is None:
+        return []
+    index = next((i for i, s in enumerate(tp.subspaces) if s.ident is not None and s.ident.name == sub.ident.name), None)
+    if index is None or tp.refusal is not None:
+        return []
+    arith = "IEEE double" if tp.real == "double" else "IEEE single (`--real float`)"
+    how = _METHODS.get(tp.method, tp.method)
+    out = [f"partition {'proven disjoint and complete' if tp.holds else 'not proven (see its errors)'} "
+           f"in {arith}, by {how}"]
+    if index in tp.empty:
+        out.append("can never hold over the declared domains")
+    elif tp.sets is not None and tp.reading is not None and index < len(tp.sets):
+        pieces = [p.machine_ends(tp.real) for p in tp.sets[index]]
+        shown = ", ".join(f"[{number(lo, tp.real)}, {number(hi, tp.real)}]" for lo, hi in pieces[:6] if lo <= hi)
+        more = f" and {len(pieces) - 6} more" if len(pieces) > 6 else ""
+        out.append(f"holds for `{tp.reading}` in {shown}{more}")
+    for (i, j), w in sorted(tp.overlaps.items()):
+        if index in (i, j):
+            other = tp.subspaces[j if index == i else i]
+            out.append(f"overlaps `{other.ident.name if other.ident else 'fault'}`: {w.text}")
+    if sub.is_otherwise and tp.gap is not None:
+        out.append(f"takes, for one, {tp.gap.text}")
+    return out
+
+
 def describe(an: Analysis, e: Entity) -> str:
     """The hover text of an entity: kind, name and type; what the kind has to say (a
     subspace's predicate and target, a const's value, ...); where it is declared."""
@@ -173,6 +209,7 @@ def describe(an: Analysis, e: Entity) -> str:
         facts.append(f"in the partition of task `{e.owner}`")
         facts.append(f"predicate: {pred}")
         facts.append(f"target: {_target(an, n.target)}")
+        facts.extend(_proven(an, e.owner, n))
     elif isinstance(n, A.Reaction):
         facts.append(f"{'the main reaction' if n.is_main else 'a reaction'} of task `{e.owner}`")
         task = next((t for t in an.spec.tasks if t.name == e.owner), None) if an.spec else None

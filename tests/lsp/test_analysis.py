@@ -136,6 +136,34 @@ def test_hover_of_a_subspace_gives_its_predicate_and_target() -> None:
     assert "chosen by subspace `near_by`" in hover(an, *at(KINDS, "slow {"))[0]
 
 
+TENTH = """controller tenth
+period 2 ms
+effector m
+receptor x : real
+task t {
+  partition {
+    A: x < 0.1 -> continue
+    B: x > 0.1 -> C
+  }
+  main reaction R { step { m = 1 } }
+  reaction C { step { m = 2 } }
+}
+"""
+
+
+def test_hover_of_a_subspace_says_what_its_proof_found_in_the_arithmetic_asked_for() -> None:
+    """The hover reads the checker's Proof: x < 0.1 beside x > 0.1 leaves the double 0.1 in
+    neither, but no single lies between the two cuts."""
+    double = hover(analyse(TENTH, "tenth.react"), *at(TENTH, "A: x"))[0]
+    assert "- partition not proven (see its errors) in IEEE double, by an interval sweep" in double
+    assert "- holds for `x` in [-inf, 0.09999999999999999]" in double
+    single = hover(analyse(TENTH, "tenth.react", "float"), *at(TENTH, "B: x"))[0]
+    assert "- partition proven disjoint and complete in IEEE single (`--real float`), by an interval sweep" in single
+    assert "- holds for `x` in [0.1, inf]" in single
+    overlap = TENTH.replace("x > 0.1", "x >= 0.05")
+    assert "- overlaps `B`: x = 0.05" in hover(analyse(overlap, "o.react"), *at(overlap, "A: x"))[0]
+
+
 def test_hover_of_other_kinds() -> None:
     an = analyse(KINDS, "kinds.react")
     facts = {
