@@ -2,9 +2,20 @@
  * change the spec and compile again. */
 #include "monitors.h"
 
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
+
+/* The partitions were proven in IEEE arithmetic with every operation rounded on its own,
+ * in the type of its operands (docs/generated-code.md, "Floating point"). gcc ignores the
+ * pragma (and warns); -ffp-contract=off (runtime/strict.mk) says the same to it. */
+#if !defined(__GNUC__) || defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
+#if !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
+#error "reactc's partition proofs assume FLT_EVAL_METHOD == 0: no evaluation wider than the type (x87)"
+#endif
 
 #define RC_DT 0.002 /* the control period dt, s */
 #define RC_NONE (-1)
@@ -131,7 +142,7 @@ static bool rc_r0_go(monitors_state *s, monitors_position *pos)
         s->e.belt += s->p.lim * RC_DT;
 #line 19 "spec.react"
         s->e.arm.x = s->r.dist;
-#line 135 "monitors.c"
+#line 146 "monitors.c"
         break;
     }
     default:
@@ -156,7 +167,7 @@ static bool rc_r1_Back(monitors_state *s, monitors_position *pos)
     case 0: { /* step */
 #line 20 "spec.react"
         s->e.belt -= s->p.lim * RC_DT;
-#line 160 "monitors.c"
+#line 171 "monitors.c"
         pos->item = 1;
         break;
     }
@@ -799,14 +810,14 @@ static void rc_period(monitors_state *s, const monitors_inputs *in)
     fault = s->fault_cause != 0; /* a fault reading */
 
     /* 2. the on handlers whose event fired, in source order; then the virtuals */
-#line 803 "monitors.c"
+#line 814 "monitors.c"
 
     /* 3. a task whose until holds ends; its successor starts now */
     switch (s->task) {
     case RC_TASK_APPROACH_0:
 #line 12 "spec.react"
         if (s->r.dist < 0.1) {
-#line 810 "monitors.c"
+#line 821 "monitors.c"
             rc_task_ended(s);
         }
         break;
