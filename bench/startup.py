@@ -43,12 +43,11 @@ def reactc() -> list[str]:
     return [script] if script else [sys.executable, "-m", "reactc"]
 
 
-def once(argv: list[str], env: dict[str, str]) -> tuple[float, float]:
-    """The wall time and CPU time (user + system) of one run of `argv` in a fresh process,
-    in the checkout its PYTHONPATH names (`python -m` looks in the current directory first)."""
+def once(argv: list[str], env: dict[str, str], cwd: Path = ROOT) -> tuple[float, float]:
+    """The wall time and CPU time (user + system) of one run of `argv` in a fresh process."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    done = subprocess.run(argv, capture_output=True, text=True, cwd=env.get("PYTHONPATH", ROOT), env=env)
+    done = subprocess.run(argv, capture_output=True, text=True, cwd=cwd, env=env)
     elapsed = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if done.returncode != 0:
@@ -65,14 +64,17 @@ def timed(argv: list[str], runs: int, env: dict[str, str] = ENV) -> tuple[float,
     return statistics.median(f[0] for f in figures), statistics.median(f[1] for f in figures)
 
 
-def side_by_side(argv: list[str], envs: list[dict[str, str]], runs: int) -> list[tuple[float, float]]:
-    """`timed` for each env, their runs taken in turn, so that both see the same load."""
-    for env in envs:
-        once(argv, env)
+def side_by_side(argv: list[str], checkouts: list[Path], runs: int) -> list[tuple[float, float]]:
+    """`timed` for each checkout's reactc, their runs taken in turn, so that all see the same
+    load: each run in its checkout, on its PYTHONPATH (`python -m` looks in the current
+    directory first)."""
+    envs = [{**ENV, "PYTHONPATH": str(d)} for d in checkouts]
+    for env, d in zip(envs, checkouts):
+        once(argv, env, d)
     figures: list[list[tuple[float, float]]] = [[] for _ in envs]
     for _ in range(runs):
-        for k, env in enumerate(envs):
-            figures[k].append(once(argv, env))
+        for k, (env, d) in enumerate(zip(envs, checkouts)):
+            figures[k].append(once(argv, env, d))
     return [(statistics.median(f[0] for f in fs), statistics.median(f[1] for f in fs)) for fs in figures]
 
 
@@ -149,11 +151,10 @@ def compare(other: Path, runs: int) -> None:
     """Both checkouts' `python -m reactc`, each on its own PYTHONPATH, their runs in turn."""
     if not (other / "reactc" / "__init__.py").is_file():
         sys.exit(f"{other}: not a reactc checkout (no reactc/__init__.py)")
-    envs = [{**ENV, "PYTHONPATH": str(d)} for d in (ROOT, other)]
     print(f"side by side with {other} (python -m reactc, median of {runs}, runs in turn):")
     print(f"{'what':<34} {'wall s':>8} {'vs':>8} {'cpu s':>8} {'vs':>8} {'cpu ratio':>10}")
     for label, argv in (("reactc --version", ["--version"]), ("reactc check conveyor.react", ["check", str(CONVEYOR)])):
-        (w, c), (w2, c2) = side_by_side([sys.executable, "-m", "reactc", *argv], envs, runs)
+        (w, c), (w2, c2) = side_by_side([sys.executable, "-m", "reactc", *argv], [ROOT, other], runs)
         print(f"{label:<34} {w:>8.3f} {w2:>8.3f} {c:>8.3f} {c2:>8.3f} {c / c2:>10.2f}")
 
 

@@ -158,10 +158,11 @@ def test_mujoco_cross(tmp_path: Path, runtime_build: Path) -> None:
 
 
 def test_startup() -> None:
-    lines = quick("startup.py")
+    lines = quick("startup.py", "--against", str(ROOT))  # this checkout beside itself
     assert lines[1].split()[:4] == ["what", "wall", "s", "cpu"]
     assert [line.split()[0] for line in lines[2:7]] == ["python", "reactc", "reactc", "the", "start-up"]
-    assert has(lines, "heaviest imports of `reactc check`")
+    assert has(lines, "heaviest imports of `reactc check`") and has(lines, "side by side with")
+    assert [line.split()[1] for line in lines[-2:]] == ["--version", "check"]
 
 
 def test_falsify(runtime_build: Path) -> None:
