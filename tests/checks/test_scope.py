@@ -19,7 +19,9 @@ from reactc.parser import parse
 from reactc.source import Source
 
 ROOT = Path(__file__).resolve().parents[2]
-SPECS = sorted((ROOT / "examples").glob("**/*.react")) + sorted((ROOT / "tests" / "diagnostics").glob("*.react"))
+ALL_SPECS = sorted((ROOT / "examples").glob("**/*.react")) + sorted((ROOT / "tests" / "diagnostics").glob("*.react"))
+# a spec with a syntax error has no names to resolve: only those that parse are compared
+SPECS = [p for p in ALL_SPECS if parse(Source.read(str(p)), Diagnostics()) is not None]
 
 SPEC = """controller s
 period 1 ms
@@ -76,8 +78,7 @@ def test_components_reactions_and_states() -> None:
 def test_the_language_server_resolves_as_the_checker(spec: Path) -> None:
     source = Source.read(str(spec))
     parsed = parse(source, Diagnostics())
-    if parsed is None:
-        pytest.skip("a syntax error: nothing is resolved")
+    assert parsed is not None
     model = run_passes(parsed, Diagnostics())  # what the name pass resolved, errors or not
     an = analyse(source.text, str(spec))
     by_span = {o.span: o for o in an.occurrences if not o.is_declaration}
@@ -117,3 +118,9 @@ def _expressions(spec: A.Spec):
         for r in t.reactions:
             for item in r.items:
                 yield from (s.expr for s in item.body)
+
+
+def test_every_example_is_compared() -> None:
+    """Only diagnostics cases may be left out (for their syntax errors), never an example."""
+    examples = [p for p in ALL_SPECS if "examples" in p.relative_to(ROOT).parts[:1]]
+    assert examples and all(p in SPECS for p in examples)
